@@ -1,0 +1,55 @@
+# planetary_ros: `make run` (the main job) and `make test`; `make setup` is what both need.
+SHELL := /bin/bash
+VENV ?= .venv
+PY := $(VENV)/bin/python
+ENV := source tools/env.sh $(VENV) &&
+
+MSG_SRCS := $(wildcard msg_defs/planetary_rig_msgs/msg/*.msg) \
+            msg_defs/planetary_rig_msgs/CMakeLists.txt msg_defs/planetary_rig_msgs/package.xml
+
+STAMP_CHECK := $(VENV)/.stamp-check
+STAMP_ROS := $(VENV)/.stamp-ros
+STAMP_MSGS := $(VENV)/.stamp-msgs
+STAMP_PROJECT := $(VENV)/.stamp-project
+
+DURATION ?= 20
+RUN_OUT ?= bags/runs
+
+.PHONY: setup test run lint bench clean lock
+
+setup: $(STAMP_PROJECT) $(STAMP_MSGS)
+
+$(STAMP_CHECK): tools/setup.sh
+	@tools/setup.sh check
+	@mkdir -p $(VENV) && touch $@
+
+$(STAMP_ROS): $(STAMP_CHECK) requirements/ros-jazzy.txt requirements/constraints.txt tools/repair_ros_cmake.py
+	tools/setup.sh ros $(VENV)
+	@touch $@
+
+$(STAMP_MSGS): $(STAMP_ROS) $(MSG_SRCS)
+	tools/setup.sh msgs $(VENV)
+	@touch $@
+
+$(STAMP_PROJECT): $(STAMP_ROS) pyproject.toml setup.py requirements/constraints.txt
+	tools/setup.sh project $(VENV)
+	@touch $@
+
+test: setup
+	@$(ENV) python -m pytest $(PYTEST_ARGS)
+
+run: setup
+	@$(ENV) planetary-rig run --duration $(DURATION) --out-dir $(RUN_OUT)
+
+lint: setup
+	@$(ENV) ruff check . && ruff format --check .
+
+bench: setup
+	@$(ENV) for b in bench/*.py; do python "$$b" || exit $$?; done
+
+# Regenerate the pins from the current venv (after a deliberate upgrade).
+lock: setup
+	@{ head -n 2 requirements/constraints.txt; $(PY) -m pip freeze --exclude-editable | grep -iv "^planetary"; } > requirements/constraints.tmp && mv requirements/constraints.tmp requirements/constraints.txt
+
+clean:
+	rm -rf build $(VENV)

@@ -1,0 +1,14 @@
+"""colcon's ament_python build calls setup.py; everything else lives in pyproject.toml.
+
+The data files register the package in the ament index, so ``ros2 run planetary_ros ...``
+and ``ros2 pkg`` find it in a colcon workspace.
+"""
+
+from setuptools import setup
+
+setup(
+    data_files=[
+        ("share/ament_index/resource_index/packages", ["resource/planetary_ros"]),
+        ("share/planetary_ros", ["package.xml"]),
+    ],
+)

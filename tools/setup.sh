@@ -1,0 +1,100 @@
+#!/usr/bin/env bash
+# Setup steps behind `make setup`. Each step is idempotent; the Makefile's stamp files decide
+# which ones run, so a warm `make setup` does nothing.
+#
+#   tools/setup.sh check              system tools and Python version
+#   tools/setup.sh ros VENV           create the venv, install ROS 2 Jazzy (wheels or sourced)
+#   tools/setup.sh msgs VENV          build and install planetary_rig_msgs into the venv
+#   tools/setup.sh project VENV       install this project editable with its dev extras
+set -euo pipefail
+
+here=$(cd "$(dirname "$0")/.." && pwd)
+constraints="$here/requirements/constraints.txt"
+
+die() { echo "planetary_ros setup: $*" >&2; exit 2; }
+
+# A ROS 2 Jazzy install is "sourced" when its setup script has put it on AMENT_PREFIX_PATH.
+sourced_ros() { [[ "${ROS_DISTRO:-}" == "jazzy" && -n "${AMENT_PREFIX_PATH:-}" ]]; }
+
+pick_python() {
+    if sourced_ros; then
+        # Generated and system packages must match the sourced install's interpreter.
+        command -v python3 || die "python3 not found on PATH; install python3 (apt-get install python3 python3-venv)"
+        return
+    fi
+    # The ROS 2 Jazzy wheels on PyPI are built for CPython 3.11 only.
+    for p in "${PYTHON:-}" python3.11 python3; do
+        [[ -n "$p" ]] && command -v "$p" >/dev/null 2>&1 || continue
+        if "$p" -c 'import sys; sys.exit(sys.version_info[:2] != (3, 11))' 2>/dev/null; then
+            command -v "$p"; return
+        fi
+    done
+    found=$(python3 --version 2>&1 || echo "no python3")
+    die "the ROS 2 Jazzy wheels need CPython 3.11 (found: $found); install python3.11 and python3.11-venv, or source /opt/ros/jazzy/setup.bash"
+}
+
+check() {
+    command -v cmake >/dev/null || die "cmake not found; install it (apt-get install cmake)"
+    command -v cc >/dev/null || command -v gcc >/dev/null || die "no C compiler found; install one (apt-get install build-essential)"
+    command -v c++ >/dev/null || command -v g++ >/dev/null || die "no C++ compiler found; install one (apt-get install build-essential)"
+    command -v make >/dev/null || die "make not found; install it (apt-get install make)"
+    py=$(pick_python)
+    "$py" -c 'import venv, ensurepip' 2>/dev/null || die "$py has no venv/ensurepip module; install python3.11-venv"
+    "$py" -c 'import sysconfig, os, sys; sys.exit(not os.path.exists(os.path.join(sysconfig.get_paths()["include"], "Python.h")))' \
+        || die "Python headers (Python.h) not found for $py; install python3.11-dev"
+}
+
+ros() {
+    local venv=$1
+    py=$(pick_python)
+    if sourced_ros; then
+        echo "planetary_ros setup: using the sourced ROS 2 Jazzy at ${AMENT_PREFIX_PATH%%:*}"
+        [[ -x "$venv/bin/python" ]] || "$py" -m venv --system-site-packages "$venv"
+        "$venv/bin/python" -c 'import rclpy' || die "ROS 2 Jazzy is sourced but rclpy does not import with $py"
+        return
+    fi
+    [[ -x "$venv/bin/python" ]] || "$py" -m venv "$venv"
+    "$venv/bin/python" -m pip install -q --upgrade pip
+    "$venv/bin/python" -m pip install -q -c "$constraints" -r "$here/requirements/ros-jazzy.txt" numpy
+    "$venv/bin/python" "$here/tools/repair_ros_cmake.py" "$venv"
+}
+
+msgs() {
+    local venv=$1 prefix_path build="$here/build/planetary_rig_msgs"
+    venv=$(cd "$venv" && pwd)
+    prefix_path="$venv"
+    if sourced_ros; then prefix_path="$venv;${AMENT_PREFIX_PATH//:/;}"; fi
+    # A fresh build directory each time: rosidl's generated sources follow the .msg list, and
+    # a stale cache from another interpreter or prefix is the usual cause of odd failures.
+    rm -rf "$build"
+    local log="$here/build/planetary_rig_msgs.log"
+    mkdir -p "$here/build"
+    if ! { cmake -S "$here/msg_defs/planetary_rig_msgs" -B "$build" \
+              -DCMAKE_BUILD_TYPE=Release -DBUILD_TESTING=OFF \
+              -DCMAKE_INSTALL_PREFIX="$venv" -DCMAKE_PREFIX_PATH="$prefix_path" \
+              -DPython3_EXECUTABLE="$venv/bin/python" \
+           && cmake --build "$build" -j"$(nproc)" \
+           && cmake --install "$build"; } >"$log" 2>&1; then
+        tail -n 30 "$log" >&2
+        die "building planetary_rig_msgs failed; full log in $log"
+    fi
+    echo "planetary_ros setup: planetary_rig_msgs built and installed into $venv"
+}
+
+project() {
+    local venv=$1
+    if sourced_ros; then
+        "$venv/bin/python" -m pip install -q -e "$here[dev]"
+    else
+        "$venv/bin/python" -m pip install -q -c "$constraints" -e "$here[dev]"
+    fi
+}
+
+cmd=${1:-}; shift || true
+case "$cmd" in
+    check) check ;;
+    ros) ros "$@" ;;
+    msgs) msgs "$@" ;;
+    project) project "$@" ;;
+    *) die "unknown step '$cmd' (check | ros VENV | msgs VENV | project VENV)" ;;
+esac
