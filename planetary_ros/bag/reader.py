@@ -1,0 +1,293 @@
+"""Reading bags: our own, rosbag2-layout bags from other writers, and bare ``.mcap`` files.
+
+A path is read as
+
+- a directory with ``metadata.yaml``: the storage files it lists (rosbag2, rosbags, ours);
+- a directory without one (a recorder that never closed): every ``*.mcap`` in it;
+- a file: one bare MCAP file.
+
+Messages are decoded with types built from the bag's own ``ros2msg`` schemas, so a bag
+needs no installed packages to be read. Files are read chunk by chunk (memory does not grow
+with the bag). A file without a valid summary (truncated, a writer killed mid-run) is read
+sequentially up to the damage: every complete chunk is recovered, and :attr:`BagReader.warnings`
+says how much of the file could not be read.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterable, Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from mcap.exceptions import McapError
+from mcap.reader import make_reader
+from mcap.records import Channel, Message, Metadata, Schema
+from mcap.stream_reader import StreamReader
+from rosbags.typesys import Stores, get_typestore
+
+from planetary_ros.bag.errors import BagError
+from planetary_ros.bag.metadata import (
+    CONFIG_RECORD,
+    METADATA_FILE,
+    ROSBAG2_KEY,
+    ROSBAG2_RECORD,
+    BagMetadata,
+)
+from planetary_ros.bag.msgdefs import normalize_type, types_from_schema
+from planetary_ros.bag.qos import QosProfile, load_profiles
+
+
+@dataclass
+class TopicInfo:
+    """A topic of a bag as its storage files describe it."""
+
+    name: str
+    msgtype: str
+    schema: str
+    message_count: int = 0
+    offered_qos_profiles: list[QosProfile] = field(default_factory=list)
+    type_hash: str = ""
+
+
+@dataclass(frozen=True)
+class RawMessage:
+    """One message as stored: serialized CDR bytes and its times [ns]."""
+
+    topic: str
+    msgtype: str
+    log_time_ns: int
+    publish_time_ns: int
+    data: bytes
+
+
+@dataclass
+class _File:
+    path: Path
+    healthy: bool
+    size: int
+    read_bytes: int = 0
+    channels: dict[int, Channel] = field(default_factory=dict)
+    schemas: dict[int, Schema] = field(default_factory=dict)
+    metadata: list[Metadata] = field(default_factory=list)
+    counts: dict[int, int] = field(default_factory=dict)
+
+
+# A damaged file ends in the middle of a record: these are what the MCAP library raises then.
+_DAMAGE = (McapError, EOFError, ValueError, KeyError, IndexError, OSError, MemoryError, TypeError)
+
+
+class BagReader:
+    """Read a bag directory or a bare MCAP file.
+
+    Args:
+        path: bag directory or ``.mcap`` file.
+
+    Raises:
+        BagError: the path does not exist, holds no MCAP file, or is not MCAP at all.
+    """
+
+    def __init__(self, path: str | os.PathLike[str]) -> None:
+        self.path = Path(path)
+        self.warnings: list[str] = []
+        self.metadata: BagMetadata | None = None
+        if not self.path.exists():
+            raise BagError(f"{self.path}: no such bag")
+        if self.path.is_dir():
+            if (self.path / METADATA_FILE).is_file():
+                self.metadata = BagMetadata.read(self.path)
+                files = [self.path / f.path for f in self.metadata.files]
+                missing = [str(f) for f in files if not f.is_file()]
+                if missing:
+                    raise BagError(f"{self.path}: {METADATA_FILE} lists missing files {missing}")
+            else:
+                files = sorted(self.path.glob("*.mcap"), key=_split_index)
+                if not files:
+                    raise BagError(f"{self.path}: no metadata.yaml and no .mcap file")
+                self.warnings.append(
+                    f"{self.path}: no {METADATA_FILE} (the recorder did not close the bag); "
+                    f"reading {len(files)} storage file(s) directly"
+                )
+        else:
+            files = [self.path]
+        self._files = [self._open(f) for f in files]
+        self.topics = self._collect_topics()
+        self._store = get_typestore(Stores.EMPTY)
+        self._registered: set[str] = set()
+
+    # -- opening ------------------------------------------------------------------------
+
+    def _open(self, path: Path) -> _File:
+        size = path.stat().st_size
+        with path.open("rb") as stream:
+            try:
+                reader = make_reader(stream)
+                summary = reader.get_summary()
+            except _DAMAGE as exc:
+                if isinstance(exc, McapError) and "magic" in str(exc).lower():
+                    raise BagError(f"{path}: not an MCAP file ({exc})") from exc
+                summary = None
+            if summary is not None and summary.statistics is not None:
+                f = _File(path, True, size, read_bytes=size)
+                f.channels = dict(summary.channels)
+                f.schemas = dict(summary.schemas)
+                f.counts = dict(summary.statistics.channel_message_counts)
+                try:
+                    f.metadata = list(reader.iter_metadata())
+                except _DAMAGE:
+                    f.metadata = []
+                return f
+        return self._scan_damaged(path, size)
+
+    def _scan_damaged(self, path: Path, size: int) -> _File:
+        f = _File(path, False, size)
+        for record, offset in self._stream_records(f):
+            f.read_bytes = offset
+            if isinstance(record, Schema):
+                f.schemas[record.id] = record
+            elif isinstance(record, Channel):
+                f.channels[record.id] = record
+            elif isinstance(record, Message):
+                f.counts[record.channel_id] = f.counts.get(record.channel_id, 0) + 1
+            elif isinstance(record, Metadata):
+                f.metadata.append(record)
+        lost = size - f.read_bytes
+        self.warnings.append(
+            f"{path}: damaged or unfinished MCAP file; read {f.read_bytes} of {size} bytes, "
+            f"{lost} bytes ({100.0 * lost / max(size, 1):.1f} %) after the last complete record "
+            f"could not be read; {sum(f.counts.values())} messages recovered"
+        )
+        return f
+
+    @staticmethod
+    def _stream_records(f: _File) -> Iterator[tuple[Any, int]]:
+        """Records of a damaged file in file order, with the offset after each, until damage."""
+        with f.path.open("rb") as stream:
+            reader = StreamReader(stream, validate_crcs=True)
+            it = reader.records
+            while True:
+                try:
+                    record = next(it)
+                except StopIteration:
+                    return
+                except _DAMAGE:
+                    return
+                yield record, stream.tell()
+
+    def _collect_topics(self) -> dict[str, TopicInfo]:
+        topics: dict[str, TopicInfo] = {}
+        for f in self._files:
+            for cid, ch in f.channels.items():
+                schema = f.schemas.get(ch.schema_id)
+                if schema is None:
+                    raise BagError(f"{f.path}: topic {ch.topic!r} has no schema")
+                if schema.encoding != "ros2msg" or ch.message_encoding != "cdr":
+                    self.warnings.append(
+                        f"{f.path}: topic {ch.topic!r} skipped: {schema.encoding}/"
+                        f"{ch.message_encoding} is not ros2msg/cdr"
+                    )
+                    continue
+                info = topics.get(ch.topic)
+                if info is None:
+                    info = topics[ch.topic] = TopicInfo(
+                        name=ch.topic,
+                        msgtype=normalize_type(schema.name),
+                        schema=schema.data.decode(),
+                        offered_qos_profiles=load_profiles(ch.metadata.get("offered_qos_profiles")),
+                        type_hash=ch.metadata.get("topic_type_hash", ""),
+                    )
+                info.message_count += f.counts.get(cid, 0)
+        return topics
+
+    # -- what the bag holds -------------------------------------------------------------
+
+    @property
+    def damaged(self) -> bool:
+        """True when some file could not be read to its end."""
+        return any(not f.healthy for f in self._files)
+
+    @property
+    def message_count(self) -> int:
+        return sum(t.message_count for t in self.topics.values())
+
+    def metadata_records(self, name: str) -> list[dict[str, str]]:
+        """The MCAP Metadata records of that name, in file order."""
+        return [dict(m.metadata) for f in self._files for m in f.metadata if m.name == name]
+
+    @property
+    def config(self) -> tuple[str, str] | None:
+        """(config_name, config_yaml) stored by our writer, or None."""
+        records = self.metadata_records(CONFIG_RECORD)
+        if not records:
+            return None
+        return records[-1].get("config_name", ""), records[-1].get("config_yaml", "")
+
+    @property
+    def rosbag2_metadata(self) -> str | None:
+        """The last ``rosbag2`` metadata record's YAML, or None."""
+        records = self.metadata_records(ROSBAG2_RECORD)
+        return records[-1].get(ROSBAG2_KEY) if records else None
+
+    # -- messages -----------------------------------------------------------------------
+
+    def messages(self, topics: Iterable[str] | None = None) -> Iterator[RawMessage]:
+        """Messages of the given topics (all by default), file by file, each in log-time order
+        (file order for a damaged file)."""
+        wanted = set(topics) if topics is not None else None
+        for f in self._files:
+            names = {
+                cid: ch.topic
+                for cid, ch in f.channels.items()
+                if ch.topic in self.topics and (wanted is None or ch.topic in wanted)
+            }
+            if not names:
+                continue
+            if f.healthy:
+                with f.path.open("rb") as stream:
+                    for _, ch, msg in make_reader(stream).iter_messages(
+                        topics=list(set(names.values()))
+                    ):
+                        yield self._raw(names[ch.id], msg)
+            else:
+                for record, _ in self._stream_records(f):
+                    if isinstance(record, Message) and record.channel_id in names:
+                        yield self._raw(names[record.channel_id], record)
+
+    def _raw(self, topic: str, msg: Message) -> RawMessage:
+        return RawMessage(
+            topic, self.topics[topic].msgtype, msg.log_time, msg.publish_time, msg.data
+        )
+
+    def decode(self, message: RawMessage) -> Any:
+        """Deserialize a message with the types of the bag's own schemas.
+
+        Raises:
+            BagError: the bytes do not decode as the topic's type.
+        """
+        msgtype = message.msgtype
+        if msgtype not in self._registered:
+            info = self.topics[message.topic]
+            types = types_from_schema(msgtype, info.schema)
+            self._store.register({k: v for k, v in types.items() if k not in self._store.fielddefs})
+            self._registered.add(msgtype)
+        try:
+            return self._store.deserialize_cdr(message.data, msgtype)
+        except Exception as exc:  # rosbags raises plain errors on short buffers
+            raise BagError(
+                f"{self.path}: message on {message.topic!r} at {message.log_time_ns} ns does "
+                f"not decode as {msgtype}: {exc}"
+            ) from exc
+
+    def __enter__(self) -> BagReader:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        return None
+
+
+def _split_index(path: Path) -> tuple[int, str]:
+    """Sort ``name_0.mcap, name_1.mcap, ..., name_10.mcap`` by split number."""
+    stem = path.stem
+    tail = stem.rsplit("_", 1)[-1]
+    return (int(tail) if tail.isdigit() else 0, stem)

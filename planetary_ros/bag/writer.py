@@ -1,0 +1,314 @@
+"""Writing bags in the rosbag2 (Jazzy) MCAP layout, without rclpy.
+
+A bag is a directory ``<name>/`` holding ``<name>_0.mcap`` and, once closed,
+``metadata.yaml`` (version 9). The MCAP file has profile ``ros2``, one ``ros2msg`` schema
+per type (from the installed ``.msg`` files), ``cdr`` channels whose metadata carries
+``offered_qos_profiles`` and ``topic_type_hash``, zstd-compressed chunks, a ``rosbag2``
+Metadata record at open and at close, and the rig config as a Metadata record.
+
+The file is written unbuffered: every finished chunk is handed to the OS at once, so a
+writer that is killed leaves a file readable up to its last finished chunk
+(:meth:`BagWriter.flush` finishes one on demand).
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from types import TracebackType
+from typing import Any
+
+from mcap.writer import CompressionType, Writer
+
+from planetary_ros import __version__
+from planetary_ros.bag.blocks import validate
+from planetary_ros.bag.errors import BagError
+from planetary_ros.bag.metadata import (
+    CONFIG_RECORD,
+    ROSBAG2_KEY,
+    ROSBAG2_RECORD,
+    BagMetadata,
+    FileMetadata,
+    TopicMetadata,
+)
+from planetary_ros.bag.msgdefs import MessageDefinitions, installed, normalize_type
+from planetary_ros.bag.qos import RELIABLE, QosProfile, dump_profiles
+
+#: rosbag2's default MCAP chunk size.
+DEFAULT_CHUNK_SIZE = 768 * 1024
+LIBRARY = f"planetary_ros {__version__}"
+
+_COMPRESSION = {"zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4, "": CompressionType.NONE}
+
+
+class _UnbufferedFile:
+    """A file that hands every write to the OS at once.
+
+    mcap's Writer wraps a raw file in a BufferedWriter, which would hold the last chunk back
+    from a killed process; this object is not a RawIOBase, so the Writer uses it as it is.
+    """
+
+    def __init__(self, path: Path) -> None:
+        self._raw = open(path, "xb", buffering=0)  # noqa: SIM115 (closed in close())
+
+    def write(self, data: bytes | bytearray | memoryview) -> int:
+        view = memoryview(data)
+        while view:
+            n = self._raw.write(view)
+            view = view[n:]
+        return len(data)
+
+    def tell(self) -> int:
+        return self._raw.tell()
+
+    def flush(self) -> None:
+        """Nothing is buffered here; durability against power loss needs fsync, not this."""
+
+    def close(self) -> None:
+        self._raw.close()
+
+
+@dataclass
+class _Topic:
+    channel_id: int
+    meta: TopicMetadata
+
+
+class BagWriter:
+    """Write one bag directory.
+
+    Args:
+        path: the bag directory to create; it must not exist.
+        config_yaml: the rig config (YAML text) to store inside the bag, or None.
+        config_name: the config's name ("rig", a path, ...), stored beside it.
+        chunk_size: uncompressed chunk size [bytes] at which a chunk is finished.
+        compression: chunk compression, "zstd" (default), "lz4" or "" for none.
+        definitions: where message definitions come from (default: the installed ones).
+
+    Raises:
+        BagError: the path exists, or an option is invalid. Nothing on disk is touched then.
+
+    Use as a context manager; the bag is closed (metadata.yaml written) on exit, also when
+    the block raised, so nothing already written is lost.
+    """
+
+    def __init__(
+        self,
+        path: str | os.PathLike[str],
+        *,
+        config_yaml: str | None = None,
+        config_name: str = "",
+        chunk_size: int = DEFAULT_CHUNK_SIZE,
+        compression: str = "zstd",
+        definitions: MessageDefinitions | None = None,
+    ) -> None:
+        self.path = Path(path)
+        if compression not in _COMPRESSION:
+            raise BagError(f"bag compression {compression!r}: expected zstd, lz4 or ''")
+        if chunk_size <= 0:
+            raise BagError(f"bag chunk_size {chunk_size}: must be > 0")
+        if self.path.exists() or self.path.is_symlink():
+            raise BagError(f"{self.path}: already exists; refusing to overwrite a bag")
+        self._defs = definitions or installed()
+        self._compression = compression
+        self._topics: dict[str, _Topic] = {}
+        self._schemas: dict[str, int] = {}
+        self._start_ns: int | None = None
+        self._end_ns = 0
+        self._count = 0
+        self._closed = False
+
+        parent = self.path.parent
+        if not parent.is_dir():
+            raise BagError(f"{self.path}: parent directory {parent} does not exist")
+        try:
+            self.path.mkdir()
+        except FileExistsError as exc:
+            raise BagError(f"{self.path}: already exists; refusing to overwrite a bag") from exc
+        self._file_name = f"{self.path.name}_0.mcap"
+        self._stream = _UnbufferedFile(self.path / self._file_name)
+        self._writer = Writer(
+            self._stream, chunk_size=chunk_size, compression=_COMPRESSION[compression]
+        )
+        self._writer.start(profile="ros2", library=LIBRARY)
+        self._writer.add_metadata("ROS_DISTRO", {"ROS_DISTRO": "jazzy"})
+        self._write_rosbag2_record()
+        if config_yaml is not None:
+            self._writer.add_metadata(
+                CONFIG_RECORD, {"config_name": config_name, "config_yaml": config_yaml}
+            )
+
+    # -- topics -------------------------------------------------------------------------
+
+    def add_topic(
+        self,
+        topic: str,
+        msgtype: str,
+        qos: QosProfile | list[QosProfile] = RELIABLE,
+    ) -> None:
+        """Declare a topic before writing to it.
+
+        Args:
+            topic: the topic name, e.g. "/rig/signals".
+            msgtype: its type, "pkg/msg/Type" (or "pkg/Type").
+            qos: the QoS profile(s) its publishers offered.
+
+        Raises:
+            BagError: unknown type, or the topic was declared with another type.
+        """
+        self._check_open()
+        msgtype = normalize_type(msgtype)
+        if topic in self._topics:
+            if self._topics[topic].meta.type != msgtype:
+                raise BagError(
+                    f"topic {topic!r}: declared as {self._topics[topic].meta.type}, not {msgtype}"
+                )
+            return
+        if not topic.startswith("/"):
+            raise BagError(f"topic {topic!r}: a topic name must start with '/'")
+        profiles = [qos] if isinstance(qos, QosProfile) else list(qos)
+        type_hash = self._defs.type_hash(msgtype)
+        if msgtype not in self._schemas:
+            schema = self._defs.schema(msgtype)
+            self._schemas[msgtype] = self._writer.register_schema(
+                name=msgtype, encoding="ros2msg", data=schema.encode()
+            )
+        channel_id = self._writer.register_channel(
+            topic=topic,
+            message_encoding="cdr",
+            schema_id=self._schemas[msgtype],
+            metadata={
+                "offered_qos_profiles": dump_profiles(profiles),
+                "topic_type_hash": type_hash,
+            },
+        )
+        self._topics[topic] = _Topic(
+            channel_id,
+            TopicMetadata(
+                name=topic,
+                type=msgtype,
+                offered_qos_profiles=profiles,
+                type_description_hash=type_hash,
+            ),
+        )
+
+    def topic_type(self, topic: str) -> str:
+        """The declared type of a topic.
+
+        Raises:
+            BagError: the topic was not declared.
+        """
+        try:
+            return self._topics[topic].meta.type
+        except KeyError:
+            raise BagError(f"topic {topic!r}: not declared with add_topic") from None
+
+    # -- messages -----------------------------------------------------------------------
+
+    def write(
+        self,
+        topic: str,
+        message: bytes | bytearray | memoryview | Any,
+        log_time_ns: int,
+        publish_time_ns: int | None = None,
+    ) -> None:
+        """Append one message.
+
+        Args:
+            topic: a declared topic.
+            message: serialized CDR bytes (as a raw subscription delivers them), or a
+                message object of the topic's type from :func:`serialize`'s typestore.
+            log_time_ns: receive time [ns since the epoch].
+            publish_time_ns: send time [ns]; defaults to ``log_time_ns``.
+
+        Raises:
+            BagError: undeclared topic, a message of another type, or a closed bag.
+        """
+        self._check_open()
+        entry = self._topics.get(topic)
+        if entry is None:
+            raise BagError(f"topic {topic!r}: not declared with add_topic")
+        if isinstance(message, (bytes, bytearray, memoryview)):
+            data = bytes(message)
+        else:
+            data = self.serialize(entry.meta.type, message)
+        if log_time_ns < 0:
+            raise BagError(f"topic {topic!r}: log time {log_time_ns} ns is negative")
+        self._writer.add_message(
+            channel_id=entry.channel_id,
+            log_time=int(log_time_ns),
+            data=data,
+            publish_time=int(log_time_ns if publish_time_ns is None else publish_time_ns),
+            sequence=0,
+        )
+        entry.meta.message_count += 1
+        self._count += 1
+        self._start_ns = log_time_ns if self._start_ns is None else min(self._start_ns, log_time_ns)
+        self._end_ns = max(self._end_ns, log_time_ns)
+
+    def serialize(self, msgtype: str, message: Any) -> bytes:
+        """CDR bytes of a message object of ``msgtype``.
+
+        Raises:
+            BagError: the object is not of that type.
+        """
+        got = getattr(message, "__msgtype__", type(message).__name__)
+        if got != msgtype:
+            raise BagError(f"message of type {got!r} written to a topic of type {msgtype!r}")
+        validate(msgtype, message)
+        return bytes(self._defs.typestore(msgtype).serialize_cdr(message, msgtype))
+
+    def flush(self) -> None:
+        """Finish the chunk in progress and hand it to the OS (survives a killed process)."""
+        self._check_open()
+        self._writer.flush()
+
+    # -- closing ------------------------------------------------------------------------
+
+    @property
+    def metadata(self) -> BagMetadata:
+        """The bag's metadata as it stands now (true counts)."""
+        start = self._start_ns or 0
+        duration = self._end_ns - start if self._count else 0
+        return BagMetadata(
+            topics=[t.meta for t in self._topics.values()],
+            files=[FileMetadata(self._file_name, start, duration, self._count)],
+            starting_time_ns=start,
+            duration_ns=duration,
+            message_count=self._count,
+            compression_format="",
+            compression_mode="",
+            custom_data={"chunk_compression": self._compression or "none"},
+        )
+
+    def _write_rosbag2_record(self) -> None:
+        self._writer.add_metadata(ROSBAG2_RECORD, {ROSBAG2_KEY: self.metadata.dump()})
+
+    def close(self) -> None:
+        """Finish the MCAP file (summary and index) and write ``metadata.yaml``. Idempotent."""
+        if self._closed:
+            return
+        self._closed = True
+        try:
+            self._writer.flush()
+            self._write_rosbag2_record()
+            self._writer.finish()
+        finally:
+            self._stream.close()
+        self.metadata.write(self.path)
+
+    def _check_open(self) -> None:
+        if self._closed:
+            raise BagError(f"{self.path}: bag is closed")
+
+    def __enter__(self) -> BagWriter:
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        self.close()
