@@ -1,0 +1,1 @@
+"""Thin rclpy nodes over the physics, DSP and bag layers. The only layer that imports rclpy."""
