@@ -1,0 +1,84 @@
+"""Test session setup: DDS stays on this machine, and this session gets its own domain.
+
+Both variables must be set before rclpy (or anything loading an RMW) is imported, and they
+are inherited by every process a test starts.
+"""
+
+import os
+
+# Fast DDS multicasts discovery on every interface unless told otherwise; nothing may leave
+# this machine.
+os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+# A domain of its own per test session, so parallel sessions cannot cross-talk. Fast DDS
+# accepts 0-232; 1-100 keeps clear of the default 0 and of the high ports.
+os.environ.setdefault("ROS_DOMAIN_ID", str(1 + os.getpid() % 100))
+
+import subprocess
+import sys
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parent.parent
+
+
+def ros_available() -> bool:
+    try:
+        import planetary_rig_msgs.msg  # noqa: F401
+        import rclpy  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    # The ROS tests need rclpy and the built interfaces; `make test` always provides both,
+    # so a missing one there is a setup failure to report loudly, not to skip quietly.
+    if ros_available():
+        return
+    reason = "rclpy or planetary_rig_msgs missing: run `make setup` (or `make test`)"
+    if os.environ.get("PLANETARY_REQUIRE_ROS") == "1":
+        raise pytest.UsageError(reason)
+    for item in items:
+        if "ros" in item.keywords:
+            item.add_marker(pytest.mark.skip(reason=reason))
+
+
+class Processes:
+    """Child processes started by a test; all are ended (by PID) when the test ends."""
+
+    def __init__(self) -> None:
+        self.procs: list[subprocess.Popen] = []
+
+    def start(self, *args: str, **kwargs) -> subprocess.Popen:
+        proc = subprocess.Popen(
+            [sys.executable, *args],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+            cwd=REPO,
+            **kwargs,
+        )
+        self.procs.append(proc)
+        return proc
+
+    def stop_all(self) -> None:
+        for proc in self.procs:
+            if proc.poll() is None:
+                proc.terminate()
+        for proc in self.procs:
+            try:
+                proc.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                proc.wait(timeout=10)
+
+
+@pytest.fixture
+def processes() -> Iterator[Processes]:
+    procs = Processes()
+    try:
+        yield procs
+    finally:
+        procs.stop_all()

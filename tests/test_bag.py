@@ -1,0 +1,303 @@
+"""planetary_ros.bag: the rosbag2 layout written, and read back by three independent readers."""
+
+import hashlib
+
+import numpy as np
+import pytest
+import yaml
+
+from planetary_ros.bag import BagError, BagReader, BagWriter, SignalBlockData
+from planetary_ros.bag.blocks import EncoderBlockData
+from planetary_ros.bag.metadata import CONFIG_RECORD
+from planetary_ros.bag.msgdefs import SCHEMA_SEPARATOR, installed
+from tests.bag_samples import (
+    CHATTER,
+    CONFIG_YAML,
+    ENCODERS,
+    RIG_INFO,
+    SIGNALS,
+    T0,
+    encoder_block,
+    signal_block,
+    write_sample,
+)
+
+BLOCKS = 20
+
+
+@pytest.fixture(scope="module")
+def sample(tmp_path_factory):
+    path = tmp_path_factory.mktemp("bags") / "sample"
+    write_sample(path, BLOCKS)
+    return path
+
+
+def test_layout_is_rosbag2_directory(sample):
+    assert sorted(p.name for p in sample.iterdir()) == ["metadata.yaml", "sample_0.mcap"]
+
+
+def test_metadata_yaml_carries_jazzy_fields_with_true_counts(sample):
+    info = yaml.safe_load((sample / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    assert info["version"] == 9
+    assert info["storage_identifier"] == "mcap"
+    assert info["ros_distro"] == "jazzy"
+    assert info["relative_file_paths"] == ["sample_0.mcap"]
+    counts = {
+        t["topic_metadata"]["name"]: t["message_count"] for t in info["topics_with_message_count"]
+    }
+    assert counts == {RIG_INFO: 1, SIGNALS: BLOCKS, ENCODERS: BLOCKS, CHATTER: 5}
+    assert info["message_count"] == 1 + 2 * BLOCKS + 5
+    assert info["files"][0]["message_count"] == info["message_count"]
+    assert info["starting_time"]["nanoseconds_since_epoch"] == T0
+    last = T0 + (BLOCKS - 1) * 50_000_000 + 2000
+    assert info["duration"]["nanoseconds"] == last - T0
+    for t in info["topics_with_message_count"]:
+        meta = t["topic_metadata"]
+        assert meta["serialization_format"] == "cdr"
+        assert meta["type_description_hash"] == installed().type_hash(meta["type"])
+        assert meta["offered_qos_profiles"][0]["history"] == "keep_last"
+    qos = {
+        t["topic_metadata"]["name"]: t["topic_metadata"]["offered_qos_profiles"][0]
+        for t in info["topics_with_message_count"]
+    }
+    assert qos[RIG_INFO]["durability"] == "transient_local"
+    assert qos[SIGNALS]["reliability"] == "best_effort"
+
+
+def test_mcap_records_follow_the_ros2_profile(sample):
+    from mcap.reader import make_reader
+
+    with (sample / "sample_0.mcap").open("rb") as f:
+        reader = make_reader(f)
+        assert reader.get_header().profile == "ros2"
+        summary = reader.get_summary()
+        assert {c.message_encoding for c in summary.channels.values()} == {"cdr"}
+        assert {s.encoding for s in summary.schemas.values()} == {"ros2msg"}
+        for ch in summary.channels.values():
+            assert set(ch.metadata) == {"offered_qos_profiles", "topic_type_hash"}
+            assert ch.metadata["topic_type_hash"].startswith("RIHS01_")
+        assert {c.compression for c in summary.chunk_indexes} == {"zstd"}
+        records = {m.name: m.metadata for m in reader.iter_metadata()}
+        assert "serialized_metadata" in records["rosbag2"]
+        closing = yaml.safe_load(records["rosbag2"]["serialized_metadata"])
+        assert closing["message_count"] == 1 + 2 * BLOCKS + 5
+        assert records[CONFIG_RECORD]["config_yaml"] == CONFIG_YAML
+
+
+def test_schema_holds_installed_msg_text_and_dependencies(sample):
+    from mcap.reader import make_reader
+
+    with (sample / "sample_0.mcap").open("rb") as f:
+        schemas = {s.name: s.data.decode() for s in make_reader(f).get_summary().schemas.values()}
+    text = schemas["planetary_rig_msgs/msg/RigInfo"]
+    own = installed().text("planetary_rig_msgs/msg/RigInfo")
+    assert text.startswith(own)  # comments included, as installed
+    for dep in (
+        "std_msgs/msg/Header",
+        "builtin_interfaces/msg/Time",
+        "planetary_rig_msgs/msg/StageInfo",
+        "planetary_rig_msgs/msg/TuningLawEntry",
+    ):
+        assert text.count(f"{SCHEMA_SEPARATOR}\nMSG: {dep}\n") == 1
+
+
+def test_our_reader_reads_back_equal(sample):
+    reader = BagReader(sample)
+    assert reader.warnings == []
+    assert not reader.damaged
+    assert reader.config == ("sample", CONFIG_YAML)
+    assert {t: i.message_count for t, i in reader.topics.items()} == {
+        RIG_INFO: 1,
+        SIGNALS: BLOCKS,
+        ENCODERS: BLOCKS,
+        CHATTER: 5,
+    }
+    signals = [SignalBlockData.from_message(reader.decode(m)) for m in reader.messages([SIGNALS])]
+    assert [b.sequence for b in signals] == list(range(BLOCKS))
+    for b in signals:
+        want = signal_block(b.sequence)
+        np.testing.assert_array_equal(b.data, want.data)
+        assert (b.stamp_ns, b.channel_names, b.units) == (
+            want.stamp_ns,
+            want.channel_names,
+            want.units,
+        )
+    encoders = [
+        EncoderBlockData.from_message(reader.decode(m)) for m in reader.messages([ENCODERS])
+    ]
+    for e in encoders:
+        want = encoder_block(e.sequence)
+        assert e.window_start_ticks == want.window_start_ticks
+        for got_shaft, want_shaft in zip(e.shafts, want.shafts, strict=True):
+            np.testing.assert_array_equal(got_shaft.edge_ticks, want_shaft.edge_ticks)
+            assert got_shaft.first_edge_index == want_shaft.first_edge_index
+    (info,) = [reader.decode(m) for m in reader.messages([RIG_INFO])]
+    assert info.stages[0].sun_teeth == 27
+    np.testing.assert_array_equal(info.stages[0].sun_planet_phases, [0.0, 0.75, 0.5, 0.25])
+    texts = [reader.decode(m).data for m in reader.messages([CHATTER])]
+    assert texts == [f"hello {i}" for i in range(5)]
+
+
+def test_messages_come_out_in_log_time_order(sample):
+    times = [m.log_time_ns for m in BagReader(sample).messages()]
+    assert times == sorted(times)
+
+
+def test_rosbags_anyreader_reads_back_equal(sample):
+    from rosbags.highlevel import AnyReader
+    from rosbags.typesys import Stores, get_typestore
+
+    # An empty default store: every type must come from the bag's own schemas.
+    with AnyReader([sample], default_typestore=get_typestore(Stores.EMPTY)) as reader:
+        assert reader.message_count == 1 + 2 * BLOCKS + 5
+        seqs = []
+        for conn, _, raw in reader.messages([c for c in reader.connections if c.topic == SIGNALS]):
+            msg = reader.deserialize(raw, conn.msgtype)
+            block = SignalBlockData.from_message(msg)
+            np.testing.assert_array_equal(block.data, signal_block(block.sequence).data)
+            seqs.append(block.sequence)
+        assert seqs == list(range(BLOCKS))
+        (conn,) = [c for c in reader.connections if c.topic == RIG_INFO]
+        assert conn.digest == installed().type_hash("planetary_rig_msgs/msg/RigInfo")
+
+
+def test_mcap_ros2_decoder_reads_back_equal(sample):
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+
+    seqs, strings = [], []
+    with (sample / "sample_0.mcap").open("rb") as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        for _, channel, _, msg in reader.iter_decoded_messages():
+            if channel.topic == SIGNALS:
+                data = np.asarray(msg.data, dtype=np.float32).reshape(3, msg.samples_per_channel)
+                np.testing.assert_array_equal(data, signal_block(msg.sequence).data)
+                seqs.append(msg.sequence)
+            elif channel.topic == CHATTER:
+                strings.append(msg.data)
+            elif channel.topic == ENCODERS:
+                assert (
+                    list(msg.shafts[0].edge_ticks)
+                    == encoder_block(msg.sequence).shafts[0].edge_ticks.tolist()
+                )
+    assert seqs == list(range(BLOCKS))
+    assert strings == [f"hello {i}" for i in range(5)]
+
+
+def test_reads_bare_mcap_file(sample):
+    reader = BagReader(sample / "sample_0.mcap")
+    assert reader.metadata is None
+    assert reader.topics[SIGNALS].message_count == BLOCKS
+    assert reader.config == ("sample", CONFIG_YAML)
+
+
+def test_reads_rosbag2_layout_bag_from_rosbags_writer(tmp_path):
+    from rosbags.rosbag2 import StoragePlugin, Writer
+    from rosbags.typesys import Stores, get_typestore
+
+    store = get_typestore(Stores.ROS2_JAZZY)
+    String = store.types["std_msgs/msg/String"]
+    path = tmp_path / "foreign"
+    with Writer(path, version=9, storage_plugin=StoragePlugin.MCAP) as writer:
+        conn = writer.add_connection("/chatter", "std_msgs/msg/String", typestore=store)
+        for i in range(7):
+            writer.write(
+                conn, T0 + i, store.serialize_cdr(String(data=f"m{i}"), "std_msgs/msg/String")
+            )
+    reader = BagReader(path)
+    assert reader.warnings == []
+    assert reader.metadata is not None and reader.metadata.message_count == 7
+    assert [reader.decode(m).data for m in reader.messages()] == [f"m{i}" for i in range(7)]
+    assert reader.config is None
+
+
+def test_unfinished_bag_is_read_up_to_its_last_complete_chunk(tmp_path):
+    path = tmp_path / "killed"
+    writer = BagWriter(path, chunk_size=64 * 1024)
+    writer.add_topic(SIGNALS, "planetary_rig_msgs/msg/SignalBlock")
+    for seq in range(30):
+        writer.write(SIGNALS, signal_block(seq).to_cdr(), T0 + seq)
+    writer.flush()
+    for seq in range(30, 33):  # still in the open chunk when the "process dies"
+        writer.write(SIGNALS, signal_block(seq).to_cdr(), T0 + seq)
+    # No close(): what a SIGKILL leaves (the OS has every write already).
+    reader = BagReader(path)
+    assert reader.damaged
+    assert any("no metadata.yaml" in w for w in reader.warnings)
+    got = [SignalBlockData.from_message(reader.decode(m)).sequence for m in reader.messages()]
+    assert got == list(range(30))
+    writer._stream.close()
+
+
+# -- errors -------------------------------------------------------------------------------
+
+
+def _tree_digest(path):
+    h = hashlib.sha256()
+    for p in sorted(path.rglob("*")):
+        h.update(str(p.relative_to(path)).encode())
+        if p.is_file():
+            h.update(p.read_bytes())
+    return h.hexdigest()
+
+
+def test_refuses_to_overwrite_existing_bag_and_leaves_it_untouched(sample):
+    before = _tree_digest(sample)
+    with pytest.raises(BagError, match="already exists"):
+        BagWriter(sample)
+    assert _tree_digest(sample) == before
+
+
+def test_refuses_to_overwrite_an_existing_file(tmp_path):
+    target = tmp_path / "notes.txt"
+    target.write_text("keep me")
+    with pytest.raises(BagError, match="already exists"):
+        BagWriter(target)
+    assert target.read_text() == "keep me"
+
+
+def test_unknown_type_is_a_clear_error(tmp_path):
+    with BagWriter(tmp_path / "b") as bag:
+        with pytest.raises(BagError, match=r"unknown message type 'nosuch_msgs/msg/Thing'"):
+            bag.add_topic("/x", "nosuch_msgs/msg/Thing")
+        with pytest.raises(BagError, match="expected 'pkg/msg/Type'"):
+            bag.add_topic("/x", "NotAType")
+        bag.add_topic("/y", "std_msgs/msg/String")
+        with pytest.raises(BagError, match="not declared"):
+            bag.write("/z", b"\x00\x01\x00\x00", T0)
+    assert BagReader(tmp_path / "b").topics["/y"].message_count == 0
+
+
+def test_block_data_length_mismatch_is_a_clear_error(tmp_path):
+    good = signal_block(0)
+    with pytest.raises(BagError, match=r"data shape \(2, 1280\) does not match 3 channels"):
+        SignalBlockData(**{**good.__dict__, "data": good.data[:2]})
+    msg = good.to_message()
+    msg.data = msg.data[:-1]
+    with pytest.raises(BagError, match=r"3839 samples in data, expected 3 channels x 1280 samples"):
+        SignalBlockData.from_message(msg)
+    with BagWriter(tmp_path / "b") as bag:
+        bag.add_topic(SIGNALS, "planetary_rig_msgs/msg/SignalBlock")
+        with pytest.raises(BagError, match="3839 samples in data"):
+            bag.write(SIGNALS, msg, T0)
+        bag.write(SIGNALS, good.to_message(), T0)
+    assert BagReader(tmp_path / "b").topics[SIGNALS].message_count == 1
+
+
+def test_message_of_wrong_type_is_refused(tmp_path):
+    with BagWriter(tmp_path / "b") as bag:
+        bag.add_topic(SIGNALS, "planetary_rig_msgs/msg/SignalBlock")
+        with pytest.raises(BagError, match="EncoderBlock"):
+            bag.write(SIGNALS, encoder_block(0).to_message(), T0)
+
+
+def test_reader_errors_name_the_path(tmp_path):
+    with pytest.raises(BagError, match="no such bag"):
+        BagReader(tmp_path / "missing")
+    (tmp_path / "empty").mkdir()
+    with pytest.raises(BagError, match=r"no metadata\.yaml and no \.mcap"):
+        BagReader(tmp_path / "empty")
+    junk = tmp_path / "junk.mcap"
+    junk.write_bytes(b"this is not an mcap file at all")
+    with pytest.raises(BagError, match="not an MCAP file"):
+        BagReader(junk)
