@@ -13,6 +13,18 @@ constraints="$here/requirements/constraints.txt"
 
 die() { echo "planetary_ros setup: $*" >&2; exit 2; }
 
+# Run a step's command with its (long) output in build/setup-STEP.log; on failure show the
+# log's tail and stop with one line naming the log.
+logged() {
+    local step=$1; shift
+    local log="$here/build/setup-$step.log"
+    mkdir -p "$here/build"
+    if ! "$@" >"$log" 2>&1; then
+        tail -n 30 "$log" >&2
+        die "$step failed; full log in $log"
+    fi
+}
+
 # A ROS 2 Jazzy install is "sourced" when its setup script has put it on AMENT_PREFIX_PATH.
 sourced_ros() { [[ "${ROS_DISTRO:-}" == "jazzy" && -n "${AMENT_PREFIX_PATH:-}" ]]; }
 
@@ -54,8 +66,9 @@ ros() {
         return
     fi
     [[ -x "$venv/bin/python" ]] || "$py" -m venv "$venv"
-    "$venv/bin/python" -m pip install -q --upgrade pip
-    "$venv/bin/python" -m pip install -q -c "$constraints" -r "$here/requirements/ros-jazzy.txt" numpy
+    echo "planetary_ros setup: installing ROS 2 Jazzy wheels into $venv (pinned)"
+    logged ros "$venv/bin/python" -m pip install -c "$constraints" \
+        -r "$here/requirements/ros-jazzy.txt" numpy
     "$venv/bin/python" "$here/tools/repair_ros_cmake.py" "$venv"
 }
 
@@ -67,26 +80,23 @@ msgs() {
     # A fresh build directory each time: rosidl's generated sources follow the .msg list, and
     # a stale cache from another interpreter or prefix is the usual cause of odd failures.
     rm -rf "$build"
-    local log="$here/build/planetary_rig_msgs.log"
-    mkdir -p "$here/build"
-    if ! { cmake -S "$here/msg_defs/planetary_rig_msgs" -B "$build" \
-              -DCMAKE_BUILD_TYPE=Release -DBUILD_TESTING=OFF \
-              -DCMAKE_INSTALL_PREFIX="$venv" -DCMAKE_PREFIX_PATH="$prefix_path" \
-              -DPython3_EXECUTABLE="$venv/bin/python" \
-           && cmake --build "$build" -j"$(nproc)" \
-           && cmake --install "$build"; } >"$log" 2>&1; then
-        tail -n 30 "$log" >&2
-        die "building planetary_rig_msgs failed; full log in $log"
-    fi
+    echo "planetary_ros setup: building planetary_rig_msgs"
+    logged msgs-configure cmake -S "$here/msg_defs/planetary_rig_msgs" -B "$build" \
+        -DCMAKE_BUILD_TYPE=Release -DBUILD_TESTING=OFF \
+        -DCMAKE_INSTALL_PREFIX="$venv" -DCMAKE_PREFIX_PATH="$prefix_path" \
+        -DPython3_EXECUTABLE="$venv/bin/python"
+    logged msgs-build cmake --build "$build" -j"$(nproc)"
+    logged msgs-install cmake --install "$build"
     echo "planetary_ros setup: planetary_rig_msgs built and installed into $venv"
 }
 
 project() {
     local venv=$1
+    echo "planetary_ros setup: installing planetary_ros (editable, with dev extras)"
     if sourced_ros; then
-        "$venv/bin/python" -m pip install -q -e "$here[dev]"
+        logged project "$venv/bin/python" -m pip install -e "$here[dev]"
     else
-        "$venv/bin/python" -m pip install -q -c "$constraints" -e "$here[dev]"
+        logged project "$venv/bin/python" -m pip install -c "$constraints" -e "$here[dev]"
     fi
 }
 

@@ -1,0 +1,68 @@
+"""planetary-rig: bag summaries, and bad input as one line with exit status 2."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from tests.bag_samples import SIGNALS, write_sample
+from tests.conftest import REPO
+
+
+def _cli(*args: str, timeout: float = 120) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "planetary_ros", *args],
+        capture_output=True,
+        text=True,
+        cwd=REPO,
+        timeout=timeout,
+    )
+
+
+def test_info_json_summarises_a_bag(tmp_path):
+    write_sample(tmp_path / "s", blocks=4)
+    result = _cli("info", str(tmp_path / "s"), "--json")
+    assert result.returncode == 0, result.stderr
+    info = json.loads(result.stdout)
+    counts = {t["name"]: t["message_count"] for t in info["topics"]}
+    assert counts[SIGNALS] == 4
+    assert info["config_name"] == "sample"
+    assert info["damaged"] is False
+
+
+@pytest.mark.parametrize(
+    ("args", "needle"),
+    [
+        (("info", "/nonexistent/bag"), "/nonexistent/bag: no such bag"),
+        (("info",), "the following arguments are required: bag"),
+        (("nosuchcommand",), "invalid choice: 'nosuchcommand'"),
+        (("run", "--duration", "-3"), "loopback duration -3.0 s: must be > 0"),
+        (("run", "--duration", "soon"), "invalid float value: 'soon'"),
+    ],
+)
+def test_bad_input_is_one_line_exit_2(args, needle):
+    result = _cli(*args)
+    assert result.returncode == 2
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1, result.stderr
+    assert needle in lines[0]
+    assert "Traceback" not in result.stderr
+
+
+def test_info_of_a_corrupt_file_names_it(tmp_path):
+    junk = tmp_path / "junk.mcap"
+    junk.write_bytes(b"\x00" * 64)
+    result = _cli("info", str(junk))
+    assert result.returncode == 2
+    assert f"{junk}: not an MCAP file" in result.stderr
+
+
+@pytest.mark.ros
+@pytest.mark.timeout(120)
+def test_run_streams_records_and_verifies_every_block(tmp_path):
+    result = _cli("run", "--duration", "2", "--out-dir", str(tmp_path), timeout=100)
+    assert result.returncode == 0, result.stderr
+    assert "published 20 blocks, recorded 20, missing 0, mismatched 0" in result.stdout
+    (bag,) = tmp_path.iterdir()
+    assert (bag / "metadata.yaml").is_file()
