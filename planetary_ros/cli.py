@@ -88,9 +88,91 @@ def _run(args: argparse.Namespace) -> int:
     return 0 if result.ok else 1
 
 
+def tuning_summary(config: str, harmonics: int) -> dict:
+    """Kinematics, mesh phases and the predicted law of a config, as ``tuning --json``."""
+    from planetary_ros.gears.config import load_config
+    from planetary_ros.gears.kinematics import kinematics
+    from planetary_ros.gears.phasing import law, stage_phasing
+
+    if harmonics < 1:
+        raise InputError(f"--harmonics {harmonics}: must be >= 1")
+    cfg = load_config(config)
+    kin = kinematics(cfg)
+    stages = []
+    for i, (stage, k) in enumerate(zip(cfg.stages, kin.stages, strict=True), start=1):
+        ph = stage_phasing(stage)
+        stages.append(
+            {
+                "stage": i,
+                "sun_teeth": stage.zs,
+                "ring_teeth": stage.zr,
+                "planet_teeth": stage.zp,
+                "planets": stage.planets,
+                "mesh_frequency_hz": k.mesh_hz,
+                "carrier_frequency_hz": k.carrier_hz,
+                "sun_speed_rpm": k.sun_hz * 60,
+                "carrier_speed_rpm": k.carrier_hz * 60,
+                "ring_speed_rpm": k.ring_hz * 60,
+                "planet_speed_rpm": k.planet_hz * 60,
+                "sun_torque_nm": k.sun_torque_nm,
+                "ring_torque_nm": k.ring_torque_nm,
+                "carrier_torque_nm": k.carrier_torque_nm,
+                "planet_angles_deg": [
+                    round(a * 180 / 3.141592653589793, 9) for a in ph.planet_angles_rad
+                ],
+                "sun_planet_phases": list(ph.sun_planet),
+                "ring_planet_phases": list(ph.ring_planet),
+                "sun_ring_phase": ph.sun_ring,
+            }
+        )
+    return {
+        "config": cfg.name,
+        "source": cfg.source,
+        "input_speed_rpm": kin.input_hz * 60,
+        "output_speed_rpm": kin.output_hz * 60,
+        "ratio": kin.ratio,
+        "input_torque_nm": kin.input_torque_nm,
+        "load_torque_nm": kin.output_torque_nm,
+        "stages": stages,
+        "law": [e.to_dict() for e in law(cfg, harmonics)],
+    }
+
+
+def _tuning(args: argparse.Namespace) -> int:
+    summary = tuning_summary(args.config, args.harmonics)
+    if args.json:
+        print(json.dumps(summary, indent=2))
+        return 0
+    print(
+        f"{summary['config']}: input {summary['input_speed_rpm']:.1f} rpm, output "
+        f"{summary['output_speed_rpm']:.2f} rpm (ratio {summary['ratio']:.4f}), input torque "
+        f"{summary['input_torque_nm']:.1f} N m, load {summary['load_torque_nm']:.1f} N m"
+    )
+    for st in summary["stages"]:
+        print(
+            f"stage {st['stage']}: Zs {st['sun_teeth']}, Zr {st['ring_teeth']}, Zp "
+            f"{st['planet_teeth']}, N {st['planets']}; mesh {st['mesh_frequency_hz']:.2f} Hz, "
+            f"carrier {st['carrier_frequency_hz']:.3f} Hz"
+        )
+        print("  gamma_sp " + " ".join(f"{g:.3g}" for g in st["sun_planet_phases"]))
+        print("  gamma_rp " + " ".join(f"{g:.3g}" for g in st["ring_planet_phases"]))
+        print(f"  gamma_rs {st['sun_ring_phase']:.4f}")
+    print("stage  l  k  translational  rotational")
+    for e in summary["law"]:
+        cls = f"{e['translational']:<13}  {e['rotational']}"
+        print(f"{e['stage']:>5} {e['harmonic']:>2} {e['k']:>2}  {cls}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="planetary-rig", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    p = sub.add_parser("tuning", help="kinematics, mesh phases and the predicted tuning law")
+    p.add_argument("config", help="bundled config (model1, model2, model3, rig) or a YAML path")
+    p.add_argument("--harmonics", type=int, default=5, help="harmonics 1..L (5)")
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.set_defaults(func=_tuning)
 
     p = sub.add_parser("info", help="summarise a bag (topics, types, counts, QoS)")
     p.add_argument("bag", help="bag directory or .mcap file")

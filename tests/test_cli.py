@@ -66,3 +66,33 @@ def test_run_streams_records_and_verifies_every_block(tmp_path):
     assert "published 20 blocks, recorded 20, missing 0, mismatched 0" in result.stdout
     (bag,) = tmp_path.iterdir()
     assert (bag / "metadata.yaml").is_file()
+
+
+def test_tuning_json_follows_the_design_contract():
+    result = _cli("tuning", "model3", "--json", "--harmonics", "6")
+    assert result.returncode == 0, result.stderr
+    out = json.loads(result.stdout)
+    assert out["law"][0] == {
+        "stage": 1,
+        "harmonic": 1,
+        "k": 3,
+        "translational": "TE",
+        "rotational": "RS",
+    }
+    assert len(out["law"]) == 12
+    assert [round(s["mesh_frequency_hz"] / 4 * 3, 1) for s in out["stages"]] == [666.3, 602.9]
+    assert out["stages"][0]["sun_planet_phases"] == [0.0, 0.75, 0.5, 0.25]
+    assert out["stages"][1]["ring_planet_phases"] == [0.0, 0.0, 0.0, 0.0]
+
+
+@pytest.mark.parametrize(
+    ("args", "needle"),
+    [
+        (("tuning", "nosuch"), "config 'nosuch': not a bundled config"),
+        (("tuning", "rig", "--harmonics", "0"), "--harmonics 0: must be >= 1"),
+    ],
+)
+def test_tuning_bad_input_is_one_line(args, needle):
+    result = _cli(*args)
+    assert result.returncode == 2
+    assert result.stderr.strip().splitlines() == [f"planetary-rig: error: {needle}"]

@@ -1,0 +1,151 @@
+"""Physical validation of a built config: every rule names the key and the value.
+
+The rules are what a gear designer checks before anything runs: the tooth-count identity
+Zr = Zs + 2 Zp (unless profile shift is given), assembly of N equally spaced planets
+((Zs + Zr)/N integer), planets clearing each other, positive masses, inertias and
+stiffnesses, contact ratios a spur mesh can have, non-negative backlash, and an operating
+point in range. Tooth-count rules live in :mod:`planetary_ros.gears.geometry`, so the CLI,
+the nodes and the analyser all use the same checks.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from planetary_ros.errors import InputError
+from planetary_ros.gears import geometry
+from planetary_ros.gears.config import GearConfig, Member, Mesh, Stage
+
+#: Operating ranges of the emulated rig.
+MAX_INPUT_SPEED_RPM = 10_000.0
+MAX_LOAD_TORQUE_NM = 20_000.0
+
+
+def _fail(cfg: GearConfig, key: str, value: Any, why: str) -> InputError:
+    return InputError(f"{cfg.source}: {key}: {value!r}: {why}")
+
+
+def _positive(cfg: GearConfig, key: str, value: float) -> None:
+    if not value > 0:
+        raise _fail(cfg, key, value, "must be > 0")
+
+
+def _non_negative(cfg: GearConfig, key: str, value: float) -> None:
+    if value < 0:
+        raise _fail(cfg, key, value, "must be >= 0")
+
+
+def _ratio(cfg: GearConfig, key: str, value: float) -> None:
+    if not 0 <= value < 1:
+        raise _fail(cfg, key, value, "a damping ratio must be in [0, 1)")
+
+
+def _member(cfg: GearConfig, key: str, m: Member, has_teeth: bool) -> None:
+    if has_teeth:
+        if m.teeth is None:
+            raise InputError(f"{cfg.source}: {key}.teeth: missing")
+        if m.teeth < 3:
+            raise _fail(cfg, f"{key}.teeth", m.teeth, "must be an integer >= 3")
+    elif m.teeth is not None:
+        raise _fail(cfg, f"{key}.teeth", m.teeth, "a carrier has no teeth")
+    _positive(cfg, f"{key}.mass_kg", m.mass_kg)
+    _positive(cfg, f"{key}.inertia_kg_m2", m.inertia_kg_m2)
+    _positive(cfg, f"{key}.bearing_stiffness_n_per_m", m.bearing_stiffness_n_per_m)
+    _non_negative(cfg, f"{key}.torsional_stiffness_nm_per_rad", m.torsional_stiffness_nm_per_rad)
+
+
+def _mesh(cfg: GearConfig, key: str, m: Mesh) -> None:
+    _positive(cfg, f"{key}.stiffness_mean_n_per_m", m.stiffness_mean_n_per_m)
+    _non_negative(cfg, f"{key}.stiffness_peak_to_peak_n_per_m", m.stiffness_peak_to_peak_n_per_m)
+    if not 1 < m.contact_ratio < 2:
+        raise _fail(cfg, f"{key}.contact_ratio", m.contact_ratio, "a spur mesh has 1 < eps < 2")
+    k_min = m.stiffness_mean_n_per_m - (m.contact_ratio - 1) * m.stiffness_peak_to_peak_n_per_m
+    if not k_min > 0:
+        raise _fail(
+            cfg,
+            f"{key}.stiffness_peak_to_peak_n_per_m",
+            m.stiffness_peak_to_peak_n_per_m,
+            f"single-contact stiffness mean - (eps - 1) * p2p = {k_min:.3g} N/m must be > 0",
+        )
+    _ratio(cfg, f"{key}.damping_ratio", m.damping_ratio)
+    _non_negative(cfg, f"{key}.half_backlash_m", m.half_backlash_m)
+
+
+def _stage(cfg: GearConfig, i: int, s: Stage) -> None:
+    key = f"stages[{i}]"
+    if s.planets < 2:
+        raise _fail(cfg, f"{key}.planets", s.planets, "must be an integer >= 2")
+    _positive(cfg, f"{key}.module_m", s.module_m)
+    if not 0 < s.pressure_angle_deg < 45:
+        raise _fail(cfg, f"{key}.pressure_angle_deg", s.pressure_angle_deg, "must be in (0, 45)")
+    _positive(cfg, f"{key}.face_width_m", s.face_width_m)
+    for name in ("sun", "ring", "planet"):
+        _member(cfg, f"{key}.{name}", getattr(s, name), True)
+    _member(cfg, f"{key}.carrier", s.carrier, False)
+    _mesh(cfg, f"{key}.sun_mesh", s.sun_mesh)
+    _mesh(cfg, f"{key}.ring_mesh", s.ring_mesh)
+    _ratio(cfg, f"{key}.bearing_damping_ratio", s.bearing_damping_ratio)
+    for problem in geometry.tooth_count_problems(
+        s.zs,
+        s.zr,
+        s.zp,
+        s.planets,
+        shifted=any((s.profile_shift.sun, s.profile_shift.planet, s.profile_shift.ring)),
+        planet_shift=s.profile_shift.planet,
+    ):
+        raise _fail(cfg, f"{key}.{problem.key}", problem.value, problem.why)
+    # Supports: only the held ring 1 is tied to the housing in torsion.
+    for name in ("sun", "carrier", "planet") + (("ring",) if i > 0 else ()):
+        value = getattr(s, name).torsional_stiffness_nm_per_rad
+        if value != 0:
+            raise _fail(
+                cfg,
+                f"{key}.{name}.torsional_stiffness_nm_per_rad",
+                value,
+                "only the held ring of stage 1 has a torsional support; must be 0",
+            )
+    if i == 0:
+        _positive(
+            cfg, f"{key}.ring.torsional_stiffness_nm_per_rad", s.ring.torsional_stiffness_nm_per_rad
+        )
+
+
+def validate(cfg: GearConfig) -> None:
+    """Raise the first violated rule as an InputError naming key and value."""
+    if not 1 <= len(cfg.stages) <= 2:
+        raise _fail(cfg, "stages", f"{len(cfg.stages)} stages", "one or two stages are supported")
+    for i, stage in enumerate(cfg.stages):
+        _stage(cfg, i, stage)
+    if len(cfg.stages) == 2 and cfg.shafts is None:
+        raise InputError(f"{cfg.source}: shafts: missing (two stages need both shafts)")
+    if len(cfg.stages) == 1 and cfg.shafts is not None:
+        raise _fail(cfg, "shafts", "given", "a one-stage config has no connecting shafts")
+    if cfg.shafts is not None:
+        for name in ("sun1_sun2", "carrier1_ring2"):
+            shaft = getattr(cfg.shafts, name)
+            key = f"shafts.{name}"
+            _positive(
+                cfg, f"{key}.torsional_stiffness_nm_per_rad", shaft.torsional_stiffness_nm_per_rad
+            )
+            _positive(cfg, f"{key}.bending_stiffness_n_per_m", shaft.bending_stiffness_n_per_m)
+            _non_negative(
+                cfg, f"{key}.torsional_damping_nms_per_rad", shaft.torsional_damping_nms_per_rad
+            )
+            _non_negative(cfg, f"{key}.bending_damping_ns_per_m", shaft.bending_damping_ns_per_m)
+    op = cfg.operating
+    if not 0 < op.input_speed_rpm <= MAX_INPUT_SPEED_RPM:
+        raise _fail(
+            cfg,
+            "operating.input_speed_rpm",
+            op.input_speed_rpm,
+            f"must be in (0, {MAX_INPUT_SPEED_RPM:g}] rpm",
+        )
+    if not 0 <= op.load_torque_nm <= MAX_LOAD_TORQUE_NM:
+        raise _fail(
+            cfg,
+            "operating.load_torque_nm",
+            op.load_torque_nm,
+            f"must be in [0, {MAX_LOAD_TORQUE_NM:g}] N m",
+        )
+    _positive(cfg, "drive.stiffness_nm_per_rad", cfg.drive.stiffness_nm_per_rad)
+    _non_negative(cfg, "drive.damping_nms_per_rad", cfg.drive.damping_nms_per_rad)
