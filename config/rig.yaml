@@ -21,6 +21,8 @@
 #   hollow drum, five times stiffer. Damping: 2 zeta sqrt(k m_eq) with zeta = 0.02.
 # - drive: the motor's speed loop as a spring-damper to the set-speed reference angle,
 #   5e3 N m/rad and 50 N m s/rad (a loop of a few Hz, far below the mesh frequencies).
+# - load: a dynamometer rotor of 0.5 kg m^2 behind a torque-sensing shaft of 5e4 N m/rad
+#   (a 50 Hz load mode), damping 20 N m s/rad; it carries the constant load torque.
 name: rig
 description: Two-stage planetary test rig of the seed, Table 9 (model 3 tooth counts)
 stages:
@@ -84,3 +86,7 @@ operating:
 drive:
   stiffness_nm_per_rad: 5.0e3
   damping_nms_per_rad: 50.0
+load:
+  inertia_kg_m2: 0.5
+  shaft_stiffness_nm_per_rad: 5.0e4
+  shaft_damping_nms_per_rad: 20.0

@@ -179,6 +179,22 @@ class Drive:
 
 
 @dataclass(frozen=True)
+class Load:
+    """The load dynamometer: a constant torque (``operating.load_torque_nm``) on its rotor,
+    which turns with the output carrier through the torque-sensing load shaft.
+
+    Attributes:
+        inertia_kg_m2: dynamometer rotor inertia [kg m^2].
+        shaft_stiffness_nm_per_rad, shaft_damping_nms_per_rad: the load shaft [N m/rad],
+            [N m s/rad]; the output torque sensor reads its torque.
+    """
+
+    inertia_kg_m2: float
+    shaft_stiffness_nm_per_rad: float
+    shaft_damping_nms_per_rad: float
+
+
+@dataclass(frozen=True)
 class GearConfig:
     """A whole gear set and its operating point."""
 
@@ -186,6 +202,7 @@ class GearConfig:
     stages: tuple[Stage, ...]
     operating: Operating
     drive: Drive
+    load: Load
     shafts: Shafts | None = None
     description: str = ""
     source: str = ""

@@ -149,3 +149,6 @@ def validate(cfg: GearConfig) -> None:
         )
     _positive(cfg, "drive.stiffness_nm_per_rad", cfg.drive.stiffness_nm_per_rad)
     _non_negative(cfg, "drive.damping_nms_per_rad", cfg.drive.damping_nms_per_rad)
+    _positive(cfg, "load.inertia_kg_m2", cfg.load.inertia_kg_m2)
+    _positive(cfg, "load.shaft_stiffness_nm_per_rad", cfg.load.shaft_stiffness_nm_per_rad)
+    _non_negative(cfg, "load.shaft_damping_nms_per_rad", cfg.load.shaft_damping_nms_per_rad)

@@ -1,0 +1,325 @@
+"""The compiled equations of motion: generalized forces and a fixed-step RK4 over a block.
+
+Everything per step runs inside one numba function: the mesh forces (Eqs. 9-13 with the
+time-varying stiffness of :mod:`.stiffness`), the planet bearings on their carrier pins,
+the supports, shafts (Eqs. 22, 23), drive and load, and the probes that sensors are built
+from. The mass matrix is diagonal (all coordinates in the fixed frame, :mod:`.model`), so
+accelerations are forces divided by masses: no solve per step.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from planetary_ros.gears.model import (
+    B_C,
+    B_CARRIER,
+    B_COS_PSI0,
+    B_K,
+    B_MASS,
+    B_OMEGA,
+    B_PLANET,
+    B_RADIUS,
+    B_SIN_PSI0,
+    M_BACKLASH,
+    M_BEARING,
+    M_CENTRAL,
+    M_COS_ALPHA,
+    M_DAMP,
+    M_EPS,
+    M_FREQUENCY,
+    M_KMEAN,
+    M_KPP,
+    M_OMEGA,
+    M_PHASE,
+    M_PLANET,
+    M_RB_CENTRAL,
+    M_RB_PLANET,
+    M_SIGN_PLANET,
+    M_SIN_ALPHA,
+    S_A,
+    S_B,
+    S_C,
+    S_K,
+)
+
+
+@njit(cache=True, inline="always")
+def mesh_stiffness(
+    t: float, kmean: float, kpp: float, eps: float, frequency: float, phase: float
+) -> float:
+    """Rectangular single/double-contact stiffness of one mesh at time t [N/m].
+
+    The cycle starts when a new tooth pair enters (double contact for the first eps - 1 of
+    the mesh period), delayed by the mesh's phase: k_n(t) = k(t - gamma_n T_m).
+    """
+    x = t * frequency - phase
+    x -= math.floor(x)
+    kmin = kmean - (eps - 1.0) * kpp
+    if x < eps - 1.0:
+        return kmin + kpp
+    return kmin
+
+
+@njit(cache=True, fastmath=True)
+def forces(
+    t: float,
+    q: np.ndarray,
+    v: np.ndarray,
+    meshes: np.ndarray,
+    bearings: np.ndarray,
+    springs: np.ndarray,
+    force_dof: np.ndarray,
+    force_value: np.ndarray,
+    mean_only: bool,
+    out: np.ndarray,
+    mesh_load: np.ndarray,
+    mesh_deflection: np.ndarray,
+    pcos: np.ndarray,
+    psin: np.ndarray,
+) -> None:
+    """Generalized forces at (t, q, v) into ``out``; each mesh's force and deflection L
+    into ``mesh_load`` and ``mesh_deflection``.
+
+    ``mean_only`` gives the static problem: mean mesh stiffness, every mesh on its loaded
+    flank (no dead zone), which is linear in (q, v). ``pcos`` and ``psin`` are work arrays,
+    one slot per planet (passed in: no allocation per call).
+    """
+    out[:] = 0.0
+    for j in range(force_dof.size):
+        out[force_dof[j]] += force_value[j]
+    # Two-point springs and dampers (supports to ground when b < 0).
+    for j in range(springs.shape[0]):
+        a = int(springs[j, S_A])
+        b = int(springs[j, S_B])
+        if b >= 0:
+            f = springs[j, S_K] * (q[a] - q[b]) + springs[j, S_C] * (v[a] - v[b])
+            out[a] -= f
+            out[b] += f
+        else:
+            out[a] -= springs[j, S_K] * q[a] + springs[j, S_C] * v[a]
+    # Planet angles psi_n(t) = psi_n + Omega t: the carrier's turn, one sine and cosine per
+    # distinct carrier speed (planets of a stage share it), rotates each planet's psi_n.
+    nb = bearings.shape[0]
+    # (A flag, not NaN, marks "none yet": fastmath assumes no NaNs.)
+    have = False
+    last_om = 0.0
+    co, so = 1.0, 0.0
+    for j in range(nb):
+        om = bearings[j, B_OMEGA]
+        if not have or om != last_om:
+            have = True
+            co = math.cos(om * t)
+            so = math.sin(om * t)
+            last_om = om
+        c0 = bearings[j, B_COS_PSI0]
+        s0 = bearings[j, B_SIN_PSI0]
+        pcos[j] = c0 * co - s0 * so
+        psin[j] = s0 * co + c0 * so
+    # Planet bearings on the carrier pins, and the planets' centripetal load.
+    for j in range(nb):
+        p = int(bearings[j, B_PLANET])
+        c = int(bearings[j, B_CARRIER])
+        r = bearings[j, B_RADIUS]
+        om = bearings[j, B_OMEGA]
+        cp = pcos[j]
+        sp = psin[j]
+        # Pin displacement: carrier translation plus its rotation times the pin radius.
+        rx = q[c] - r * q[c + 2] * sp - q[p]
+        ry = q[c + 1] + r * q[c + 2] * cp - q[p + 1]
+        drx = v[c] - r * v[c + 2] * sp - r * q[c + 2] * om * cp - v[p]
+        dry = v[c + 1] + r * v[c + 2] * cp - r * q[c + 2] * om * sp - v[p + 1]
+        # The damper acts on the relative velocity seen in the rotating pin frame.
+        drx += om * ry
+        dry -= om * rx
+        fx = bearings[j, B_K] * rx + bearings[j, B_C] * drx
+        fy = bearings[j, B_K] * ry + bearings[j, B_C] * dry
+        out[p] += fx
+        out[p + 1] += fy
+        out[c] -= fx
+        out[c + 1] -= fy
+        out[c + 2] -= r * (-sp * fx + cp * fy)
+        centripetal = bearings[j, B_MASS] * r * om * om
+        out[p] += centripetal * cp
+        out[p + 1] += centripetal * sp
+    # Meshes (Eqs. 9-13); the line of action is the planet angle turned by -+alpha.
+    for j in range(meshes.shape[0]):
+        c = int(meshes[j, M_CENTRAL])
+        p = int(meshes[j, M_PLANET])
+        k = int(meshes[j, M_BEARING])
+        om = meshes[j, M_OMEGA]
+        ca_ = meshes[j, M_COS_ALPHA]
+        sa_ = meshes[j, M_SIN_ALPHA]
+        cos_ang = pcos[k] * ca_ - psin[k] * sa_
+        sin_ang = psin[k] * ca_ + pcos[k] * sa_
+        dx, dy = -sin_ang, cos_ang
+        ddx, ddy = -om * dy, om * dx  # d/dt of the turning line of action
+        rbc = meshes[j, M_RB_CENTRAL]
+        rbp = meshes[j, M_SIGN_PLANET] * meshes[j, M_RB_PLANET]
+        ux = q[c] - q[p]
+        uy = q[c + 1] - q[p + 1]
+        deflection = dx * ux + dy * uy + rbc * q[c + 2] + rbp * q[p + 2]
+        rate = (
+            dx * (v[c] - v[p])
+            + dy * (v[c + 1] - v[p + 1])
+            + ddx * ux
+            + ddy * uy
+            + rbc * v[c + 2]
+            + rbp * v[p + 2]
+        )
+        b = meshes[j, M_BACKLASH]
+        damp = meshes[j, M_DAMP]
+        if mean_only:
+            # The static problem: mean stiffness on the loaded flank, no dead zone.
+            f = meshes[j, M_KMEAN] * (deflection - b) + damp * rate
+        elif deflection > b or deflection < -b:
+            kt = mesh_stiffness(
+                t,
+                meshes[j, M_KMEAN],
+                meshes[j, M_KPP],
+                meshes[j, M_EPS],
+                meshes[j, M_FREQUENCY],
+                meshes[j, M_PHASE],
+            )
+            f = kt * (deflection - b if deflection > b else deflection + b) + damp * rate
+        else:
+            f = 0.0
+        mesh_load[j] = f
+        mesh_deflection[j] = deflection
+        out[c] -= f * dx
+        out[c + 1] -= f * dy
+        out[c + 2] -= f * rbc
+        out[p] += f * dx
+        out[p + 1] += f * dy
+        out[p + 2] -= f * rbp
+
+
+@njit(cache=True, fastmath=True)
+def rk4_block(
+    t0: float,
+    h: float,
+    steps: int,
+    q: np.ndarray,
+    v: np.ndarray,
+    inv_mass: np.ndarray,
+    meshes: np.ndarray,
+    bearings: np.ndarray,
+    springs: np.ndarray,
+    force_dof: np.ndarray,
+    force_value: np.ndarray,
+    probe_idx: np.ndarray,
+    probe_dof: np.ndarray,
+    probe_cq: np.ndarray,
+    probe_cv: np.ndarray,
+    probe_const: np.ndarray,
+    probes: np.ndarray,
+    in_contact: np.ndarray,
+    contact_losses: np.ndarray,
+) -> None:
+    """Advance (q, v) in place by ``steps`` RK4 steps of ``h`` from ``t0``.
+
+    After each step, probe k = const_k + sum of cq * q[dof] + cv * v[dof] over its terms
+    goes to ``probes[k, step]``. A mesh found out of contact (|L| <= b) at the start of a
+    step after being in contact increments its ``contact_losses`` count.
+    """
+    n = q.size
+    f = np.empty(n)
+    load = np.empty(meshes.shape[0])
+    defl = np.empty(meshes.shape[0])
+    pc = np.empty(bearings.shape[0])
+    ps = np.empty(bearings.shape[0])
+    k1q = np.empty(n)
+    k1v = np.empty(n)
+    k2q = np.empty(n)
+    k2v = np.empty(n)
+    k3q = np.empty(n)
+    k3v = np.empty(n)
+    k4v = np.empty(n)
+    qt = np.empty(n)
+    vt = np.empty(n)
+    for s in range(steps):
+        t = t0 + s * h
+        forces(
+            t, q, v, meshes, bearings, springs, force_dof, force_value, False, f, load, defl, pc, ps
+        )
+        for j in range(meshes.shape[0]):
+            now = abs(defl[j]) > meshes[j, M_BACKLASH]
+            if in_contact[j] and not now:
+                contact_losses[j] += 1
+            in_contact[j] = now
+        for i in range(n):
+            k1q[i] = v[i]
+            k1v[i] = f[i] * inv_mass[i]
+            qt[i] = q[i] + 0.5 * h * k1q[i]
+            vt[i] = v[i] + 0.5 * h * k1v[i]
+        forces(
+            t + 0.5 * h,
+            qt,
+            vt,
+            meshes,
+            bearings,
+            springs,
+            force_dof,
+            force_value,
+            False,
+            f,
+            load,
+            defl,
+            pc,
+            ps,
+        )
+        for i in range(n):
+            k2q[i] = vt[i]
+            k2v[i] = f[i] * inv_mass[i]
+            qt[i] = q[i] + 0.5 * h * k2q[i]
+            vt[i] = v[i] + 0.5 * h * k2v[i]
+        forces(
+            t + 0.5 * h,
+            qt,
+            vt,
+            meshes,
+            bearings,
+            springs,
+            force_dof,
+            force_value,
+            False,
+            f,
+            load,
+            defl,
+            pc,
+            ps,
+        )
+        for i in range(n):
+            k3q[i] = vt[i]
+            k3v[i] = f[i] * inv_mass[i]
+            qt[i] = q[i] + h * k3q[i]
+            vt[i] = v[i] + h * k3v[i]
+        forces(
+            t + h,
+            qt,
+            vt,
+            meshes,
+            bearings,
+            springs,
+            force_dof,
+            force_value,
+            False,
+            f,
+            load,
+            defl,
+            pc,
+            ps,
+        )
+        for i in range(n):
+            k4v[i] = f[i] * inv_mass[i]
+            q[i] += h / 6.0 * (k1q[i] + 2.0 * k2q[i] + 2.0 * k3q[i] + vt[i])
+            v[i] += h / 6.0 * (k1v[i] + 2.0 * k2v[i] + 2.0 * k3v[i] + k4v[i])
+        # Probes and contact bookkeeping at the end of the step.
+        for k in range(probes.shape[0]):
+            probes[k, s] = probe_const[k]
+        for j in range(probe_idx.size):
+            d = probe_dof[j]
+            probes[probe_idx[j], s] += probe_cq[j] * q[d] + probe_cv[j] * v[d]

@@ -1,0 +1,122 @@
+"""Static equilibrium under load: the starting state of every run.
+
+The backlash dead zone is over 100 times wider than the working deflection (0.18 mm
+against ~1 um, ../shared/notes/model-pitfalls.md), so a run started at rest would fly
+through the backlash and ring for seconds. Instead the run starts where every loaded mesh
+sits at L = b + F/k: the solve of F(q) = 0 on the mean-stiffness model at t = 0 with every
+mesh on its loaded flank, which is linear in q, and with the planets' steady rotation
+(their fixed-frame deflection turns with the carrier).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from planetary_ros.gears.dynamics import forces
+from planetary_ros.gears.model import (
+    B_OMEGA,
+    B_PLANET,
+    M_ALPHA,
+    M_BACKLASH,
+    M_CENTRAL,
+    M_OMEGA,
+    M_PLANET,
+    M_PSI0,
+    M_RB_CENTRAL,
+    M_RB_PLANET,
+    M_SIGN_ALPHA,
+    M_SIGN_PLANET,
+    Model,
+)
+
+
+@dataclass(frozen=True)
+class Equilibrium:
+    """The starting state and what it says about the meshes.
+
+    Attributes:
+        q, v: displacements and velocities.
+        mesh_deflection_m: L of every mesh [m] (b + F/k when loaded).
+        mesh_force_n: static force of every mesh [N].
+    """
+
+    q: np.ndarray
+    v: np.ndarray
+    mesh_deflection_m: np.ndarray
+    mesh_force_n: np.ndarray
+
+
+def _residual(model: Model, q: np.ndarray, v: np.ndarray, load: np.ndarray) -> np.ndarray:
+    out = np.empty(model.n)
+    forces(
+        0.0,
+        q,
+        v,
+        model.meshes,
+        model.bearings,
+        model.springs,
+        model.force_dof,
+        model.force_value,
+        True,
+        out,
+        load,
+        np.empty(load.size),
+        np.empty(model.bearings.shape[0]),
+        np.empty(model.bearings.shape[0]),
+    )
+    return out
+
+
+def steady_velocity(model: Model, q: np.ndarray) -> np.ndarray:
+    """Velocities of the steady state: the planets' deflections turn with their carrier."""
+    v = np.zeros(model.n)
+    for row in model.bearings:
+        p = int(row[B_PLANET])
+        om = row[B_OMEGA]
+        v[p] = -om * q[p + 1]
+        v[p + 1] = om * q[p]
+    return v
+
+
+def mesh_deflections(model: Model, q: np.ndarray, t: float = 0.0) -> np.ndarray:
+    """L of every mesh at time t [m] (the same projection as the compiled RHS)."""
+    m = model.meshes
+    c = m[:, M_CENTRAL].astype(int)
+    p = m[:, M_PLANET].astype(int)
+    ang = m[:, M_PSI0] + m[:, M_OMEGA] * t + m[:, M_SIGN_ALPHA] * m[:, M_ALPHA]
+    return (
+        -np.sin(ang) * (q[c] - q[p])
+        + np.cos(ang) * (q[c + 1] - q[p + 1])
+        + m[:, M_RB_CENTRAL] * q[c + 2]
+        + m[:, M_SIGN_PLANET] * m[:, M_RB_PLANET] * q[p + 2]
+    )
+
+
+def static_equilibrium(model: Model) -> Equilibrium:
+    """The loaded static state at t = 0.
+
+    Raises:
+        RuntimeError: a mesh would be unloaded at equilibrium (the loaded-flank assumption
+            fails; a model error, not bad input).
+    """
+    n = model.n
+    load = np.empty(model.meshes.shape[0])
+    q = np.zeros(n)
+    # Linear in (q, v(q)): one Newton step is exact; a second cleans rounding.
+    for _ in range(2):
+        r = _residual(model, q, steady_velocity(model, q), load)
+        jac = np.empty((n, n))
+        scale = 1e-6
+        for k in range(n):
+            dq = q.copy()
+            dq[k] += scale
+            jac[:, k] = (_residual(model, dq, steady_velocity(model, dq), load) - r) / scale
+        q = q - np.linalg.solve(jac, r)
+    v = steady_velocity(model, q)
+    _residual(model, q, v, load)
+    deflection = mesh_deflections(model, q)
+    if np.any(deflection <= model.meshes[:, M_BACKLASH]):
+        raise RuntimeError("static equilibrium leaves a mesh inside its backlash")
+    return Equilibrium(q, v, deflection, load.copy())

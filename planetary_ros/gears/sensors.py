@@ -1,0 +1,166 @@
+"""The rig's virtual sensors (seed Figs. 13-14): what each channel measures and how.
+
+- Accelerometers on the bearing seats of both suns and of the output carrier, x and y in
+  the fixed frame. Housing model: each seat is a mass-spring-damper per axis (mass
+  ``housing_mass_kg``, natural frequency ``housing_frequency_hz``, damping ratio
+  ``housing_damping_ratio``) driven by the force the member's bearing transmits,
+  k_b u + c_b du/dt; the sensor reads the seat's acceleration. The seat does not feed back
+  on the gears (the housing is far heavier than the bearing forces can move).
+- Encoders on the input (sun 1) and output (last carrier) shafts: edge timestamps of a
+  ``lines``-line encoder with ``edges_per_line`` edges per line, quantised to a
+  ``counter_clock_hz`` counter (the time-interval method of real rigs).
+- Input torque: the motor's torque on the input shaft. Output torque: the load shaft's.
+- Reference channels: every central member's x, y and theta, straight from the model.
+
+Every sampled channel is low-pass filtered at the model's internal rate (8th-order
+Butterworth at 0.4 of the output rate, state carried across blocks) and then decimated:
+the state is never sampled directly.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import signal
+
+from planetary_ros.errors import InputError
+
+
+@dataclass(frozen=True)
+class SensorConfig:
+    """Sensor and DAQ settings.
+
+    Attributes:
+        sample_rate_hz: DAQ output rate [Hz].
+        substeps: integrator steps per output sample [-] (internal rate = substeps x rate).
+        encoder_lines: encoder lines per revolution [-].
+        edges_per_line: 4 = quadrature x4 decoding [-].
+        counter_clock_hz: edge timestamp counter [Hz].
+        housing_mass_kg, housing_frequency_hz, housing_damping_ratio: bearing-seat model.
+        anti_alias_fraction: filter corner as a fraction of the output rate [-].
+    """
+
+    sample_rate_hz: float = 25600.0
+    substeps: int = 2
+    encoder_lines: int = 1024
+    edges_per_line: int = 4
+    counter_clock_hz: float = 80e6
+    housing_mass_kg: float = 15.0
+    housing_frequency_hz: float = 6000.0
+    housing_damping_ratio: float = 0.05
+    anti_alias_fraction: float = 0.4
+
+    def __post_init__(self) -> None:
+        if not self.sample_rate_hz > 0:
+            raise InputError(f"sample_rate_hz {self.sample_rate_hz}: must be > 0")
+        if self.substeps < 1:
+            raise InputError(f"substeps {self.substeps}: must be >= 1")
+        if self.encoder_lines < 1:
+            raise InputError(f"encoder_lines {self.encoder_lines}: must be >= 1")
+        if self.edges_per_line not in (1, 2, 4):
+            raise InputError(f"edges_per_line {self.edges_per_line}: must be 1, 2 or 4")
+        if not self.counter_clock_hz > 0:
+            raise InputError(f"counter_clock_hz {self.counter_clock_hz}: must be > 0")
+        if not 0 < self.anti_alias_fraction < 0.5:
+            raise InputError(f"anti_alias_fraction {self.anti_alias_fraction}: must be in (0, 0.5)")
+
+    @property
+    def internal_rate_hz(self) -> float:
+        return self.sample_rate_hz * self.substeps
+
+
+@dataclass(frozen=True)
+class Channel:
+    """One sampled output channel."""
+
+    name: str
+    unit: str
+    quantity: str
+
+
+def anti_alias_sos(cfg: SensorConfig) -> np.ndarray:
+    """The decimation filter at the internal rate (identity when substeps == 1)."""
+    if cfg.substeps == 1:
+        return np.array([[1.0, 0.0, 0.0, 1.0, 0.0, 0.0]])
+    return signal.butter(
+        8, cfg.anti_alias_fraction * cfg.sample_rate_hz, fs=cfg.internal_rate_hz, output="sos"
+    )
+
+
+def housing_sos(cfg: SensorConfig) -> np.ndarray:
+    """Seat acceleration per transmitted force, H(s) = s^2 / (m s^2 + c s + k), discretised
+    by the bilinear transform prewarped at the seat's natural frequency."""
+    wn = 2 * math.pi * cfg.housing_frequency_hz
+    m = cfg.housing_mass_kg
+    b, a = [1.0 / m, 0.0, 0.0], [1.0, 2 * cfg.housing_damping_ratio * wn, wn * wn]
+    # Bilinear with s = K (z - 1)/(z + 1), K = wn / tan(wn / 2 fs), i.e. fs' = K / 2.
+    warped_fs = wn / math.tan(wn / (2 * cfg.internal_rate_hz)) / 2
+    bz, az = signal.bilinear(b, a, fs=warped_fs)
+    return signal.tf2sos(bz, az)
+
+
+class StreamFilter:
+    """A cascade of second-order sections over many channels, its state kept between calls."""
+
+    def __init__(self, sos: np.ndarray, channels: int) -> None:
+        self.sos = np.asarray(sos, dtype=np.float64)
+        self.zi = np.zeros((self.sos.shape[0], channels, 2))
+
+    def __call__(self, x: np.ndarray) -> np.ndarray:
+        """Filter ``x`` of shape (channels, samples)."""
+        y, self.zi = signal.sosfilt(self.sos, x, axis=1, zi=self.zi)
+        return y
+
+
+@dataclass
+class EncoderEdges:
+    """Edges of one shaft encoder within a block."""
+
+    shaft: str
+    first_edge_index: int
+    ticks: np.ndarray  # uint64 counter values
+
+
+class EncoderModel:
+    """Edge times of a shaft from its absolute angle at the internal rate.
+
+    The shaft's absolute angle is its nominal turn plus the model's vibration angle. Edge
+    n sits at angle n * pitch; its time is found by linear interpolation between internal
+    samples (the error, about theta'' dt^2 / 8, is orders below the counter's quantisation)
+    and quantised to the counter clock.
+    """
+
+    def __init__(self, shaft: str, speed_hz: float, cfg: SensorConfig) -> None:
+        self.shaft = shaft
+        self.omega = 2 * math.pi * speed_hz
+        self.pitch = 2 * math.pi / (cfg.encoder_lines * cfg.edges_per_line)
+        self.clock = cfg.counter_clock_hz
+        self._last_t: float | None = None
+        self._last_angle = 0.0
+        self._next_edge: int | None = None
+
+    def edges(self, t: np.ndarray, vibration_rad: np.ndarray) -> EncoderEdges:
+        """Edges between the previous call's last sample and ``t[-1]``."""
+        angle = self.omega * t + vibration_rad
+        if self._last_t is not None:
+            t = np.concatenate(([self._last_t], t))
+            angle = np.concatenate(([self._last_angle], angle))
+        if self._next_edge is None:
+            self._next_edge = math.ceil(angle[0] / self.pitch)
+        last = math.floor(angle[-1] / self.pitch)
+        first = self._next_edge
+        if last < first:
+            ticks = np.zeros(0, dtype=np.uint64)
+        else:
+            targets = np.arange(first, last + 1, dtype=np.float64) * self.pitch
+            i = np.clip(np.searchsorted(angle, targets, side="left"), 1, angle.size - 1)
+            a0, a1 = angle[i - 1], angle[i]
+            frac = (targets - a0) / (a1 - a0)
+            times = t[i - 1] + frac * (t[i] - t[i - 1])
+            ticks = np.round(times * self.clock).astype(np.uint64)
+            self._next_edge = last + 1
+        self._last_t = float(t[-1])
+        self._last_angle = float(angle[-1])
+        return EncoderEdges(self.shaft, first, ticks)
