@@ -17,9 +17,9 @@ stages:
     planet: {teeth: 19}
     sun_mesh:
       stiffness_mean_n_per_m: 4.42e8
-      stiffness_peak_to_peak_n_per_m: 3.01e8
+      stiffness_peak_to_peak_n_per_m: 2.26e8
       contact_ratio: 1.626
     ring_mesh:
       stiffness_mean_n_per_m: 5.87e8
-      stiffness_peak_to_peak_n_per_m: 3.52e8
+      stiffness_peak_to_peak_n_per_m: 2.64e8
       contact_ratio: 1.889

@@ -14,10 +14,10 @@ stages:
     planet: {teeth: 24}
     sun_mesh:
       stiffness_mean_n_per_m: 4.50e8
-      stiffness_peak_to_peak_n_per_m: 3.07e8
+      stiffness_peak_to_peak_n_per_m: 2.3e8
       contact_ratio: 1.620
     ring_mesh:
       stiffness_mean_n_per_m: 6.14e8
-      stiffness_peak_to_peak_n_per_m: 3.63e8
+      stiffness_peak_to_peak_n_per_m: 2.72e8
       contact_ratio: 1.921
   - module_m: 0.004

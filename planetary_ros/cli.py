@@ -164,6 +164,23 @@ def _tuning(args: argparse.Namespace) -> int:
     return 0
 
 
+def _modes(args: argparse.Namespace) -> int:
+    from planetary_ros.gears.config import load_config
+    from planetary_ros.gears.modes import natural_modes
+
+    cfg = load_config(args.config)
+    modes = natural_modes(cfg)
+    if args.json:
+        print(json.dumps({"config": cfg.name, "modes": [m.to_dict() for m in modes]}, indent=2))
+        return 0
+    print(f"{cfg.name}: {len(modes)} modes at mean mesh stiffness, zero speed")
+    print("  frequency_hz  type           stage  multiplicity")
+    for m in modes:
+        stage = str(m.stage) if m.stage else "drive"
+        print(f"  {m.frequency_hz:12.1f}  {m.type:<13}  {stage:<5}  {m.multiplicity}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="planetary-rig", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -173,6 +190,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--harmonics", type=int, default=5, help="harmonics 1..L (5)")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=_tuning)
+
+    p = sub.add_parser("modes", help="natural frequencies and mode types at mean stiffness")
+    p.add_argument("config", help="bundled config (model1, model2, model3, rig) or a YAML path")
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.set_defaults(func=_modes)
 
     p = sub.add_parser("info", help="summarise a bag (topics, types, counts, QoS)")
     p.add_argument("bag", help="bag directory or .mcap file")

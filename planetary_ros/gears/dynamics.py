@@ -199,7 +199,7 @@ def forces(
 
 @njit(cache=True, fastmath=True)
 def rk4_block(
-    t0: float,
+    step0: int,
     h: float,
     steps: int,
     q: np.ndarray,
@@ -219,7 +219,10 @@ def rk4_block(
     in_contact: np.ndarray,
     contact_losses: np.ndarray,
 ) -> None:
-    """Advance (q, v) in place by ``steps`` RK4 steps of ``h`` from ``t0``.
+    """Advance (q, v) in place by ``steps`` RK4 steps of ``h`` from time ``step0 * h``.
+
+    Time is counted in whole steps, so a run cut into blocks of any sizes computes the same
+    times, and the same numbers, as one long block.
 
     After each step, probe k = const_k + sum of cq * q[dof] + cv * v[dof] over its terms
     goes to ``probes[k, step]``. A mesh found out of contact (|L| <= b) at the start of a
@@ -241,7 +244,7 @@ def rk4_block(
     qt = np.empty(n)
     vt = np.empty(n)
     for s in range(steps):
-        t = t0 + s * h
+        t = (step0 + s) * h
         forces(
             t, q, v, meshes, bearings, springs, force_dof, force_value, False, f, load, defl, pc, ps
         )

@@ -127,15 +127,18 @@ def iso6336_single_pair_stiffness(z1: int, z2: int | None) -> float:
 def iso6336_mesh_stiffness(
     z1: int, z2: int | None, contact_ratio: float, face_width_m: float
 ) -> tuple[float, float]:
-    """(mean, peak-to-peak) mesh stiffness [N/m] of a spur mesh, ISO 6336-1.
+    """(mean, peak-to-peak) mesh stiffness [N/m] of a spur mesh from ISO 6336-1.
 
-    mean = c_gamma_alpha b with c_gamma_alpha = c' (0.75 eps + 0.25); the rectangular
-    single/double-contact wave has a peak-to-peak of one single-pair stiffness c' b.
+    The mean is the standard's c_gamma_alpha b = c' (0.75 eps + 0.25) b. The rectangular
+    wave is taken to sit at the single-pair stiffness c' b during single contact, so the
+    double-contact level follows from the mean: k_double = c' b + (mean - c' b)/(eps - 1),
+    i.e. a peak-to-peak of 0.75 c' b whatever eps (a double contact a little under twice
+    a single one, as the standard's 0.75 factor implies).
     """
     # c' [N/(mm um)] times b [mm] is N/um, i.e. 1e6 N/m.
     c_single = iso6336_single_pair_stiffness(z1, z2) * (face_width_m * 1e3) * 1e6
     mean = c_single * (0.75 * contact_ratio + 0.25)
-    return mean, c_single
+    return mean, (mean - c_single) / (contact_ratio - 1.0)
 
 
 def sun_ring_phase(zs: int, zr: int, zp: int, module_m: float, alpha_rad: float) -> float:

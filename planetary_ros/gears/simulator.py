@@ -34,7 +34,8 @@ class SimBlock:
     """One block of simulated rig data.
 
     Attributes:
-        start_s: time of the first sample [s] (sample i at start_s + i / sample_rate_hz).
+        start_s: output time of the first sample [s] (sample i at start_s + i / rate); output
+            time 0 is the stream's first sample.
         sample_rate_hz: DAQ rate [Hz].
         channels: what each row of ``data`` is.
         data: samples, shape (channels, samples), in each channel's SI unit.
@@ -185,7 +186,7 @@ class Simulator:
             return probes
         m = self.model
         rk4_block(
-            self._t,
+            self._step,
             self.h,
             steps,
             self.q,
@@ -230,7 +231,7 @@ class Simulator:
             for enc, row in zip(self._encoders, self._angle_rows, strict=True)
         ]
         block = SimBlock(
-            start_s=(start_step + sub - self._origin_step) * self.h,
+            start_s=(start_step - self._origin_step) * self.h,
             sample_rate_hz=self.sensors.sample_rate_hz,
             channels=list(self.channels),
             data=filtered,
@@ -240,6 +241,8 @@ class Simulator:
         self._out_samples += samples
         return block
 
-    def model_time_origin_s(self) -> float:
-        """Model time at output time 0 [s]: encoder ticks count from model time 0."""
-        return self._origin_step * self.h
+    @property
+    def counter_epoch_s(self) -> float:
+        """Output time at which the encoder counters read 0 [s] (negative: the counters
+        started with the model, before the settle). Output time 0 is the first sample."""
+        return -(self._origin_step + self.sensors.substeps) * self.h
