@@ -118,37 +118,33 @@ def test_suppressed_harmonics_are_40_db_below_excited_ones(name):
     _check_40db(_law_table(name, "x"), radii)
 
 
-@pytest.mark.parametrize("name", BUNDLED)
-def test_housing_accelerometers_show_the_same_law(name):
+def _acc_levels(name: str) -> dict:
+    """{(family, l): (predicted, amplitude)} of sun 1's housing accelerometer, x."""
     sim, data, _ = record(name)
-    names = [c.name for c in sim.channels]
+    acc = data[[c.name for c in sim.channels].index("sun1_acc_x")]
     fs = sim.sensors.sample_rate_hz
-    kin = sim.model.kin
-    for e in law(sim.cfg):
-        sk = kin.stages[e.stage - 1]
-        f = e.harmonic * sk.mesh_hz
-        acc = data[names.index("sun1_acc_x")]
-        amp = max(
-            line_amplitude(acc, fs, f + sk.carrier_hz),
-            line_amplitude(acc, fs, abs(f - sk.carrier_hz)),
-        )
-    # The strongest suppressed line stays 40 dB under the strongest excited one.
     levels = {}
     for e in law(sim.cfg):
-        sk = kin.stages[e.stage - 1]
+        sk = sim.model.kin.stages[e.stage - 1]
         f = e.harmonic * sk.mesh_hz
-        acc = data[names.index("sun1_acc_x")]
+        sides = (f + sk.carrier_hz, abs(f - sk.carrier_hz))
         levels[(e.stage, e.harmonic)] = (
             e.translational,
-            max(
-                line_amplitude(acc, fs, f + sk.carrier_hz),
-                line_amplitude(acc, fs, abs(f - sk.carrier_hz)),
-            ),
+            max(line_amplitude(acc, fs, x) for x in sides),
         )
+    return levels
+
+
+@pytest.mark.parametrize("name", BUNDLED)
+def test_housing_accelerometers_show_the_same_law(name):
+    levels = _acc_levels(name)
     excited = [a for p, a in levels.values() if p == "TE"]
     suppressed = [a for p, a in levels.values() if p == "TS"]
-    if excited:
-        assert 20 * np.log10(max(suppressed) / max(excited)) <= -40
+    if not excited:
+        # Both stages in phase (model 2): nothing excites translation; hold its lines
+        # against model 1's excited ones, same rig, same sensor.
+        excited = [a for p, a in _acc_levels("model1").values() if p == "TE"]
+    assert 20 * np.log10(max(suppressed) / max(excited)) <= -40
 
 
 def test_translational_te_line_sits_on_the_side_the_law_names():
