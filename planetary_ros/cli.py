@@ -181,6 +181,23 @@ def _modes(args: argparse.Namespace) -> int:
     return 0
 
 
+def _simulate(args: argparse.Namespace) -> int:
+    from planetary_ros.bag.sim_bag import simulate_to_bag
+    from planetary_ros.gears.config import load_config
+
+    if not args.duration > 0:
+        raise InputError(f"--duration {args.duration}: must be > 0 s")
+    cfg = load_config(args.config)
+    result = simulate_to_bag(cfg, args.duration, Path(args.out), seed=args.seed)
+    print(
+        f"{cfg.name}: {result.duration_s:g} s simulated in {result.wall_s:.1f} s "
+        f"({result.duration_s / result.wall_s:.1f}x real time), {result.blocks} blocks, "
+        f"{result.contact_losses} mesh contact losses"
+    )
+    print(f"bag: {result.bag}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="planetary-rig", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -195,6 +212,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("config", help="bundled config (model1, model2, model3, rig) or a YAML path")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=_modes)
+
+    p = sub.add_parser("simulate", help="run the rig offline and write the run as a bag")
+    p.add_argument("config", help="bundled config (model1, model2, model3, rig) or a YAML path")
+    p.add_argument("--duration", type=float, required=True, help="simulated seconds")
+    p.add_argument("--out", required=True, help="bag directory to create (must not exist)")
+    p.add_argument(
+        "--seed",
+        type=int,
+        default=None,
+        help="seed for sensor noise and gear errors (both off by default; not modelled yet)",
+    )
+    p.set_defaults(func=_simulate)
 
     p = sub.add_parser("info", help="summarise a bag (topics, types, counts, QoS)")
     p.add_argument("bag", help="bag directory or .mcap file")

@@ -24,7 +24,8 @@ ENCODER_EDGES = "planetary_rig_msgs/msg/EncoderEdges"
 _NS = 1_000_000_000
 
 
-def _stamp(types: Any, stamp_ns: int) -> Any:
+def stamp_message(types: Any, stamp_ns: int) -> Any:
+    """``builtin_interfaces/Time`` of integer nanoseconds."""
     return types["builtin_interfaces/msg/Time"](
         sec=int(stamp_ns // _NS), nanosec=int(stamp_ns % _NS)
     )
@@ -93,7 +94,7 @@ class SignalBlockData:
         types = installed().typestore(SIGNAL_BLOCK).types
         return types[SIGNAL_BLOCK](
             header=types["std_msgs/msg/Header"](
-                stamp=_stamp(types, self.stamp_ns), frame_id=self.frame_id
+                stamp=stamp_message(types, self.stamp_ns), frame_id=self.frame_id
             ),
             sequence=int(self.sequence),
             sample_rate_hz=float(self.sample_rate_hz),
@@ -214,10 +215,12 @@ class EncoderBlockData:
     def to_message(self) -> Any:
         types = installed().typestore(ENCODER_BLOCK).types
         return types[ENCODER_BLOCK](
-            header=types["std_msgs/msg/Header"](stamp=_stamp(types, self.stamp_ns), frame_id=""),
+            header=types["std_msgs/msg/Header"](
+                stamp=stamp_message(types, self.stamp_ns), frame_id=""
+            ),
             sequence=int(self.sequence),
             counter_clock_hz=float(self.counter_clock_hz),
-            counter_epoch=_stamp(types, self.counter_epoch_ns),
+            counter_epoch=stamp_message(types, self.counter_epoch_ns),
             window_start_ticks=int(self.window_start_ticks),
             window_end_ticks=int(self.window_end_ticks),
             shafts=[

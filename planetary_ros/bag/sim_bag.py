@@ -1,0 +1,131 @@
+"""A simulated rig run written as a bag: exactly the messages the live simulator node
+publishes (signal blocks, encoder blocks, rig info), on the same topics and QoS.
+
+The conversion from a :class:`planetary_ros.gears.simulator.SimBlock` to messages lives
+here once, for ``planetary-rig simulate`` and for the rig simulator node.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from planetary_ros.bag.blocks import (
+    ENCODER_BLOCK,
+    SIGNAL_BLOCK,
+    EncoderBlockData,
+    EncoderEdgesData,
+    SignalBlockData,
+)
+from planetary_ros.bag.qos import LATCHED, SENSOR_DATA
+from planetary_ros.bag.riginfo import RIG_INFO, rig_info_message
+from planetary_ros.bag.writer import BagWriter
+from planetary_ros.errors import InputError
+from planetary_ros.gears.config import GearConfig
+from planetary_ros.gears.sensors import SensorConfig
+from planetary_ros.gears.simulator import SimBlock, Simulator
+
+NAMESPACE = "/rig"
+SIGNALS = f"{NAMESPACE}/signals"
+ENCODERS = f"{NAMESPACE}/encoders"
+RIGINFO = f"{NAMESPACE}/rig_info"
+_NS = 1_000_000_000
+
+
+def signal_block(block: SimBlock, sequence: int, t0_ns: int) -> SignalBlockData:
+    """The SignalBlock of a simulated block; ``t0_ns`` is the absolute time of output 0."""
+    return SignalBlockData(
+        stamp_ns=t0_ns + round(block.start_s * _NS),
+        sequence=sequence,
+        sample_rate_hz=block.sample_rate_hz,
+        channel_names=[c.name for c in block.channels],
+        units=[c.unit for c in block.channels],
+        quantities=[c.quantity for c in block.channels],
+        data=block.data,
+    )
+
+
+def encoder_block(block: SimBlock, sequence: int, t0_ns: int, sim: Simulator) -> EncoderBlockData:
+    """The EncoderBlock of a simulated block's edges, in the counter's own time base."""
+    s = sim.sensors
+    clock = s.counter_clock_hz
+    start = round((block.start_s - sim.counter_epoch_s) * clock)
+    end = round(
+        (block.start_s + block.data.shape[1] / s.sample_rate_hz - sim.counter_epoch_s) * clock
+    )
+    return EncoderBlockData(
+        stamp_ns=t0_ns + round(block.start_s * _NS),
+        sequence=sequence,
+        counter_clock_hz=clock,
+        counter_epoch_ns=t0_ns + round(sim.counter_epoch_s * _NS),
+        window_start_ticks=start,
+        window_end_ticks=end,
+        shafts=[
+            EncoderEdgesData(
+                shaft=e.shaft,
+                lines_per_revolution=s.encoder_lines,
+                edges_per_line=s.edges_per_line,
+                direction=1,
+                first_edge_index=e.first_edge_index,
+                edge_ticks=e.ticks,
+            )
+            for e in block.encoders
+        ],
+    )
+
+
+@dataclass
+class SimulationResult:
+    """What ``simulate`` wrote."""
+
+    bag: Path
+    blocks: int
+    duration_s: float
+    wall_s: float
+    contact_losses: int
+
+
+def simulate_to_bag(
+    cfg: GearConfig,
+    duration_s: float,
+    out: Path,
+    *,
+    block_s: float = 0.1,
+    sensors: SensorConfig | None = None,
+    seed: int | None = None,
+    start_ns: int | None = None,
+) -> SimulationResult:
+    """Run the rig offline and write the run as a bag.
+
+    Raises:
+        InputError: a non-positive duration or block length, or an existing ``out``.
+    """
+    if not duration_s > 0:
+        raise InputError(f"--duration {duration_s}: must be > 0 s")
+    if not 0 < block_s <= 1:
+        raise InputError(f"block duration {block_s} s: must be in (0, 1]")
+    started = time.monotonic()
+    t0_ns = time.time_ns() if start_ns is None else start_ns
+    with BagWriter(out, config_yaml=cfg.to_yaml(), config_name=cfg.name) as bag:
+        sim = Simulator(cfg, sensors)
+        bag.add_topic(RIGINFO, RIG_INFO, LATCHED)
+        bag.add_topic(SIGNALS, SIGNAL_BLOCK, SENSOR_DATA)
+        bag.add_topic(ENCODERS, ENCODER_BLOCK, SENSOR_DATA)
+        bag.write(RIGINFO, rig_info_message(cfg, t0_ns), t0_ns)
+        samples = max(1, round(block_s * sim.sensors.sample_rate_hz))
+        total = round(duration_s * sim.sensors.sample_rate_hz)
+        seq = 0
+        done = 0
+        block = None
+        while done < total:
+            n = min(samples, total - done)
+            block = sim.next_block(n)
+            stamp = t0_ns + round((block.start_s + n / block.sample_rate_hz) * _NS)
+            bag.write(SIGNALS, signal_block(block, seq, t0_ns).to_cdr(), stamp)
+            bag.write(ENCODERS, encoder_block(block, seq, t0_ns, sim).to_cdr(), stamp)
+            seq += 1
+            done += n
+    losses = int(block.contact_losses.sum()) if block is not None else 0
+    del seed  # noise and gear errors, which it seeds, are not modelled yet
+    return SimulationResult(out, seq, duration_s, time.monotonic() - started, losses)

@@ -1,0 +1,112 @@
+"""planetary-rig simulate: the run as a bag, exactly what the live node will publish."""
+
+import itertools
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from planetary_ros.bag import BagReader, EncoderBlockData, SignalBlockData
+from planetary_ros.bag.sim_bag import ENCODERS, RIGINFO, SIGNALS, simulate_to_bag
+from planetary_ros.gears.config import load_config
+from planetary_ros.gears.phasing import law
+from planetary_ros.gears.simulator import Simulator
+from tests.conftest import REPO
+
+T0 = 1_750_000_000_000_000_000
+
+
+@pytest.fixture(scope="module")
+def bag(tmp_path_factory):
+    path = tmp_path_factory.mktemp("sim") / "run"
+    simulate_to_bag(load_config("model3"), 0.5, path, start_ns=T0)
+    return path
+
+
+def test_bag_holds_rig_info_with_the_law(bag):
+    reader = BagReader(bag)
+    (msg,) = [reader.decode(m) for m in reader.messages([RIGINFO])]
+    assert msg.config_name == "model3"
+    assert [s.mesh_frequency_hz for s in msg.stages] == pytest.approx([666.346, 602.885], abs=1e-3)
+    want = [
+        (e.stage, e.harmonic, e.k, e.translational, e.rotational)
+        for e in law(load_config("model3"))
+    ]
+    got = [(e.stage, e.harmonic, e.k, e.translational, e.rotational) for e in msg.law]
+    assert got == want
+    assert list(msg.stages[0].sun_planet_phases) == [0.0, 0.75, 0.5, 0.25]
+    assert reader.config[0] == "model3"
+
+
+def test_signal_blocks_are_contiguous_and_equal_the_simulator(bag):
+    reader = BagReader(bag)
+    blocks = [SignalBlockData.from_message(reader.decode(m)) for m in reader.messages([SIGNALS])]
+    assert [b.sequence for b in blocks] == list(range(5))
+    assert all(b.samples_per_channel == 2560 for b in blocks)
+    stamps = np.array([b.stamp_ns for b in blocks])
+    np.testing.assert_array_equal(np.diff(stamps), 100_000_000)
+    assert stamps[0] == T0
+    sim = Simulator(load_config("model3"))
+    direct = np.concatenate([sim.next_block(2560).data for _ in range(5)], axis=1)
+    recorded = np.concatenate([b.data for b in blocks], axis=1)
+    np.testing.assert_allclose(recorded, direct.astype(np.float32), rtol=0, atol=0)
+    assert blocks[0].channel_names[:2] == ["sun1_acc_x", "sun1_acc_y"]
+    assert dict(zip(blocks[0].channel_names, blocks[0].units, strict=True))["input_torque"] == "N*m"
+
+
+def test_encoder_blocks_join_without_gaps(bag):
+    reader = BagReader(bag)
+    blocks = [EncoderBlockData.from_message(reader.decode(m)) for m in reader.messages([ENCODERS])]
+    for a, b in itertools.pairwise(blocks):
+        assert b.window_start_ticks == a.window_end_ticks
+        for sa, sb in zip(a.shafts, b.shafts, strict=True):
+            assert sb.first_edge_index == sa.first_edge_index + sa.edge_ticks.size
+            assert int(sb.edge_ticks[0]) > int(sa.edge_ticks[-1])
+            assert int(sa.edge_ticks[-1]) < a.window_end_ticks
+    assert {s.shaft for s in blocks[0].shafts} == {"input", "output"}
+    assert blocks[0].shafts[0].lines_per_revolution == 1024
+
+
+def test_simulate_cli_and_its_errors(tmp_path):
+    out = tmp_path / "cli"
+    ok = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "planetary_ros",
+            "simulate",
+            "rig",
+            "--duration",
+            "0.2",
+            "--out",
+            str(out),
+        ],
+        capture_output=True,
+        text=True,
+        cwd=REPO,
+        timeout=300,
+    )
+    assert ok.returncode == 0, ok.stderr
+    assert (out / "metadata.yaml").is_file()
+    again = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "planetary_ros",
+            "simulate",
+            "rig",
+            "--duration",
+            "0.2",
+            "--out",
+            str(out),
+        ],
+        capture_output=True,
+        text=True,
+        cwd=REPO,
+        timeout=300,
+    )
+    assert again.returncode == 2
+    assert again.stderr.strip().splitlines() == [
+        f"planetary-rig: error: {out}: already exists; refusing to overwrite a bag"
+    ]
