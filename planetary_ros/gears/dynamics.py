@@ -64,9 +64,20 @@ def mesh_stiffness(
     return kmin
 
 
+@njit(cache=True, inline="always")
+def nominal_clock(t: float, eps: float, w: float) -> tuple[float, float, float]:
+    """Nominal time tau(t) and its two derivatives, for a drive speed ripple of relative
+    amplitude eps at angular frequency w: tau' = 1 + eps cos(w t), tau(0) = 0."""
+    if eps == 0.0:
+        return t, 1.0, 0.0
+    return t + eps / w * math.sin(w * t), 1.0 + eps * math.cos(w * t), -eps * w * math.sin(w * t)
+
+
 @njit(cache=True, fastmath=True)
 def forces(
-    t: float,
+    tau: float,
+    tau_dot: float,
+    tau_ddot: float,
     q: np.ndarray,
     v: np.ndarray,
     meshes: np.ndarray,
@@ -74,6 +85,8 @@ def forces(
     springs: np.ndarray,
     force_dof: np.ndarray,
     force_value: np.ndarray,
+    inertial: np.ndarray,
+    mesh_errors: np.ndarray,
     mean_only: bool,
     out: np.ndarray,
     mesh_load: np.ndarray,
@@ -87,10 +100,21 @@ def forces(
     ``mean_only`` gives the static problem: mean mesh stiffness, every mesh on its loaded
     flank (no dead zone), which is linear in (q, v). ``pcos`` and ``psin`` are work arrays,
     one slot per planet (passed in: no allocation per call).
+
+    The nominal motion runs on the nominal-time clock tau(t) (tau = t at constant speed;
+    with drive speed ripple tau' = 1 + eps cos(w t)): every member's nominal angle is its
+    nominal speed times tau. Coordinates are deviations from that motion, so each rotation
+    carries the pseudo-force -J Omega tau'' (``inertial`` holds J Omega per dof) and each
+    planet its nominal acceleration's, centripetal and tangential. ``mesh_errors`` (M, E, 3)
+    holds per mesh E terms a sin(w tau + phi) [m] of transmission error added to L
+    (eccentricities, profile error); rows with a = 0 cost nothing.
     """
     out[:] = 0.0
     for j in range(force_dof.size):
         out[force_dof[j]] += force_value[j]
+    if tau_ddot != 0.0:
+        for i in range(inertial.size):
+            out[i] -= inertial[i] * tau_ddot
     # Two-point springs and dampers (supports to ground when b < 0).
     for j in range(springs.shape[0]):
         a = int(springs[j, S_A])
@@ -112,8 +136,8 @@ def forces(
         om = bearings[j, B_OMEGA]
         if not have or om != last_om:
             have = True
-            co = math.cos(om * t)
-            so = math.sin(om * t)
+            co = math.cos(om * tau)
+            so = math.sin(om * tau)
             last_om = om
         c0 = bearings[j, B_COS_PSI0]
         s0 = bearings[j, B_SIN_PSI0]
@@ -124,7 +148,7 @@ def forces(
         p = int(bearings[j, B_PLANET])
         c = int(bearings[j, B_CARRIER])
         r = bearings[j, B_RADIUS]
-        om = bearings[j, B_OMEGA]
+        om = bearings[j, B_OMEGA] * tau_dot
         cp = pcos[j]
         sp = psin[j]
         # Pin displacement: carrier translation plus its rotation times the pin radius.
@@ -145,12 +169,16 @@ def forces(
         centripetal = bearings[j, B_MASS] * r * om * om
         out[p] += centripetal * cp
         out[p + 1] += centripetal * sp
+        if tau_ddot != 0.0:
+            tangential = bearings[j, B_MASS] * r * bearings[j, B_OMEGA] * tau_ddot
+            out[p] += tangential * sp
+            out[p + 1] -= tangential * cp
     # Meshes (Eqs. 9-13); the line of action is the planet angle turned by -+alpha.
     for j in range(meshes.shape[0]):
         c = int(meshes[j, M_CENTRAL])
         p = int(meshes[j, M_PLANET])
         k = int(meshes[j, M_BEARING])
-        om = meshes[j, M_OMEGA]
+        om = meshes[j, M_OMEGA] * tau_dot
         ca_ = meshes[j, M_COS_ALPHA]
         sa_ = meshes[j, M_SIN_ALPHA]
         cos_ang = pcos[k] * ca_ - psin[k] * sa_
@@ -170,6 +198,13 @@ def forces(
             + rbc * v[c + 2]
             + rbp * v[p + 2]
         )
+        for e in range(mesh_errors.shape[1]):
+            a = mesh_errors[j, e, 0]
+            if a != 0.0:
+                w = mesh_errors[j, e, 1]
+                arg = w * tau + mesh_errors[j, e, 2]
+                deflection += a * math.sin(arg)
+                rate += a * w * tau_dot * math.cos(arg)
         b = meshes[j, M_BACKLASH]
         damp = meshes[j, M_DAMP]
         if mean_only:
@@ -177,7 +212,7 @@ def forces(
             f = meshes[j, M_KMEAN] * (deflection - b) + damp * rate
         elif deflection > b or deflection < -b:
             kt = mesh_stiffness(
-                t,
+                tau,
                 meshes[j, M_KMEAN],
                 meshes[j, M_KPP],
                 meshes[j, M_EPS],
@@ -210,6 +245,9 @@ def rk4_block(
     springs: np.ndarray,
     force_dof: np.ndarray,
     force_value: np.ndarray,
+    inertial: np.ndarray,
+    mesh_errors: np.ndarray,
+    ripple: np.ndarray,
     probe_idx: np.ndarray,
     probe_dof: np.ndarray,
     probe_cq: np.ndarray,
@@ -222,7 +260,8 @@ def rk4_block(
     """Advance (q, v) in place by ``steps`` RK4 steps of ``h`` from time ``step0 * h``.
 
     Time is counted in whole steps, so a run cut into blocks of any sizes computes the same
-    times, and the same numbers, as one long block.
+    times, and the same numbers, as one long block. ``ripple`` = (eps, w) gives the drive's
+    speed ripple, tau' = 1 + eps cos(w t) (eps = 0: constant speed).
 
     After each step, probe k = const_k + sum of cq * q[dof] + cv * v[dof] over its terms
     goes to ``probes[k, step]``. A mesh found out of contact (|L| <= b) at the start of a
@@ -243,10 +282,16 @@ def rk4_block(
     k4v = np.empty(n)
     qt = np.empty(n)
     vt = np.empty(n)
+    eps = ripple[0]
+    wr = ripple[1]
     for s in range(steps):
         t = (step0 + s) * h
+        tau, td, tdd = nominal_clock(t, eps, wr)
+        tau_m, td_m, tdd_m = nominal_clock(t + 0.5 * h, eps, wr)
+        tau_e, td_e, tdd_e = nominal_clock(t + h, eps, wr)
         forces(
-            t, q, v, meshes, bearings, springs, force_dof, force_value, False, f, load, defl, pc, ps
+            tau, td, tdd, q, v, meshes, bearings, springs, force_dof, force_value, inertial,
+            mesh_errors, False, f, load, defl, pc, ps,
         )
         for j in range(meshes.shape[0]):
             now = abs(defl[j]) > meshes[j, M_BACKLASH]
@@ -259,7 +304,9 @@ def rk4_block(
             qt[i] = q[i] + 0.5 * h * k1q[i]
             vt[i] = v[i] + 0.5 * h * k1v[i]
         forces(
-            t + 0.5 * h,
+            tau_m,
+            td_m,
+            tdd_m,
             qt,
             vt,
             meshes,
@@ -267,6 +314,8 @@ def rk4_block(
             springs,
             force_dof,
             force_value,
+            inertial,
+            mesh_errors,
             False,
             f,
             load,
@@ -280,7 +329,9 @@ def rk4_block(
             qt[i] = q[i] + 0.5 * h * k2q[i]
             vt[i] = v[i] + 0.5 * h * k2v[i]
         forces(
-            t + 0.5 * h,
+            tau_m,
+            td_m,
+            tdd_m,
             qt,
             vt,
             meshes,
@@ -288,6 +339,8 @@ def rk4_block(
             springs,
             force_dof,
             force_value,
+            inertial,
+            mesh_errors,
             False,
             f,
             load,
@@ -301,7 +354,9 @@ def rk4_block(
             qt[i] = q[i] + h * k3q[i]
             vt[i] = v[i] + h * k3v[i]
         forces(
-            t + h,
+            tau_e,
+            td_e,
+            tdd_e,
             qt,
             vt,
             meshes,
@@ -309,6 +364,8 @@ def rk4_block(
             springs,
             force_dof,
             force_value,
+            inertial,
+            mesh_errors,
             False,
             f,
             load,

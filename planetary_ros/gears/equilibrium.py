@@ -52,6 +52,8 @@ def _residual(model: Model, q: np.ndarray, v: np.ndarray, load: np.ndarray) -> n
     out = np.empty(model.n)
     forces(
         0.0,
+        1.0,
+        0.0,
         q,
         v,
         model.meshes,
@@ -59,6 +61,8 @@ def _residual(model: Model, q: np.ndarray, v: np.ndarray, load: np.ndarray) -> n
         model.springs,
         model.force_dof,
         model.force_value,
+        model.inertial,
+        model.mesh_errors,
         True,
         out,
         load,

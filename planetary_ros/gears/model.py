@@ -118,8 +118,13 @@ class Model:
         meshes: (M, MESH_COLS) mesh table.
         bearings: (P, BEARING_COLS) planet-bearing table.
         springs: (S, 4) two-point springs: shafts, supports, drive, load shaft.
-        torque_dof, torque_nm: constant external torques (load on the dyno).
-        drive_dof, drive_k, drive_c, drive_ref: the motor loop on the input.
+        force_dof, force_value: constant external forces (static input torque, load).
+        input_dof, output_dof: the input (sun 1) and output (last carrier) rotations.
+        inertial: J Omega per dof (nominal angular momentum; 0 for translations), for the
+            pseudo-force of a varying nominal speed.
+        mesh_errors: (M, E, 3) transmission-error terms a sin(w tau + phi) per mesh
+            (E = 0 without gear errors: the compiled loop then skips them).
+        ripple: (eps, w) of the drive's speed ripple.
     """
 
     cfg: GearConfig
@@ -133,6 +138,9 @@ class Model:
     force_value: np.ndarray
     input_dof: int
     output_dof: int
+    inertial: np.ndarray
+    mesh_errors: np.ndarray
+    ripple: np.ndarray
 
     @property
     def n(self) -> int:
@@ -154,6 +162,7 @@ def assemble(cfg: GearConfig) -> Model:
         nxt += 9 + 3 * stage.planets
     dofs = Dofs(tuple(bases), tuple(planets), nxt, nxt + 1)
     mass = np.zeros(dofs.count)
+    nominal = np.zeros(dofs.count)  # nominal angular speed of each rotational dof [rad/s]
     meshes, bearings, springs = [], [], []
     force_dof, force_value = [], []
 
@@ -167,10 +176,12 @@ def assemble(cfg: GearConfig) -> Model:
             "ring": stage.ring,
             "carrier": stage.carrier,
         }
+        speeds = {"sun": sk.sun_hz, "ring": sk.ring_hz, "carrier": sk.carrier_hz}
         for name, m in members.items():
             d = dofs.member(i, name)
             mass[d : d + 2] = m.mass_kg
             mass[d + 2] = m.inertia_kg_m2
+            nominal[d + 2] = 2 * math.pi * speeds[name]
             c = _member_damping(zeta_b, m.bearing_stiffness_n_per_m, m.mass_kg)
             springs.append((d, -1, m.bearing_stiffness_n_per_m, c))
             springs.append((d + 1, -1, m.bearing_stiffness_n_per_m, c))
@@ -183,6 +194,7 @@ def assemble(cfg: GearConfig) -> Model:
             p = dofs.planet(i, n)
             mass[p : p + 2] = stage.planet.mass_kg
             mass[p + 2] = jp
+            nominal[p + 2] = 2 * math.pi * sk.planet_hz
             psi0 = ph.planet_angles_rad[n]
             kp = stage.planet.bearing_stiffness_n_per_m
             bearings.append(
@@ -262,6 +274,7 @@ def assemble(cfg: GearConfig) -> Model:
     force_value.append(kin.input_torque_nm)
     # Load: the dynamometer rotor behind the load shaft carries the constant load torque.
     mass[dofs.load] = cfg.load.inertia_kg_m2
+    nominal[dofs.load] = 2 * math.pi * kin.output_hz
     springs.append(
         (
             output_dof,
@@ -285,4 +298,7 @@ def assemble(cfg: GearConfig) -> Model:
         force_value=np.array(force_value, dtype=np.float64),
         input_dof=input_dof,
         output_dof=output_dof,
+        inertial=mass * nominal,
+        mesh_errors=np.zeros((len(meshes), 0, 3)),
+        ripple=np.zeros(2),
     )

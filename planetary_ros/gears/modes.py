@@ -75,6 +75,8 @@ def stiffness_matrix(model: Model) -> np.ndarray:
     def f(q: np.ndarray) -> np.ndarray:
         forces(
             0.0,
+            1.0,
+            0.0,
             q,
             v,
             meshes,
@@ -82,6 +84,8 @@ def stiffness_matrix(model: Model) -> np.ndarray:
             model.springs,
             model.force_dof,
             zeros,
+            model.inertial,
+            np.zeros_like(model.mesh_errors),
             True,
             out,
             load,
