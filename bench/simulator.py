@@ -9,7 +9,10 @@ must not grow with run length.
     make bench                              # every benchmark
     .venv/bin/python bench/simulator.py     # this one; SIM_BENCH_S=60 for a longer run
 
-The last line is a JSON object with "real_time_factor" (simulated s per wall s).
+The last line is a JSON object with "real_time_factor" (simulated s per wall s, the median
+over 1 s chunks: this machine's speed wanders by tens of percent between runs, and the
+median of many chunks is steadier than one total), "real_time_factor_total" and the
+slowest chunk's.
 """
 
 from __future__ import annotations
@@ -37,12 +40,19 @@ def main() -> None:
     rss_early = None
     start = time.perf_counter()
     cpu_start = time.process_time()
+    chunks = []
+    chunk_start = start
     for i in range(n_blocks):
         sim.next_block(block)
         if i == 49:
             rss_early = rss_mb()
+        if i % 10 == 9:
+            now = time.perf_counter()
+            chunks.append(1.0 / (now - chunk_start))
+            chunk_start = now
     wall = time.perf_counter() - start
     cpu = time.process_time() - cpu_start
+    chunks.sort()
     result = {
         "config": "rig",
         "simulated_s": seconds,
@@ -51,11 +61,16 @@ def main() -> None:
         "channels": len(sim.channels),
         "wall_s": round(wall, 3),
         "cpu_s": round(cpu, 3),
-        "real_time_factor": round(seconds / wall, 2),
+        "real_time_factor": round(chunks[len(chunks) // 2], 2),
+        "real_time_factor_total": round(seconds / wall, 2),
+        "real_time_factor_slowest_s": round(chunks[0], 2),
         "rss_after_5s_mb": round(rss_early or 0.0, 1),
         "rss_end_mb": round(rss_mb(), 1),
     }
-    print(f"{seconds:g} s of the rig in {wall:.2f} s: {seconds / wall:.2f}x real time")
+    print(
+        f"{seconds:g} s of the rig in {wall:.2f} s: {seconds / wall:.2f}x real time "
+        f"(median 1 s chunk {chunks[len(chunks) // 2]:.2f}x, slowest {chunks[0]:.2f}x)"
+    )
     print(json.dumps(result))
 
 

@@ -290,8 +290,24 @@ def rk4_block(
         tau_m, td_m, tdd_m = nominal_clock(t + 0.5 * h, eps, wr)
         tau_e, td_e, tdd_e = nominal_clock(t + h, eps, wr)
         forces(
-            tau, td, tdd, q, v, meshes, bearings, springs, force_dof, force_value, inertial,
-            mesh_errors, False, f, load, defl, pc, ps,
+            tau,
+            td,
+            tdd,
+            q,
+            v,
+            meshes,
+            bearings,
+            springs,
+            force_dof,
+            force_value,
+            inertial,
+            mesh_errors,
+            False,
+            f,
+            load,
+            defl,
+            pc,
+            ps,
         )
         for j in range(meshes.shape[0]):
             now = abs(defl[j]) > meshes[j, M_BACKLASH]

@@ -48,7 +48,13 @@ class Equilibrium:
     mesh_force_n: np.ndarray
 
 
-def _residual(model: Model, q: np.ndarray, v: np.ndarray, load: np.ndarray) -> np.ndarray:
+def _residual(
+    model: Model,
+    q: np.ndarray,
+    v: np.ndarray,
+    load: np.ndarray,
+    deflection: np.ndarray | None = None,
+) -> np.ndarray:
     out = np.empty(model.n)
     forces(
         0.0,
@@ -119,8 +125,8 @@ def static_equilibrium(model: Model) -> Equilibrium:
             jac[:, k] = (_residual(model, dq, steady_velocity(model, dq), load) - r) / scale
         q = q - np.linalg.solve(jac, r)
     v = steady_velocity(model, q)
-    _residual(model, q, v, load)
-    deflection = mesh_deflections(model, q)
+    deflection = np.empty(load.size)  # L with the transmission errors at t = 0
+    _residual(model, q, v, load, deflection)
     if np.any(deflection <= model.meshes[:, M_BACKLASH]):
         raise RuntimeError("static equilibrium leaves a mesh inside its backlash")
     return Equilibrium(q, v, deflection, load.copy())

@@ -40,6 +40,10 @@ class SensorConfig:
         counter_clock_hz: edge timestamp counter [Hz].
         housing_mass_kg, housing_frequency_hz, housing_damping_ratio: bearing-seat model.
         anti_alias_fraction: filter corner as a fraction of the output rate [-].
+        accel_noise_m_s2, torque_noise_nm: white sensor noise, rms per sample (0: off).
+        encoder_jitter_s: rms timing jitter of each edge before quantisation (0: off).
+        noise_seed: seed of all sensor noise (each channel its own stream, so the noise
+            does not depend on how the run is cut into blocks).
     """
 
     sample_rate_hz: float = 25600.0
@@ -51,6 +55,10 @@ class SensorConfig:
     housing_frequency_hz: float = 6000.0
     housing_damping_ratio: float = 0.05
     anti_alias_fraction: float = 0.4
+    accel_noise_m_s2: float = 0.0
+    torque_noise_nm: float = 0.0
+    encoder_jitter_s: float = 0.0
+    noise_seed: int = 0
 
     def __post_init__(self) -> None:
         if not self.sample_rate_hz > 0:
@@ -63,6 +71,9 @@ class SensorConfig:
             raise InputError(f"edges_per_line {self.edges_per_line}: must be 1, 2 or 4")
         if not self.counter_clock_hz > 0:
             raise InputError(f"counter_clock_hz {self.counter_clock_hz}: must be > 0")
+        for key in ("accel_noise_m_s2", "torque_noise_nm", "encoder_jitter_s"):
+            if getattr(self, key) < 0:
+                raise InputError(f"{key} {getattr(self, key)}: must be >= 0")
         if not 0 < self.anti_alias_fraction < 0.5:
             raise InputError(f"anti_alias_fraction {self.anti_alias_fraction}: must be in (0, 0.5)")
 
@@ -132,8 +143,16 @@ class EncoderModel:
     and quantised to the counter clock.
     """
 
-    def __init__(self, shaft: str, speed_hz: float, cfg: SensorConfig) -> None:
+    def __init__(
+        self,
+        shaft: str,
+        speed_hz: float,
+        cfg: SensorConfig,
+        rng: np.random.Generator | None = None,
+    ) -> None:
         self.shaft = shaft
+        self.jitter_s = cfg.encoder_jitter_s
+        self.rng = rng
         self.omega = 2 * math.pi * speed_hz
         self.pitch = 2 * math.pi / (cfg.encoder_lines * cfg.edges_per_line)
         self.clock = cfg.counter_clock_hz
@@ -141,9 +160,12 @@ class EncoderModel:
         self._last_angle = 0.0
         self._next_edge: int | None = None
 
-    def edges(self, t: np.ndarray, vibration_rad: np.ndarray) -> EncoderEdges:
-        """Edges between the previous call's last sample and ``t[-1]``."""
-        angle = self.omega * t + vibration_rad
+    def edges(
+        self, t: np.ndarray, vibration_rad: np.ndarray, tau: np.ndarray | None = None
+    ) -> EncoderEdges:
+        """Edges between the previous call's last sample and ``t[-1]``; ``tau`` is the
+        nominal-time clock at ``t`` (default ``t``: constant speed)."""
+        angle = self.omega * (t if tau is None else tau) + vibration_rad
         if self._last_t is not None:
             t = np.concatenate(([self._last_t], t))
             angle = np.concatenate(([self._last_angle], angle))
@@ -159,6 +181,8 @@ class EncoderModel:
             a0, a1 = angle[i - 1], angle[i]
             frac = (targets - a0) / (a1 - a0)
             times = t[i - 1] + frac * (t[i] - t[i - 1])
+            if self.jitter_s > 0 and self.rng is not None:
+                times = times + self.jitter_s * self.rng.standard_normal(times.size)
             ticks = np.round(times * self.clock).astype(np.uint64)
             self._next_edge = last + 1
         self._last_t = float(t[-1])

@@ -15,6 +15,7 @@ import numpy as np
 from planetary_ros.gears.config import GearConfig
 from planetary_ros.gears.dynamics import rk4_block
 from planetary_ros.gears.equilibrium import static_equilibrium
+from planetary_ros.gears.imperfections import Imperfections, apply
 from planetary_ros.gears.model import MEMBERS, Model, assemble
 from planetary_ros.gears.sensors import (
     Channel,
@@ -97,6 +98,7 @@ class Simulator:
         cfg: the gear set.
         sensors: DAQ and sensor settings.
         settle_s: silent run after the static equilibrium before time 0 [s].
+        imperfections: gear errors and drive ripple (default: none).
     """
 
     def __init__(
@@ -104,10 +106,13 @@ class Simulator:
         cfg: GearConfig,
         sensors: SensorConfig | None = None,
         settle_s: float = DEFAULT_SETTLE_S,
+        imperfections: Imperfections | None = None,
     ) -> None:
         self.cfg = cfg
         self.sensors = sensors or SensorConfig()
+        self.imperfections = imperfections or Imperfections()
         self.model = assemble(cfg)
+        apply(self.model, self.imperfections)
         eq = static_equilibrium(self.model)
         self.q = eq.q.copy()
         self.v = eq.v.copy()
@@ -123,9 +128,22 @@ class Simulator:
         self._aa = StreamFilter(anti_alias_sos(self.sensors), n_filtered)
         self._housing = StreamFilter(housing_sos(self.sensors), len(self._accel_rows))
         kin = self.model.kin
+        # One noise stream per channel and per encoder: independent of the block sizes.
+        streams = np.random.SeedSequence(self.sensors.noise_seed).spawn(len(self.channels) + 2)
+        self._noise_rng = [np.random.default_rng(s) for s in streams[: len(self.channels)]]
+        self._noise_rms = np.array(
+            [
+                self.sensors.accel_noise_m_s2
+                if c.quantity == "acceleration"
+                else self.sensors.torque_noise_nm
+                if c.quantity == "torque"
+                else 0.0
+                for c in self.channels
+            ]
+        )
         self._encoders = [
-            EncoderModel("input", kin.input_hz, self.sensors),
-            EncoderModel("output", kin.output_hz, self.sensors),
+            EncoderModel("input", kin.input_hz, self.sensors, np.random.default_rng(streams[-2])),
+            EncoderModel("output", kin.output_hz, self.sensors, np.random.default_rng(streams[-1])),
         ]
         self._encoder_dofs = (self.model.input_dof, self.model.output_dof)
         settle_steps = round(settle_s * self.sensors.internal_rate_hz)
@@ -227,10 +245,14 @@ class Simulator:
         filtered = probes[:n_ch].copy()
         filtered[self._accel_rows] = self._housing(filtered[self._accel_rows])
         filtered = self._aa(filtered)[:, sub - 1 :: sub]
+        for c in np.flatnonzero(self._noise_rms):
+            filtered[c] += self._noise_rms[c] * self._noise_rng[c].standard_normal(samples)
         # Step s ends at model time (start_step + s + 1) h.
         t_model = (start_step + 1 + np.arange(samples * sub)) * self.h
+        eps, w = self.model.ripple
+        tau = t_model + eps / w * np.sin(w * t_model) if eps else None
         encoders = [
-            enc.edges(t_model, probes[row])
+            enc.edges(t_model, probes[row], tau)
             for enc, row in zip(self._encoders, self._angle_rows, strict=True)
         ]
         block = SimBlock(
