@@ -67,23 +67,30 @@ def _info(args: argparse.Namespace) -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from planetary_ros.nodes.loopback import LoopbackConfig, run_loopback
+    from planetary_ros.gears.config import load_config
+    from planetary_ros.nodes.loopback import run_loopback
 
-    cfg = LoopbackConfig(duration_s=args.duration, sample_rate_hz=args.rate, channels=args.channels)
+    cfg = load_config(args.config)
+    if not args.duration > 0:
+        raise InputError(f"--duration {args.duration}: must be > 0 s")
     out_dir = Path(args.out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    bag = out_dir / time.strftime("loopback-%Y%m%d-%H%M%S")
+    bag = out_dir / time.strftime(f"{cfg.name}-%Y%m%d-%H%M%S")
     print(
-        f"streaming {cfg.channels} channels at {cfg.sample_rate_hz:g} Hz in "
-        f"{cfg.block_s * 1000:g} ms blocks over DDS (localhost) for {cfg.duration_s:g} s, "
-        f"recording to {bag} ..."
+        f"streaming the simulated gear set {cfg.name!r} over DDS (localhost) in real time for "
+        f"{args.duration:g} s, recording to {bag} ..."
     )
-    result = run_loopback(cfg, bag)
+    result = run_loopback(cfg, args.duration, bag)
     print(
         f"published {result.published} blocks, recorded {result.recorded}, "
-        f"missing {len(result.missing)}, mismatched {len(result.mismatched)} "
-        f"({result.bag_bytes / 1e6:.1f} MB in {result.wall_s:.1f} s)"
+        f"missing {len(result.missing)}, mismatched {len(result.mismatched)}, "
+        f"late {result.late_blocks} ({result.bag_bytes / 1e6:.1f} MB in {result.wall_s:.1f} s)"
     )
+    summary = tuning_summary(args.config, 5)
+    print("predicted tuning law (the live analyser will check it against the signals):")
+    for e in summary["law"]:
+        classes = f"{e['translational']} {e['rotational']}"
+        print(f"  stage {e['stage']} l={e['harmonic']} k={e['k']}: {classes}")
     print(f"bag: {result.bag}")
     return 0 if result.ok else 1
 
@@ -232,11 +239,10 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser(
         "run",
-        help="the foundation's end-to-end job: blocks over DDS into a bag, verified",
+        help="stream the simulated rig over DDS into a bag in real time, verified on read-back",
     )
+    p.add_argument("config", nargs="?", default="rig", help="gear set (default: rig)")
     p.add_argument("--duration", type=float, default=20.0, help="seconds to stream (20)")
-    p.add_argument("--rate", type=float, default=25600.0, help="sample rate [Hz] (25600)")
-    p.add_argument("--channels", type=int, default=8, help="channels (8)")
     p.add_argument("--out-dir", default="bags/runs", help="directory for the bag (bags/runs)")
     p.set_defaults(func=_run)
     return parser

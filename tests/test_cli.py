@@ -37,7 +37,8 @@ def test_info_json_summarises_a_bag(tmp_path):
         (("info", "/nonexistent/bag"), "/nonexistent/bag: no such bag"),
         (("info",), "the following arguments are required: bag"),
         (("nosuchcommand",), "invalid choice: 'nosuchcommand'"),
-        (("run", "--duration", "-3"), "loopback duration -3.0 s: must be > 0"),
+        (("run", "--duration", "-3"), "--duration -3.0: must be > 0 s"),
+        (("run", "nosuch"), "config 'nosuch': not a bundled config"),
         (("run", "--duration", "soon"), "invalid float value: 'soon'"),
     ],
 )
@@ -64,6 +65,7 @@ def test_run_streams_records_and_verifies_every_block(tmp_path):
     result = _cli("run", "--duration", "2", "--out-dir", str(tmp_path), timeout=100)
     assert result.returncode == 0, result.stderr
     assert "published 20 blocks, recorded 20, missing 0, mismatched 0" in result.stdout
+    assert "stage 1 l=4 k=0: TS RE" in result.stdout
     (bag,) = tmp_path.iterdir()
     assert (bag / "metadata.yaml").is_file()
 
