@@ -68,44 +68,19 @@ def test_encoder_blocks_join_without_gaps(bag):
     assert blocks[0].shafts[0].lines_per_revolution == 1024
 
 
+def _simulate(out) -> subprocess.CompletedProcess:
+    cmd = [sys.executable, "-m", "planetary_ros", "simulate", "rig", "--duration", "0.2"]
+    return subprocess.run(
+        [*cmd, "--out", str(out)], capture_output=True, text=True, cwd=REPO, timeout=300
+    )
+
+
 def test_simulate_cli_and_its_errors(tmp_path):
     out = tmp_path / "cli"
-    ok = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "planetary_ros",
-            "simulate",
-            "rig",
-            "--duration",
-            "0.2",
-            "--out",
-            str(out),
-        ],
-        capture_output=True,
-        text=True,
-        cwd=REPO,
-        timeout=300,
-    )
+    ok = _simulate(out)
     assert ok.returncode == 0, ok.stderr
     assert (out / "metadata.yaml").is_file()
-    again = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "planetary_ros",
-            "simulate",
-            "rig",
-            "--duration",
-            "0.2",
-            "--out",
-            str(out),
-        ],
-        capture_output=True,
-        text=True,
-        cwd=REPO,
-        timeout=300,
-    )
+    again = _simulate(out)
     assert again.returncode == 2
     assert again.stderr.strip().splitlines() == [
         f"planetary-rig: error: {out}: already exists; refusing to overwrite a bag"
