@@ -189,13 +189,18 @@ def _modes(args: argparse.Namespace) -> int:
 
 
 def _simulate(args: argparse.Namespace) -> int:
-    from planetary_ros.bag.sim_bag import simulate_to_bag
+    from planetary_ros.bag.sim_bag import measured_like, simulate_to_bag
     from planetary_ros.gears.config import load_config
 
     if not args.duration > 0:
         raise InputError(f"--duration {args.duration}: must be > 0 s")
     cfg = load_config(args.config)
-    result = simulate_to_bag(cfg, args.duration, Path(args.out), seed=args.seed)
+    sensors, imperfections = None, None
+    if args.measured_like:
+        sensors, imperfections = measured_like(args.seed)
+    result = simulate_to_bag(
+        cfg, args.duration, Path(args.out), sensors=sensors, imperfections=imperfections
+    )
     print(
         f"{cfg.name}: {result.duration_s:g} s simulated in {result.wall_s:.1f} s "
         f"({result.duration_s / result.wall_s:.1f}x real time), {result.blocks} blocks, "
@@ -224,11 +229,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("config", help="bundled config (model1, model2, model3, rig) or a YAML path")
     p.add_argument("--duration", type=float, required=True, help="simulated seconds")
     p.add_argument("--out", required=True, help="bag directory to create (must not exist)")
+    p.add_argument("--seed", type=int, default=0, help="seed of sensor noise and gear errors (0)")
     p.add_argument(
-        "--seed",
-        type=int,
-        default=None,
-        help="seed for sensor noise and gear errors (both off by default; not modelled yet)",
+        "--measured-like",
+        action="store_true",
+        help="switch on small gear errors, drive speed ripple and sensor noise (seeded)",
     )
     p.set_defaults(func=_simulate)
 

@@ -85,3 +85,36 @@ def test_simulate_cli_and_its_errors(tmp_path):
     assert again.stderr.strip().splitlines() == [
         f"planetary-rig: error: {out}: already exists; refusing to overwrite a bag"
     ]
+
+
+def test_measured_like_runs_repeat_for_a_seed_and_record_their_settings(tmp_path):
+    from planetary_ros.bag.sim_bag import RUN_RECORD, measured_like
+
+    def run(name, seed):
+        sensors, imp = measured_like(seed)
+        simulate_to_bag(
+            load_config("rig"),
+            0.2,
+            tmp_path / name,
+            sensors=sensors,
+            imperfections=imp,
+            start_ns=T0,
+        )
+        reader = BagReader(tmp_path / name)
+        data = np.concatenate(
+            [
+                SignalBlockData.from_message(reader.decode(m)).data
+                for m in reader.messages([SIGNALS])
+            ],
+            axis=1,
+        )
+        return reader, data
+
+    reader, a = run("a", 3)
+    _, b = run("b", 3)
+    _, c = run("c", 4)
+    np.testing.assert_array_equal(a, b)
+    assert not np.array_equal(a, c)
+    (record,) = reader.metadata_records(RUN_RECORD)
+    assert "speed_ripple: 0.005" in record["imperfections"]
+    assert "noise_seed: 3" in record["sensors"]

@@ -7,9 +7,12 @@ here once, for ``planetary-rig simulate`` and for the rig simulator node.
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from dataclasses import dataclass
 from pathlib import Path
+
+import yaml
 
 from planetary_ros.bag.blocks import (
     ENCODER_BLOCK,
@@ -23,8 +26,34 @@ from planetary_ros.bag.riginfo import RIG_INFO, rig_info_message
 from planetary_ros.bag.writer import BagWriter
 from planetary_ros.errors import InputError
 from planetary_ros.gears.config import GearConfig
+from planetary_ros.gears.imperfections import Imperfections
 from planetary_ros.gears.sensors import SensorConfig
 from planetary_ros.gears.simulator import SimBlock, Simulator
+
+#: MCAP metadata record with the run's sensor and imperfection settings.
+RUN_RECORD = "planetary_rig_run"
+
+
+def measured_like(seed: int) -> tuple[SensorConfig, Imperfections]:
+    """Settings that make a simulated run look measured: small gear errors (sub-micron
+    eccentricities, a 0.2 um profile error spread 30 % between pairs), a 0.5 % drive
+    speed ripple at 1.7 Hz, sensor noise and encoder jitter, all from one seed. The errors
+    stay below the ~1 um working mesh deflection, so the meshes keep contact."""
+    sensors = SensorConfig(
+        accel_noise_m_s2=0.02, torque_noise_nm=0.2, encoder_jitter_s=2e-9, noise_seed=seed
+    )
+    imp = Imperfections(
+        sun_eccentricity_m=0.3e-6,
+        planet_eccentricity_m=0.3e-6,
+        ring_eccentricity_m=0.5e-6,
+        profile_error_m=0.2e-6,
+        profile_spread=0.3,
+        speed_ripple=0.005,
+        speed_ripple_hz=1.7,
+        seed=seed,
+    )
+    return sensors, imp
+
 
 NAMESPACE = "/rig"
 SIGNALS = f"{NAMESPACE}/signals"
@@ -93,10 +122,11 @@ def simulate_to_bag(
     *,
     block_s: float = 0.1,
     sensors: SensorConfig | None = None,
-    seed: int | None = None,
+    imperfections: Imperfections | None = None,
     start_ns: int | None = None,
 ) -> SimulationResult:
-    """Run the rig offline and write the run as a bag.
+    """Run the rig offline and write the run as a bag (with the sensor and imperfection
+    settings as a metadata record, so the run can be repeated).
 
     Raises:
         InputError: a non-positive duration or block length, or an existing ``out``.
@@ -108,7 +138,16 @@ def simulate_to_bag(
     started = time.monotonic()
     t0_ns = time.time_ns() if start_ns is None else start_ns
     with BagWriter(out, config_yaml=cfg.to_yaml(), config_name=cfg.name) as bag:
-        sim = Simulator(cfg, sensors)
+        sim = Simulator(cfg, sensors, imperfections=imperfections)
+        bag.add_metadata(
+            RUN_RECORD,
+            {
+                "sensors": yaml.safe_dump(dataclasses.asdict(sim.sensors), sort_keys=False),
+                "imperfections": yaml.safe_dump(
+                    dataclasses.asdict(sim.imperfections), sort_keys=False
+                ),
+            },
+        )
         bag.add_topic(RIGINFO, RIG_INFO, LATCHED)
         bag.add_topic(SIGNALS, SIGNAL_BLOCK, SENSOR_DATA)
         bag.add_topic(ENCODERS, ENCODER_BLOCK, SENSOR_DATA)
@@ -127,5 +166,4 @@ def simulate_to_bag(
             seq += 1
             done += n
     losses = int(block.contact_losses.sum()) if block is not None else 0
-    del seed  # noise and gear errors, which it seeds, are not modelled yet
     return SimulationResult(out, seq, duration_s, time.monotonic() - started, losses)
