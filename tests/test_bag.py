@@ -301,3 +301,15 @@ def test_reader_errors_name_the_path(tmp_path):
     junk.write_bytes(b"this is not an mcap file at all")
     with pytest.raises(BagError, match="not an MCAP file"):
         BagReader(junk)
+
+
+def test_metadata_records_of_the_user_are_kept_and_reserved_names_refused(tmp_path):
+    with BagWriter(tmp_path / "b") as bag:
+        bag.add_metadata("my_run", {"operator": "rig engineer", "note": "baseline"})
+        with pytest.raises(BagError, match="written by the bag layer itself"):
+            bag.add_metadata("rosbag2", {"serialized_metadata": "x"})
+        with pytest.raises(BagError, match="keys and values must be strings"):
+            bag.add_metadata("bad", {"n": 3})
+    assert BagReader(tmp_path / "b").metadata_records("my_run") == [
+        {"operator": "rig engineer", "note": "baseline"}
+    ]
