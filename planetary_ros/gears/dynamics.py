@@ -73,6 +73,26 @@ def nominal_clock(t: float, eps: float, w: float) -> tuple[float, float, float]:
     return t + eps / w * math.sin(w * t), 1.0 + eps * math.cos(w * t), -eps * w * math.sin(w * t)
 
 
+@njit(cache=True)
+def index_table(springs: np.ndarray, bearings: np.ndarray, meshes: np.ndarray) -> np.ndarray:
+    """The tables' dof and slot columns as integers, rows: spring a, spring b, bearing planet,
+    bearing carrier, mesh central, mesh planet, mesh bearing (one int conversion per block,
+    not per force evaluation)."""
+    m = max(springs.shape[0], bearings.shape[0], meshes.shape[0])
+    ia = np.zeros((7, m), dtype=np.int64)
+    for j in range(springs.shape[0]):
+        ia[0, j] = int(springs[j, S_A])
+        ia[1, j] = int(springs[j, S_B])
+    for j in range(bearings.shape[0]):
+        ia[2, j] = int(bearings[j, B_PLANET])
+        ia[3, j] = int(bearings[j, B_CARRIER])
+    for j in range(meshes.shape[0]):
+        ia[4, j] = int(meshes[j, M_CENTRAL])
+        ia[5, j] = int(meshes[j, M_PLANET])
+        ia[6, j] = int(meshes[j, M_BEARING])
+    return ia
+
+
 @njit(cache=True, fastmath=True)
 def forces(
     tau: float,
@@ -93,13 +113,14 @@ def forces(
     mesh_deflection: np.ndarray,
     pcos: np.ndarray,
     psin: np.ndarray,
+    ia: np.ndarray,
 ) -> None:
     """Generalized forces at (t, q, v) into ``out``; each mesh's force and deflection L
     into ``mesh_load`` and ``mesh_deflection``.
 
     ``mean_only`` gives the static problem: mean mesh stiffness, every mesh on its loaded
     flank (no dead zone), which is linear in (q, v). ``pcos`` and ``psin`` are work arrays,
-    one slot per planet (passed in: no allocation per call).
+    one slot per planet (passed in: no allocation per call); ``ia`` is :func:`index_table`.
 
     The nominal motion runs on the nominal-time clock tau(t) (tau = t at constant speed;
     with drive speed ripple tau' = 1 + eps cos(w t)): every member's nominal angle is its
@@ -117,8 +138,8 @@ def forces(
             out[i] -= inertial[i] * tau_ddot
     # Two-point springs and dampers (supports to ground when b < 0).
     for j in range(springs.shape[0]):
-        a = int(springs[j, S_A])
-        b = int(springs[j, S_B])
+        a = ia[0, j]
+        b = ia[1, j]
         if b >= 0:
             f = springs[j, S_K] * (q[a] - q[b]) + springs[j, S_C] * (v[a] - v[b])
             out[a] -= f
@@ -145,8 +166,8 @@ def forces(
         psin[j] = s0 * co + c0 * so
     # Planet bearings on the carrier pins, and the planets' centripetal load.
     for j in range(nb):
-        p = int(bearings[j, B_PLANET])
-        c = int(bearings[j, B_CARRIER])
+        p = ia[2, j]
+        c = ia[3, j]
         r = bearings[j, B_RADIUS]
         om = bearings[j, B_OMEGA] * tau_dot
         cp = pcos[j]
@@ -175,9 +196,9 @@ def forces(
             out[p + 1] -= tangential * cp
     # Meshes (Eqs. 9-13); the line of action is the planet angle turned by -+alpha.
     for j in range(meshes.shape[0]):
-        c = int(meshes[j, M_CENTRAL])
-        p = int(meshes[j, M_PLANET])
-        k = int(meshes[j, M_BEARING])
+        c = ia[4, j]
+        p = ia[5, j]
+        k = ia[6, j]
         om = meshes[j, M_OMEGA] * tau_dot
         ca_ = meshes[j, M_COS_ALPHA]
         sa_ = meshes[j, M_SIN_ALPHA]
@@ -284,6 +305,7 @@ def rk4_block(
     vt = np.empty(n)
     eps = ripple[0]
     wr = ripple[1]
+    ia = index_table(springs, bearings, meshes)
     for s in range(steps):
         t = (step0 + s) * h
         tau, td, tdd = nominal_clock(t, eps, wr)
@@ -308,6 +330,7 @@ def rk4_block(
             defl,
             pc,
             ps,
+            ia,
         )
         for j in range(meshes.shape[0]):
             now = abs(defl[j]) > meshes[j, M_BACKLASH]
@@ -338,6 +361,7 @@ def rk4_block(
             defl,
             pc,
             ps,
+            ia,
         )
         for i in range(n):
             k2q[i] = vt[i]
@@ -363,6 +387,7 @@ def rk4_block(
             defl,
             pc,
             ps,
+            ia,
         )
         for i in range(n):
             k3q[i] = vt[i]
@@ -388,6 +413,7 @@ def rk4_block(
             defl,
             pc,
             ps,
+            ia,
         )
         for i in range(n):
             k4v[i] = f[i] * inv_mass[i]

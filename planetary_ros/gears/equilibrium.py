@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planetary_ros.gears.dynamics import forces
+from planetary_ros.gears.dynamics import forces, index_table
 from planetary_ros.gears.model import (
     B_OMEGA,
     B_PLANET,
@@ -72,9 +72,10 @@ def _residual(
         True,
         out,
         load,
-        np.empty(load.size),
+        np.empty(load.size) if deflection is None else deflection,
         np.empty(model.bearings.shape[0]),
         np.empty(model.bearings.shape[0]),
+        index_table(model.springs, model.bearings, model.meshes),
     )
     return out
 

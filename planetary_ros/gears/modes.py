@@ -20,7 +20,7 @@ import numpy as np
 import scipy.linalg
 
 from planetary_ros.gears.config import GearConfig
-from planetary_ros.gears.dynamics import forces
+from planetary_ros.gears.dynamics import forces, index_table
 from planetary_ros.gears.model import B_OMEGA, M_DAMP, M_OMEGA, MEMBERS, Model, assemble
 
 #: Energy fraction under which a group of coordinates counts as still [-].
@@ -71,6 +71,7 @@ def stiffness_matrix(model: Model) -> np.ndarray:
     pc = np.empty(bearings.shape[0])
     ps = np.empty(bearings.shape[0])
     zeros = np.zeros_like(model.force_value)
+    ia = index_table(model.springs, bearings, meshes)
 
     def f(q: np.ndarray) -> np.ndarray:
         forces(
@@ -92,6 +93,7 @@ def stiffness_matrix(model: Model) -> np.ndarray:
             defl,
             pc,
             ps,
+            ia,
         )
         return out.copy()
 
