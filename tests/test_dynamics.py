@@ -321,3 +321,11 @@ def test_contact_losses_are_counted_per_mesh():
     losses = blocks[-1].contact_losses
     assert losses.shape == (16,)
     assert np.all(losses >= 0)
+
+
+def test_an_unloaded_rig_starts_and_runs():
+    raw = yaml.safe_load(load_config("rig").to_yaml())
+    raw["operating"]["load_torque_nm"] = 0.0
+    sim = Simulator(from_dict(raw, "no load"), settle_s=0.01)
+    block = sim.next_block(256)
+    assert np.all(np.isfinite(block.data))

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from planetary_ros.errors import InputError
 from planetary_ros.gears.dynamics import forces, index_table
 from planetary_ros.gears.model import (
     B_OMEGA,
@@ -109,8 +110,8 @@ def static_equilibrium(model: Model) -> Equilibrium:
     """The loaded static state at t = 0.
 
     Raises:
-        RuntimeError: a mesh would be unloaded at equilibrium (the loaded-flank assumption
-            fails; a model error, not bad input).
+        InputError: a mesh would sit off its loaded flank (the torque flow is not the one the
+            model assumes).
     """
     n = model.n
     load = np.empty(model.meshes.shape[0])
@@ -128,6 +129,11 @@ def static_equilibrium(model: Model) -> Equilibrium:
     v = steady_velocity(model, q)
     deflection = np.empty(load.size)  # L with the transmission errors at t = 0
     _residual(model, q, v, load, deflection)
-    if np.any(deflection <= model.meshes[:, M_BACKLASH]):
-        raise RuntimeError("static equilibrium leaves a mesh inside its backlash")
+    # Unloaded (no load torque): meshes rest just on their flanks, L = b, which is fine.
+    if np.any(deflection < model.meshes[:, M_BACKLASH] - 1e-12):
+        worst = int(np.argmin(deflection - model.meshes[:, M_BACKLASH]))
+        raise InputError(
+            f"{model.cfg.source}: operating: the static state leaves mesh {worst} off its "
+            "loaded flank (the torque flow this model assumes: sun drives, ring reacts)"
+        )
     return Equilibrium(q, v, deflection, load.copy())
