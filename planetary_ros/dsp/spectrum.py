@@ -1,0 +1,115 @@
+"""Calibrated amplitude spectra: a sinusoid of amplitude A reads A (peak) in its unit.
+
+scipy does the work: ``scipy.signal.welch`` with ``scaling="spectrum"`` gives the power of
+a tone as A^2 / 2 at its bin for any window, so sqrt(2 P) is the calibrated peak amplitude,
+with Welch averaging over segments; ``scipy.signal.ZoomFFT`` gives a finer grid over a
+band. Hann is the default window (1.5 bins ENBW, 1.42 dB worst scalloping, -31.5 dB first
+sidelobe); flat-top reads a tone's amplitude within 0.01 dB anywhere between bins at the
+cost of a +-5-bin main lobe (../shared/notes/dsp-facts.md).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import signal
+
+from planetary_ros.errors import InputError
+
+WINDOWS = ("hann", "flattop", "blackmanharris", "boxcar")
+
+
+@dataclass(frozen=True)
+class AmplitudeSpectrum:
+    """Peak amplitude per bin on a uniform frequency axis.
+
+    Attributes:
+        frequency_start_hz, frequency_step_hz: bin i is at start + i * step [Hz].
+        amplitude: peak amplitude per bin, in the signal's unit.
+        window: window name.
+        segments: number of averaged segments.
+    """
+
+    frequency_start_hz: float
+    frequency_step_hz: float
+    amplitude: np.ndarray
+    window: str
+    segments: int
+
+    @property
+    def frequency_hz(self) -> np.ndarray:
+        return self.frequency_start_hz + self.frequency_step_hz * np.arange(self.amplitude.size)
+
+    def at(self, frequency_hz: float) -> float:
+        """The amplitude of the bin nearest ``frequency_hz``."""
+        i = round((frequency_hz - self.frequency_start_hz) / self.frequency_step_hz)
+        return float(self.amplitude[int(np.clip(i, 0, self.amplitude.size - 1))])
+
+
+def _check(window: str, fs: float) -> None:
+    if window not in WINDOWS:
+        raise InputError(f"window {window!r}: expected one of {', '.join(WINDOWS)}")
+    if not fs > 0:
+        raise InputError(f"sample rate {fs}: must be > 0 Hz")
+
+
+def amplitude_spectrum(
+    x: np.ndarray,
+    sample_rate_hz: float,
+    window: str = "hann",
+    segment_s: float | None = None,
+    overlap: float = 0.5,
+) -> AmplitudeSpectrum:
+    """Calibrated amplitude spectrum of ``x``, Welch-averaged over segments.
+
+    Args:
+        x: samples (the mean is removed per segment).
+        sample_rate_hz: sample rate [Hz].
+        window: "hann" (default), "flattop", "blackmanharris" or "boxcar".
+        segment_s: segment length [s] (default: the whole signal, one segment).
+        overlap: segment overlap fraction [0, 1).
+
+    Raises:
+        InputError: unknown window, bad rate, segment or overlap.
+    """
+    _check(window, sample_rate_hz)
+    x = np.asarray(x, dtype=np.float64)
+    nperseg = x.size if segment_s is None else round(segment_s * sample_rate_hz)
+    if not 8 <= nperseg <= x.size:
+        raise InputError(f"segment of {nperseg} samples: needs 8 to {x.size} (the signal)")
+    if not 0 <= overlap < 1:
+        raise InputError(f"overlap {overlap}: must be in [0, 1)")
+    noverlap = round(overlap * nperseg)
+    f, p = signal.welch(
+        x,
+        fs=sample_rate_hz,
+        window=window,
+        nperseg=nperseg,
+        noverlap=noverlap,
+        detrend="constant",
+        scaling="spectrum",
+        return_onesided=True,
+    )
+    segments = 1 + (x.size - nperseg) // (nperseg - noverlap)
+    return AmplitudeSpectrum(float(f[0]), float(f[1] - f[0]), np.sqrt(2.0 * p), window, segments)
+
+
+def zoom_spectrum(
+    x: np.ndarray,
+    sample_rate_hz: float,
+    band_hz: tuple[float, float],
+    points: int,
+    window: str = "hann",
+) -> AmplitudeSpectrum:
+    """Calibrated amplitude spectrum on ``points`` bins over ``band_hz`` (ZoomFFT): a finer
+    look at closely spaced lines, e.g. a mesh harmonic and its carrier sidebands."""
+    _check(window, sample_rate_hz)
+    lo, hi = band_hz
+    if not 0 <= lo < hi <= sample_rate_hz / 2:
+        raise InputError(f"zoom band {band_hz}: must lie in [0, {sample_rate_hz / 2:g}] Hz")
+    x = np.asarray(x, dtype=np.float64)
+    w = signal.get_window(window, x.size, fftbins=True)
+    zoom = signal.ZoomFFT(x.size, [lo, hi], m=points, fs=sample_rate_hz, endpoint=False)
+    spec = zoom((x - x.mean()) * w)
+    return AmplitudeSpectrum(lo, (hi - lo) / points, 2.0 * np.abs(spec) / w.sum(), window, 1)
