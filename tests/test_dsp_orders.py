@@ -1,0 +1,62 @@
+"""Order tracking against a +-1 % speed wobble: exact orders come back within 0.2 dB where a
+fixed-frequency reading loses more than 5 dB."""
+
+import math
+
+import numpy as np
+import pytest
+
+from planetary_ros.dsp.harmonics import tone_amplitudes
+from planetary_ros.dsp.order_tracking import order_amplitudes, resample_to_angle, shaft_angle_rev
+from planetary_ros.errors import InputError
+
+FS = 25600.0
+CLOCK = 80e6
+EDGES = 4096
+F_SHAFT = 2000 / 60
+ORDER = 77 * 27 / 104  # the rig's first mesh as an order of sun 1
+AMPS = [1.0, 0.5, 0.8, 0.3, 0.6]
+WOBBLE = 0.01  # +-1 % speed
+WOBBLE_HZ = 1.3
+
+
+def revs(t):
+    """Shaft angle [rev] with a +-1 % sinusoidal speed wobble."""
+    w = 2 * math.pi * WOBBLE_HZ
+    return F_SHAFT * (t + WOBBLE / w * np.sin(w * t))
+
+
+def wobbling_run(seconds=2.0):
+    t = np.arange(int(seconds * FS)) / FS + 0.01
+    rev = revs(t)
+    x = sum(a * np.cos(2 * math.pi * (h + 1) * ORDER * rev + h) for h, a in enumerate(AMPS))
+    # Edge times by inverting revs() (Newton), quantised to the counter.
+    targets = np.arange(1, int(revs(t[-1] + 0.01) * EDGES)) / EDGES
+    te = targets / F_SHAFT
+    w = 2 * math.pi * WOBBLE_HZ
+    for _ in range(6):
+        te -= (revs(te) - targets) / (F_SHAFT * (1 + WOBBLE * np.cos(w * te)))
+    ticks = np.round(te * CLOCK).astype(np.int64)
+    return t, x, ticks
+
+
+def test_order_tracked_harmonics_within_0_2_db_and_fixed_frequency_loses_5_db():
+    t, x, ticks = wobbling_run()
+    angle = shaft_angle_rev(t, 1, ticks, CLOCK, EDGES)
+    sig = resample_to_angle(x, t, angle)
+    orders = [(h + 1) * ORDER for h in range(5)]
+    tracked = order_amplitudes(sig, orders)
+    fixed = tone_amplitudes(x, FS, [o * F_SHAFT for o in orders])
+    for h, a in enumerate(AMPS):
+        assert 20 * np.log10(tracked.amplitude[h] / a) == pytest.approx(0.0, abs=0.2)
+    losses = [20 * np.log10(fixed.amplitude[h] / a) for h, a in enumerate(AMPS)]
+    assert max(losses) < -5  # every harmonic smeared by more than 5 dB at fixed frequency
+    assert sig.mean_speed_hz == pytest.approx(F_SHAFT, rel=2e-3)
+
+
+def test_order_tracking_refuses_a_standstill_and_samples_outside_the_edges():
+    t = np.linspace(0, 1, 100)
+    with pytest.raises(InputError, match="does not increase"):
+        resample_to_angle(np.zeros(100), t, np.zeros(100))
+    with pytest.raises(InputError, match="outside the encoder's edge span"):
+        shaft_angle_rev(np.array([5.0]), 0, np.arange(1, 100) * 1000, CLOCK, EDGES)
