@@ -1,10 +1,13 @@
 """planetary_ros.bag: the rosbag2 layout written, and read back by three independent readers."""
 
 import hashlib
+import io
 
 import numpy as np
 import pytest
 import yaml
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from planetary_ros.bag import BagError, BagReader, BagWriter, SignalBlockData
 from planetary_ros.bag.blocks import EncoderBlockData
@@ -313,3 +316,39 @@ def test_metadata_records_of_the_user_are_kept_and_reserved_names_refused(tmp_pa
     assert BagReader(tmp_path / "b").metadata_records("my_run") == [
         {"operator": "rig engineer", "note": "baseline"}
     ]
+
+
+@pytest.fixture(scope="module")
+def chunked(tmp_path_factory):
+    """A bag of 40 signal blocks in many small chunks, and the file's bytes."""
+    path = tmp_path_factory.mktemp("chunked") / "c"
+    with BagWriter(path, chunk_size=32 * 1024) as bag:
+        bag.add_topic(SIGNALS, "planetary_rig_msgs/msg/SignalBlock")
+        for seq in range(40):
+            bag.write(SIGNALS, signal_block(seq).to_cdr(), T0 + seq)
+    return (path / "c_0.mcap").read_bytes()
+
+
+@settings(
+    max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(cut=st.floats(0.0, 1.0))
+def test_a_bag_cut_anywhere_reads_without_crashing(tmp_path, chunked, cut):
+    from mcap.reader import make_reader
+
+    n = int(cut * len(chunked))
+    path = tmp_path / f"cut_{n}.mcap"
+    path.write_bytes(chunked[:n])
+    # What a healthy reader sees of the full chunks before the cut.
+    with io.BytesIO(chunked) as f:
+        chunks = make_reader(f).get_summary().chunk_indexes
+    complete = sum(1 for c in chunks for _ in [0] if c.chunk_start_offset + c.chunk_length <= n)
+    try:
+        reader = BagReader(path)
+    except BagError as exc:
+        assert n < 200, exc  # only a cut inside the header leaves nothing to read
+        return
+    got = [SignalBlockData.from_message(reader.decode(m)).sequence for m in reader.messages()]
+    assert got == list(range(len(got)))  # a prefix, in order, nothing invented
+    per_chunk = 40 / len(chunks)
+    assert len(got) >= int(complete * per_chunk) - 1

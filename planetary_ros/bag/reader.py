@@ -16,6 +16,7 @@ says how much of the file could not be read.
 from __future__ import annotations
 
 import os
+import struct
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -26,6 +27,7 @@ from mcap.reader import make_reader
 from mcap.records import Channel, Message, Metadata, Schema
 from mcap.stream_reader import StreamReader
 from rosbags.typesys import Stores, get_typestore
+from zstandard import ZstdError
 
 from planetary_ros.bag.errors import BagError
 from planetary_ros.bag.metadata import (
@@ -74,8 +76,10 @@ class _File:
     counts: dict[int, int] = field(default_factory=dict)
 
 
-# A damaged file ends in the middle of a record: these are what the MCAP library raises then.
-_DAMAGE = (McapError, EOFError, ValueError, KeyError, IndexError, OSError, MemoryError, TypeError)
+# A damaged file ends in the middle of a record: these are what the MCAP library raises
+# then (a short read surfaces as EndOfFile, a bad length or CRC as ValueError or struct.error,
+# garbage compression as the codec's own error, which zstandard derives from Exception).
+_DAMAGE = (McapError, EOFError, ValueError, struct.error, OSError, MemoryError, ZstdError)
 
 
 class BagReader:
@@ -181,7 +185,10 @@ class BagReader:
             for cid, ch in f.channels.items():
                 schema = f.schemas.get(ch.schema_id)
                 if schema is None:
-                    raise BagError(f"{f.path}: topic {ch.topic!r} has no schema")
+                    self.warnings.append(
+                        f"{f.path}: topic {ch.topic!r} skipped: no schema (not a ROS 2 topic)"
+                    )
+                    continue
                 if schema.encoding != "ros2msg" or ch.message_encoding != "cdr":
                     self.warnings.append(
                         f"{f.path}: topic {ch.topic!r} skipped: {schema.encoding}/"

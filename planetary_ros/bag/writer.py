@@ -62,19 +62,6 @@ class _UnbufferedFile:
     def tell(self) -> int:
         return self._raw.tell()
 
-    def add_metadata(self, name: str, data: dict[str, str]) -> None:
-        """Add an MCAP Metadata record (string keys and values), e.g. run settings.
-
-        Raises:
-            BagError: a reserved name, non-string content, or a closed bag.
-        """
-        self._check_open()
-        if name in (ROSBAG2_RECORD, CONFIG_RECORD):
-            raise BagError(f"metadata record {name!r} is written by the bag layer itself")
-        if not all(isinstance(k, str) and isinstance(v, str) for k, v in data.items()):
-            raise BagError(f"metadata record {name!r}: keys and values must be strings")
-        self._writer.add_metadata(name, dict(data))
-
     def flush(self) -> None:
         """Nothing is buffered here; durability against power loss needs fsync, not this."""
 
