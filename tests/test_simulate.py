@@ -64,6 +64,7 @@ def test_encoder_blocks_join_without_gaps(bag):
             assert sb.first_edge_index == sa.first_edge_index + sa.edge_ticks.size
             assert int(sb.edge_ticks[0]) > int(sa.edge_ticks[-1])
             assert int(sa.edge_ticks[-1]) < a.window_end_ticks
+            assert int(sa.edge_ticks[0]) >= a.window_start_ticks
     assert {s.shaft for s in blocks[0].shafts} == {"input", "output"}
     assert blocks[0].shafts[0].lines_per_revolution == 1024
 
@@ -118,3 +119,11 @@ def test_measured_like_runs_repeat_for_a_seed_and_record_their_settings(tmp_path
     (record,) = reader.metadata_records(RUN_RECORD)
     assert "speed_ripple: 0.005" in record["imperfections"]
     assert "noise_seed: 3" in record["sensors"]
+
+
+def test_the_first_block_starts_without_a_filter_transient(bag):
+    reader = BagReader(bag)
+    first = SignalBlockData.from_message(reader.decode(next(iter(reader.messages([SIGNALS])))))
+    torque = first.data[first.channel_names.index("input_torque")]
+    static = 199.0  # model3 has the rig's tooth counts and load: 199.0 N m at the input
+    assert np.all(np.abs(torque - static) < 0.05 * static)

@@ -78,18 +78,14 @@ def signal_block(block: SimBlock, sequence: int, t0_ns: int) -> SignalBlockData:
 def encoder_block(block: SimBlock, sequence: int, t0_ns: int, sim: Simulator) -> EncoderBlockData:
     """The EncoderBlock of a simulated block's edges, in the counter's own time base."""
     s = sim.sensors
-    clock = s.counter_clock_hz
-    start = round((block.start_s - sim.counter_epoch_s) * clock)
-    end = round(
-        (block.start_s + block.data.shape[1] / s.sample_rate_hz - sim.counter_epoch_s) * clock
-    )
+    first = block.encoders[0]
     return EncoderBlockData(
         stamp_ns=t0_ns + round(block.start_s * _NS),
         sequence=sequence,
-        counter_clock_hz=clock,
+        counter_clock_hz=s.counter_clock_hz,
         counter_epoch_ns=t0_ns + round(sim.counter_epoch_s * _NS),
-        window_start_ticks=start,
-        window_end_ticks=end,
+        window_start_ticks=first.window_start_ticks,
+        window_end_ticks=first.window_end_ticks,
         shafts=[
             EncoderEdgesData(
                 shaft=e.shaft,

@@ -57,9 +57,10 @@ def _residual(
     deflection: np.ndarray | None = None,
 ) -> np.ndarray:
     out = np.empty(model.n)
+    # The nominal clock at t = 0: tau' = 1 + eps with a drive speed ripple (tau'' = 0).
     forces(
         0.0,
-        1.0,
+        1.0 + model.ripple[0],
         0.0,
         q,
         v,
@@ -86,7 +87,7 @@ def steady_velocity(model: Model, q: np.ndarray) -> np.ndarray:
     v = np.zeros(model.n)
     for row in model.bearings:
         p = int(row[B_PLANET])
-        om = row[B_OMEGA]
+        om = row[B_OMEGA] * (1.0 + model.ripple[0])
         v[p] = -om * q[p + 1]
         v[p + 1] = om * q[p]
     return v

@@ -127,11 +127,21 @@ class StreamFilter:
 
 @dataclass
 class EncoderEdges:
-    """Edges of one shaft encoder within a block."""
+    """Edges of one shaft encoder within a block's counter window.
+
+    Attributes:
+        shaft: shaft name.
+        first_edge_index: cumulative index of the first edge.
+        ticks: counter value of each edge (uint64), all in [window_start, window_end).
+        window_start_ticks, window_end_ticks: the counter window the block covers; the next
+            block's window starts where this one ends.
+    """
 
     shaft: str
     first_edge_index: int
-    ticks: np.ndarray  # uint64 counter values
+    ticks: np.ndarray
+    window_start_ticks: int = 0
+    window_end_ticks: int = 0
 
 
 class EncoderModel:
@@ -140,7 +150,9 @@ class EncoderModel:
     The shaft's absolute angle is its nominal turn plus the model's vibration angle. Edge
     n sits at angle n * pitch; its time is found by linear interpolation between internal
     samples (the error, about theta'' dt^2 / 8, is orders below the counter's quantisation)
-    and quantised to the counter clock.
+    and latched by the counter clock (floor, as a counter does). A block's window is
+    [previous end, floor(t_end * clock)): an edge latched at the window's end tick belongs to
+    the next block, so every edge lies in exactly one window and windows join.
     """
 
     def __init__(
@@ -159,32 +171,44 @@ class EncoderModel:
         self._last_t: float | None = None
         self._last_angle = 0.0
         self._next_edge: int | None = None
+        self._pending = np.zeros(0, dtype=np.uint64)  # latched at or after the last window end
+        self._pending_first = 0
+        self._window_end: int | None = None
 
     def edges(
         self, t: np.ndarray, vibration_rad: np.ndarray, tau: np.ndarray | None = None
     ) -> EncoderEdges:
-        """Edges between the previous call's last sample and ``t[-1]``; ``tau`` is the
-        nominal-time clock at ``t`` (default ``t``: constant speed)."""
+        """Edges latched in the window that ends at ``t[-1]``; ``tau`` is the nominal-time
+        clock at ``t`` (default ``t``: constant speed)."""
         angle = self.omega * (t if tau is None else tau) + vibration_rad
-        if self._last_t is not None:
+        if self._last_t is None:
+            self._window_end = math.floor(t[0] * self.clock)
+        else:
             t = np.concatenate(([self._last_t], t))
             angle = np.concatenate(([self._last_angle], angle))
         if self._next_edge is None:
             self._next_edge = math.ceil(angle[0] / self.pitch)
+            self._pending_first = self._next_edge
         last = math.floor(angle[-1] / self.pitch)
-        first = self._next_edge
-        if last < first:
-            ticks = np.zeros(0, dtype=np.uint64)
-        else:
-            targets = np.arange(first, last + 1, dtype=np.float64) * self.pitch
+        new = np.zeros(0, dtype=np.uint64)
+        if last >= self._next_edge:
+            targets = np.arange(self._next_edge, last + 1, dtype=np.float64) * self.pitch
             i = np.clip(np.searchsorted(angle, targets, side="left"), 1, angle.size - 1)
             a0, a1 = angle[i - 1], angle[i]
             frac = (targets - a0) / (a1 - a0)
             times = t[i - 1] + frac * (t[i] - t[i - 1])
             if self.jitter_s > 0 and self.rng is not None:
                 times = times + self.jitter_s * self.rng.standard_normal(times.size)
-            ticks = np.round(times * self.clock).astype(np.uint64)
+            new = np.floor(times * self.clock).astype(np.uint64)
             self._next_edge = last + 1
+        ticks = np.concatenate((self._pending, new))
+        start = self._window_end
+        end = math.floor(float(t[-1]) * self.clock)
+        inside = int(np.searchsorted(ticks, np.uint64(end), side="left"))
+        block = EncoderEdges(self.shaft, self._pending_first, ticks[:inside], start, end)
+        self._pending = ticks[inside:]
+        self._pending_first += inside
+        self._window_end = end
         self._last_t = float(t[-1])
         self._last_angle = float(angle[-1])
-        return EncoderEdges(self.shaft, first, ticks)
+        return block

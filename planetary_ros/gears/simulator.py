@@ -146,8 +146,14 @@ class Simulator:
             EncoderModel("output", kin.output_hz, self.sensors, np.random.default_rng(streams[-1])),
         ]
         self._encoder_dofs = (self.model.input_dof, self.model.output_dof)
-        settle_steps = round(settle_s * self.sensors.internal_rate_hz)
-        self._advance(settle_steps)
+        settle_steps = round(settle_s * self.sensors.sample_rate_hz) * self.sensors.substeps
+        # The settle runs through the sensors too (output discarded), so the filters and the
+        # encoder counters are warm at time 0: no start-up transient in the first block.
+        self._out_samples = 0
+        self._origin_step = 0
+        if settle_steps:
+            sub = self.sensors.substeps
+            self._measure(round(settle_steps / sub))
         self._origin_step = self._step  # output time 0
         self._out_samples = 0
 
@@ -238,6 +244,9 @@ class Simulator:
 
     def next_block(self, samples: int) -> SimBlock:
         """The next ``samples`` DAQ samples of every channel, and the encoder edges."""
+        return self._measure(samples)
+
+    def _measure(self, samples: int) -> SimBlock:
         sub = self.sensors.substeps
         start_step = self._step
         probes = self._advance(samples * sub)
