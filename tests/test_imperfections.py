@@ -108,3 +108,19 @@ def test_noise_has_the_stated_rms():
 def test_bad_imperfections_name_the_key(kwargs, needle):
     with pytest.raises(InputError, match=__import__("re").escape(needle)):
         Imperfections(**kwargs)
+
+
+def test_housing_seat_filter_matches_its_continuous_model_in_band():
+    from scipy import signal
+
+    from planetary_ros.gears.sensors import housing_sos
+
+    cfg = SensorConfig()
+    f = np.array([100.0, 667.0, 1333.0, 2000.0, 3333.0, 4000.0, 5000.0])
+    wn = 2 * np.pi * cfg.housing_frequency_hz
+    s = 1j * 2 * np.pi * f
+    h_cont = np.abs(
+        s**2 / (cfg.housing_mass_kg * (s**2 + 2 * cfg.housing_damping_ratio * wn * s + wn**2))
+    )
+    _, h = signal.sosfreqz(housing_sos(cfg), worN=f, fs=cfg.internal_rate_hz)
+    np.testing.assert_allclose(20 * np.log10(np.abs(h) / h_cont), 0.0, atol=0.02)

@@ -101,15 +101,24 @@ def anti_alias_sos(cfg: SensorConfig) -> np.ndarray:
 
 
 def housing_sos(cfg: SensorConfig) -> np.ndarray:
-    """Seat acceleration per transmitted force, H(s) = s^2 / (m s^2 + c s + k), discretised
-    by the bilinear transform prewarped at the seat's natural frequency."""
+    """Seat acceleration per transmitted force, H(s) = s^2 / (m s^2 + c s + k), at the
+    internal rate.
+
+    First-order-hold discretisation (the force is piecewise linear between steps), then
+    scaled to the continuous gain at 1 kHz: the FOH shape matches H within 0.01 dB from
+    100 Hz to 5 kHz but carries a constant 0.4 dB offset for this biproper H, which the
+    scale removes. (A bilinear transform errs by 0.35 dB at 3.3 kHz, prewarped at the
+    resonance by -0.8 dB everywhere below it.)
+    """
     wn = 2 * math.pi * cfg.housing_frequency_hz
     m = cfg.housing_mass_kg
     b, a = [1.0 / m, 0.0, 0.0], [1.0, 2 * cfg.housing_damping_ratio * wn, wn * wn]
-    # Bilinear with s = K (z - 1)/(z + 1), K = wn / tan(wn / 2 fs), i.e. fs' = K / 2.
-    warped_fs = wn / math.tan(wn / (2 * cfg.internal_rate_hz)) / 2
-    bz, az = signal.bilinear(b, a, fs=warped_fs)
-    return signal.tf2sos(bz, az)
+    bd, ad, _ = signal.cont2discrete((b, a), 1.0 / cfg.internal_rate_hz, method="foh")
+    bd = np.squeeze(bd)
+    w_ref = 2 * math.pi * 1000.0
+    h_cont = abs(np.polyval(b, 1j * w_ref) / np.polyval(a, 1j * w_ref))
+    _, h_disc = signal.freqz(bd, ad, worN=[1000.0], fs=cfg.internal_rate_hz)
+    return signal.tf2sos(bd * h_cont / abs(h_disc[0]), ad)
 
 
 class StreamFilter:
