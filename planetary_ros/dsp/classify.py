@@ -1,0 +1,126 @@
+"""Three-state classification of mesh harmonics: excited, suppressed or indeterminate.
+
+The judgement uses the measured signals only: a line's amplitude at its exact frequency,
+a robust noise floor around it, and the strongest detected line of the same channel.
+
+- Noise floor: the median amplitude of the calibrated spectrum within +-``floor_half_width_hz``
+  of the line, leaving out ``guard_bins`` around every known line (so the tones being judged
+  and their neighbours do not raise it); never below the channel's resolution (the sensor's
+  own floor, e.g. an encoder's quantisation floor).
+- Detected: amplitude / floor >= ``snr_db`` (10 dB). For white noise the amplitude at a
+  line is Rayleigh distributed and the median floor is 1.18 sigma, so noise alone crosses
+  10 dB with probability exp(-(3.16 * 1.18)^2 / 2), about 1e-3 per line;
+  tests/test_dsp_classify.py measures it by Monte Carlo.
+- Channels are judged in acceleration (translation from accelerometers; rotation as angular
+  acceleration, the angle spectrum times (2 pi f)^2), where excited harmonics of a channel
+  span about 30 dB and suppressed ones sit 30-90 dB under them (clean runs of the four
+  bundled gear sets).
+- Excited: detected and within ``excited_within_db`` (40 dB) of the channel's strongest
+  detected line.
+- Suppressed: detected but more than ``suppressed_below_db`` (50 dB) under that line; or not
+  detected while an excited tone, expected within ``expected_within_db`` (30 dB) of the
+  strongest, would have been (the detection limit lies under that level). A channel with no
+  detected line holds no excitation: its lines are suppressed when the detection limit is
+  under ``significance`` (the smallest level worth calling vibration for the quantity).
+- Indeterminate: everything in between, reported as such and counted.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from planetary_ros.dsp.spectrum import AmplitudeSpectrum
+
+EXCITED, SUPPRESSED, INDETERMINATE = "E", "S", "?"
+
+
+@dataclass(frozen=True)
+class Thresholds:
+    """Decision thresholds (see the module text for what each buys)."""
+
+    snr_db: float = 10.0
+    excited_within_db: float = 40.0
+    suppressed_below_db: float = 50.0
+    expected_within_db: float = 30.0
+    floor_half_width_hz: float = 40.0
+    guard_bins: int = 3
+
+
+@dataclass(frozen=True)
+class LineLevel:
+    """One measured line: amplitude, floor, SNR and the decision."""
+
+    frequency_hz: float
+    amplitude: float
+    floor: float
+    snr_db: float
+    state: str
+
+
+def robust_floor(
+    spectrum: AmplitudeSpectrum,
+    frequency_hz: float,
+    known_hz: np.ndarray,
+    thresholds: Thresholds,
+) -> float:
+    """Median spectrum amplitude around ``frequency_hz``, known lines and guards left out."""
+    f = spectrum.frequency_hz
+    near = np.abs(f - frequency_hz) <= thresholds.floor_half_width_hz
+    guard = (thresholds.guard_bins + 0.5) * spectrum.frequency_step_hz
+    for k in np.asarray(known_hz, dtype=np.float64):
+        near &= np.abs(f - k) > guard
+    if not near.any():
+        return float(np.median(spectrum.amplitude))
+    return float(np.median(spectrum.amplitude[near]))
+
+
+def classify_channel(
+    amplitudes: np.ndarray,
+    floors: np.ndarray,
+    frequencies_hz: np.ndarray,
+    resolution: float,
+    significance: float,
+    thresholds: Thresholds | None = None,
+) -> list[LineLevel]:
+    """Decide every line of one channel.
+
+    Args:
+        amplitudes: exact-frequency amplitude of each line.
+        floors: robust noise floor at each line.
+        frequencies_hz: the lines' frequencies (reported back).
+        resolution: the channel's own smallest meaningful amplitude (sensor floor).
+        significance: the smallest level worth calling vibration for this quantity.
+        thresholds: decision thresholds.
+    """
+    th = thresholds or Thresholds()
+    amps = np.asarray(amplitudes, dtype=np.float64)
+    limits = np.maximum(np.asarray(floors, dtype=np.float64), resolution)
+    snr = 20 * np.log10(np.maximum(amps, 1e-300) / limits)
+    detected = snr >= th.snr_db
+    detect_limit = limits * 10 ** (th.snr_db / 20)
+    out = []
+    strongest = float(amps[detected].max()) if detected.any() else None
+    for i in range(amps.size):
+        if strongest is None:
+            state = SUPPRESSED if detect_limit[i] <= significance else INDETERMINATE
+        else:
+            excited_bar = strongest * 10 ** (-th.excited_within_db / 20)
+            weak_bar = strongest * 10 ** (-th.suppressed_below_db / 20)
+            expected = strongest * 10 ** (-th.expected_within_db / 20)
+            if detected[i]:
+                if amps[i] >= excited_bar:
+                    state = EXCITED
+                elif amps[i] <= weak_bar:
+                    state = SUPPRESSED
+                else:
+                    state = INDETERMINATE
+            else:
+                state = SUPPRESSED if detect_limit[i] <= expected else INDETERMINATE
+        out.append(
+            LineLevel(
+                float(frequencies_hz[i]), float(amps[i]), float(limits[i]), float(snr[i]), state
+            )
+        )
+    return out
