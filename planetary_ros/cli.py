@@ -210,6 +210,36 @@ def _simulate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _analyse(args: argparse.Namespace) -> int:
+    from planetary_ros.bag.analyse_bag import analyse_bag
+
+    analysis = analyse_bag(args.bag, window_s=args.window)
+    for w in analysis.warnings:
+        print(f"warning: {w}", file=sys.stderr)
+    if args.json:
+        print(json.dumps(analysis.to_json(), indent=2))
+        return 0
+    r = analysis.result
+    print(
+        f"{analysis.config_name}: {analysis.window_s:g} s window at "
+        f"{analysis.sample_rate_hz:g} Hz, input {r.measured_input_hz * 60:.1f} rpm (encoder)"
+    )
+    print("stage  l  member  measured  predicted  agree  T amp [m/s^2]  T SNR  R SNR  channels")
+    for e in r.entries:
+        agree = "yes" if e.agree else "NO"
+        print(
+            f"{e.stage:>5} {e.harmonic:>2}  {e.member:<6}  {e.translational} {e.rotational}     "
+            f"{e.predicted_translational} {e.predicted_rotational}      {agree:<5}"
+            f"  {e.translational_line.amplitude:13.3e}  {e.translational_line.snr_db:5.1f}"
+            f"  {e.rotational_line.snr_db:5.1f}  {e.translational_channel}, {e.rotational_channel}"
+        )
+    print(
+        f"all agree: {r.all_agree} ({r.disagreements} disagreements, "
+        f"{r.indeterminate} indeterminate classes)"
+    )
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="planetary-rig", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -236,6 +266,12 @@ def build_parser() -> argparse.ArgumentParser:
         help="switch on small gear errors, drive speed ripple and sensor noise (seeded)",
     )
     p.set_defaults(func=_simulate)
+
+    p = sub.add_parser("analyse", help="which mesh harmonics excite which motion, against the law")
+    p.add_argument("bag", help="bag directory or .mcap file (e.g. from simulate)")
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.add_argument("--window", type=float, default=2.0, help="analysis window [s] (2)")
+    p.set_defaults(func=_analyse)
 
     p = sub.add_parser("info", help="summarise a bag (topics, types, counts, QoS)")
     p.add_argument("bag", help="bag directory or .mcap file")

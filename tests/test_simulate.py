@@ -127,3 +127,47 @@ def test_the_first_block_starts_without_a_filter_transient(bag):
     torque = first.data[first.channel_names.index("input_torque")]
     static = 199.0  # model3 has the rig's tooth counts and load: 199.0 N m at the input
     assert np.all(np.abs(torque - static) < 0.05 * static)
+
+
+def test_analyse_a_simulated_bag_gives_the_design_json(tmp_path):
+    import json
+
+    out = tmp_path / "run"
+    simulate_to_bag(load_config("rig"), 2.2, out, start_ns=T0)
+    result = subprocess.run(
+        [sys.executable, "-m", "planetary_ros", "analyse", str(out), "--json"],
+        capture_output=True,
+        text=True,
+        cwd=REPO,
+        timeout=300,
+    )
+    assert result.returncode == 0, result.stderr
+    report = json.loads(result.stdout)
+    assert report["all_agree"] is True and report["disagreements"] == 0
+    assert len(report["harmonics"]) == 20
+    first = report["harmonics"][0]
+    for key in (
+        "stage",
+        "harmonic",
+        "member",
+        "translational",
+        "rotational",
+        "predicted_translational",
+        "predicted_rotational",
+        "agree",
+        "translational_channel",
+        "rotational_channel",
+        "translational_amplitude",
+        "translational_snr_db",
+    ):
+        assert key in first
+    assert {h["translational_channel"] for h in report["harmonics"]} == {"sun1_acc_x", "sun2_acc_x"}
+    short = subprocess.run(
+        [sys.executable, "-m", "planetary_ros", "analyse", str(out), "--window", "5"],
+        capture_output=True,
+        text=True,
+        cwd=REPO,
+        timeout=300,
+    )
+    assert short.returncode == 2
+    assert "the window needs 5 s" in short.stderr
