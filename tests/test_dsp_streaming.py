@@ -1,0 +1,117 @@
+"""The streaming analyser: any block size gives the offline answer; gaps restart it."""
+
+from functools import cache
+
+import numpy as np
+import pytest
+
+from planetary_ros.bag.sim_bag import encoder_block, signal_block
+from planetary_ros.dsp.analysis import RigLines, StageLines, analyse_window, compare
+from planetary_ros.dsp.streaming import EdgeBuffer, StreamingAnalyser, window_edges
+from planetary_ros.gears.config import load_config
+from planetary_ros.gears.phasing import law
+from planetary_ros.gears.simulator import Simulator
+
+T0 = 1_760_000_000_000_000_000
+
+
+@cache
+def run(name="model3", seconds=2.6):
+    sim = Simulator(load_config(name))
+    blocks = [sim.next_block(2560) for _ in range(round(seconds / 0.1))]
+    sig = [signal_block(b, i, T0) for i, b in enumerate(blocks)]
+    enc = [encoder_block(b, i, T0, sim) for i, b in enumerate(blocks)]
+    kin = sim.model.kin
+    rig = RigLines(tuple(StageLines(s.mesh_hz, s.carrier_hz) for s in kin.stages), kin.input_hz)
+    pred = {(e.stage, e.harmonic): (e.translational, e.rotational) for e in law(sim.cfg)}
+    return sig, enc, rig, pred
+
+
+def offline(sig, enc, rig, pred, start_ns, end_ns):
+    data = np.concatenate([s.data for s in sig], axis=1).astype(np.float64)
+    i0 = round((start_ns - sig[0].stamp_ns) * 25600 / 1e9)
+    n = round((end_ns - start_ns) * 25600 / 1e9)
+    signals = {c: data[k, i0 : i0 + n] for k, c in enumerate(sig[0].channel_names)}
+    encoders = {}
+    for j, shaft in enumerate(("input", "output")):
+        buf = EdgeBuffer(enc[0].counter_clock_hz, enc[0].counter_epoch_ns, 4096)
+        buf.first_index = enc[0].shafts[j].first_edge_index
+        for e in enc:
+            buf.ticks.append(e.shafts[j].edge_ticks.astype(np.int64))
+        encoders[shaft] = window_edges(buf, start_ns, end_ns)
+    result = analyse_window(signals, 25600.0, encoders, rig)
+    compare(result, pred)
+    return result
+
+
+def stream(sig, enc, rig, pred, sizes, drop=None):
+    analyser = StreamingAnalyser(rig, pred)
+    data = np.concatenate([s.data for s in sig], axis=1).astype(np.float64)
+    names = sig[0].channel_names
+    reports = []
+    pos, seq, k, next_enc = 0, 0, 0, 0
+    while pos < data.shape[1]:
+        n = sizes[k % len(sizes)]
+        k += 1
+        stamp = T0 + round(pos * 1e9 / 25600)
+        # Encoder blocks arrive once their window has passed (as from the live node).
+        while next_enc < len(enc) and enc[next_enc].stamp_ns <= stamp:
+            e = enc[next_enc]
+            reports += analyser.add_encoders(
+                e.counter_clock_hz,
+                e.counter_epoch_ns,
+                e.window_end_ticks,
+                [(s.shaft, 4096, s.first_edge_index, s.edge_ticks) for s in e.shafts],
+            )
+            next_enc += 1
+        if drop is None or seq != drop:
+            reports += analyser.add_signals(seq, stamp, 25600.0, names, data[:, pos : pos + n])
+        pos += n
+        seq += 1
+    for e in enc[next_enc:]:
+        reports += analyser.add_encoders(
+            e.counter_clock_hz,
+            e.counter_epoch_ns,
+            e.window_end_ticks,
+            [(s.shaft, 4096, s.first_edge_index, s.edge_ticks) for s in e.shafts],
+        )
+    return analyser, reports
+
+
+def _same(a, b):
+    assert [(e.stage, e.harmonic, e.member, e.translational, e.rotational) for e in a.entries] == [
+        (e.stage, e.harmonic, e.member, e.translational, e.rotational) for e in b.entries
+    ]
+    for x, y in zip(a.entries, b.entries, strict=True):
+        assert x.translational_line.amplitude == pytest.approx(
+            y.translational_line.amplitude, rel=1e-9
+        )
+        assert x.rotational_line.amplitude == pytest.approx(y.rotational_line.amplitude, rel=1e-9)
+
+
+@pytest.mark.parametrize("sizes", [[25, 26], [5120]], ids=["1ms", "200ms"])
+def test_streaming_matches_offline_whatever_the_block_size(sizes):
+    sig, enc, rig, pred = run()
+    _, reports = stream(sig, enc, rig, pred, sizes)
+    assert len(reports) >= 2
+    first = reports[0]
+    assert first.window_start_ns == T0
+    assert first.window_end_ns == T0 + 2_000_000_000
+    _same(first.result, offline(sig, enc, rig, pred, first.window_start_ns, first.window_end_ns))
+    assert first.result.disagreements == 0
+    second = reports[1]
+    assert second.window_start_ns - first.window_start_ns == 250_000_000  # the 0.25 s hop
+    _same(second.result, offline(sig, enc, rig, pred, second.window_start_ns, second.window_end_ns))
+
+
+def test_a_gap_is_counted_and_the_analysis_restarts_after_a_full_window():
+    sig, enc, rig, pred = run()
+    analyser, reports = stream(sig, enc, rig, pred, [2560], drop=3)
+    assert analyser.gaps == 1
+    # Restarted at block 4 (0.4 s): the first full window after it ends at 2.4 s.
+    assert reports and reports[0].window_start_ns == T0 + 400_000_000
+    assert reports[0].gaps == 1
+    _same(
+        reports[0].result,
+        offline(sig, enc, rig, pred, reports[0].window_start_ns, reports[0].window_end_ns),
+    )
