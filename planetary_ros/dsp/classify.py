@@ -66,14 +66,20 @@ def robust_floor(
     thresholds: Thresholds,
 ) -> float:
     """Median spectrum amplitude around ``frequency_hz``, known lines and guards left out."""
-    f = spectrum.frequency_hz
-    near = np.abs(f - frequency_hz) <= thresholds.floor_half_width_hz
-    guard = (thresholds.guard_bins + 0.5) * spectrum.frequency_step_hz
-    for k in np.asarray(known_hz, dtype=np.float64):
-        near &= np.abs(f - k) > guard
+    step = spectrum.frequency_step_hz
+    half = int(np.ceil(thresholds.floor_half_width_hz / step))
+    centre = round((frequency_hz - spectrum.frequency_start_hz) / step)
+    lo, hi = max(0, centre - half), min(spectrum.amplitude.size, centre + half + 1)
+    bins = spectrum.frequency_start_hz + step * np.arange(lo, hi)
+    near = np.abs(bins - frequency_hz) <= thresholds.floor_half_width_hz
+    guard = (thresholds.guard_bins + 0.5) * step
+    known = np.asarray(known_hz, dtype=np.float64)
+    known = known[np.abs(known - frequency_hz) <= thresholds.floor_half_width_hz + guard]
+    for k in known:
+        near &= np.abs(bins - k) > guard
     if not near.any():
         return float(np.median(spectrum.amplitude))
-    return float(np.median(spectrum.amplitude[near]))
+    return float(np.median(spectrum.amplitude[lo:hi][near]))
 
 
 def classify_channel(

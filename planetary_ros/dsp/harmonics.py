@@ -37,6 +37,63 @@ class ToneFit:
     resolved: np.ndarray
 
 
+def _dirichlet(d: np.ndarray, n: int) -> np.ndarray:
+    """sum_{k=0}^{n-1} exp(i d k), exactly, also where d is a multiple of 2 pi."""
+    half = np.sin(d / 2)
+    small = np.abs(half) < 1e-12
+    safe = np.where(small, 1.0, half)
+    value = np.exp(0.5j * d * (n - 1)) * np.sin(n * d / 2) / safe
+    return np.where(
+        small, n * np.exp(0.5j * d * (n - 1)) * np.sign(np.cos(d / 2)) ** (n - 1), value
+    )
+
+
+def _hann_dtft(d: np.ndarray, n: int) -> np.ndarray:
+    """sum_k w_k exp(i d k) of the symmetric Hann window, w_k = 1/2 - cos(2 pi k/(n-1))/2."""
+    theta = 2 * np.pi / (n - 1)
+    return (
+        0.5 * _dirichlet(d, n) - 0.25 * _dirichlet(d + theta, n) - 0.25 * _dirichlet(d - theta, n)
+    )
+
+
+def _dtft(x: np.ndarray, w: np.ndarray, block: int = 256) -> np.ndarray:
+    """sum_k x_k exp(-i w k) at each w, with k = block a + b split so that only
+    m (n / block + block) exponentials are evaluated and the rest is one matrix product."""
+    n = x.size
+    rows = -(-n // block)
+    padded = np.zeros(rows * block)
+    padded[:n] = x
+    inner = np.exp(-1j * np.outer(w, np.arange(block))) @ padded.reshape(rows, block).T
+    outer = np.exp(-1j * np.outer(w, block * np.arange(rows)))
+    return (inner * outer).sum(axis=1)
+
+
+def _hann_normal_equations(x: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """The Hann-weighted least-squares fit of cos/sin at ``w`` [rad/sample] plus a constant,
+    by its normal equations: the Gram matrix from the window's closed-form DTFT (no n x m
+    design matrix), the right side from one windowed DTFT per frequency. Same solution as
+    the weighted least squares, at a fraction of the cost."""
+    n = x.size
+    m = w.size
+    dm = w[:, None] - w[None, :]
+    dp = w[:, None] + w[None, :]
+    wm, wp, w1 = _hann_dtft(dm, n), _hann_dtft(dp, n), _hann_dtft(w, n)
+    g = np.empty((2 * m + 1, 2 * m + 1))
+    g[:m, :m] = 0.5 * (wm.real + wp.real)
+    g[m : 2 * m, m : 2 * m] = 0.5 * (wm.real - wp.real)
+    cs = 0.5 * (wp.imag - wm.imag)  # sum w cos(a_i) sin(a_j)
+    g[:m, m : 2 * m] = cs
+    g[m : 2 * m, :m] = cs.T
+    g[:m, 2 * m] = g[2 * m, :m] = w1.real
+    g[m : 2 * m, 2 * m] = g[2 * m, m : 2 * m] = w1.imag
+    g[2 * m, 2 * m] = _hann_dtft(np.zeros(1), n)[0].real
+    k = np.arange(n)
+    wx = x * (0.5 - 0.5 * np.cos(2 * np.pi * k / (n - 1)))
+    spectrum = _dtft(wx, w)
+    rhs = np.concatenate([spectrum.real, -spectrum.imag, [wx.sum()]])
+    return linalg.solve(g, rhs, assume_a="sym")
+
+
 def tone_amplitudes(
     x: np.ndarray,
     sample_rate_hz: float,
@@ -74,11 +131,15 @@ def tone_amplitudes(
             resolved[keep[-1]] = False
             continue
         keep.append(int(i))
-    t = np.arange(n) / sample_rate_hz
-    sw = np.sqrt(signal.get_window(window, n, fftbins=False))
-    phase = 2 * np.pi * np.outer(t, freqs[keep])
-    design = np.concatenate([np.cos(phase), np.sin(phase), np.ones((n, 1))], axis=1)
-    coef, *_ = linalg.lstsq(design * sw[:, None], x * sw, lapack_driver="gelsy")
+    w_rad = 2 * np.pi * freqs[keep] / sample_rate_hz  # rad per sample
+    if window == "hann":
+        coef = _hann_normal_equations(x, w_rad)
+    else:
+        t = np.arange(n)
+        sw = np.sqrt(signal.get_window(window, n, fftbins=False))
+        phase = np.outer(t, w_rad)
+        design = np.concatenate([np.cos(phase), np.sin(phase), np.ones((n, 1))], axis=1)
+        coef, *_ = linalg.lstsq(design * sw[:, None], x * sw, lapack_driver="gelsy")
     m = len(keep)
     a, b = coef[:m], coef[m : 2 * m]
     amp = np.zeros(freqs.size)
