@@ -1,0 +1,88 @@
+"""Benchmark: the tuning analyser, offline and per streaming hop.
+
+Signals: 60 s of the simulated rig (8 accelerometer channels: 2 seats x x/y for sun 1,
+sun 2 and the output carrier, plus both torques: the 8 of the rig's DAQ) at 25.6 kHz,
+and the input encoder. Offline: 2 s windows back to back over the 60 s, every channel's
+harmonic lines judged (tone fit, spectrum, floors, decisions) plus the encoder torsion.
+Streaming: one hop's update (one window analysed) with the same 8 channels. One core.
+
+    .venv/bin/python bench/analyser.py
+
+The last line is a JSON object with "offline_speedup" (signal s per wall s) and
+"hop_latency_ms".
+"""
+
+from __future__ import annotations
+
+import json
+import time
+
+import numpy as np
+
+from planetary_ros.dsp.analysis import Encoder, RigLines, StageLines, _judge, analyse_window
+from planetary_ros.dsp.classify import Thresholds
+from planetary_ros.gears.config import load_config
+from planetary_ros.gears.simulator import Simulator
+
+SECONDS = 60
+WINDOW_S = 2.0
+
+
+def main() -> None:
+    sim = Simulator(load_config("rig"))
+    blocks = [sim.next_block(2560) for _ in range(SECONDS * 10)]
+    data = np.concatenate([b.data for b in blocks], axis=1)
+    names = [c.name for c in sim.channels]
+    channels = [n for n in names if n.endswith(("_acc_x", "_acc_y"))] + [
+        "input_torque",
+        "output_torque",
+    ]
+    kin = sim.model.kin
+    rig = RigLines(tuple(StageLines(s.mesh_hz, s.carrier_hz) for s in kin.stages), kin.input_hz)
+    lines = []
+    for st in rig.stages:
+        for h in range(1, 6):
+            f = h * st.mesh_hz
+            lines += [f + st.carrier_hz, abs(f - st.carrier_hz)]
+    edges = [e for b in blocks for e in b.encoders if e.shaft == "input"]
+    ticks = np.concatenate([e.ticks for e in edges])
+    fs = sim.sensors.sample_rate_hz
+    n_win = round(WINDOW_S * fs)
+    th = Thresholds()
+
+    def one_window(w: int) -> None:
+        sl = slice(w * n_win, (w + 1) * n_win)
+        signals = {n: data[names.index(n), sl] for n in names}
+        lo = np.searchsorted(ticks, round((w * WINDOW_S - sim.counter_epoch_s) * 80e6))
+        hi = np.searchsorted(ticks, round(((w + 1) * WINDOW_S - sim.counter_epoch_s) * 80e6))
+        enc = {"input": Encoder(edges[0].first_edge_index + lo, ticks[lo:hi], 80e6, 4096)}
+        analyse_window(signals, fs, enc, rig)  # sun 1, sun 2: accelerometer x + torsion
+        for n in channels:
+            if n not in ("sun1_acc_x", "sun2_acc_x"):
+                _judge(signals[n], fs, lines, "acceleration", 1e-9, th)
+
+    one_window(0)  # warm-up
+    windows = int(SECONDS / WINDOW_S)
+    start = time.perf_counter()
+    for w in range(windows):
+        one_window(w)
+    offline = time.perf_counter() - start
+    hop = []
+    for w in range(5):
+        t = time.perf_counter()
+        one_window(w)
+        hop.append(time.perf_counter() - t)
+    result = {
+        "signal_s": SECONDS,
+        "channels": len(channels),
+        "window_s": WINDOW_S,
+        "offline_wall_s": round(offline, 3),
+        "offline_speedup": round(SECONDS / offline, 1),
+        "hop_latency_ms": round(1e3 * float(np.median(hop)), 1),
+    }
+    print(f"60 s of {len(channels)} channels analysed in {offline:.2f} s")
+    print(json.dumps(result))
+
+
+if __name__ == "__main__":
+    main()
