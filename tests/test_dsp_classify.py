@@ -118,3 +118,36 @@ def test_noise_at_20_db_snr_on_the_weakest_excited_harmonic_calls_no_suppressed_
     sun1 = [e for e in result.entries if e.member == "sun1" and e.predicted_translational == "TE"]
     assert all(e.translational == "TE" for e in sun1)  # still seen at 20 dB SNR
     assert result.indeterminate >= 0  # reported, allowed
+
+
+@cache
+def rippled(name: str):
+    from planetary_ros.gears.imperfections import Imperfections
+
+    sim = Simulator(
+        load_config(name), imperfections=Imperfections(speed_ripple=0.01, speed_ripple_hz=1.3)
+    )
+    blocks = [sim.next_block(2560) for _ in range(WINDOW_BLOCKS)]
+    data = np.concatenate([b.data for b in blocks], axis=1)
+    signals = {c.name: data[i] for i, c in enumerate(sim.channels)}
+    edges = [e for b in blocks for e in b.encoders if e.shaft == "input"]
+    encoders = {
+        "input": Encoder(
+            edges[0].first_edge_index, np.concatenate([e.ticks for e in edges]), 80e6, 4096
+        )
+    }
+    kin = sim.model.kin
+    rig = RigLines(tuple(StageLines(s.mesh_hz, s.carrier_hz) for s in kin.stages), kin.input_hz)
+    return signals, encoders, rig, blocks[0].start_s - sim.counter_epoch_s
+
+
+@pytest.mark.parametrize("name", ["model1", "rig"])
+def test_order_tracking_keeps_the_judgement_under_a_1_percent_speed_wobble(name):
+    signals, encoders, rig, start_s = rippled(name)
+    fixed = analyse_window(signals, 25600.0, encoders, rig)
+    tracked = analyse_window(signals, 25600.0, encoders, rig, signal_start_s=start_s)
+    compare(fixed, predicted(name))
+    compare(tracked, predicted(name))
+    assert tracked.disagreements == 0
+    assert tracked.indeterminate <= 2
+    assert fixed.indeterminate >= 10  # smeared lines read at fixed frequencies

@@ -39,7 +39,8 @@ def offline(sig, enc, rig, pred, start_ns, end_ns):
         for e in enc:
             buf.ticks.append(e.shafts[j].edge_ticks.astype(np.int64))
         encoders[shaft] = window_edges(buf, start_ns, end_ns)
-    result = analyse_window(signals, 25600.0, encoders, rig)
+    start_s = (start_ns - enc[0].counter_epoch_ns) / 1e9
+    result = analyse_window(signals, 25600.0, encoders, rig, signal_start_s=start_s)
     compare(result, pred)
     return result
 

@@ -11,7 +11,7 @@ description scaled by the speed the input encoder measured.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -24,8 +24,9 @@ from planetary_ros.dsp.classify import (
     robust_floor,
 )
 from planetary_ros.dsp.harmonics import tone_amplitudes
+from planetary_ros.dsp.order_tracking import resample_to_angle, shaft_angle_rev
 from planetary_ros.dsp.spectrum import amplitude_spectrum
-from planetary_ros.dsp.torsional import quantisation_floor_rad, torsional_vibration
+from planetary_ros.dsp.torsional import TorsionalSignal, quantisation_floor_rad, torsional_vibration
 from planetary_ros.errors import InputError
 
 #: Smallest level worth calling vibration, per quantity (used only when a channel shows no
@@ -129,18 +130,23 @@ def _judge(
     resolution: float,
     thresholds: Thresholds,
     differentiate: int = 0,
+    hz_per_unit: float = 1.0,
 ) -> list[LineLevel]:
-    """Decide a channel's lines; ``differentiate`` = 2 turns an angle into an angular
-    acceleration (amplitudes and floors times (2 pi f)^2)."""
+    """Decide a channel's lines. ``fs`` and ``lines`` are per second, or per revolution
+    for an order-tracked signal, with ``hz_per_unit`` the shaft speed turning orders into
+    Hz; ``differentiate`` = 2 turns an angle into an angular acceleration (amplitudes and
+    floors times (2 pi f)^2). Reported frequencies are in Hz."""
     f = np.array(lines)
-    gain = (2 * np.pi * f) ** differentiate
+    hz = f * hz_per_unit
+    gain = (2 * np.pi * hz) ** differentiate
     fit = tone_amplitudes(x, fs, lines)
     spec = amplitude_spectrum(x, fs)
-    floors = np.array([robust_floor(spec, fk, f, thresholds) for fk in f])
+    th = replace(thresholds, floor_half_width_hz=thresholds.floor_half_width_hz / hz_per_unit)
+    floors = np.array([robust_floor(spec, fk, f, th) for fk in f])
     return classify_channel(
         fit.amplitude * gain,
         floors * gain,
-        f,
+        hz,
         resolution * gain,
         SIGNIFICANCE[quantity],
         thresholds,
@@ -151,6 +157,41 @@ def _state(prefix: str, line: LineLevel) -> str:
     return prefix + {EXCITED: "E", SUPPRESSED: "S"}.get(line.state, "?")
 
 
+class _OrderTracker:
+    """Resamples a window's channels to input-shaft angle, one angle grid for all."""
+
+    def __init__(self, enc: Encoder, start_s: float, fs: float, nominal_hz: float) -> None:
+        self.enc = enc
+        self.fs = fs
+        self.start_s = start_s
+        self.samples_per_rev = float(round(fs / nominal_hz))
+        t_edges = enc.ticks / enc.counter_clock_hz
+        self._span = (float(t_edges[0]), float(t_edges[-1]))
+        self.mean_speed_hz = (
+            (enc.ticks.size - 1) / enc.edges_per_revolution / (self._span[1] - self._span[0])
+        )
+
+    def _inside(self, times: np.ndarray) -> np.ndarray:
+        return (times >= self._span[0]) & (times <= self._span[1])
+
+    def _to_angle(self, x: np.ndarray, times: np.ndarray) -> np.ndarray:
+        keep = self._inside(times)
+        if keep.sum() < 16:
+            raise InputError("order tracking: the encoder edges do not cover the signal window")
+        e = self.enc
+        angle = shaft_angle_rev(
+            times[keep], e.first_edge_index, e.ticks, e.counter_clock_hz, e.edges_per_revolution
+        )
+        return resample_to_angle(x[keep], times[keep], angle, self.samples_per_rev).data[0]
+
+    def resample(self, x: np.ndarray) -> np.ndarray:
+        return self._to_angle(x, self.start_s + np.arange(x.size) / self.fs)
+
+    def resample_torsion(self, sig: TorsionalSignal) -> np.ndarray:
+        times = sig.start_s + np.arange(sig.angle_rad.size) / sig.sample_rate_hz
+        return self._to_angle(sig.angle_rad, times)
+
+
 def analyse_window(
     signals: dict[str, np.ndarray],
     sample_rate_hz: float,
@@ -159,8 +200,14 @@ def analyse_window(
     members: tuple[str, ...] = ("sun1", "sun2"),
     harmonics: int = 5,
     thresholds: Thresholds | None = None,
+    signal_start_s: float | None = None,
 ) -> WindowResult:
     """Judge harmonics 1..``harmonics`` of every stage's mesh frequency in every member.
+
+    With ``signal_start_s`` (the first sample's time in the input encoder's counter time
+    base) the window is order-tracked: signals and torsion are resampled to input-shaft
+    angle and read at their exact orders, so a wandering speed does not smear them.
+    Without it, lines are read at fixed frequencies scaled by the measured mean speed.
 
     Raises:
         InputError: a member without its accelerometer channel or shaft encoder.
@@ -179,6 +226,9 @@ def analyse_window(
     fam = [(i + 1, h, st) for i, st in enumerate(rig.stages) for h in range(1, harmonics + 1)]
     result = WindowResult(measured_input_hz=torsion["input"].mean_speed_hz)
     rot_cache: dict[str, list[LineLevel]] = {}
+    tracker = None
+    if signal_start_s is not None:
+        tracker = _OrderTracker(enc_in, signal_start_s, sample_rate_hz, rig.input_hz)
     for member in members:
         channel = f"{member}_acc_x"
         if channel not in signals:
@@ -190,14 +240,25 @@ def analyse_window(
         for _, h, st in fam:
             f = h * st.mesh_hz * scale
             t_lines += [f + st.carrier_hz * scale, abs(f - st.carrier_hz * scale)]
-        t_levels = _judge(
-            signals[channel],
-            sample_rate_hz,
-            t_lines,
-            "acceleration",
-            RESOLUTION["acceleration"],
-            th,
-        )
+        if tracker is None:
+            t_levels = _judge(
+                signals[channel],
+                sample_rate_hz,
+                t_lines,
+                "acceleration",
+                RESOLUTION["acceleration"],
+                th,
+            )
+        else:
+            t_levels = _judge(
+                tracker.resample(signals[channel]),
+                tracker.samples_per_rev,
+                [f / (scale * rig.input_hz) for f in t_lines],
+                "acceleration",
+                RESOLUTION["acceleration"],
+                th,
+                hz_per_unit=tracker.mean_speed_hz,
+            )
         if shaft not in rot_cache:
             sig = torsion[shaft]
             e = encoders[shaft]
@@ -205,15 +266,27 @@ def analyse_window(
                 sig.mean_speed_hz, e.counter_clock_hz, sig.angle_rad.size
             )
             r_lines = [h * st.mesh_hz * scale for _, h, st in fam]
-            rot_cache[shaft] = _judge(
-                sig.angle_rad,
-                sig.sample_rate_hz,
-                r_lines,
-                "angular_acceleration",
-                resolution,
-                th,
-                differentiate=2,
-            )
+            if tracker is None or shaft != "input":
+                rot_cache[shaft] = _judge(
+                    sig.angle_rad,
+                    sig.sample_rate_hz,
+                    r_lines,
+                    "angular_acceleration",
+                    resolution,
+                    th,
+                    differentiate=2,
+                )
+            else:
+                rot_cache[shaft] = _judge(
+                    tracker.resample_torsion(sig),
+                    tracker.samples_per_rev,
+                    [f / (scale * rig.input_hz) for f in r_lines],
+                    "angular_acceleration",
+                    resolution,
+                    th,
+                    differentiate=2,
+                    hz_per_unit=tracker.mean_speed_hz,
+                )
         r_levels = rot_cache[shaft]
         for k, (stage, h, _) in enumerate(fam):
             plus, minus = t_levels[2 * k], t_levels[2 * k + 1]

@@ -203,7 +203,18 @@ class StreamingAnalyser:
         encoders = {
             shaft: window_edges(buf, start_ns, end_ns) for shaft, buf in self._edges.items()
         }
-        result = analyse_window(signals, self._fs, encoders, self.rig, self.members, self.harmonics)
+        start_s = None
+        if "input" in self._edges:  # order-track against the input encoder
+            start_s = (start_ns - self._edges["input"].epoch_ns) / _NS
+        result = analyse_window(
+            signals,
+            self._fs,
+            encoders,
+            self.rig,
+            self.members,
+            self.harmonics,
+            signal_start_s=start_s,
+        )
         if self.predicted is not None:
             compare(result, self.predicted)
         return StreamReport(start_ns, end_ns, result, self.gaps)
