@@ -13,6 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy import fft as sp_fft
 from scipy import signal
 
 from planetary_ros.errors import InputError
@@ -81,6 +82,16 @@ def amplitude_spectrum(
     if not 0 <= overlap < 1:
         raise InputError(f"overlap {overlap}: must be in [0, 1)")
     noverlap = round(overlap * nperseg)
+    if nperseg == x.size:
+        # One segment: the windowed FFT itself (welch's result, without its per-call setup).
+        w = signal.get_window(window, nperseg)
+        spec = sp_fft.rfft((x - x.mean()) * w)
+        amp = 2.0 * np.abs(spec) / w.sum()
+        # Welch's one-sided scaling does not double DC (nor Nyquist): keep its numbers.
+        amp[0] /= np.sqrt(2.0)
+        if nperseg % 2 == 0:
+            amp[-1] /= np.sqrt(2.0)
+        return AmplitudeSpectrum(0.0, sample_rate_hz / nperseg, amp, window, 1)
     f, p = signal.welch(
         x,
         fs=sample_rate_hz,
