@@ -45,7 +45,7 @@ def offline(sig, enc, rig, pred, start_ns, end_ns):
     return result
 
 
-def stream(sig, enc, rig, pred, sizes, drop=None):
+def stream(sig, enc, rig, pred, sizes, drop=None, lead_s=0.0, drop_encoder=None):
     analyser = StreamingAnalyser(rig, pred)
     data = np.concatenate([s.data for s in sig], axis=1).astype(np.float64)
     names = sig[0].channel_names
@@ -56,8 +56,11 @@ def stream(sig, enc, rig, pred, sizes, drop=None):
         k += 1
         stamp = T0 + round(pos * 1e9 / 25600)
         # Encoder blocks arrive once their window has passed (as from the live node).
-        while next_enc < len(enc) and enc[next_enc].stamp_ns <= stamp:
+        while next_enc < len(enc) and enc[next_enc].stamp_ns <= stamp + lead_s * 1e9:
             e = enc[next_enc]
+            if next_enc == drop_encoder:
+                next_enc += 1
+                continue
             reports += analyser.add_encoders(
                 e.counter_clock_hz,
                 e.counter_epoch_ns,
@@ -116,3 +119,22 @@ def test_a_gap_is_counted_and_the_analysis_restarts_after_a_full_window():
         reports[0].result,
         offline(sig, enc, rig, pred, reports[0].window_start_ns, reports[0].window_end_ns),
     )
+
+
+def test_encoders_running_ahead_of_the_signals_change_nothing():
+    sig, enc, rig, pred = run()
+    _, reports = stream(sig, enc, rig, pred, [2560], lead_s=1.5)
+    first = reports[0]
+    _same(first.result, offline(sig, enc, rig, pred, first.window_start_ns, first.window_end_ns))
+
+
+def test_a_lost_encoder_block_restarts_the_edges_without_a_crash():
+    sig, enc, rig, pred = run("model3", 3.2)
+    analyser, reports = stream(sig, enc, rig, pred, [2560], drop_encoder=5)
+    assert analyser.encoder_restarts >= 1
+    # Windows needing the lost edges cannot be judged (counted); later ones are, and agree.
+    assert analyser.failed_windows >= 1
+    assert "cover only" in analyser.last_error
+    assert reports and all(r.window_start_ns >= T0 + 600_000_000 for r in reports)
+    for r in reports:
+        assert r.result.disagreements == 0

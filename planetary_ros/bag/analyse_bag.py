@@ -8,7 +8,6 @@ the rig info and is only compared against.
 
 from __future__ import annotations
 
-import itertools
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -21,13 +20,13 @@ from planetary_ros.bag.errors import BagError
 from planetary_ros.bag.reader import BagReader
 from planetary_ros.bag.riginfo import RIG_INFO
 from planetary_ros.dsp.analysis import (
-    Encoder,
     RigLines,
     StageLines,
     WindowResult,
     analyse_window,
     compare,
 )
+from planetary_ros.dsp.streaming import EdgeBuffer, window_edges
 
 
 @dataclass
@@ -104,12 +103,20 @@ def analyse_bag(path: str | Path, window_s: float = 2.0, harmonics: int = 5) -> 
     if SIGNAL_BLOCK not in by_type or ENCODER_BLOCK not in by_type:
         raise BagError(f"{reader.path}: needs SignalBlock and EncoderBlock topics")
 
+    # The first window of consecutive blocks: a gap or a publisher restart starts it anew
+    # (samples on either side of a gap do not share one time base).
     signal_blocks: list[SignalBlockData] = []
     collected = 0
+    restarts = 0
     for raw in reader.messages(by_type[SIGNAL_BLOCK][:1]):
         block = SignalBlockData.from_message(reader.decode(raw))
-        if signal_blocks and block.sequence <= signal_blocks[-1].sequence:
-            continue
+        if signal_blocks and (
+            block.sequence != signal_blocks[-1].sequence + 1
+            or block.channel_names != signal_blocks[0].channel_names
+            or block.sample_rate_hz != signal_blocks[0].sample_rate_hz
+        ):
+            restarts += 1
+            signal_blocks, collected = [], 0
         signal_blocks.append(block)
         collected += block.samples_per_channel
         if collected >= window_s * block.sample_rate_hz:
@@ -117,37 +124,59 @@ def analyse_bag(path: str | Path, window_s: float = 2.0, harmonics: int = 5) -> 
     if not signal_blocks:
         raise BagError(f"{reader.path}: no signal blocks")
     fs = signal_blocks[0].sample_rate_hz
-    gaps = sum(b.sequence - a.sequence - 1 for a, b in itertools.pairwise(signal_blocks))
-    data = np.concatenate([b.data for b in signal_blocks], axis=1)[:, : round(window_s * fs)]
-    if data.shape[1] < round(window_s * fs):
+    n_window = round(window_s * fs)
+    data = np.concatenate([b.data for b in signal_blocks], axis=1)[:, :n_window]
+    if data.shape[1] < n_window:
         raise BagError(
-            f"{reader.path}: {data.shape[1] / fs:.2f} s of signals, the window needs {window_s:g} s"
+            f"{reader.path}: {data.shape[1] / fs:.2f} s of consecutive signals, the window "
+            f"needs {window_s:g} s"
         )
     names = signal_blocks[0].channel_names
     signals = {n: data[i].astype(np.float64) for i, n in enumerate(names)}
 
-    end_ns = signal_blocks[0].stamp_ns + round(window_s * 1e9)
-    edges: dict[str, list] = {}
-    encoder_meta: dict[str, tuple[float, int]] = {}
+    # Edges by the one rule the streaming analyser uses too: those latched inside the window.
+    start_ns = signal_blocks[0].stamp_ns
+    end_ns = start_ns + round(n_window * 1e9 / fs)
+    buffers: dict[str, EdgeBuffer] = {}
     for raw in reader.messages(by_type[ENCODER_BLOCK][:1]):
         block = EncoderBlockData.from_message(reader.decode(raw))
-        if block.stamp_ns > end_ns:
-            break
-        for s in block.shafts:
-            edges.setdefault(s.shaft, []).append(s)
-            encoder_meta[s.shaft] = (
+        for sh in block.shafts:
+            buf = buffers.get(sh.shaft)
+            per_rev = sh.lines_per_revolution * sh.edges_per_line
+            if buf is None or not buf.extend(
                 block.counter_clock_hz,
-                s.lines_per_revolution * s.edges_per_line,
-            )
-    encoders = {}
-    for shaft, parts in edges.items():
-        clock, per_rev = encoder_meta[shaft]
-        encoders[shaft] = Encoder(
-            parts[0].first_edge_index, np.concatenate([p.edge_ticks for p in parts]), clock, per_rev
-        )
-    result = analyse_window(signals, fs, encoders, rig, harmonics=harmonics)
+                block.counter_epoch_ns,
+                per_rev,
+                sh.first_edge_index,
+                sh.edge_ticks,
+                block.window_end_ticks,
+            ):
+                buf = buffers[sh.shaft] = EdgeBuffer(
+                    block.counter_clock_hz, block.counter_epoch_ns, per_rev
+                )
+                buf.extend(
+                    block.counter_clock_hz,
+                    block.counter_epoch_ns,
+                    per_rev,
+                    sh.first_edge_index,
+                    sh.edge_ticks,
+                    block.window_end_ticks,
+                )
+        if all(b.covers(end_ns) for b in buffers.values()) and buffers:
+            break
+    if "input" not in buffers:
+        raise BagError(f"{reader.path}: no 'input' shaft encoder")
+    encoders = {shaft: window_edges(buf, start_ns, end_ns) for shaft, buf in buffers.items()}
+    # The signals' first sample in the input encoder's counter time base: order tracking.
+    signal_start_s = (start_ns - buffers["input"].epoch_ns) / 1e9
+    result = analyse_window(
+        signals, fs, encoders, rig, harmonics=harmonics, signal_start_s=signal_start_s
+    )
     compare(result, predicted)
     warnings = list(reader.warnings)
-    if gaps:
-        warnings.append(f"{gaps} signal blocks missing inside the analysis window")
-    return BagAnalysis(result, name, window_s, fs, len(signal_blocks), gaps, warnings)
+    if restarts:
+        warnings.append(
+            f"{restarts} gap(s) or restart(s) in the signal blocks before a full window: "
+            "the window starts after the last one"
+        )
+    return BagAnalysis(result, name, window_s, fs, len(signal_blocks), restarts, warnings)

@@ -17,6 +17,7 @@ import numpy as np
 
 from planetary_ros.dsp.classify import (
     EXCITED,
+    INDETERMINATE,
     SUPPRESSED,
     LineLevel,
     Thresholds,
@@ -143,7 +144,7 @@ def _judge(
     spec = amplitude_spectrum(x, fs)
     th = replace(thresholds, floor_half_width_hz=thresholds.floor_half_width_hz / hz_per_unit)
     floors = np.array([robust_floor(spec, fk, f, th) for fk in f])
-    return classify_channel(
+    levels = classify_channel(
         fit.amplitude * gain,
         floors * gain,
         hz,
@@ -151,6 +152,11 @@ def _judge(
         SIGNIFICANCE[quantity],
         thresholds,
     )
+    # Lines too close to tell apart in this window: their amplitude is shared, not known.
+    return [
+        level if ok else replace(level, state=INDETERMINATE)
+        for level, ok in zip(levels, fit.resolved, strict=True)
+    ]
 
 
 def _state(prefix: str, line: LineLevel) -> str:
@@ -176,8 +182,12 @@ class _OrderTracker:
 
     def _to_angle(self, x: np.ndarray, times: np.ndarray) -> np.ndarray:
         keep = self._inside(times)
-        if keep.sum() < 16:
-            raise InputError("order tracking: the encoder edges do not cover the signal window")
+        # Edges start a few microseconds into the window; more missing means lost edges.
+        if keep.mean() < 0.99:
+            raise InputError(
+                f"order tracking: the encoder edges cover only {100 * keep.mean():.0f} % of "
+                "the signal window"
+            )
         e = self.enc
         angle = shaft_angle_rev(
             times[keep], e.first_edge_index, e.ticks, e.counter_clock_hz, e.edges_per_revolution

@@ -17,8 +17,11 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from planetary_ros.dsp.analysis import Encoder, RigLines, WindowResult, analyse_window, compare
+from planetary_ros.errors import InputError
 
 _NS = 1_000_000_000
+#: Finished windows kept while the encoders lag (then the oldest are dropped and counted).
+MAX_PENDING = 8
 
 
 @dataclass
@@ -37,16 +40,76 @@ class StreamReport:
     gaps: int
 
 
+def _ticks_at(ns: int, epoch_ns: int, clock_hz: float) -> int:
+    """The first counter tick at or after time ``ns``: exact integer arithmetic for an
+    integer clock (the usual 80 or 102.4 MHz are exact in float but not their products)."""
+    if float(clock_hz).is_integer():
+        return -(-(ns - epoch_ns) * int(clock_hz) // _NS)
+    return int(np.ceil((ns - epoch_ns) * clock_hz / _NS))
+
+
 @dataclass
 class EdgeBuffer:
-    """Consecutive edges of one shaft in its counter's time base."""
+    """Consecutive edges of one shaft in its counter's time base.
+
+    Attributes:
+        clock_hz, epoch_ns: the counter (time of tick 0).
+        per_rev: edges per revolution.
+        first_index: cumulative index of the oldest edge held.
+        ticks: arrays of consecutive edge ticks, oldest first.
+        covered_until_ticks: the counter window end of the newest block (exclusive).
+    """
 
     clock_hz: float
     epoch_ns: int
     per_rev: int
     first_index: int | None = None
-    ticks: deque = field(default_factory=deque)  # arrays of consecutive edge ticks
-    covered_until_ns: int = 0
+    ticks: deque = field(default_factory=deque)
+    covered_until_ticks: int = 0
+    _next_index: int | None = None
+    _last_tick: int = -1
+
+    def extend(
+        self,
+        clock_hz: float,
+        epoch_ns: int,
+        per_rev: int,
+        first_index: int,
+        ticks: np.ndarray,
+        window_end_ticks: int,
+    ) -> bool:
+        """Append a block's edges; False (and nothing appended) when they do not continue
+        the held ones: another counter, a lost block, or ticks going back (a replay)."""
+        ticks = np.asarray(ticks, dtype=np.int64)
+        same_counter = (clock_hz, epoch_ns, per_rev) == (self.clock_hz, self.epoch_ns, self.per_rev)
+        if not same_counter:
+            return False
+        if ticks.size:
+            if self._next_index is not None and int(first_index) != self._next_index:
+                return False
+            if int(ticks[0]) <= self._last_tick:
+                return False
+            if self.first_index is None:
+                self.first_index = int(first_index)
+            self.ticks.append(ticks)
+            self._next_index = int(first_index) + ticks.size
+            self._last_tick = int(ticks[-1])
+        if window_end_ticks < self.covered_until_ticks:
+            return False
+        self.covered_until_ticks = int(window_end_ticks)
+        return True
+
+    def covers(self, end_ns: int) -> bool:
+        """Whether every edge latched before ``end_ns`` has arrived."""
+        return _ticks_at(end_ns, self.epoch_ns, self.clock_hz) <= self.covered_until_ticks
+
+    def trim_before(self, ns: int) -> None:
+        """Drop whole arrays of edges latched before ``ns``."""
+        limit = _ticks_at(ns, self.epoch_ns, self.clock_hz)
+        while len(self.ticks) > 1 and int(self.ticks[0][-1]) < limit:
+            head = self.ticks.popleft()
+            assert self.first_index is not None
+            self.first_index += head.size
 
 
 class StreamingAnalyser:
@@ -80,7 +143,12 @@ class StreamingAnalyser:
         self.bad_blocks = 0
         self._reset_signals()
         self._edges: dict[str, EdgeBuffer] = {}
-        self._pending: list[tuple[int, int, np.ndarray]] = []  # hops awaiting encoders
+        # Finished windows awaiting encoder coverage; they survive a signal restart.
+        self._pending: list[tuple[int, int, np.ndarray, list[str], float]] = []
+        self.encoder_restarts = 0
+        self.failed_windows = 0
+        self.dropped_windows = 0
+        self.last_error = ""
 
     def _reset_signals(self) -> None:
         self._names: list[str] | None = None
@@ -89,7 +157,6 @@ class StreamingAnalyser:
         self._total = 0  # samples since the (re)start
         self._start_ns = 0  # time of sample 0 since the (re)start
         self._last_seq: int | None = None
-        self._pending = []
 
     # -- input --------------------------------------------------------------------------
 
@@ -134,7 +201,12 @@ class StreamingAnalyser:
                 end_ns = self._start_ns + round(self._total * _NS / self._fs)
                 start_ns = self._start_ns + round((self._total - self._n_window) * _NS / self._fs)
                 assert self._buffer is not None
-                self._pending.append((start_ns, end_ns, self._buffer.copy()))
+                self._pending.append(
+                    (start_ns, end_ns, self._buffer.copy(), list(self._names), self._fs)
+                )
+                if len(self._pending) > MAX_PENDING:  # encoders stopped: drop the oldest
+                    self._pending.pop(0)
+                    self.dropped_windows += 1
                 reports += self._try_pending()
         return reports
 
@@ -156,33 +228,28 @@ class StreamingAnalyser:
         shafts: list[tuple[str, int, int, np.ndarray]],
     ) -> list[StreamReport]:
         """Feed one encoder block: (shaft, edges per revolution, first edge index, ticks) per
-        shaft, covering counter ticks up to ``window_end_ticks``."""
+        shaft, covering counter ticks up to ``window_end_ticks`` (exclusive). Edges that do
+        not continue the held ones (a lost block, another counter, a replay) start the
+        shaft's buffer anew."""
         for shaft, per_rev, first, ticks in shafts:
             buf = self._edges.get(shaft)
-            if buf is None or buf.clock_hz != counter_clock_hz or buf.epoch_ns != counter_epoch_ns:
+            args = (counter_clock_hz, counter_epoch_ns, per_rev, first, ticks, window_end_ticks)
+            if buf is None or not buf.extend(*args):
+                if buf is not None:
+                    self.encoder_restarts += 1
                 buf = self._edges[shaft] = EdgeBuffer(counter_clock_hz, counter_epoch_ns, per_rev)
-            ticks = np.asarray(ticks, dtype=np.int64)
-            if ticks.size:
-                if buf.first_index is None:
-                    buf.first_index = int(first)
-                buf.ticks.append(ticks)
-            buf.covered_until_ns = counter_epoch_ns + round(
-                window_end_ticks * _NS / counter_clock_hz
-            )
-            self._trim(buf)
+                buf.extend(*args)
+            buf.trim_before(self._oldest_needed_ns() - _NS // 2)
         return self._try_pending()
 
-    def _trim(self, buf: EdgeBuffer) -> None:
-        """Keep edges no older than one window (plus a block) before the newest coverage."""
-        keep_from_ns = buf.covered_until_ns - round((self.window_s + 1.0) * _NS)
-        while buf.ticks:
-            head = buf.ticks[0]
-            head_end_ns = buf.epoch_ns + round(int(head[-1]) * _NS / buf.clock_hz)
-            if head_end_ns >= keep_from_ns:
-                break
-            buf.ticks.popleft()
-            assert buf.first_index is not None
-            buf.first_index += head.size
+    def _oldest_needed_ns(self) -> int:
+        """Start of the oldest window still to be analysed (pending or the next one)."""
+        starts = [p[0] for p in self._pending]
+        if self._names is not None:
+            full = self._total >= self._n_window
+            nxt = self._total - self._n_window + self._n_hop if full else 0
+            starts.append(self._start_ns + round(nxt * _NS / self._fs))
+        return min(starts) if starts else -(2**62)
 
     # -- analysis -----------------------------------------------------------------------
 
@@ -191,15 +258,20 @@ class StreamingAnalyser:
         while (
             self._pending
             and self._edges
-            and all(b.covered_until_ns >= self._pending[0][1] for b in self._edges.values())
+            and all(b.covers(self._pending[0][1]) for b in self._edges.values())
         ):
-            start_ns, end_ns, data = self._pending.pop(0)
-            reports.append(self._analyse(start_ns, end_ns, data))
+            start_ns, end_ns, data, names, fs = self._pending.pop(0)
+            try:
+                reports.append(self._analyse(start_ns, end_ns, data, names, fs))
+            except InputError as exc:  # a window the analysis cannot judge: count, go on
+                self.failed_windows += 1
+                self.last_error = str(exc)
         return reports
 
-    def _analyse(self, start_ns: int, end_ns: int, data: np.ndarray) -> StreamReport:
-        assert self._names is not None
-        signals = {n: data[i] for i, n in enumerate(self._names)}
+    def _analyse(
+        self, start_ns: int, end_ns: int, data: np.ndarray, names: list[str], fs: float
+    ) -> StreamReport:
+        signals = {n: data[i] for i, n in enumerate(names)}
         encoders = {
             shaft: window_edges(buf, start_ns, end_ns) for shaft, buf in self._edges.items()
         }
@@ -208,7 +280,7 @@ class StreamingAnalyser:
             start_s = (start_ns - self._edges["input"].epoch_ns) / _NS
         result = analyse_window(
             signals,
-            self._fs,
+            fs,
             encoders,
             self.rig,
             self.members,
@@ -221,11 +293,11 @@ class StreamingAnalyser:
 
 
 def window_edges(buf: EdgeBuffer, start_ns: int, end_ns: int) -> Encoder:
-    """The edges of one shaft whose times lie in [start_ns, end_ns): the one rule both the
-    streaming and the offline analysis use."""
+    """The edges of one shaft latched in [start_ns, end_ns): the one rule both the streaming
+    and the offline analysis use."""
     ticks = np.concatenate(list(buf.ticks)) if buf.ticks else np.zeros(0, np.int64)
-    lo = int(np.ceil((start_ns - buf.epoch_ns) * buf.clock_hz / _NS))
-    hi = int(np.ceil((end_ns - buf.epoch_ns) * buf.clock_hz / _NS))
+    lo = _ticks_at(start_ns, buf.epoch_ns, buf.clock_hz)
+    hi = _ticks_at(end_ns, buf.epoch_ns, buf.clock_hz)
     i0 = int(np.searchsorted(ticks, lo, side="left"))
     i1 = int(np.searchsorted(ticks, hi, side="left"))
     return Encoder((buf.first_index or 0) + i0, ticks[i0:i1], buf.clock_hz, buf.per_rev)
