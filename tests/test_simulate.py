@@ -171,3 +171,21 @@ def test_analyse_a_simulated_bag_gives_the_design_json(tmp_path):
     )
     assert short.returncode == 2
     assert "the window needs 5 s" in short.stderr
+
+
+def test_analyse_order_tracks_a_wobbling_run(tmp_path):
+    from planetary_ros.bag.analyse_bag import analyse_bag
+    from planetary_ros.gears.imperfections import Imperfections
+
+    out = tmp_path / "wobble"
+    simulate_to_bag(
+        load_config("rig"),
+        2.2,
+        out,
+        start_ns=T0,
+        imperfections=Imperfections(speed_ripple=0.01, speed_ripple_hz=1.3),
+    )
+    analysis = analyse_bag(out)
+    assert analysis.result.disagreements == 0
+    assert analysis.result.indeterminate <= 2
+    assert analysis.gaps == 0
