@@ -56,7 +56,8 @@ def main() -> None:
         lo = np.searchsorted(ticks, round((w * WINDOW_S - sim.counter_epoch_s) * 80e6))
         hi = np.searchsorted(ticks, round(((w + 1) * WINDOW_S - sim.counter_epoch_s) * 80e6))
         enc = {"input": Encoder(edges[0].first_edge_index + lo, ticks[lo:hi], 80e6, 4096)}
-        analyse_window(signals, fs, enc, rig)  # sun 1, sun 2: accelerometer x + torsion
+        # Sun 1, sun 2: accelerometer x and torsion, order-tracked (the product's path).
+        analyse_window(signals, fs, enc, rig, signal_start_s=w * WINDOW_S - sim.counter_epoch_s)
         for n in channels:
             if n not in ("sun1_acc_x", "sun2_acc_x"):
                 _judge(signals[n], fs, lines, "acceleration", 1e-9, th)

@@ -176,11 +176,13 @@ class _OrderTracker:
         self.mean_speed_hz = (
             (enc.ticks.size - 1) / enc.edges_per_revolution / (self._span[1] - self._span[0])
         )
+        self._signal_angles: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
 
     def _inside(self, times: np.ndarray) -> np.ndarray:
         return (times >= self._span[0]) & (times <= self._span[1])
 
-    def _to_angle(self, x: np.ndarray, times: np.ndarray) -> np.ndarray:
+    def _angles(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(mask of samples inside the edges' span, shaft angle there [rev])."""
         keep = self._inside(times)
         # Edges start a few microseconds into the window; more missing means lost edges.
         if keep.mean() < 0.99:
@@ -189,17 +191,34 @@ class _OrderTracker:
                 "the signal window"
             )
         e = self.enc
+        # The angle map needs knots only a few times denser than the samples: every
+        # stride-th edge (the vibration's bandwidth is far below the edge rate).
+        edge_rate = (e.ticks.size - 1) / (self._span[1] - self._span[0])
+        stride = max(1, int(edge_rate // (4 * self.fs)))
         angle = shaft_angle_rev(
-            times[keep], e.first_edge_index, e.ticks, e.counter_clock_hz, e.edges_per_revolution
+            times[keep],
+            e.first_edge_index,
+            e.ticks,
+            e.counter_clock_hz,
+            e.edges_per_revolution,
+            stride=stride,
         )
-        return resample_to_angle(x[keep], times[keep], angle, self.samples_per_rev).data[0]
+        return keep, angle
 
     def resample(self, x: np.ndarray) -> np.ndarray:
-        return self._to_angle(x, self.start_s + np.arange(x.size) / self.fs)
+        """A channel of the window on the angle grid (the sample angles computed once)."""
+        if self._signal_angles is None or self._signal_angles[0].size != x.size:
+            times = self.start_s + np.arange(x.size) / self.fs
+            self._signal_angles = (times, *self._angles(times))
+        times, keep, angle = self._signal_angles
+        return resample_to_angle(x[keep], times[keep], angle, self.samples_per_rev).data[0]
 
     def resample_torsion(self, sig: TorsionalSignal) -> np.ndarray:
         times = sig.start_s + np.arange(sig.angle_rad.size) / sig.sample_rate_hz
-        return self._to_angle(sig.angle_rad, times)
+        keep, angle = self._angles(times)
+        return resample_to_angle(
+            sig.angle_rad[keep], times[keep], angle, self.samples_per_rev
+        ).data[0]
 
 
 def analyse_window(

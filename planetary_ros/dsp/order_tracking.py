@@ -48,11 +48,17 @@ def shaft_angle_rev(
     ticks: np.ndarray,
     counter_clock_hz: float,
     edges_per_revolution: int,
+    stride: int = 1,
 ) -> np.ndarray:
     """Shaft angle [rev] at ``times_s`` (counter time base), from the edges, by cubic
-    interpolation of angle against edge time."""
-    t_edges = edge_times(ticks, counter_clock_hz)
-    rev = (first_edge_index + np.arange(t_edges.size)) / edges_per_revolution
+    interpolation of angle against edge time. ``stride`` > 1 uses every stride-th edge
+    (and the last) as a knot: enough where edges come far faster than the samples."""
+    ticks = np.asarray(ticks)
+    idx = np.arange(0, ticks.size, max(1, stride))
+    if idx[-1] != ticks.size - 1:
+        idx = np.append(idx, ticks.size - 1)
+    t_edges = edge_times(ticks[idx], counter_clock_hz)
+    rev = (first_edge_index + idx) / edges_per_revolution
     if times_s.min() < t_edges[0] or times_s.max() > t_edges[-1]:
         raise InputError("order tracking: signal samples outside the encoder's edge span")
     return CubicSpline(t_edges, rev)(times_s)
