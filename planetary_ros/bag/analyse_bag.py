@@ -26,7 +26,7 @@ from planetary_ros.dsp.analysis import (
     analyse_window,
     compare,
 )
-from planetary_ros.dsp.streaming import EdgeBuffer, window_edges
+from planetary_ros.dsp.streaming import EdgeBuffer, add_edges, window_edges
 
 
 @dataclass
@@ -141,27 +141,16 @@ def analyse_bag(path: str | Path, window_s: float = 2.0, harmonics: int = 5) -> 
     for raw in reader.messages(by_type[ENCODER_BLOCK][:1]):
         block = EncoderBlockData.from_message(reader.decode(raw))
         for sh in block.shafts:
-            buf = buffers.get(sh.shaft)
-            per_rev = sh.lines_per_revolution * sh.edges_per_line
-            if buf is None or not buf.extend(
+            add_edges(
+                buffers,
+                sh.shaft,
                 block.counter_clock_hz,
                 block.counter_epoch_ns,
-                per_rev,
+                sh.lines_per_revolution * sh.edges_per_line,
                 sh.first_edge_index,
                 sh.edge_ticks,
                 block.window_end_ticks,
-            ):
-                buf = buffers[sh.shaft] = EdgeBuffer(
-                    block.counter_clock_hz, block.counter_epoch_ns, per_rev
-                )
-                buf.extend(
-                    block.counter_clock_hz,
-                    block.counter_epoch_ns,
-                    per_rev,
-                    sh.first_edge_index,
-                    sh.edge_ticks,
-                    block.window_end_ticks,
-                )
+            )
         if all(b.covers(end_ns) for b in buffers.values()) and buffers:
             break
     if "input" not in buffers:

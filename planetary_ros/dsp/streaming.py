@@ -112,6 +112,27 @@ class EdgeBuffer:
             self.first_index += head.size
 
 
+def add_edges(
+    buffers: dict[str, EdgeBuffer],
+    shaft: str,
+    clock_hz: float,
+    epoch_ns: int,
+    per_rev: int,
+    first_index: int,
+    ticks: np.ndarray,
+    window_end_ticks: int,
+) -> bool:
+    """Append one block's edges of ``shaft`` to its buffer, starting the buffer anew when
+    they do not continue it. Returns True when it was started anew."""
+    args = (clock_hz, epoch_ns, per_rev, first_index, ticks, window_end_ticks)
+    buf = buffers.get(shaft)
+    if buf is not None and buf.extend(*args):
+        return False
+    buf = buffers[shaft] = EdgeBuffer(clock_hz, epoch_ns, per_rev)
+    buf.extend(*args)
+    return True
+
+
 class StreamingAnalyser:
     """Analyse a live or replayed stream of signal and encoder blocks.
 
@@ -232,14 +253,19 @@ class StreamingAnalyser:
         not continue the held ones (a lost block, another counter, a replay) start the
         shaft's buffer anew."""
         for shaft, per_rev, first, ticks in shafts:
-            buf = self._edges.get(shaft)
-            args = (counter_clock_hz, counter_epoch_ns, per_rev, first, ticks, window_end_ticks)
-            if buf is None or not buf.extend(*args):
-                if buf is not None:
-                    self.encoder_restarts += 1
-                buf = self._edges[shaft] = EdgeBuffer(counter_clock_hz, counter_epoch_ns, per_rev)
-                buf.extend(*args)
-            buf.trim_before(self._oldest_needed_ns() - _NS // 2)
+            had = shaft in self._edges
+            restarted = add_edges(
+                self._edges,
+                shaft,
+                counter_clock_hz,
+                counter_epoch_ns,
+                per_rev,
+                first,
+                ticks,
+                window_end_ticks,
+            )
+            self.encoder_restarts += int(restarted and had)
+            self._edges[shaft].trim_before(self._oldest_needed_ns() - _NS // 2)
         return self._try_pending()
 
     def _oldest_needed_ns(self) -> int:
