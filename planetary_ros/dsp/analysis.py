@@ -166,16 +166,16 @@ def _state(prefix: str, line: LineLevel) -> str:
 class _OrderTracker:
     """Resamples a window's channels to input-shaft angle, one angle grid for all."""
 
-    def __init__(self, enc: Encoder, start_s: float, fs: float, nominal_hz: float) -> None:
+    def __init__(
+        self, enc: Encoder, start_s: float, fs: float, nominal_hz: float, mean_speed_hz: float
+    ) -> None:
         self.enc = enc
         self.fs = fs
         self.start_s = start_s
         self.samples_per_rev = float(round(fs / nominal_hz))
         t_edges = enc.ticks / enc.counter_clock_hz
         self._span = (float(t_edges[0]), float(t_edges[-1]))
-        self.mean_speed_hz = (
-            (enc.ticks.size - 1) / enc.edges_per_revolution / (self._span[1] - self._span[0])
-        )
+        self.mean_speed_hz = mean_speed_hz  # the torsion's trend: one measured speed
         self._signal_angles: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
 
     def _inside(self, times: np.ndarray) -> np.ndarray:
@@ -245,11 +245,14 @@ def analyse_window(
     enc_in = encoders.get("input")
     if enc_in is None:
         raise InputError("analysis: no 'input' encoder in the window")
+    # Torsion only of the shafts the judged members sit on (and the input, for the speed).
+    needed = {"input"} | {SHAFT_OF[m] for m in members if m in SHAFT_OF}
     torsion = {
         shaft: torsional_vibration(
             e.first_edge_index, e.ticks, e.counter_clock_hz, e.edges_per_revolution, sample_rate_hz
         )
         for shaft, e in encoders.items()
+        if shaft in needed
     }
     scale = torsion["input"].mean_speed_hz / rig.input_hz
     fam = [(i + 1, h, st) for i, st in enumerate(rig.stages) for h in range(1, harmonics + 1)]
@@ -257,7 +260,9 @@ def analyse_window(
     rot_cache: dict[str, list[LineLevel]] = {}
     tracker = None
     if signal_start_s is not None:
-        tracker = _OrderTracker(enc_in, signal_start_s, sample_rate_hz, rig.input_hz)
+        tracker = _OrderTracker(
+            enc_in, signal_start_s, sample_rate_hz, rig.input_hz, torsion["input"].mean_speed_hz
+        )
     for member in members:
         channel = f"{member}_acc_x"
         if channel not in signals:
