@@ -19,16 +19,7 @@ from planetary_ros.gears.dynamics import forces, index_table
 from planetary_ros.gears.model import (
     B_OMEGA,
     B_PLANET,
-    M_ALPHA,
     M_BACKLASH,
-    M_CENTRAL,
-    M_OMEGA,
-    M_PLANET,
-    M_PSI0,
-    M_RB_CENTRAL,
-    M_RB_PLANET,
-    M_SIGN_ALPHA,
-    M_SIGN_PLANET,
     Model,
 )
 
@@ -91,20 +82,6 @@ def steady_velocity(model: Model, q: np.ndarray) -> np.ndarray:
         v[p] = -om * q[p + 1]
         v[p + 1] = om * q[p]
     return v
-
-
-def mesh_deflections(model: Model, q: np.ndarray, t: float = 0.0) -> np.ndarray:
-    """L of every mesh at time t [m] (the same projection as the compiled RHS)."""
-    m = model.meshes
-    c = m[:, M_CENTRAL].astype(int)
-    p = m[:, M_PLANET].astype(int)
-    ang = m[:, M_PSI0] + m[:, M_OMEGA] * t + m[:, M_SIGN_ALPHA] * m[:, M_ALPHA]
-    return (
-        -np.sin(ang) * (q[c] - q[p])
-        + np.cos(ang) * (q[c + 1] - q[p + 1])
-        + m[:, M_RB_CENTRAL] * q[c + 2]
-        + m[:, M_SIGN_PLANET] * m[:, M_RB_PLANET] * q[p + 2]
-    )
 
 
 def static_equilibrium(model: Model) -> Equilibrium:

@@ -39,13 +39,11 @@ MEMBERS = ("sun", "ring", "carrier")
 (
     M_CENTRAL,
     M_PLANET,
-    M_SIGN_ALPHA,
     M_SIGN_PLANET,
     M_RB_CENTRAL,
     M_RB_PLANET,
     M_PSI0,
     M_OMEGA,
-    M_ALPHA,
     M_KMEAN,
     M_KPP,
     M_EPS,
@@ -56,23 +54,21 @@ MEMBERS = ("sun", "ring", "carrier")
     M_BEARING,
     M_COS_ALPHA,
     M_SIN_ALPHA,
-) = range(19)
-MESH_COLS = 19
+) = range(17)
+MESH_COLS = 17
 # Column layout of the planet-bearing table (one row per planet).
 (
     B_PLANET,
     B_CARRIER,
     B_RADIUS,
-    B_PSI0,
     B_OMEGA,
     B_K,
     B_C,
     B_MASS,
-    B_STAGE,
     B_COS_PSI0,
     B_SIN_PSI0,
-) = range(11)
-BEARING_COLS = 11
+) = range(9)
+BEARING_COLS = 9
 # Column layout of the two-point spring table (shafts, supports): dof a, dof b (-1 = ground), k, c.
 S_A, S_B, S_K, S_C = range(4)
 
@@ -202,12 +198,10 @@ def assemble(cfg: GearConfig) -> Model:
                     p,
                     dofs.member(i, "carrier"),
                     stage.center_distance_m,
-                    psi0,
                     omega_c,
                     kp,
                     _member_damping(zeta_b, kp, stage.planet.mass_kg),
                     stage.planet.mass_kg,
-                    i,
                     math.cos(psi0),
                     math.sin(psi0),
                 )
@@ -221,13 +215,11 @@ def assemble(cfg: GearConfig) -> Model:
                     (
                         dofs.member(i, kind),
                         p,
-                        -1.0 if kind == "sun" else 1.0,
                         1.0 if kind == "sun" else -1.0,
                         rb[kind],
                         rb["planet"],
                         psi0,
                         omega_c,
-                        alpha,
                         mesh.stiffness_mean_n_per_m,
                         mesh.stiffness_peak_to_peak_n_per_m,
                         mesh.contact_ratio,

@@ -117,7 +117,6 @@ class Simulator:
         self.q = eq.q.copy()
         self.v = eq.v.copy()
         self.h = 1.0 / self.sensors.internal_rate_hz
-        self._t = 0.0  # model time of the state [s]
         self._step = 0  # steps taken since model time 0
         self.in_contact = np.ones(self.model.meshes.shape[0], dtype=np.bool_)
         self.contact_losses = np.zeros(self.model.meshes.shape[0], dtype=np.int64)
@@ -234,7 +233,6 @@ class Simulator:
             self.contact_losses,
         )
         self._step += steps
-        self._t = self._step * self.h
         return probes
 
     @property
