@@ -6,9 +6,7 @@ import pytest
 import yaml
 
 from planetary_ros.gears.config import from_dict, load_config
-from planetary_ros.gears.dynamics import rk4_block
-from planetary_ros.gears.equilibrium import static_equilibrium
-from planetary_ros.gears.model import (
+from planetary_ros.gears.dynamics import (
     B_C,
     B_OMEGA,
     M_BACKLASH,
@@ -16,8 +14,10 @@ from planetary_ros.gears.model import (
     M_KPP,
     M_OMEGA,
     S_C,
-    assemble,
+    rk4_block,
 )
+from planetary_ros.gears.equilibrium import static_equilibrium
+from planetary_ros.gears.model import assemble
 from planetary_ros.gears.modes import natural_modes, stiffness_matrix
 from planetary_ros.gears.phasing import law, translational_lines_hz
 from planetary_ros.gears.simulator import Simulator

@@ -14,37 +14,42 @@ import math
 import numpy as np
 from numba import njit
 
-from planetary_ros.gears.model import (
-    B_C,
-    B_CARRIER,
-    B_COS_PSI0,
-    B_K,
-    B_MASS,
-    B_OMEGA,
-    B_PLANET,
-    B_RADIUS,
-    B_SIN_PSI0,
-    M_BACKLASH,
-    M_BEARING,
+# Column layout of the mesh table.
+(
     M_CENTRAL,
-    M_COS_ALPHA,
-    M_DAMP,
-    M_EPS,
-    M_FREQUENCY,
-    M_KMEAN,
-    M_KPP,
-    M_OMEGA,
-    M_PHASE,
     M_PLANET,
+    M_SIGN_PLANET,
     M_RB_CENTRAL,
     M_RB_PLANET,
-    M_SIGN_PLANET,
+    M_PSI0,
+    M_OMEGA,
+    M_KMEAN,
+    M_KPP,
+    M_EPS,
+    M_DAMP,
+    M_BACKLASH,
+    M_FREQUENCY,
+    M_PHASE,
+    M_BEARING,
+    M_COS_ALPHA,
     M_SIN_ALPHA,
-    S_A,
-    S_B,
-    S_C,
-    S_K,
-)
+) = range(17)
+MESH_COLS = 17
+# Column layout of the planet-bearing table (one row per planet).
+(
+    B_PLANET,
+    B_CARRIER,
+    B_RADIUS,
+    B_OMEGA,
+    B_K,
+    B_C,
+    B_MASS,
+    B_COS_PSI0,
+    B_SIN_PSI0,
+) = range(9)
+BEARING_COLS = 9
+# Column layout of the two-point spring table (shafts, supports): dof a, dof b (-1 = ground), k, c.
+S_A, S_B, S_K, S_C = range(4)
 
 
 @njit(cache=True, inline="always")

@@ -15,13 +15,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from planetary_ros.errors import InputError
-from planetary_ros.gears.dynamics import forces, index_table
-from planetary_ros.gears.model import (
-    B_OMEGA,
-    B_PLANET,
-    M_BACKLASH,
-    Model,
-)
+from planetary_ros.gears.dynamics import B_OMEGA, B_PLANET, M_BACKLASH, forces, index_table
+from planetary_ros.gears.model import Model
 
 
 @dataclass(frozen=True)

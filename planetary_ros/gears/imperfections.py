@@ -24,15 +24,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from planetary_ros.errors import InputError
-from planetary_ros.gears.model import (
+from planetary_ros.gears.dynamics import (
     M_BEARING,
     M_CENTRAL,
     M_FREQUENCY,
     M_PHASE,
     M_PSI0,
     M_SIN_ALPHA,
-    Model,
 )
+from planetary_ros.gears.model import Model
 
 
 @dataclass(frozen=True)

@@ -31,46 +31,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from planetary_ros.gears.config import GearConfig, Member
+
+# The table layouts live in dynamics.py, the compiled kernel's own file: numba's on-disk
+# cache is keyed to that file alone, so a layout change there recompiles the kernel.
+from planetary_ros.gears.dynamics import BEARING_COLS, MESH_COLS
 from planetary_ros.gears.kinematics import Kinematics, kinematics
 from planetary_ros.gears.phasing import stage_phasing
 
 MEMBERS = ("sun", "ring", "carrier")
-# Column layout of the mesh table.
-(
-    M_CENTRAL,
-    M_PLANET,
-    M_SIGN_PLANET,
-    M_RB_CENTRAL,
-    M_RB_PLANET,
-    M_PSI0,
-    M_OMEGA,
-    M_KMEAN,
-    M_KPP,
-    M_EPS,
-    M_DAMP,
-    M_BACKLASH,
-    M_FREQUENCY,
-    M_PHASE,
-    M_BEARING,
-    M_COS_ALPHA,
-    M_SIN_ALPHA,
-) = range(17)
-MESH_COLS = 17
-# Column layout of the planet-bearing table (one row per planet).
-(
-    B_PLANET,
-    B_CARRIER,
-    B_RADIUS,
-    B_OMEGA,
-    B_K,
-    B_C,
-    B_MASS,
-    B_COS_PSI0,
-    B_SIN_PSI0,
-) = range(9)
-BEARING_COLS = 9
-# Column layout of the two-point spring table (shafts, supports): dof a, dof b (-1 = ground), k, c.
-S_A, S_B, S_K, S_C = range(4)
 
 
 @dataclass(frozen=True)

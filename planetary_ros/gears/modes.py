@@ -20,8 +20,8 @@ import numpy as np
 import scipy.linalg
 
 from planetary_ros.gears.config import GearConfig
-from planetary_ros.gears.dynamics import forces, index_table
-from planetary_ros.gears.model import B_OMEGA, M_DAMP, M_OMEGA, MEMBERS, Model, assemble
+from planetary_ros.gears.dynamics import B_OMEGA, M_DAMP, M_OMEGA, forces, index_table
+from planetary_ros.gears.model import MEMBERS, Model, assemble
 
 #: Energy fraction under which a group of coordinates counts as still [-].
 STILL = 1e-8
