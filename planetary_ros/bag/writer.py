@@ -193,17 +193,6 @@ class BagWriter:
             ),
         )
 
-    def topic_type(self, topic: str) -> str:
-        """The declared type of a topic.
-
-        Raises:
-            BagError: the topic was not declared.
-        """
-        try:
-            return self._topics[topic].meta.type
-        except KeyError:
-            raise BagError(f"topic {topic!r}: not declared with add_topic") from None
-
     # -- messages -----------------------------------------------------------------------
 
     def write(

@@ -145,16 +145,13 @@ class Simulator:
             EncoderModel("output", kin.output_hz, self.sensors, np.random.default_rng(streams[-1])),
         ]
         self._encoder_dofs = (self.model.input_dof, self.model.output_dof)
-        settle_steps = round(settle_s * self.sensors.sample_rate_hz) * self.sensors.substeps
         # The settle runs through the sensors too (output discarded), so the filters and the
         # encoder counters are warm at time 0: no start-up transient in the first block.
-        self._out_samples = 0
         self._origin_step = 0
-        if settle_steps:
-            sub = self.sensors.substeps
-            self._measure(round(settle_steps / sub))
+        settle_samples = round(settle_s * self.sensors.sample_rate_hz)
+        if settle_samples:
+            self._measure(settle_samples)
         self._origin_step = self._step  # output time 0
-        self._out_samples = 0
 
     # -- channel layout -----------------------------------------------------------------
 
@@ -235,11 +232,6 @@ class Simulator:
         self._step += steps
         return probes
 
-    @property
-    def time_s(self) -> float:
-        """Output time of the next sample [s]."""
-        return self._out_samples / self.sensors.sample_rate_hz
-
     def next_block(self, samples: int) -> SimBlock:
         """The next ``samples`` DAQ samples of every channel, and the encoder edges."""
         return self._measure(samples)
@@ -270,7 +262,6 @@ class Simulator:
             encoders=encoders,
             contact_losses=self.contact_losses.copy(),
         )
-        self._out_samples += samples
         return block
 
     @property
