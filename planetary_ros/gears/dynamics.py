@@ -98,10 +98,89 @@ def index_table(springs: np.ndarray, bearings: np.ndarray, meshes: np.ndarray) -
     return ia
 
 
+# Columns of the time-only terms per mesh and per bearing (:func:`time_terms`).
+G_DX, G_DY, G_DDX, G_DDY, G_K, G_ERR, G_ERR_RATE = range(7)
+GEO_MESH_COLS = 7
+P_COS, P_SIN, P_OMEGA = range(3)
+GEO_BEARING_COLS = 3
+
+
 @njit(cache=True, fastmath=True)
-def forces(
+def time_terms(
     tau: float,
     tau_dot: float,
+    meshes: np.ndarray,
+    bearings: np.ndarray,
+    mesh_errors: np.ndarray,
+    mean_only: bool,
+    geo_mesh: np.ndarray,
+    geo_bearing: np.ndarray,
+) -> None:
+    """Everything in the forces that depends on time alone, into ``geo_mesh`` (M, 7) and
+    ``geo_bearing`` (B, 3): the turning lines of action and their rates, the mesh stiffness
+    (mean stiffness when ``mean_only``), the transmission-error terms, the planet angles.
+
+    RK4 evaluates the forces four times a step at three distinct times, and the end of one
+    step is the start of the next, so these terms are computed twice a step, not four times.
+    """
+    # Planet angles psi_n(t) = psi_n + Omega t: one sine and cosine per distinct carrier
+    # speed (planets of a stage share it) rotates each planet's psi_n.
+    # (A flag, not NaN, marks "none yet": fastmath assumes no NaNs.)
+    have = False
+    last_om = 0.0
+    co, so = 1.0, 0.0
+    for j in range(bearings.shape[0]):
+        om = bearings[j, B_OMEGA]
+        if not have or om != last_om:
+            have = True
+            co = math.cos(om * tau)
+            so = math.sin(om * tau)
+            last_om = om
+        c0 = bearings[j, B_COS_PSI0]
+        s0 = bearings[j, B_SIN_PSI0]
+        geo_bearing[j, P_COS] = c0 * co - s0 * so
+        geo_bearing[j, P_SIN] = s0 * co + c0 * so
+        geo_bearing[j, P_OMEGA] = om * tau_dot
+    # The line of action is the planet angle turned by -+alpha.
+    for j in range(meshes.shape[0]):
+        k = int(meshes[j, M_BEARING])
+        om = meshes[j, M_OMEGA] * tau_dot
+        ca_ = meshes[j, M_COS_ALPHA]
+        sa_ = meshes[j, M_SIN_ALPHA]
+        pc = geo_bearing[k, P_COS]
+        ps = geo_bearing[k, P_SIN]
+        cos_ang = pc * ca_ - ps * sa_
+        sin_ang = ps * ca_ + pc * sa_
+        geo_mesh[j, G_DX] = -sin_ang
+        geo_mesh[j, G_DY] = cos_ang
+        geo_mesh[j, G_DDX] = -om * cos_ang  # d/dt of the turning line of action
+        geo_mesh[j, G_DDY] = -om * sin_ang
+        if mean_only:
+            geo_mesh[j, G_K] = meshes[j, M_KMEAN]
+        else:
+            geo_mesh[j, G_K] = mesh_stiffness(
+                tau,
+                meshes[j, M_KMEAN],
+                meshes[j, M_KPP],
+                meshes[j, M_EPS],
+                meshes[j, M_FREQUENCY],
+                meshes[j, M_PHASE],
+            )
+        err = 0.0
+        err_rate = 0.0
+        for e in range(mesh_errors.shape[1]):
+            a = mesh_errors[j, e, 0]
+            if a != 0.0:
+                w = mesh_errors[j, e, 1]
+                arg = w * tau + mesh_errors[j, e, 2]
+                err += a * math.sin(arg)
+                err_rate += a * w * tau_dot * math.cos(arg)
+        geo_mesh[j, G_ERR] = err
+        geo_mesh[j, G_ERR_RATE] = err_rate
+
+
+@njit(cache=True, fastmath=True)
+def state_forces(
     tau_ddot: float,
     q: np.ndarray,
     v: np.ndarray,
@@ -111,30 +190,17 @@ def forces(
     force_dof: np.ndarray,
     force_value: np.ndarray,
     inertial: np.ndarray,
-    mesh_errors: np.ndarray,
     mean_only: bool,
+    geo_mesh: np.ndarray,
+    geo_bearing: np.ndarray,
     out: np.ndarray,
     mesh_load: np.ndarray,
     mesh_deflection: np.ndarray,
-    pcos: np.ndarray,
-    psin: np.ndarray,
     ia: np.ndarray,
 ) -> None:
-    """Generalized forces at (t, q, v) into ``out``; each mesh's force and deflection L
-    into ``mesh_load`` and ``mesh_deflection``.
-
-    ``mean_only`` gives the static problem: mean mesh stiffness, every mesh on its loaded
-    flank (no dead zone), which is linear in (q, v). ``pcos`` and ``psin`` are work arrays,
-    one slot per planet (passed in: no allocation per call); ``ia`` is :func:`index_table`.
-
-    The nominal motion runs on the nominal-time clock tau(t) (tau = t at constant speed;
-    with drive speed ripple tau' = 1 + eps cos(w t)): every member's nominal angle is its
-    nominal speed times tau. Coordinates are deviations from that motion, so each rotation
-    carries the pseudo-force -J Omega tau'' (``inertial`` holds J Omega per dof) and each
-    planet its nominal acceleration's, centripetal and tangential. ``mesh_errors`` (M, E, 3)
-    holds per mesh E terms a sin(w tau + phi) [m] of transmission error added to L
-    (eccentricities, profile error); rows with a = 0 cost nothing.
-    """
+    """Generalized forces at (q, v) into ``out`` given the time-only terms of
+    :func:`time_terms`; each mesh's force and deflection L into ``mesh_load`` and
+    ``mesh_deflection``. See :func:`forces`."""
     out[:] = 0.0
     for j in range(force_dof.size):
         out[force_dof[j]] += force_value[j]
@@ -151,32 +217,14 @@ def forces(
             out[b] += f
         else:
             out[a] -= springs[j, S_K] * q[a] + springs[j, S_C] * v[a]
-    # Planet angles psi_n(t) = psi_n + Omega t: the carrier's turn, one sine and cosine per
-    # distinct carrier speed (planets of a stage share it), rotates each planet's psi_n.
-    nb = bearings.shape[0]
-    # (A flag, not NaN, marks "none yet": fastmath assumes no NaNs.)
-    have = False
-    last_om = 0.0
-    co, so = 1.0, 0.0
-    for j in range(nb):
-        om = bearings[j, B_OMEGA]
-        if not have or om != last_om:
-            have = True
-            co = math.cos(om * tau)
-            so = math.sin(om * tau)
-            last_om = om
-        c0 = bearings[j, B_COS_PSI0]
-        s0 = bearings[j, B_SIN_PSI0]
-        pcos[j] = c0 * co - s0 * so
-        psin[j] = s0 * co + c0 * so
     # Planet bearings on the carrier pins, and the planets' centripetal load.
-    for j in range(nb):
+    for j in range(bearings.shape[0]):
         p = ia[2, j]
         c = ia[3, j]
         r = bearings[j, B_RADIUS]
-        om = bearings[j, B_OMEGA] * tau_dot
-        cp = pcos[j]
-        sp = psin[j]
+        om = geo_bearing[j, P_OMEGA]
+        cp = geo_bearing[j, P_COS]
+        sp = geo_bearing[j, P_SIN]
         # Pin displacement: carrier translation plus its rotation times the pin radius.
         rx = q[c] - r * q[c + 2] * sp - q[p]
         ry = q[c + 1] + r * q[c + 2] * cp - q[p + 1]
@@ -199,53 +247,36 @@ def forces(
             tangential = bearings[j, B_MASS] * r * bearings[j, B_OMEGA] * tau_ddot
             out[p] += tangential * sp
             out[p + 1] -= tangential * cp
-    # Meshes (Eqs. 9-13); the line of action is the planet angle turned by -+alpha.
+    # Meshes (Eqs. 9-13).
     for j in range(meshes.shape[0]):
         c = ia[4, j]
         p = ia[5, j]
-        k = ia[6, j]
-        om = meshes[j, M_OMEGA] * tau_dot
-        ca_ = meshes[j, M_COS_ALPHA]
-        sa_ = meshes[j, M_SIN_ALPHA]
-        cos_ang = pcos[k] * ca_ - psin[k] * sa_
-        sin_ang = psin[k] * ca_ + pcos[k] * sa_
-        dx, dy = -sin_ang, cos_ang
-        ddx, ddy = -om * dy, om * dx  # d/dt of the turning line of action
+        dx = geo_mesh[j, G_DX]
+        dy = geo_mesh[j, G_DY]
         rbc = meshes[j, M_RB_CENTRAL]
         rbp = meshes[j, M_SIGN_PLANET] * meshes[j, M_RB_PLANET]
         ux = q[c] - q[p]
         uy = q[c + 1] - q[p + 1]
-        deflection = dx * ux + dy * uy + rbc * q[c + 2] + rbp * q[p + 2]
+        deflection = dx * ux + dy * uy + rbc * q[c + 2] + rbp * q[p + 2] + geo_mesh[j, G_ERR]
         rate = (
             dx * (v[c] - v[p])
             + dy * (v[c + 1] - v[p + 1])
-            + ddx * ux
-            + ddy * uy
+            + geo_mesh[j, G_DDX] * ux
+            + geo_mesh[j, G_DDY] * uy
             + rbc * v[c + 2]
             + rbp * v[p + 2]
+            + geo_mesh[j, G_ERR_RATE]
         )
-        for e in range(mesh_errors.shape[1]):
-            a = mesh_errors[j, e, 0]
-            if a != 0.0:
-                w = mesh_errors[j, e, 1]
-                arg = w * tau + mesh_errors[j, e, 2]
-                deflection += a * math.sin(arg)
-                rate += a * w * tau_dot * math.cos(arg)
         b = meshes[j, M_BACKLASH]
         damp = meshes[j, M_DAMP]
+        kt = geo_mesh[j, G_K]
         if mean_only:
             # The static problem: mean stiffness on the loaded flank, no dead zone.
-            f = meshes[j, M_KMEAN] * (deflection - b) + damp * rate
-        elif deflection > b or deflection < -b:
-            kt = mesh_stiffness(
-                tau,
-                meshes[j, M_KMEAN],
-                meshes[j, M_KPP],
-                meshes[j, M_EPS],
-                meshes[j, M_FREQUENCY],
-                meshes[j, M_PHASE],
-            )
-            f = kt * (deflection - b if deflection > b else deflection + b) + damp * rate
+            f = kt * (deflection - b) + damp * rate
+        elif deflection > b:
+            f = kt * (deflection - b) + damp * rate
+        elif deflection < -b:
+            f = kt * (deflection + b) + damp * rate
         else:
             f = 0.0
         mesh_load[j] = f
@@ -256,6 +287,63 @@ def forces(
         out[p] += f * dx
         out[p + 1] += f * dy
         out[p + 2] -= f * rbp
+
+
+@njit(cache=True)
+def forces(
+    tau: float,
+    tau_dot: float,
+    tau_ddot: float,
+    q: np.ndarray,
+    v: np.ndarray,
+    meshes: np.ndarray,
+    bearings: np.ndarray,
+    springs: np.ndarray,
+    force_dof: np.ndarray,
+    force_value: np.ndarray,
+    inertial: np.ndarray,
+    mesh_errors: np.ndarray,
+    mean_only: bool,
+    out: np.ndarray,
+    mesh_load: np.ndarray,
+    mesh_deflection: np.ndarray,
+    ia: np.ndarray,
+) -> None:
+    """Generalized forces at (t, q, v) into ``out``; each mesh's force and deflection L
+    into ``mesh_load`` and ``mesh_deflection``.
+
+    ``mean_only`` gives the static problem: mean mesh stiffness, every mesh on its loaded
+    flank (no dead zone), which is linear in (q, v). ``ia`` is :func:`index_table`.
+
+    The nominal motion runs on the nominal-time clock tau(t) (tau = t at constant speed;
+    with drive speed ripple tau' = 1 + eps cos(w t)): every member's nominal angle is its
+    nominal speed times tau. Coordinates are deviations from that motion, so each rotation
+    carries the pseudo-force -J Omega tau'' (``inertial`` holds J Omega per dof) and each
+    planet its nominal acceleration's, centripetal and tangential. ``mesh_errors`` (M, E, 3)
+    holds per mesh E terms a sin(w tau + phi) [m] of transmission error added to L
+    (eccentricities, profile error); rows with a = 0 cost nothing.
+    """
+    geo_mesh = np.empty((meshes.shape[0], GEO_MESH_COLS))
+    geo_bearing = np.empty((bearings.shape[0], GEO_BEARING_COLS))
+    time_terms(tau, tau_dot, meshes, bearings, mesh_errors, mean_only, geo_mesh, geo_bearing)
+    state_forces(
+        tau_ddot,
+        q,
+        v,
+        meshes,
+        bearings,
+        springs,
+        force_dof,
+        force_value,
+        inertial,
+        mean_only,
+        geo_mesh,
+        geo_bearing,
+        out,
+        mesh_load,
+        mesh_deflection,
+        ia,
+    )
 
 
 @njit(cache=True, fastmath=True)
@@ -294,11 +382,18 @@ def rk4_block(
     step after being in contact increments its ``contact_losses`` count.
     """
     n = q.size
+    nm = meshes.shape[0]
+    nb = bearings.shape[0]
     f = np.empty(n)
-    load = np.empty(meshes.shape[0])
-    defl = np.empty(meshes.shape[0])
-    pc = np.empty(bearings.shape[0])
-    ps = np.empty(bearings.shape[0])
+    load = np.empty(nm)
+    defl = np.empty(nm)
+    # Time-only terms at the step's start, middle and end; the end becomes the next start.
+    g0m = np.empty((nm, GEO_MESH_COLS))
+    g0b = np.empty((nb, GEO_BEARING_COLS))
+    gmm = np.empty((nm, GEO_MESH_COLS))
+    gmb = np.empty((nb, GEO_BEARING_COLS))
+    g1m = np.empty((nm, GEO_MESH_COLS))
+    g1b = np.empty((nb, GEO_BEARING_COLS))
     k1q = np.empty(n)
     k1v = np.empty(n)
     k2q = np.empty(n)
@@ -311,33 +406,18 @@ def rk4_block(
     eps = ripple[0]
     wr = ripple[1]
     ia = index_table(springs, bearings, meshes)
+    tau, td, tdd = nominal_clock(step0 * h, eps, wr)
+    time_terms(tau, td, meshes, bearings, mesh_errors, False, g0m, g0b)
     for s in range(steps):
-        t = (step0 + s) * h
-        tau, td, tdd = nominal_clock(t, eps, wr)
-        tau_m, td_m, tdd_m = nominal_clock(t + 0.5 * h, eps, wr)
-        tau_e, td_e, tdd_e = nominal_clock(t + h, eps, wr)
-        forces(
-            tau,
-            td,
-            tdd,
-            q,
-            v,
-            meshes,
-            bearings,
-            springs,
-            force_dof,
-            force_value,
-            inertial,
-            mesh_errors,
-            False,
-            f,
-            load,
-            defl,
-            pc,
-            ps,
-            ia,
-        )
-        for j in range(meshes.shape[0]):
+        tau_m, td_m, tdd_m = nominal_clock((step0 + s + 0.5) * h, eps, wr)
+        tau_e, td_e, tdd_e = nominal_clock((step0 + s + 1) * h, eps, wr)
+        time_terms(tau_m, td_m, meshes, bearings, mesh_errors, False, gmm, gmb)
+        time_terms(tau_e, td_e, meshes, bearings, mesh_errors, False, g1m, g1b)
+        state_forces(
+            tdd, q, v, meshes, bearings, springs, force_dof, force_value, inertial, False,
+            g0m, g0b, f, load, defl, ia,
+        )  # fmt: skip
+        for j in range(nm):
             now = abs(defl[j]) > meshes[j, M_BACKLASH]
             if in_contact[j] and not now:
                 contact_losses[j] += 1
@@ -347,83 +427,36 @@ def rk4_block(
             k1v[i] = f[i] * inv_mass[i]
             qt[i] = q[i] + 0.5 * h * k1q[i]
             vt[i] = v[i] + 0.5 * h * k1v[i]
-        forces(
-            tau_m,
-            td_m,
-            tdd_m,
-            qt,
-            vt,
-            meshes,
-            bearings,
-            springs,
-            force_dof,
-            force_value,
-            inertial,
-            mesh_errors,
-            False,
-            f,
-            load,
-            defl,
-            pc,
-            ps,
-            ia,
-        )
+        state_forces(
+            tdd_m, qt, vt, meshes, bearings, springs, force_dof, force_value, inertial, False,
+            gmm, gmb, f, load, defl, ia,
+        )  # fmt: skip
         for i in range(n):
             k2q[i] = vt[i]
             k2v[i] = f[i] * inv_mass[i]
             qt[i] = q[i] + 0.5 * h * k2q[i]
             vt[i] = v[i] + 0.5 * h * k2v[i]
-        forces(
-            tau_m,
-            td_m,
-            tdd_m,
-            qt,
-            vt,
-            meshes,
-            bearings,
-            springs,
-            force_dof,
-            force_value,
-            inertial,
-            mesh_errors,
-            False,
-            f,
-            load,
-            defl,
-            pc,
-            ps,
-            ia,
-        )
+        state_forces(
+            tdd_m, qt, vt, meshes, bearings, springs, force_dof, force_value, inertial, False,
+            gmm, gmb, f, load, defl, ia,
+        )  # fmt: skip
         for i in range(n):
             k3q[i] = vt[i]
             k3v[i] = f[i] * inv_mass[i]
             qt[i] = q[i] + h * k3q[i]
             vt[i] = v[i] + h * k3v[i]
-        forces(
-            tau_e,
-            td_e,
-            tdd_e,
-            qt,
-            vt,
-            meshes,
-            bearings,
-            springs,
-            force_dof,
-            force_value,
-            inertial,
-            mesh_errors,
-            False,
-            f,
-            load,
-            defl,
-            pc,
-            ps,
-            ia,
-        )
+        state_forces(
+            tdd_e, qt, vt, meshes, bearings, springs, force_dof, force_value, inertial, False,
+            g1m, g1b, f, load, defl, ia,
+        )  # fmt: skip
         for i in range(n):
             k4v[i] = f[i] * inv_mass[i]
             q[i] += h / 6.0 * (k1q[i] + 2.0 * k2q[i] + 2.0 * k3q[i] + vt[i])
             v[i] += h / 6.0 * (k1v[i] + 2.0 * k2v[i] + 2.0 * k3v[i] + k4v[i])
+        # The end of this step is the start of the next.
+        g0m, g1m = g1m, g0m
+        g0b, g1b = g1b, g0b
+        tdd = tdd_e
         # Probes and contact bookkeeping at the end of the step.
         for k in range(probes.shape[0]):
             probes[k, s] = probe_const[k]

@@ -61,8 +61,6 @@ def _residual(
         out,
         load,
         np.empty(load.size) if deflection is None else deflection,
-        np.empty(model.bearings.shape[0]),
-        np.empty(model.bearings.shape[0]),
         index_table(model.springs, model.bearings, model.meshes),
     )
     return out

@@ -68,8 +68,6 @@ def stiffness_matrix(model: Model) -> np.ndarray:
     out = np.empty(n)
     load = np.empty(meshes.shape[0])
     defl = np.empty(meshes.shape[0])
-    pc = np.empty(bearings.shape[0])
-    ps = np.empty(bearings.shape[0])
     zeros = np.zeros_like(model.force_value)
     ia = index_table(model.springs, bearings, meshes)
 
@@ -91,8 +89,6 @@ def stiffness_matrix(model: Model) -> np.ndarray:
             out,
             load,
             defl,
-            pc,
-            ps,
             ia,
         )
         return out.copy()
