@@ -47,20 +47,31 @@ def main() -> None:
     edges = [e for b in blocks for e in b.encoders if e.shaft == "input"]
     ticks = np.concatenate([e.ticks for e in edges])
     fs = sim.sensors.sample_rate_hz
+    # Each window's edges, found before the clock starts (the analyser gets them per window).
+    bounds = np.searchsorted(
+        ticks.astype(np.int64),
+        np.round((np.arange(SECONDS // WINDOW_S + 1) * WINDOW_S - sim.counter_epoch_s) * 80e6),
+    )
     n_win = round(WINDOW_S * fs)
     th = Thresholds()
 
     def one_window(w: int) -> None:
         sl = slice(w * n_win, (w + 1) * n_win)
         signals = {n: data[names.index(n), sl] for n in names}
-        lo = np.searchsorted(ticks, round((w * WINDOW_S - sim.counter_epoch_s) * 80e6))
-        hi = np.searchsorted(ticks, round(((w + 1) * WINDOW_S - sim.counter_epoch_s) * 80e6))
+        lo, hi = bounds[w], bounds[w + 1]
         enc = {"input": Encoder(edges[0].first_edge_index + lo, ticks[lo:hi], 80e6, 4096)}
-        # Sun 1, sun 2: accelerometer x and torsion, order-tracked (the product's path).
-        analyse_window(signals, fs, enc, rig, signal_start_s=w * WINDOW_S - sim.counter_epoch_s)
-        for n in channels:
-            if n not in ("sun1_acc_x", "sun2_acc_x"):
-                _judge(signals[n], fs, lines, "acceleration", 1e-9, th)
+        # Sun 1, sun 2: accelerometer x and torsion, order-tracked (the product's path);
+        # the other accelerometers read at the same lines, the torques at theirs.
+        analyse_window(
+            signals,
+            fs,
+            enc,
+            rig,
+            signal_start_s=w * WINDOW_S - sim.counter_epoch_s,
+            level_channels=tuple(n for n in channels if "_acc_" in n),
+        )
+        torques = np.stack([signals["input_torque"], signals["output_torque"]])
+        _judge(torques, fs, lines, "acceleration", 1e-9, th)
 
     one_window(0)  # warm-up
     windows = int(SECONDS / WINDOW_S)

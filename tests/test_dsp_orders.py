@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from planetary_ros.dsp.harmonics import tone_amplitudes
-from planetary_ros.dsp.order_tracking import order_amplitudes, resample_to_angle, shaft_angle_rev
+from planetary_ros.dsp.order_tracking import order_amplitudes, order_track
 from planetary_ros.errors import InputError
 
 FS = 25600.0
@@ -42,8 +42,7 @@ def wobbling_run(seconds=2.0):
 
 def test_order_tracked_harmonics_within_0_2_db_and_fixed_frequency_loses_5_db():
     t, x, ticks = wobbling_run()
-    angle = shaft_angle_rev(t, 1, ticks, CLOCK, EDGES)
-    sig = resample_to_angle(x, t, angle)
+    sig = order_track(x, t[0], FS, 1, ticks, CLOCK, EDGES)
     orders = [(h + 1) * ORDER for h in range(5)]
     tracked = order_amplitudes(sig, orders)
     fixed = tone_amplitudes(x, FS, [o * F_SHAFT for o in orders])
@@ -54,9 +53,10 @@ def test_order_tracked_harmonics_within_0_2_db_and_fixed_frequency_loses_5_db():
     assert sig.mean_speed_hz == pytest.approx(F_SHAFT, rel=2e-3)
 
 
-def test_order_tracking_refuses_a_standstill_and_samples_outside_the_edges():
-    t = np.linspace(0, 1, 100)
-    with pytest.raises(InputError, match="does not increase"):
-        resample_to_angle(np.zeros(100), t, np.zeros(100))
-    with pytest.raises(InputError, match="outside the encoder's edge span"):
-        shaft_angle_rev(np.array([5.0]), 0, np.arange(1, 100) * 1000, CLOCK, EDGES)
+def test_order_tracking_refuses_a_standstill_and_edges_that_miss_the_signal():
+    x = np.zeros(100)
+    with pytest.raises(InputError, match="do not increase"):
+        order_track(x, 0.0, 100.0, 0, np.full(50, 1000), CLOCK, EDGES)
+    # Edges over the first half second only of a 1 s signal.
+    with pytest.raises(InputError, match="cover only 5"):
+        order_track(x, 0.0, 100.0, 0, np.arange(1, 400) * 100_000, CLOCK, EDGES)

@@ -22,10 +22,10 @@ from planetary_ros.dsp.classify import (
     LineLevel,
     Thresholds,
     classify_channel,
-    robust_floor,
+    robust_floors,
 )
 from planetary_ros.dsp.harmonics import tone_amplitudes
-from planetary_ros.dsp.order_tracking import resample_to_angle, shaft_angle_rev
+from planetary_ros.dsp.order_tracking import order_track
 from planetary_ros.dsp.spectrum import amplitude_spectrum
 from planetary_ros.dsp.torsional import TorsionalSignal, quantisation_floor_rad, torsional_vibration
 from planetary_ros.errors import InputError
@@ -109,6 +109,9 @@ class WindowResult:
 
     entries: list[Entry] = field(default_factory=list)
     measured_input_hz: float = 0.0
+    #: Further accelerometers read at the translational lines (l f_m + f_c, |l f_m - f_c|
+    #: for each stage and harmonic in turn), for display.
+    channel_levels: dict[str, list[LineLevel]] = field(default_factory=dict)
 
     @property
     def all_agree(self) -> bool:
@@ -132,31 +135,38 @@ def _judge(
     thresholds: Thresholds,
     differentiate: int = 0,
     hz_per_unit: float = 1.0,
-) -> list[LineLevel]:
-    """Decide a channel's lines. ``fs`` and ``lines`` are per second, or per revolution
-    for an order-tracked signal, with ``hz_per_unit`` the shaft speed turning orders into
-    Hz; ``differentiate`` = 2 turns an angle into an angular acceleration (amplitudes and
-    floors times (2 pi f)^2). Reported frequencies are in Hz."""
+) -> list[list[LineLevel]]:
+    """Decide the lines of each channel (row) of ``x`` (channels, n): one tone fit, one
+    spectrum and one choice of floor bins for them all. ``fs`` and ``lines`` are per
+    second, or per revolution for an order-tracked signal, with ``hz_per_unit`` the shaft
+    speed turning orders into Hz; ``differentiate`` = 2 turns an angle into an angular
+    acceleration (amplitudes and floors times (2 pi f)^2). Reported frequencies are in Hz."""
+    x = np.atleast_2d(x)
     f = np.array(lines)
     hz = f * hz_per_unit
     gain = (2 * np.pi * hz) ** differentiate
     fit = tone_amplitudes(x, fs, lines)
     spec = amplitude_spectrum(x, fs)
     th = replace(thresholds, floor_half_width_hz=thresholds.floor_half_width_hz / hz_per_unit)
-    floors = np.array([robust_floor(spec, fk, f, th) for fk in f])
-    levels = classify_channel(
-        fit.amplitude * gain,
-        floors * gain,
-        hz,
-        resolution * gain,
-        SIGNIFICANCE[quantity],
-        thresholds,
-    )
-    # Lines too close to tell apart in this window: their amplitude is shared, not known.
-    return [
-        level if ok else replace(level, state=INDETERMINATE)
-        for level, ok in zip(levels, fit.resolved, strict=True)
-    ]
+    floors = robust_floors(spec, f, f, th)
+    out = []
+    for c in range(x.shape[0]):
+        levels = classify_channel(
+            fit.amplitude[c] * gain,
+            floors[c] * gain,
+            hz,
+            resolution * gain,
+            SIGNIFICANCE[quantity],
+            thresholds,
+        )
+        # Lines too close to tell apart in this window: their amplitude is shared, not known.
+        out.append(
+            [
+                level if ok else replace(level, state=INDETERMINATE)
+                for level, ok in zip(levels, fit.resolved, strict=True)
+            ]
+        )
+    return out
 
 
 def _state(prefix: str, line: LineLevel) -> str:
@@ -164,61 +174,33 @@ def _state(prefix: str, line: LineLevel) -> str:
 
 
 class _OrderTracker:
-    """Resamples a window's channels to input-shaft angle, one angle grid for all."""
+    """Resamples a window's channels to input-shaft angle at one grid density."""
 
-    def __init__(
-        self, enc: Encoder, start_s: float, fs: float, nominal_hz: float, mean_speed_hz: float
-    ) -> None:
+    def __init__(self, enc: Encoder, start_s: float, fs: float, nominal_hz: float) -> None:
         self.enc = enc
         self.fs = fs
         self.start_s = start_s
         self.samples_per_rev = float(round(fs / nominal_hz))
-        t_edges = enc.ticks / enc.counter_clock_hz
-        self._span = (float(t_edges[0]), float(t_edges[-1]))
-        self.mean_speed_hz = mean_speed_hz  # the torsion's trend: one measured speed
-        self._signal_angles: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
 
-    def _inside(self, times: np.ndarray) -> np.ndarray:
-        return (times >= self._span[0]) & (times <= self._span[1])
-
-    def _angles(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(mask of samples inside the edges' span, shaft angle there [rev])."""
-        keep = self._inside(times)
-        # Edges start a few microseconds into the window; more missing means lost edges.
-        if keep.mean() < 0.99:
-            raise InputError(
-                f"order tracking: the encoder edges cover only {100 * keep.mean():.0f} % of "
-                "the signal window"
-            )
+    def _track(self, x: np.ndarray, start_s: float, fs: float) -> np.ndarray:
         e = self.enc
-        # The angle map needs knots only a few times denser than the samples: every
-        # stride-th edge (the vibration's bandwidth is far below the edge rate).
-        edge_rate = (e.ticks.size - 1) / (self._span[1] - self._span[0])
-        stride = max(1, int(edge_rate // (4 * self.fs)))
-        angle = shaft_angle_rev(
-            times[keep],
+        return order_track(
+            x,
+            start_s,
+            fs,
             e.first_edge_index,
             e.ticks,
             e.counter_clock_hz,
             e.edges_per_revolution,
-            stride=stride,
-        )
-        return keep, angle
+            self.samples_per_rev,
+        ).data
 
     def resample(self, x: np.ndarray) -> np.ndarray:
-        """A channel of the window on the angle grid (the sample angles computed once)."""
-        if self._signal_angles is None or self._signal_angles[0].size != x.size:
-            times = self.start_s + np.arange(x.size) / self.fs
-            self._signal_angles = (times, *self._angles(times))
-        times, keep, angle = self._signal_angles
-        return resample_to_angle(x[keep], times[keep], angle, self.samples_per_rev).data[0]
+        """Channels (rows of ``x``) on the angle grid, shape (channels, samples)."""
+        return self._track(x, self.start_s, self.fs)
 
     def resample_torsion(self, sig: TorsionalSignal) -> np.ndarray:
-        times = sig.start_s + np.arange(sig.angle_rad.size) / sig.sample_rate_hz
-        keep, angle = self._angles(times)
-        return resample_to_angle(
-            sig.angle_rad[keep], times[keep], angle, self.samples_per_rev
-        ).data[0]
+        return self._track(sig.angle_rad, sig.start_s, sig.sample_rate_hz)[0]
 
 
 def analyse_window(
@@ -230,6 +212,7 @@ def analyse_window(
     harmonics: int = 5,
     thresholds: Thresholds | None = None,
     signal_start_s: float | None = None,
+    level_channels: tuple[str, ...] = (),
 ) -> WindowResult:
     """Judge harmonics 1..``harmonics`` of every stage's mesh frequency in every member.
 
@@ -237,6 +220,8 @@ def analyse_window(
     base) the window is order-tracked: signals and torsion are resampled to input-shaft
     angle and read at their exact orders, so a wandering speed does not smear them.
     Without it, lines are read at fixed frequencies scaled by the measured mean speed.
+    ``level_channels`` (further accelerometers) are read at the same translational lines
+    into :attr:`WindowResult.channel_levels`, for display; they do not enter the entries.
 
     Raises:
         InputError: a member without its accelerometer channel or shaft encoder.
@@ -254,74 +239,74 @@ def analyse_window(
         for shaft, e in encoders.items()
         if shaft in needed
     }
-    scale = torsion["input"].mean_speed_hz / rig.input_hz
+    speed_hz = torsion["input"].mean_speed_hz
+    scale = speed_hz / rig.input_hz
     fam = [(i + 1, h, st) for i, st in enumerate(rig.stages) for h in range(1, harmonics + 1)]
-    result = WindowResult(measured_input_hz=torsion["input"].mean_speed_hz)
-    rot_cache: dict[str, list[LineLevel]] = {}
+    result = WindowResult(measured_input_hz=speed_hz)
     tracker = None
     if signal_start_s is not None:
-        tracker = _OrderTracker(
-            enc_in, signal_start_s, sample_rate_hz, rig.input_hz, torsion["input"].mean_speed_hz
+        tracker = _OrderTracker(enc_in, signal_start_s, sample_rate_hz, rig.input_hz)
+    for member in members:
+        if f"{member}_acc_x" not in signals:
+            raise InputError(f"analysis: no channel {member + '_acc_x'!r} for member {member}")
+        if SHAFT_OF.get(member) not in torsion:
+            raise InputError(
+                f"analysis: no encoder on the {SHAFT_OF.get(member)} shaft for member {member}"
+            )
+    # Every accelerometer is read at the same lines: one batch (one fit, one spectrum).
+    accel = [f"{m}_acc_x" for m in members] + [c for c in level_channels if c in signals]
+    t_lines = []
+    for _, h, st in fam:
+        f = h * st.mesh_hz * scale
+        t_lines += [f + st.carrier_hz * scale, abs(f - st.carrier_hz * scale)]
+    x = np.stack([signals[c] for c in accel])
+    if tracker is None:
+        t_all = _judge(x, sample_rate_hz, t_lines, "acceleration", RESOLUTION["acceleration"], th)
+    else:
+        t_all = _judge(
+            tracker.resample(x),
+            tracker.samples_per_rev,
+            [f / speed_hz for f in t_lines],
+            "acceleration",
+            RESOLUTION["acceleration"],
+            th,
+            hz_per_unit=speed_hz,
         )
+    t_of = dict(zip(accel, t_all, strict=True))
+    result.channel_levels = {c: t_of[c] for c in accel[len(members) :]}
+    rot_of: dict[str, list[LineLevel]] = {}
+    for shaft in sorted({SHAFT_OF[m] for m in members}):
+        sig = torsion[shaft]
+        e = encoders[shaft]
+        resolution = quantisation_floor_rad(
+            sig.mean_speed_hz, e.counter_clock_hz, sig.angle_rad.size
+        )
+        r_lines = [h * st.mesh_hz * scale for _, h, st in fam]
+        if tracker is None or shaft != "input":
+            rot_of[shaft] = _judge(
+                sig.angle_rad,
+                sig.sample_rate_hz,
+                r_lines,
+                "angular_acceleration",
+                resolution,
+                th,
+                differentiate=2,
+            )[0]
+        else:
+            rot_of[shaft] = _judge(
+                tracker.resample_torsion(sig),
+                tracker.samples_per_rev,
+                [f / speed_hz for f in r_lines],
+                "angular_acceleration",
+                resolution,
+                th,
+                differentiate=2,
+                hz_per_unit=speed_hz,
+            )[0]
     for member in members:
         channel = f"{member}_acc_x"
-        if channel not in signals:
-            raise InputError(f"analysis: no channel {channel!r} for member {member}")
-        shaft = SHAFT_OF.get(member)
-        if shaft not in torsion:
-            raise InputError(f"analysis: no encoder on the {shaft} shaft for member {member}")
-        t_lines = []
-        for _, h, st in fam:
-            f = h * st.mesh_hz * scale
-            t_lines += [f + st.carrier_hz * scale, abs(f - st.carrier_hz * scale)]
-        if tracker is None:
-            t_levels = _judge(
-                signals[channel],
-                sample_rate_hz,
-                t_lines,
-                "acceleration",
-                RESOLUTION["acceleration"],
-                th,
-            )
-        else:
-            t_levels = _judge(
-                tracker.resample(signals[channel]),
-                tracker.samples_per_rev,
-                [f / (scale * rig.input_hz) for f in t_lines],
-                "acceleration",
-                RESOLUTION["acceleration"],
-                th,
-                hz_per_unit=tracker.mean_speed_hz,
-            )
-        if shaft not in rot_cache:
-            sig = torsion[shaft]
-            e = encoders[shaft]
-            resolution = quantisation_floor_rad(
-                sig.mean_speed_hz, e.counter_clock_hz, sig.angle_rad.size
-            )
-            r_lines = [h * st.mesh_hz * scale for _, h, st in fam]
-            if tracker is None or shaft != "input":
-                rot_cache[shaft] = _judge(
-                    sig.angle_rad,
-                    sig.sample_rate_hz,
-                    r_lines,
-                    "angular_acceleration",
-                    resolution,
-                    th,
-                    differentiate=2,
-                )
-            else:
-                rot_cache[shaft] = _judge(
-                    tracker.resample_torsion(sig),
-                    tracker.samples_per_rev,
-                    [f / (scale * rig.input_hz) for f in r_lines],
-                    "angular_acceleration",
-                    resolution,
-                    th,
-                    differentiate=2,
-                    hz_per_unit=tracker.mean_speed_hz,
-                )
-        r_levels = rot_cache[shaft]
+        shaft = SHAFT_OF[member]
+        t_levels, r_levels = t_of[channel], rot_of[shaft]
         for k, (stage, h, _) in enumerate(fam):
             plus, minus = t_levels[2 * k], t_levels[2 * k + 1]
             t_line = plus if plus.amplitude >= minus.amplitude else minus

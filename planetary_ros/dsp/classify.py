@@ -59,27 +59,46 @@ class LineLevel:
     state: str
 
 
+def robust_floors(
+    spectrum: AmplitudeSpectrum,
+    frequencies_hz: np.ndarray | list[float],
+    known_hz: np.ndarray | list[float],
+    thresholds: Thresholds,
+) -> np.ndarray:
+    """Median spectrum amplitude around each of ``frequencies_hz``, known lines and guards
+    left out; shape (..., lines) for a spectrum of shape (..., bins): the bins each floor
+    reads are chosen once for every channel."""
+    amplitude = spectrum.amplitude
+    step = spectrum.frequency_step_hz
+    half = int(np.ceil(thresholds.floor_half_width_hz / step))
+    guard = (thresholds.guard_bins + 0.5) * step
+    known = np.asarray(known_hz, dtype=np.float64).reshape(-1)
+    freqs = np.asarray(frequencies_hz, dtype=np.float64).reshape(-1)
+    out = np.empty((*amplitude.shape[:-1], freqs.size))
+    for i, frequency_hz in enumerate(freqs):
+        centre = round((frequency_hz - spectrum.frequency_start_hz) / step)
+        lo, hi = max(0, centre - half), min(amplitude.shape[-1], centre + half + 1)
+        bins = spectrum.frequency_start_hz + step * np.arange(lo, hi)
+        near = np.abs(bins - frequency_hz) <= thresholds.floor_half_width_hz
+        close = known[np.abs(known - frequency_hz) <= thresholds.floor_half_width_hz + guard]
+        for k in close:
+            near &= np.abs(bins - k) > guard
+        if not near.any():
+            out[..., i] = np.median(amplitude, axis=-1)
+        else:
+            out[..., i] = np.median(amplitude[..., lo:hi][..., near], axis=-1)
+    return out
+
+
 def robust_floor(
     spectrum: AmplitudeSpectrum,
     frequency_hz: float,
     known_hz: np.ndarray,
     thresholds: Thresholds,
 ) -> float:
-    """Median spectrum amplitude around ``frequency_hz``, known lines and guards left out."""
-    step = spectrum.frequency_step_hz
-    half = int(np.ceil(thresholds.floor_half_width_hz / step))
-    centre = round((frequency_hz - spectrum.frequency_start_hz) / step)
-    lo, hi = max(0, centre - half), min(spectrum.amplitude.size, centre + half + 1)
-    bins = spectrum.frequency_start_hz + step * np.arange(lo, hi)
-    near = np.abs(bins - frequency_hz) <= thresholds.floor_half_width_hz
-    guard = (thresholds.guard_bins + 0.5) * step
-    known = np.asarray(known_hz, dtype=np.float64)
-    known = known[np.abs(known - frequency_hz) <= thresholds.floor_half_width_hz + guard]
-    for k in known:
-        near &= np.abs(bins - k) > guard
-    if not near.any():
-        return float(np.median(spectrum.amplitude))
-    return float(np.median(spectrum.amplitude[lo:hi][near]))
+    """Median spectrum amplitude around ``frequency_hz``, known lines and guards left out
+    (one channel, one line: :func:`robust_floors`)."""
+    return float(robust_floors(spectrum, [frequency_hz], known_hz, thresholds)[..., 0])
 
 
 def classify_channel(

@@ -12,6 +12,7 @@ apart and are reported as not resolved.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -26,7 +27,8 @@ class ToneFit:
 
     Attributes:
         frequency_hz: the frequencies asked for [Hz].
-        amplitude: peak amplitude of each, in the signal's unit.
+        amplitude: peak amplitude of each, in the signal's unit ((channels, m) for a
+            multi-channel fit).
         phase_rad: phase of each (cosine reference at the window's first sample).
         resolved: False where a frequency lies too close to another to be separated.
     """
@@ -57,23 +59,34 @@ def _hann_dtft(d: np.ndarray, n: int) -> np.ndarray:
 
 
 def _dtft(x: np.ndarray, w: np.ndarray, block: int = 256) -> np.ndarray:
-    """sum_k x_k exp(-i w k) at each w, with k = block a + b split so that only
-    m (n / block + block) exponentials are evaluated and the rest is one matrix product."""
-    n = x.size
+    """sum_k x_k exp(-i w k) at each w for each row of ``x`` (C, n), shape (m, C), with
+    k = block a + b split so that only m (n / block + block) exponentials are evaluated and
+    the rest is matrix products."""
+    c, n = x.shape
     rows = -(-n // block)
-    padded = np.zeros(rows * block)
-    padded[:n] = x
-    inner = np.exp(-1j * np.outer(w, np.arange(block))) @ padded.reshape(rows, block).T
+    padded = np.zeros((c, rows * block))
+    padded[:, :n] = x
+    # inner[m, c, a] = sum_b exp(-i w_m b) x[c, block a + b]
+    inner = np.exp(-1j * np.outer(w, np.arange(block))) @ padded.reshape(c * rows, block).T
     outer = np.exp(-1j * np.outer(w, block * np.arange(rows)))
-    return (inner * outer).sum(axis=1)
+    return np.einsum("mca,ma->mc", inner.reshape(w.size, c, rows), outer)
+
+
+@functools.lru_cache(maxsize=8)
+def _hann(n: int) -> np.ndarray:
+    """The symmetric Hann window of the fit (cached: windows repeat in a stream)."""
+    w = 0.5 - 0.5 * np.cos(2 * np.pi * np.arange(n) / (n - 1))
+    w.flags.writeable = False
+    return w
 
 
 def _hann_normal_equations(x: np.ndarray, w: np.ndarray) -> np.ndarray:
-    """The Hann-weighted least-squares fit of cos/sin at ``w`` [rad/sample] plus a constant,
-    by its normal equations: the Gram matrix from the window's closed-form DTFT (no n x m
-    design matrix), the right side from one windowed DTFT per frequency. Same solution as
-    the weighted least squares, at a fraction of the cost."""
-    n = x.size
+    """The Hann-weighted least-squares fit of cos/sin at ``w`` [rad/sample] plus a constant
+    to each row of ``x`` (C, n), coefficients (2 m + 1, C), by its normal equations: the
+    Gram matrix from the window's closed-form DTFT (no n x m design matrix, one for every
+    channel), the right side from one windowed DTFT per frequency. Same solution as the
+    weighted least squares, at a fraction of the cost."""
+    n = x.shape[-1]
     m = w.size
     dm = w[:, None] - w[None, :]
     dp = w[:, None] + w[None, :]
@@ -87,10 +100,9 @@ def _hann_normal_equations(x: np.ndarray, w: np.ndarray) -> np.ndarray:
     g[:m, 2 * m] = g[2 * m, :m] = w1.real
     g[m : 2 * m, 2 * m] = g[2 * m, m : 2 * m] = w1.imag
     g[2 * m, 2 * m] = _hann_dtft(np.zeros(1), n)[0].real
-    k = np.arange(n)
-    wx = x * (0.5 - 0.5 * np.cos(2 * np.pi * k / (n - 1)))
+    wx = x * _hann(n)
     spectrum = _dtft(wx, w)
-    rhs = np.concatenate([spectrum.real, -spectrum.imag, [wx.sum()]])
+    rhs = np.concatenate([spectrum.real, -spectrum.imag, wx.sum(axis=-1)[None, :]])
     return linalg.solve(g, rhs, assume_a="sym")
 
 
@@ -103,7 +115,8 @@ def tone_amplitudes(
     """Joint window-weighted least-squares amplitudes of tones at known frequencies.
 
     Args:
-        x: samples.
+        x: samples, shape (n,) or (channels, n): the fit of every channel shares one
+            Gram matrix, and amplitudes and phases come back shaped (channels, m).
         sample_rate_hz: sample rate [Hz].
         frequencies_hz: tone frequencies, each in (0, Nyquist) [Hz].
         window: weighting window (Hann default).
@@ -112,14 +125,16 @@ def tone_amplitudes(
         InputError: a frequency outside (0, Nyquist), or too few samples.
     """
     x = np.asarray(x, dtype=np.float64)
+    single = x.ndim == 1
+    x = np.atleast_2d(x)
     freqs = np.asarray(frequencies_hz, dtype=np.float64).reshape(-1)
     nyquist = sample_rate_hz / 2
     bad = freqs[(freqs <= 0) | (freqs >= nyquist)]
     if bad.size:
         raise InputError(f"tone frequency {bad[0]:g} Hz: must lie in (0, {nyquist:g}) Hz")
-    if x.size < 16:
-        raise InputError(f"{x.size} samples: too few to fit tones")
-    n = x.size
+    n = x.shape[-1]
+    if n < 16:
+        raise InputError(f"{n} samples: too few to fit tones")
     duration = n / sample_rate_hz
     # Tones closer than half the window's resolution are merged into the first of them.
     order = np.argsort(freqs)
@@ -139,14 +154,16 @@ def tone_amplitudes(
         sw = np.sqrt(signal.get_window(window, n, fftbins=False))
         phase = np.outer(t, w_rad)
         design = np.concatenate([np.cos(phase), np.sin(phase), np.ones((n, 1))], axis=1)
-        coef, *_ = linalg.lstsq(design * sw[:, None], x * sw, lapack_driver="gelsy")
+        coef, *_ = linalg.lstsq(design * sw[:, None], (x * sw).T, lapack_driver="gelsy")
     m = len(keep)
-    a, b = coef[:m], coef[m : 2 * m]
-    amp = np.zeros(freqs.size)
-    ph = np.zeros(freqs.size)
-    amp[keep] = np.hypot(a, b)
-    ph[keep] = np.arctan2(-b, a)
+    a, b = coef[:m].T, coef[m : 2 * m].T
+    amp = np.zeros((x.shape[0], freqs.size))
+    ph = np.zeros((x.shape[0], freqs.size))
+    amp[:, keep] = np.hypot(a, b)
+    ph[:, keep] = np.arctan2(-b, a)
     for i in np.flatnonzero(~resolved):
         j = min(keep, key=lambda k: abs(freqs[k] - freqs[i]))
-        amp[i], ph[i] = amp[j], ph[j]
+        amp[:, i], ph[:, i] = amp[:, j], ph[:, j]
+    if single:
+        amp, ph = amp[0], ph[0]
     return ToneFit(freqs, amp, ph, resolved)

@@ -3,9 +3,16 @@
 Real drives wobble by 0.2-1 %: a mesh harmonic then smears over many FFT bins, and a
 fixed-frequency reading loses 6-19 dB (../shared/notes/dsp-facts.md). With fixed gear
 ratios every mesh harmonic is a fixed order of the input shaft (e.g. the rig's first mesh
-is order 77 * 27 / 104 = 19.99 of sun 1). So the shaft angle at each sample time is taken
-from the encoder edges, the signal is interpolated (cubic) onto a uniform angle grid, and
-harmonics are read at their exact orders there, where they are pure tones again.
+is order 77 * 27 / 104 = 19.99 of sun 1). So the signal is read at uniform steps of shaft
+angle, where harmonics are pure tones again at their exact orders.
+
+The encoder's edges are uniform in angle, so the time at which the shaft passes each point
+of a uniform angle grid is an interpolation of edge time against edge number (linear:
+edges come every few microseconds, hundreds per period of the highest analysed harmonic).
+The signal, uniform in time, is then evaluated at those instants by cubic B-spline
+interpolation (``scipy.ndimage``: one recursive prefilter, then four taps a point), the
+same interpolating cubic spline as ``CubicSpline`` on a uniform grid at a fraction of the
+cost: nothing is fitted on the non-uniform side.
 """
 
 from __future__ import annotations
@@ -14,11 +21,15 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.interpolate import CubicSpline
+from scipy import ndimage
 
 from planetary_ros.dsp.harmonics import ToneFit, tone_amplitudes
 from planetary_ros.dsp.torsional import edge_times
 from planetary_ros.errors import InputError
+
+#: Smallest share of the signal's span the encoder edges must cover: they start a few
+#: microseconds into a window; more missing means lost edges.
+MIN_COVERAGE = 0.99
 
 
 @dataclass(frozen=True)
@@ -42,61 +53,74 @@ class AngleSignal:
         return self.data.shape[-1] / self.samples_per_revolution
 
 
-def shaft_angle_rev(
-    times_s: np.ndarray,
+def order_track(
+    data: np.ndarray,
+    start_s: float,
+    sample_rate_hz: float,
     first_edge_index: int,
     ticks: np.ndarray,
     counter_clock_hz: float,
     edges_per_revolution: int,
-    stride: int = 1,
-) -> np.ndarray:
-    """Shaft angle [rev] at ``times_s`` (counter time base), from the edges, by cubic
-    interpolation of angle against edge time. ``stride`` > 1 uses every stride-th edge
-    (and the last) as a knot: enough where edges come far faster than the samples."""
-    ticks = np.asarray(ticks)
-    idx = np.arange(0, ticks.size, max(1, stride))
-    if idx[-1] != ticks.size - 1:
-        idx = np.append(idx, ticks.size - 1)
-    t_edges = edge_times(ticks[idx], counter_clock_hz)
-    rev = (first_edge_index + idx) / edges_per_revolution
-    if times_s.min() < t_edges[0] or times_s.max() > t_edges[-1]:
-        raise InputError("order tracking: signal samples outside the encoder's edge span")
-    return CubicSpline(t_edges, rev)(times_s)
-
-
-def resample_to_angle(
-    data: np.ndarray,
-    sample_times_s: np.ndarray,
-    angle_rev: np.ndarray,
     samples_per_revolution: float | None = None,
 ) -> AngleSignal:
-    """Interpolate channels sampled at ``sample_times_s`` (with shaft angle ``angle_rev``
-    there) onto a uniform angle grid.
+    """Channels sampled uniformly in time, resampled onto a uniform shaft-angle grid.
 
     Args:
-        data: samples, shape (channels, n) or (n,).
-        sample_times_s: their times [s].
-        angle_rev: the shaft angle at those times [rev], increasing.
+        data: samples, shape (channels, n) or (n,); sample i at start_s + i / rate.
+        start_s: time of the first sample [s] in the encoder counter's time base.
+        sample_rate_hz: the signal's sample rate [Hz].
+        first_edge_index: cumulative index of the first edge (its angle is index / edges
+            per revolution).
+        ticks: counter value of each consecutive edge.
+        counter_clock_hz: counter clock [Hz].
+        edges_per_revolution: lines x edges per line [-].
         samples_per_revolution: grid density (default: the mean samples per revolution,
-            which keeps the band the signal has).
+            which keeps the signal's band).
 
     Raises:
-        InputError: the shaft does not turn monotonically forward.
+        InputError: edges that do not increase (standstill or reversal), or that cover
+            less than ``MIN_COVERAGE`` of the signal's span.
     """
     data = np.atleast_2d(np.asarray(data, dtype=np.float64))
-    if np.any(np.diff(angle_rev) <= 0):
+    ticks = np.asarray(ticks, dtype=np.int64)
+    if ticks.size < 2 or np.any(np.diff(ticks) <= 0):
         raise InputError(
-            "order tracking: the shaft angle does not increase (standstill or reversal)"
+            "order tracking: the encoder edges do not increase (standstill or reversal)"
         )
-    span = angle_rev[-1] - angle_rev[0]
-    duration = sample_times_s[-1] - sample_times_s[0]
+    n = data.shape[-1]
+    t_edges = edge_times(ticks, counter_clock_hz)
+    t_lo = max(start_s, float(t_edges[0]))
+    t_hi = min(start_s + (n - 1) / sample_rate_hz, float(t_edges[-1]))
+    span_s = (n - 1) / sample_rate_hz
+    if not t_hi > t_lo or (t_hi - t_lo) < MIN_COVERAGE * span_s:
+        covered = max(0.0, t_hi - t_lo) / span_s
+        raise InputError(
+            f"order tracking: the encoder edges cover only {100 * covered:.0f} % of the "
+            "signal's span"
+        )
+    rev_edges = (first_edge_index + np.arange(ticks.size)) / edges_per_revolution
+    rev_lo, rev_hi = np.interp([t_lo, t_hi], t_edges, rev_edges)
+    mean_speed_hz = float((rev_hi - rev_lo) / (t_hi - t_lo))
     if samples_per_revolution is None:
-        samples_per_revolution = (angle_rev.size - 1) / span
-    start = math.ceil(angle_rev[0] * samples_per_revolution) / samples_per_revolution
-    n = math.floor((angle_rev[-1] - start) * samples_per_revolution) + 1
-    grid = start + np.arange(n) / samples_per_revolution
-    resampled = CubicSpline(angle_rev, data, axis=1)(grid)
-    return AngleSignal(samples_per_revolution, start, resampled, span / duration)
+        samples_per_revolution = sample_rate_hz / mean_speed_hz
+    start = math.ceil(rev_lo * samples_per_revolution) / samples_per_revolution
+    count = math.floor((rev_hi - start) * samples_per_revolution) + 1
+    grid = start + np.arange(count) / samples_per_revolution
+    # Fractional sample positions of the grid's instants; the B-spline coefficients of every
+    # channel come from one prefilter pass.
+    position = (np.interp(grid, rev_edges, t_edges) - start_s) * sample_rate_hz
+    coefficients = ndimage.spline_filter1d(data, order=3, axis=-1, mode="mirror")
+    resampled = np.empty((data.shape[0], count))
+    for c in range(data.shape[0]):
+        ndimage.map_coordinates(
+            coefficients[c],
+            position[None, :],
+            output=resampled[c],
+            order=3,
+            mode="mirror",
+            prefilter=False,
+        )
+    return AngleSignal(samples_per_revolution, start, resampled, mean_speed_hz)
 
 
 def order_amplitudes(

@@ -10,6 +10,7 @@ cost of a +-5-bin main lobe (../shared/notes/dsp-facts.md).
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -27,7 +28,8 @@ class AmplitudeSpectrum:
 
     Attributes:
         frequency_start_hz, frequency_step_hz: bin i is at start + i * step [Hz].
-        amplitude: peak amplitude per bin, in the signal's unit.
+        amplitude: peak amplitude per bin, in the signal's unit; shape (bins,) or
+            (channels, bins) for a multi-channel signal.
         window: window name.
         segments: number of averaged segments.
     """
@@ -48,6 +50,14 @@ class AmplitudeSpectrum:
         return float(self.amplitude[int(np.clip(i, 0, self.amplitude.size - 1))])
 
 
+@functools.lru_cache(maxsize=16)
+def _window(window: str, n: int) -> np.ndarray:
+    """A periodic (FFT) window, cached: a stream asks for the same one every hop."""
+    w = signal.get_window(window, n)
+    w.flags.writeable = False
+    return w
+
+
 def _check(window: str, fs: float) -> None:
     if window not in WINDOWS:
         raise InputError(f"window {window!r}: expected one of {', '.join(WINDOWS)}")
@@ -65,7 +75,7 @@ def amplitude_spectrum(
     """Calibrated amplitude spectrum of ``x``, Welch-averaged over segments.
 
     Args:
-        x: samples (the mean is removed per segment).
+        x: samples, shape (n,) or (channels, n) (the mean is removed per segment).
         sample_rate_hz: sample rate [Hz].
         window: "hann" (default), "flattop", "blackmanharris" or "boxcar".
         segment_s: segment length [s] (default: the whole signal, one segment).
@@ -76,24 +86,26 @@ def amplitude_spectrum(
     """
     _check(window, sample_rate_hz)
     x = np.asarray(x, dtype=np.float64)
-    nperseg = x.size if segment_s is None else round(segment_s * sample_rate_hz)
-    if not 8 <= nperseg <= x.size:
-        raise InputError(f"segment of {nperseg} samples: needs 8 to {x.size} (the signal)")
+    n = x.shape[-1]
+    nperseg = n if segment_s is None else round(segment_s * sample_rate_hz)
+    if not 8 <= nperseg <= n:
+        raise InputError(f"segment of {nperseg} samples: needs 8 to {n} (the signal)")
     if not 0 <= overlap < 1:
         raise InputError(f"overlap {overlap}: must be in [0, 1)")
     noverlap = round(overlap * nperseg)
-    if nperseg == x.size:
+    if nperseg == n:
         # One segment: the windowed FFT itself (welch's result, without its per-call setup).
-        w = signal.get_window(window, nperseg)
-        spec = sp_fft.rfft((x - x.mean()) * w)
-        amp = 2.0 * np.abs(spec) / w.sum()
+        w = _window(window, nperseg)
+        spec = sp_fft.rfft((x - x.mean(axis=-1, keepdims=True)) * w, axis=-1)
+        amp = np.abs(spec) * (2.0 / w.sum())
         # Welch's one-sided scaling does not double DC (nor Nyquist): keep its numbers.
-        amp[0] /= np.sqrt(2.0)
+        amp[..., 0] /= np.sqrt(2.0)
         if nperseg % 2 == 0:
-            amp[-1] /= np.sqrt(2.0)
+            amp[..., -1] /= np.sqrt(2.0)
         return AmplitudeSpectrum(0.0, sample_rate_hz / nperseg, amp, window, 1)
     f, p = signal.welch(
         x,
+        axis=-1,
         fs=sample_rate_hz,
         window=window,
         nperseg=nperseg,
@@ -102,7 +114,7 @@ def amplitude_spectrum(
         scaling="spectrum",
         return_onesided=True,
     )
-    segments = 1 + (x.size - nperseg) // (nperseg - noverlap)
+    segments = 1 + (n - nperseg) // (nperseg - noverlap)
     return AmplitudeSpectrum(float(f[0]), float(f[1] - f[0]), np.sqrt(2.0 * p), window, segments)
 
 
