@@ -13,6 +13,7 @@ STAMP_MSGS := $(VENV)/.stamp-msgs
 STAMP_PROJECT := $(VENV)/.stamp-project
 
 DURATION ?= 20
+CONFIG ?= rig
 RUN_OUT ?= bags/runs
 
 .PHONY: setup test run lint bench clean lock
@@ -39,7 +40,8 @@ test: setup
 	@$(ENV) python -m pytest $(PYTEST_ARGS)
 
 run: setup
-	@$(ENV) planetary-rig run --duration $(DURATION) --out-dir $(RUN_OUT)
+	@mkdir -p $(RUN_OUT) && $(ENV) planetary-rig up $(CONFIG) --duration $(DURATION) \
+		--record $(RUN_OUT)/$(CONFIG)-$$(date +%Y%m%d-%H%M%S)
 
 lint: setup
 	@$(ENV) ruff check . && ruff format --check .

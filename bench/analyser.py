@@ -14,6 +14,12 @@ The last line is a JSON object with "offline_speedup" (signal s per wall s) and
 
 from __future__ import annotations
 
+import os
+
+# One core, as the figure claims: BLAS would otherwise add (and spin) a second thread.
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
 import json
 import time
 

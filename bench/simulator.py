@@ -17,8 +17,13 @@ slowest chunk's.
 
 from __future__ import annotations
 
-import json
 import os
+
+# One core, as the figure claims: BLAS would otherwise add (and spin) a second thread.
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import json
 import time
 
 from planetary_ros.gears.config import load_config

@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
-import time
 from pathlib import Path
 from typing import NoReturn
 
@@ -66,33 +66,85 @@ def _info(args: argparse.Namespace) -> int:
     return 0
 
 
-def _run(args: argparse.Namespace) -> int:
+def _new_bag_path(path: str) -> Path:
+    bag = Path(path)
+    if bag.exists():
+        raise InputError(f"{bag}: already exists; refusing to overwrite a bag")
+    if not bag.parent.is_dir():
+        bag.parent.mkdir(parents=True, exist_ok=True)
+    return bag
+
+
+def _up(args: argparse.Namespace) -> int:
     from planetary_ros.gears.config import load_config
-    from planetary_ros.nodes.loopback import run_loopback
+    from planetary_ros.nodes.up import print_summary, run_up
 
     cfg = load_config(args.config)
-    if not args.duration > 0:
-        raise InputError(f"--duration {args.duration}: must be > 0 s")
-    out_dir = Path(args.out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    bag = out_dir / time.strftime(f"{cfg.name}-%Y%m%d-%H%M%S")
+    if args.duration < 0:
+        raise InputError(f"--duration {args.duration}: must be >= 0 s (0: until Ctrl-C)")
+    bag = _new_bag_path(args.record) if args.record else None
     print(
-        f"streaming the simulated gear set {cfg.name!r} over DDS (localhost) in real time for "
-        f"{args.duration:g} s, recording to {bag} ..."
+        f"rig {cfg.name!r} live on ROS 2 (localhost, domain "
+        f"{os.environ.get('ROS_DOMAIN_ID', '0')})"
+        + (f" for {args.duration:g} s" if args.duration else " until Ctrl-C")
+        + (f", recording to {bag}" if bag else ""),
+        flush=True,
     )
-    result = run_loopback(cfg, args.duration, bag)
-    print(
-        f"published {result.published} blocks, recorded {result.recorded}, "
-        f"missing {len(result.missing)}, mismatched {len(result.mismatched)}, "
-        f"late {result.late_blocks} ({result.bag_bytes / 1e6:.1f} MB in {result.wall_s:.1f} s)"
+    result = run_up(
+        args.config,
+        args.duration,
+        bag,
+        sample_rate_hz=args.sample_rate,
+        measured_like=args.measured_like,
+        seed=args.seed,
     )
-    summary = tuning_summary(args.config, 5)
-    print("predicted tuning law (the live analyser will check it against the signals):")
-    for e in summary["law"]:
-        classes = f"{e['translational']} {e['rotational']}"
-        print(f"  stage {e['stage']} l={e['harmonic']} k={e['k']}: {classes}")
-    print(f"bag: {result.bag}")
-    return 0 if result.ok else 1
+    if result.failed_node:
+        print(f"planetary-rig: error: node {result.failed_node} failed:", file=sys.stderr)
+        print(result.failure, file=sys.stderr)
+    print_summary(result)
+    return result.exit_code
+
+
+def _node_main(name: str, params: dict) -> int:
+    """Run one node in this process (play, record), parameters from the command line."""
+    import importlib
+
+    from planetary_ros.nodes.supervisor import NodeSpec
+
+    module = importlib.import_module(f"planetary_ros.nodes.{name}")
+    argv = NodeSpec(name, params).command()[3:]  # from --ros-args on
+    return int(module.main(["planetary-rig", *argv]))
+
+
+def _play(args: argparse.Namespace) -> int:
+    from planetary_ros.bag import BagReader
+
+    BagReader(args.bag)  # a bad path fails here, as one line
+    params = {
+        "bag": args.bag,
+        "rate": float(args.rate),
+        "loop": args.loop,
+        "publish_clock": args.clock,
+        "start_offset_s": float(args.start_offset),
+    }
+    if args.topics:
+        params["topics"] = args.topics
+    if args.remap:
+        params["remap"] = args.remap
+    return _node_main("bag_player", params)
+
+
+def _record(args: argparse.Namespace) -> int:
+    bag = _new_bag_path(args.out)
+    params: dict = {"out": str(bag)}
+    if args.topics:
+        params["topics"] = args.topics
+    if args.config:
+        from planetary_ros.gears.config import load_config
+
+        load_config(args.config)
+        params["config"] = args.config
+    return _node_main("bag_recorder", params)
 
 
 def tuning_summary(config: str, harmonics: int) -> dict:
@@ -279,13 +331,31 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_info)
 
     p = sub.add_parser(
-        "run",
-        help="stream the simulated rig over DDS into a bag in real time, verified on read-back",
+        "up", help="the live ROS 2 graph: rig simulator, spectrum analyser, recorder, live view"
     )
     p.add_argument("config", nargs="?", default="rig", help="gear set (default: rig)")
-    p.add_argument("--duration", type=float, default=20.0, help="seconds to stream (20)")
-    p.add_argument("--out-dir", default="bags/runs", help="directory for the bag (bags/runs)")
-    p.set_defaults(func=_run)
+    p.add_argument("--duration", type=float, default=20.0, help="seconds (20; 0: until Ctrl-C)")
+    p.add_argument("--record", metavar="BAG", help="record the run to this bag directory")
+    p.add_argument("--sample-rate", type=float, default=25600.0, help="DAQ rate [Hz] (25600)")
+    p.add_argument("--measured-like", action="store_true", help="gear errors, ripple, noise")
+    p.add_argument("--seed", type=int, default=0, help="seed of noise and errors (0)")
+    p.set_defaults(func=_up)
+
+    p = sub.add_parser("play", help="publish a bag's messages with their recorded timing")
+    p.add_argument("bag", help="bag directory or .mcap file")
+    p.add_argument("--rate", type=float, default=1.0, help="speed factor (1)")
+    p.add_argument("--loop", action="store_true", help="start over at the end")
+    p.add_argument("--clock", action="store_true", help="publish /clock from the bag's times")
+    p.add_argument("--start-offset", type=float, default=0.0, help="skip the first seconds")
+    p.add_argument("--topics", nargs="+", help="only these topics")
+    p.add_argument("--remap", nargs="+", metavar="FROM:=TO", help="rename topics")
+    p.set_defaults(func=_play)
+
+    p = sub.add_parser("record", help="record topics to a bag until Ctrl-C")
+    p.add_argument("--out", required=True, help="bag directory to create (must not exist)")
+    p.add_argument("topics", nargs="*", help="topics (default: the rig's and /diagnostics)")
+    p.add_argument("--config", help="gear set to store in the bag")
+    p.set_defaults(func=_record)
     return parser
 
 

@@ -37,9 +37,11 @@ def test_info_json_summarises_a_bag(tmp_path):
         (("info", "/nonexistent/bag"), "/nonexistent/bag: no such bag"),
         (("info",), "the following arguments are required: bag"),
         (("nosuchcommand",), "invalid choice: 'nosuchcommand'"),
-        (("run", "--duration", "-3"), "--duration -3.0: must be > 0 s"),
-        (("run", "nosuch"), "config 'nosuch': not a bundled config"),
-        (("run", "--duration", "soon"), "invalid float value: 'soon'"),
+        (("up", "--duration", "-3"), "--duration -3.0: must be >= 0 s"),
+        (("up", "nosuch"), "config 'nosuch': not a bundled config"),
+        (("up", "--duration", "soon"), "invalid float value: 'soon'"),
+        (("play", "/nonexistent/bag"), "/nonexistent/bag: no such bag"),
+        (("record",), "the following arguments are required: --out"),
     ],
 )
 def test_bad_input_is_one_line_exit_2(args, needle):
@@ -57,17 +59,6 @@ def test_info_of_a_corrupt_file_names_it(tmp_path):
     result = _cli("info", str(junk))
     assert result.returncode == 2
     assert f"{junk}: not an MCAP file" in result.stderr
-
-
-@pytest.mark.ros
-@pytest.mark.timeout(120)
-def test_run_streams_records_and_verifies_every_block(tmp_path):
-    result = _cli("run", "--duration", "2", "--out-dir", str(tmp_path), timeout=100)
-    assert result.returncode == 0, result.stderr
-    assert "published 20 blocks, recorded 20, missing 0, mismatched 0" in result.stdout
-    assert "stage 1 l=4 k=0: TS RE" in result.stdout
-    (bag,) = tmp_path.iterdir()
-    assert (bag / "metadata.yaml").is_file()
 
 
 def test_tuning_json_follows_the_design_contract():

@@ -38,7 +38,7 @@ def offline(sig, enc, rig, pred, start_ns, end_ns):
         buf.first_index = enc[0].shafts[j].first_edge_index
         for e in enc:
             buf.ticks.append(e.shafts[j].edge_ticks.astype(np.int64))
-        encoders[shaft] = window_edges(buf, start_ns, end_ns)
+        encoders[shaft] = window_edges(buf, start_ns, end_ns, 25600.0)
     start_s = (start_ns - enc[0].counter_epoch_ns) / 1e9
     result = analyse_window(signals, 25600.0, encoders, rig, signal_start_s=start_s)
     compare(result, pred)

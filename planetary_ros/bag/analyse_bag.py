@@ -26,7 +26,7 @@ from planetary_ros.dsp.analysis import (
     analyse_window,
     compare,
 )
-from planetary_ros.dsp.streaming import EdgeBuffer, add_edges, window_edges
+from planetary_ros.dsp.streaming import EdgeBuffer, add_edges, last_sample_ns, window_edges
 
 
 @dataclass
@@ -57,7 +57,7 @@ class BagAnalysis:
         }
 
 
-def _rig_from_info(info: Any) -> tuple[str, RigLines, dict]:
+def rig_from_info(info: Any) -> tuple[str, RigLines, dict]:
     lines = RigLines(
         tuple(StageLines(s.mesh_frequency_hz, s.carrier_frequency_hz) for s in info.stages),
         info.input_speed_rpm / 60.0,
@@ -66,7 +66,7 @@ def _rig_from_info(info: Any) -> tuple[str, RigLines, dict]:
     return info.config_name, lines, law
 
 
-def _rig_from_config(name: str, text: str, source: str) -> tuple[str, RigLines, dict]:
+def rig_from_config(name: str, text: str, source: str) -> tuple[str, RigLines, dict]:
     from planetary_ros.gears.config import from_dict
     from planetary_ros.gears.kinematics import kinematics
     from planetary_ros.gears.phasing import law
@@ -95,9 +95,9 @@ def analyse_bag(path: str | Path, window_s: float = 2.0, harmonics: int = 5) -> 
         by_type.setdefault(topic.msgtype, []).append(topic.name)
     if RIG_INFO in by_type:
         info = reader.decode(next(iter(reader.messages(by_type[RIG_INFO][:1]))))
-        name, rig, predicted = _rig_from_info(info)
+        name, rig, predicted = rig_from_info(info)
     elif reader.config is not None:
-        name, rig, predicted = _rig_from_config(*reader.config, str(reader.path))
+        name, rig, predicted = rig_from_config(*reader.config, str(reader.path))
     else:
         raise BagError(f"{reader.path}: no rig info topic and no config record")
     if SIGNAL_BLOCK not in by_type or ENCODER_BLOCK not in by_type:
@@ -151,11 +151,11 @@ def analyse_bag(path: str | Path, window_s: float = 2.0, harmonics: int = 5) -> 
                 sh.edge_ticks,
                 block.window_end_ticks,
             )
-        if all(b.covers(end_ns) for b in buffers.values()) and buffers:
+        if all(b.covers(last_sample_ns(end_ns, fs)) for b in buffers.values()) and buffers:
             break
     if "input" not in buffers:
         raise BagError(f"{reader.path}: no 'input' shaft encoder")
-    encoders = {shaft: window_edges(buf, start_ns, end_ns) for shaft, buf in buffers.items()}
+    encoders = {shaft: window_edges(buf, start_ns, end_ns, fs) for shaft, buf in buffers.items()}
     # The signals' first sample in the input encoder's counter time base: order tracking.
     signal_start_s = (start_ns - buffers["input"].epoch_ns) / 1e9
     result = analyse_window(

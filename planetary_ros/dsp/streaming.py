@@ -38,14 +38,28 @@ class StreamReport:
     window_end_ns: int
     result: WindowResult
     gaps: int
+    #: The window's samples per channel and their rate (for spectra of live plots).
+    signals: dict[str, np.ndarray] = field(default_factory=dict)
+    sample_rate_hz: float = 0.0
+
+
+#: Tolerance of a window boundary in counter ticks: stamps are whole nanoseconds, so a
+#: sample instant (e.g. 39062.5 ns apart at 25.6 kHz) is off by up to 0.5 ns, 0.04 tick at
+#: 80 MHz; a tenth of a tick absorbs that.
+_TICK_TOLERANCE = 0.1
 
 
 def _ticks_at(ns: int, epoch_ns: int, clock_hz: float) -> int:
-    """The first counter tick at or after time ``ns``: exact integer arithmetic for an
-    integer clock (the usual 80 or 102.4 MHz are exact in float but not their products)."""
+    """The counter window boundary at time ``ns``: edges latched before ``ns`` have ticks
+    below it. It is floor(t f_clk), the rule the DAQ's encoder blocks end their windows by
+    (an edge on the tick of a boundary that falls mid-tick goes to the next block), with a
+    tenth-of-a-tick tolerance for the nanosecond rounding of stamps. Exact integer
+    arithmetic for an integer clock (80 or 102.4 MHz are exact in float, their products
+    with nanoseconds are not). (The previous rule, ceil, put a window end 1 ns late past
+    the encoder block that covers it and held every report for the next block: 100 ms.)"""
     if float(clock_hz).is_integer():
-        return -(-(ns - epoch_ns) * int(clock_hz) // _NS)
-    return int(np.ceil((ns - epoch_ns) * clock_hz / _NS))
+        return ((ns - epoch_ns) * int(clock_hz) + int(_TICK_TOLERANCE * _NS)) // _NS
+    return int(np.floor((ns - epoch_ns) * clock_hz / _NS + _TICK_TOLERANCE))
 
 
 @dataclass
@@ -284,7 +298,10 @@ class StreamingAnalyser:
         while (
             self._pending
             and self._edges
-            and all(b.covers(self._pending[0][1]) for b in self._edges.values())
+            and all(
+                b.covers(last_sample_ns(self._pending[0][1], self._pending[0][4]))
+                for b in self._edges.values()
+            )
         ):
             start_ns, end_ns, data, names, fs = self._pending.pop(0)
             try:
@@ -299,7 +316,7 @@ class StreamingAnalyser:
     ) -> StreamReport:
         signals = {n: data[i] for i, n in enumerate(names)}
         encoders = {
-            shaft: window_edges(buf, start_ns, end_ns) for shaft, buf in self._edges.items()
+            shaft: window_edges(buf, start_ns, end_ns, fs) for shaft, buf in self._edges.items()
         }
         start_s = None
         if "input" in self._edges:  # order-track against the input encoder
@@ -315,15 +332,24 @@ class StreamingAnalyser:
         )
         if self.predicted is not None:
             compare(result, self.predicted)
-        return StreamReport(start_ns, end_ns, result, self.gaps)
+        return StreamReport(start_ns, end_ns, result, self.gaps, signals, fs)
 
 
-def window_edges(buf: EdgeBuffer, start_ns: int, end_ns: int) -> Encoder:
-    """The edges of one shaft latched in [start_ns, end_ns): the one rule both the streaming
-    and the offline analysis use."""
+def last_sample_ns(end_ns: int, sample_rate_hz: float) -> int:
+    """The instant of the last sample of a window that ends (exclusive) at ``end_ns``. The
+    edges a window needs end there: a DAQ's encoder block covers the counter up to its
+    signal block's last sample, and the edges after it come with the next block. (Asking
+    for edges up to ``end_ns`` held every report for the next block: 100 ms.)"""
+    return end_ns - round(_NS / sample_rate_hz)
+
+
+def window_edges(buf: EdgeBuffer, start_ns: int, end_ns: int, sample_rate_hz: float) -> Encoder:
+    """The edges of one shaft latched from the window's first sample (``start_ns``) to its
+    last (:func:`last_sample_ns`): the one rule both the streaming and the offline analysis
+    use."""
     ticks = np.concatenate(list(buf.ticks)) if buf.ticks else np.zeros(0, np.int64)
     lo = _ticks_at(start_ns, buf.epoch_ns, buf.clock_hz)
-    hi = _ticks_at(end_ns, buf.epoch_ns, buf.clock_hz)
+    hi = _ticks_at(last_sample_ns(end_ns, sample_rate_hz), buf.epoch_ns, buf.clock_hz)
     i0 = int(np.searchsorted(ticks, lo, side="left"))
     i1 = int(np.searchsorted(ticks, hi, side="left"))
     return Encoder((buf.first_index or 0) + i0, ticks[i0:i1], buf.clock_hz, buf.per_rev)

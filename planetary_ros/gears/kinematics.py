@@ -117,3 +117,10 @@ def kinematics(cfg: GearConfig, input_speed_rpm: float | None = None) -> Kinemat
     k1 = _stage(s1, f_in, 0.0, t_r2)
     k2 = _stage(s2, f_in, f_c1, load)
     return Kinematics((k1, k2), f_in, k2.carrier_hz, k1.sun_torque_nm + k2.sun_torque_nm, load)
+
+
+def highest_analysed_line_hz(kin: Kinematics, harmonics: int) -> float:
+    """The highest line the analyser reads [Hz]: harmonic ``harmonics`` of the fastest
+    mesh plus its carrier sideband (translational lines sit at l f_m +- f_c in the fixed
+    frame). A sample rate must exceed twice this (Nyquist)."""
+    return max(harmonics * s.mesh_hz + abs(s.carrier_hz) for s in kin.stages)

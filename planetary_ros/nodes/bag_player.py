@@ -1,0 +1,148 @@
+"""The ``bag_player`` node: a bag's messages back onto topics, raw, in their own rhythm.
+
+Messages are published as the stored CDR bytes, at their recorded log times scaled by
+``1 / rate``, each topic with the QoS its publishers offered when it was recorded (rig
+info stays transient-local for late joiners). Bags from our recorder, from ``simulate`` and
+rosbag2-layout bags of other writers play alike; a topic whose type has no Python interface
+here is skipped with a warning.
+
+Parameters (``config/ros/bag_player.yaml``): bag (required), rate, loop, publish_clock
+(/clock follows the recorded time), start_offset_s (skip the first seconds), topics (only
+these; default all), remap (``from:=to`` entries), wait_for_subscribers (hold playback
+until every topic has that many subscribers, at most 15 s).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterator
+
+import rclpy
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
+
+from planetary_ros.bag.reader import BagReader, RawMessage
+from planetary_ros.errors import InputError
+from planetary_ros.nodes.common import Stop, param, run_node
+from planetary_ros.nodes.graph_types import message_class
+from planetary_ros.nodes.qos import RELIABLE, to_rclpy
+
+NAME = "bag_player"
+_NS = 1_000_000_000
+
+
+def parse_remaps(entries: list[str]) -> dict[str, str]:
+    """``["/a:=/b", ...]`` -> {"/a": "/b"}.
+
+    Raises:
+        InputError: an entry without ``:=``.
+    """
+    out = {}
+    for entry in entries:
+        if ":=" not in entry:
+            raise InputError(f"parameter remap {entry!r}: expected FROM:=TO")
+        a, b = entry.split(":=", 1)
+        out[a.strip()] = b.strip()
+    return out
+
+
+class BagPlayer(Node):
+    def __init__(self, context: rclpy.Context, stop: Stop) -> None:
+        super().__init__(NAME, context=context)
+        self.stop = stop
+        path = str(param(self, "bag", ""))
+        self.rate = float(param(self, "rate", 1.0))
+        self.loop = bool(param(self, "loop", False))
+        clock = bool(param(self, "publish_clock", False))
+        self.offset_ns = round(float(param(self, "start_offset_s", 0.0)) * _NS)
+        only = [t for t in param(self, "topics", [""]) if t]
+        remap = parse_remaps([r for r in param(self, "remap", [""]) if r])
+        self.wait_for = int(param(self, "wait_for_subscribers", 0))
+        self._wait_start = time.monotonic()
+        if not path:
+            raise InputError("parameter bag: the bag to play is required")
+        if not self.rate > 0:
+            raise InputError(f"parameter rate {self.rate}: must be > 0")
+        if self.offset_ns < 0:
+            raise InputError(f"parameter start_offset_s {self.offset_ns / _NS}: must be >= 0")
+        self.reader = BagReader(path)
+        for w in self.reader.warnings:
+            self.get_logger().warning(w)
+        self._pubs = {}
+        for name, info in self.reader.topics.items():
+            if only and name not in only:
+                continue
+            try:
+                cls = message_class(info.msgtype)
+            except InputError as exc:
+                self.get_logger().warning(f"not playing {name}: {exc}")
+                continue
+            profile = info.offered_qos_profiles[0] if info.offered_qos_profiles else None
+            qos = to_rclpy(profile) if profile else RELIABLE
+            self._pubs[name] = self.create_publisher(cls, remap.get(name, name), qos)
+        if not self._pubs:
+            raise InputError(f"{path}: no topic to play")
+        self._clock_pub = self.create_publisher(Clock, "/clock", RELIABLE) if clock else None
+        self.published = 0
+        self.loops = 0
+        self._done_at: int | None = None
+        self._begin()
+        self.create_timer(0.001, self._tick)
+
+    def _begin(self) -> None:
+        self._messages: Iterator[RawMessage] = iter(self.reader.messages(list(self._pubs)))
+        self._next: RawMessage | None = next(self._messages, None)
+        self._origin_ns: int | None = None
+        self._wall0 = time.monotonic_ns()
+
+    def _ready(self) -> bool:
+        """Whether playback may start: every topic has ``wait_for_subscribers`` (at most
+        15 s), so a fresh analyser sees the bag from its first block."""
+        if self.wait_for <= 0:
+            return True
+        if (
+            all(p.get_subscription_count() >= self.wait_for for p in self._pubs.values())
+            or time.monotonic() - self._wait_start > 15.0
+        ):
+            self.wait_for = 0
+            self._wall0 = time.monotonic_ns()
+            return True
+        return False
+
+    def _tick(self) -> None:
+        if not self._ready():
+            return
+        now = time.monotonic_ns()
+        while self._next is not None:
+            m = self._next
+            if self._origin_ns is None:
+                self._origin_ns = m.log_time_ns
+            rel = m.log_time_ns - self._origin_ns
+            if rel < self.offset_ns:
+                self._next = next(self._messages, None)
+                continue
+            if self._wall0 + (rel - self.offset_ns) / self.rate > now:
+                return
+            self._pubs[m.topic].publish(m.data)
+            if self._clock_pub is not None:
+                msg = Clock()
+                msg.clock.sec, msg.clock.nanosec = divmod(m.log_time_ns, _NS)
+                self._clock_pub.publish(msg)
+            self.published += 1
+            self._next = next(self._messages, None)
+        if self.loop:
+            self.loops += 1
+            self._begin()
+        elif self._done_at is None:
+            self.get_logger().info(f"played {self.published} messages")
+            self._done_at = now
+        elif now - self._done_at > _NS:  # reliable delivery of the last ones, then stop
+            self.stop()
+
+
+def main(argv: list[str] | None = None) -> int:
+    return run_node(NAME, BagPlayer, argv)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

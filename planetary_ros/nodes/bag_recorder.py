@@ -1,0 +1,119 @@
+"""The ``bag_recorder`` node: topics, as serialized bytes, straight into a bag.
+
+Raw subscriptions hand over the CDR bytes as they came off the wire; they go through
+:class:`planetary_ros.bag.BagWriter` unchanged, with each topic's offered QoS and type hash
+(the bag layout of DESIGN.md). Topics are found on the graph every half second, so
+publishers that start late are recorded too. The chunk in progress is flushed every
+``flush_period_s``: a recorder killed outright (SIGKILL) leaves a bag that reads back up to
+its last flushed chunk. SIGINT and SIGTERM close the bag (index, metadata.yaml).
+
+Parameters (``config/ros/bag_recorder.yaml``): out (the bag directory, required),
+topics (default: the rig's topics and /diagnostics), config (a gear set to store in the
+bag, so it is analysable without rig info), flush_period_s.
+"""
+
+from __future__ import annotations
+
+import time
+
+import rclpy
+from rclpy.node import Node
+
+from planetary_ros.bag import qos as bagqos
+from planetary_ros.bag.writer import BagWriter
+from planetary_ros.errors import InputError
+from planetary_ros.gears.config import load_config
+from planetary_ros.nodes.common import Stop, param, run_node
+from planetary_ros.nodes.graph_types import message_class, offered_profile, subscription_profile
+from planetary_ros.nodes.qos import to_rclpy
+
+NAME = "bag_recorder"
+DEFAULT_TOPICS = [
+    "/rig/rig_info",
+    "/rig/signals",
+    "/rig/encoders",
+    "/rig/tuning_report",
+    "/rig/spectrum",
+    "/diagnostics",
+]
+
+#: The rig's own topics: types and offered QoS known in advance, so they are subscribed
+#: before their publishers exist and the first block is recorded too.
+KNOWN = {
+    "/rig/rig_info": ("planetary_rig_msgs/msg/RigInfo", bagqos.LATCHED),
+    "/rig/signals": ("planetary_rig_msgs/msg/SignalBlock", bagqos.RECORDER),
+    "/rig/encoders": ("planetary_rig_msgs/msg/EncoderBlock", bagqos.RECORDER),
+}
+
+
+class BagRecorder(Node):
+    def __init__(self, context: rclpy.Context, stop: Stop) -> None:
+        super().__init__(NAME, context=context)
+        self.stop = stop
+        out = str(param(self, "out", ""))
+        self.wanted = list(param(self, "topics", DEFAULT_TOPICS))
+        config = str(param(self, "config", ""))
+        flush_s = float(param(self, "flush_period_s", 1.0))
+        if not out:
+            raise InputError("parameter out: the bag directory to create is required")
+        if not flush_s > 0:
+            raise InputError(f"parameter flush_period_s {flush_s}: must be > 0 s")
+        cfg = load_config(config) if config else None
+        self.bag = BagWriter(
+            out,
+            config_yaml=cfg.to_yaml() if cfg else None,
+            config_name=cfg.name if cfg else "",
+        )
+        self.received: dict[str, int] = {}
+        self._topic_subs: dict[str, object] = {}
+        for topic, (msgtype, profile) in KNOWN.items():
+            if topic in self.wanted:
+                self._subscribe(topic, msgtype, [profile], to_rclpy(profile))
+        self.create_timer(0.5, self._discover)
+        self.create_timer(flush_s, self.bag.flush)
+        self._discover()
+        self.get_logger().info(f"recording {', '.join(self.wanted)} to {out}")
+
+    def _discover(self) -> None:
+        for topic, types in self.get_topic_names_and_types():
+            if topic in self._topic_subs or topic not in self.wanted:
+                continue
+            infos = self.get_publishers_info_by_topic(topic)
+            if not infos:
+                continue
+            self._subscribe(
+                topic,
+                types[0],
+                [offered_profile(i.qos_profile) for i in infos],
+                subscription_profile([i.qos_profile for i in infos]),
+            )
+
+    def _subscribe(self, topic: str, msgtype: str, offered: list, qos: object) -> None:
+        try:
+            cls = message_class(msgtype)
+            self.bag.add_topic(topic, msgtype, offered)
+        except InputError as exc:
+            self.get_logger().warning(f"not recording {topic}: {exc}")
+            self._topic_subs[topic] = None
+            return
+        self.received[topic] = 0
+        self._topic_subs[topic] = self.create_subscription(
+            cls, topic, lambda raw, topic=topic: self._write(topic, raw), qos, raw=True
+        )
+
+    def _write(self, topic: str, raw: bytes) -> None:
+        self.bag.write(topic, raw, time.time_ns())
+        self.received[topic] += 1
+
+    def close(self) -> None:
+        self.bag.close()
+        counts = ", ".join(f"{t} {n}" for t, n in self.received.items())
+        self.get_logger().info(f"closed {self.bag.path}: {counts}")
+
+
+def main(argv: list[str] | None = None) -> int:
+    return run_node(NAME, BagRecorder, argv, finish=lambda node: node.close())
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

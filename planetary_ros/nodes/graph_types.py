@@ -1,0 +1,56 @@
+"""What a generic recorder or player needs of the ROS graph: message classes by type name,
+and QoS profiles converted between rclpy and the bag layer's records.
+
+rclpy needs a message class even for a raw (bytes) subscription or publisher; the class
+is imported from the type name, as ``ros2 bag`` does through rosidl's type support.
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+
+from planetary_ros.bag import qos as bagqos
+from planetary_ros.bag.msgdefs import normalize_type
+from planetary_ros.errors import InputError
+
+
+def message_class(msgtype: str) -> Any:
+    """The rclpy message class of ``pkg/msg/Type``.
+
+    Raises:
+        InputError: the package's Python interfaces are not installed.
+    """
+    pkg, kind, name = normalize_type(msgtype).split("/")
+    try:
+        return getattr(importlib.import_module(f"{pkg}.{kind}"), name)
+    except (ImportError, AttributeError) as exc:
+        raise InputError(f"message type {msgtype}: no Python interface installed") from exc
+
+
+def offered_profile(qos: QoSProfile) -> bagqos.QosProfile:
+    """A publisher's offered QoS as the bag records it (durations left at their defaults)."""
+    return bagqos.QosProfile(
+        history=qos.history.name.lower(),
+        depth=int(qos.depth),
+        reliability=qos.reliability.name.lower(),
+        durability=qos.durability.name.lower(),
+        liveliness=qos.liveliness.name.lower(),
+    )
+
+
+def subscription_profile(offered: list[QoSProfile]) -> QoSProfile:
+    """A QoS that matches every offered profile and loses nothing it can avoid: reliable
+    and transient-local only when every publisher offers it (rosbag2's adaptive rule),
+    with a deep queue."""
+    reliable = bool(offered) and all(q.reliability == ReliabilityPolicy.RELIABLE for q in offered)
+    latched = bool(offered) and all(
+        q.durability == DurabilityPolicy.TRANSIENT_LOCAL for q in offered
+    )
+    return QoSProfile(
+        depth=1000,
+        reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE,
+    )

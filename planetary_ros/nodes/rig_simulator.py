@@ -1,0 +1,227 @@
+"""The ``rig_simulator`` node: the emulated rig's DAQ on ROS 2 topics.
+
+Publishes, in its namespace (default ``/rig``): ``signals`` (SignalBlock) and ``encoders``
+(EncoderBlock) every block, ``rig_info`` (RigInfo, transient_local) once, ``/diagnostics``
+every second, and ``/clock`` when ``publish_clock`` is set (the data's time base then
+starts at 0, sim time). Blocks are reliable with a deep queue: a block is 50 ms of the
+rig, and a lost one is a gap in every analysis window it touches (docs/interfaces.md).
+
+Real time: block k goes out when the wall clock reaches its last sample, like a DAQ. If the
+model falls behind, the blocks go out late, in order, each with its sequence number (none
+is skipped) and diagnostics say how far behind it is.
+
+Parameters (defaults in ``config/ros/rig_simulator.yaml``): config, sample_rate_hz,
+block_duration_s, real_time, publish_clock, measured_like, seed, duration_s (0: until
+stopped), harmonics (the analysed ones: the sample rate must cover them),
+wait_for_subscribers (hold the stream until that many subscribers matched, at most 15 s:
+the graph's recorder and analyser see block 0), reference_channels (false: only the
+DAQ's accelerometers and torques, not the model's own member motions).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from planetary_rig_msgs.msg import EncoderBlock, RigInfo, SignalBlock
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
+
+from planetary_ros.bag.msgdefs import installed
+from planetary_ros.bag.riginfo import RIG_INFO, rig_info_message
+from planetary_ros.bag.sim_bag import encoder_block, measured_like, signal_block
+from planetary_ros.errors import InputError
+from planetary_ros.gears.config import load_config
+from planetary_ros.gears.kinematics import highest_analysed_line_hz, kinematics
+from planetary_ros.gears.sensors import SensorConfig
+from planetary_ros.gears.simulator import Simulator
+from planetary_ros.nodes.common import Stop, param, run_node
+from planetary_ros.nodes.qos import LATCHED, RECORDER, RELIABLE
+
+NAME = "rig_simulator"
+_NS = 1_000_000_000
+
+
+class RigSimulator(Node):
+    """Streams the simulated rig; stops itself after ``duration_s`` (when > 0)."""
+
+    def __init__(self, context: rclpy.Context, stop: Stop) -> None:
+        super().__init__(NAME, namespace="rig", context=context)
+        self.stop = stop
+        config = param(self, "config", "rig")
+        rate = float(param(self, "sample_rate_hz", 25600.0))
+        block_s = float(param(self, "block_duration_s", 0.05))
+        self.real_time = bool(param(self, "real_time", True))
+        self.publish_clock = bool(param(self, "publish_clock", False))
+        noisy = bool(param(self, "measured_like", False))
+        seed = int(param(self, "seed", 0))
+        self.duration_s = float(param(self, "duration_s", 0.0))
+        harmonics = int(param(self, "harmonics", 5))
+        self.wait_for = int(param(self, "wait_for_subscribers", 0))
+        reference = bool(param(self, "reference_channels", True))
+        cfg = load_config(config)
+        if self.duration_s < 0:
+            raise InputError(f"parameter duration_s {self.duration_s}: must be >= 0 (0: forever)")
+        if not 0 < block_s <= 1:
+            raise InputError(f"parameter block_duration_s {block_s}: must be in (0, 1] s")
+        top = highest_analysed_line_hz(kinematics(cfg), harmonics)
+        if not rate > 2 * top:
+            raise InputError(
+                f"parameter sample_rate_hz {rate:g}: must exceed twice the highest analysed "
+                f"line, {top:.1f} Hz (harmonic {harmonics} of the mesh frequency + carrier)"
+            )
+        sensors, imperfections = measured_like(seed) if noisy else (SensorConfig(), None)
+        sensors = dataclasses.replace(sensors, sample_rate_hz=rate, noise_seed=seed)
+        self.sim = Simulator(cfg, sensors, imperfections=imperfections)
+        # The rig's DAQ channels (accelerometers, torques), and the model's own motions
+        # unless switched off.
+        self._rows = [
+            i
+            for i, c in enumerate(self.sim.channels)
+            if reference or c.quantity in ("acceleration", "torque")
+        ]
+        self.block_samples = max(1, round(block_s * rate))
+        self.block_s = self.block_samples / rate
+        self.total = round(self.duration_s / self.block_s) if self.duration_s > 0 else None
+        self.t0_ns = 0 if self.publish_clock else time.time_ns()
+        self._signals = self.create_publisher(SignalBlock, "signals", RECORDER)
+        self._encoders = self.create_publisher(EncoderBlock, "encoders", RECORDER)
+        self._info = self.create_publisher(RigInfo, "rig_info", LATCHED)
+        self._diag = self.create_publisher(DiagnosticArray, "/diagnostics", RELIABLE)
+        self._clock_pub = (
+            self.create_publisher(Clock, "/clock", RELIABLE) if self.publish_clock else None
+        )
+        store = installed().typestore(RIG_INFO)
+        self._info.publish(bytes(store.serialize_cdr(rig_info_message(cfg, self.t0_ns), RIG_INFO)))
+        self.published = 0
+        self.late = 0
+        self.compute_s = 0.0
+        self.lag_s = 0.0
+        self._begin_stream()
+        self._finished_at: float | None = None
+        self._next_block = None
+        period = min(self.block_s / 4, 0.005) if self.real_time else 0.0
+        self.create_timer(period, self._tick)
+        self.create_timer(1.0, self._diagnose)
+        self.get_logger().info(
+            f"{cfg.name}: {rate:g} Hz, {self.block_samples} samples a block, "
+            f"{'real time' if self.real_time else 'as fast as possible'}"
+            + (f", {self.duration_s:g} s" if self.total else "")
+        )
+
+    def _begin_stream(self) -> None:
+        """The stream's clock starts now: sample 0 is stamped with this wall time (0 in
+        sim time), so a report's latency is its publish time minus its window's end."""
+        self._start = time.monotonic()
+        if not self.publish_clock:
+            self.t0_ns = time.time_ns()
+
+    def _ready(self) -> bool:
+        """Whether the stream may start: ``wait_for_subscribers`` matched (at most 15 s)."""
+        if self.wait_for <= 0:
+            return True
+        if (
+            self._signals.get_subscription_count() >= self.wait_for
+            and self._encoders.get_subscription_count() >= self.wait_for
+        ) or time.monotonic() - self._start > 15.0:
+            self.wait_for = 0
+            self._begin_stream()
+            return True
+        return False
+
+    def _tick(self) -> None:
+        if not self._ready():
+            return
+        if self._finished_at is not None:
+            # Linger so reliable delivery of the last blocks completes, then stop.
+            if time.monotonic() - self._finished_at > 1.0:
+                self.stop()
+            return
+        elapsed = time.monotonic() - self._start
+        due = int(elapsed / self.block_s) if self.real_time else self.published + 1
+        if self.total is not None:
+            due = min(due, self.total)
+        if due - self.published > 1:
+            self.late += 1
+        # At most a few blocks per tick, so diagnostics and shutdown are still served.
+        for _ in range(min(due - self.published, 4)):
+            self._publish_one()
+        self.lag_s = max(0.0, elapsed - self.published * self.block_s) if self.real_time else 0.0
+        if (
+            self.real_time
+            and self._next_block is None
+            and (self.total is None or self.published < self.total)
+        ):
+            self._prepare()
+        if self.total is not None and self.published >= self.total:
+            self._diagnose()
+            self._finished_at = time.monotonic()
+
+    def _prepare(self) -> None:
+        """Simulate the next block ahead of its time: like a DAQ, it is then sent the moment
+        its last sample is due, and the integrator's time does not add to the latency."""
+        t = time.perf_counter()
+        self._next_block = self.sim.next_block(self.block_samples)
+        self.compute_s += time.perf_counter() - t
+
+    def _publish_one(self) -> None:
+        seq = self.published
+        if self._next_block is None:
+            self._prepare()
+        block = self._next_block
+        self._next_block = None
+        if len(self._rows) < len(block.channels):
+            block = dataclasses.replace(
+                block,
+                channels=[block.channels[i] for i in self._rows],
+                data=block.data[self._rows],
+            )
+        self._signals.publish(signal_block(block, seq, self.t0_ns).to_cdr())
+        self._encoders.publish(encoder_block(block, seq, self.t0_ns, self.sim).to_cdr())
+        self.published += 1
+        if self._clock_pub is not None:
+            msg = Clock()
+            end_ns = self.t0_ns + round(self.published * self.block_s * _NS)
+            msg.clock.sec, msg.clock.nanosec = divmod(end_ns, _NS)
+            self._clock_pub.publish(msg)
+
+    def _diagnose(self) -> None:
+        wall = time.monotonic() - self._start
+        simulated = self.published * self.block_s
+        behind = self.real_time and self.lag_s > 2 * self.block_s
+        status = DiagnosticStatus(
+            level=DiagnosticStatus.WARN if behind else DiagnosticStatus.OK,
+            name=f"{self.get_namespace().rstrip('/')}/{NAME}",
+            message=(
+                f"cannot keep up: {self.lag_s:.2f} s behind real time" if behind else "streaming"
+            ),
+            hardware_id=self.sim.cfg.name,
+            values=[
+                KeyValue(key=k, value=v)
+                for k, v in (
+                    ("blocks_published", str(self.published)),
+                    ("simulated_s", f"{simulated:.3f}"),
+                    ("real_time_factor", f"{simulated / wall:.3f}" if wall > 0 else "0"),
+                    (
+                        "model_speed_factor",
+                        f"{simulated / self.compute_s:.2f}" if self.compute_s else "0",
+                    ),
+                    ("lag_s", f"{self.lag_s:.3f}"),
+                    ("late_ticks", str(self.late)),
+                    ("contact_losses", str(int(self.sim.contact_losses.sum()))),
+                )
+            ],
+        )
+        msg = DiagnosticArray(status=[status])
+        msg.header.stamp = self.get_clock().now().to_msg()
+        self._diag.publish(msg)
+
+
+def main(argv: list[str] | None = None) -> int:
+    return run_node(NAME, RigSimulator, argv)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

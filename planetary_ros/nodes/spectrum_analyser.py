@@ -1,0 +1,284 @@
+"""The ``spectrum_analyser`` node: the live tuning judgement.
+
+Subscribes to ``signals``, ``encoders`` and ``rig_info`` in its namespace (default
+``/rig``) and feeds :class:`planetary_ros.dsp.streaming.StreamingAnalyser`. At every hop it
+publishes a ``tuning_report`` (TuningReport), the ``spectrum`` (Spectrum) of each judged
+accelerometer, and ``/diagnostics`` once a second.
+
+The gear set comes from the rig info; the ``config`` parameter stands in where no rig info
+comes (a foreign publisher, an old bag). Blocks that do not fit the stream (another channel
+layout, rate or unit while the sequence continues, a malformed message) are logged,
+counted and skipped; a publisher restart (the sequence starts over) is followed; gaps are
+counted and the analysis restarts after them. Nothing here raises out of a callback.
+
+Parameters (``config/ros/spectrum_analyser.yaml``): config, window_s, hop_s, harmonics,
+spectrum_max_hz (the band of published spectra).
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from planetary_rig_msgs.msg import (
+    EncoderBlock,
+    HarmonicEntry,
+    RigInfo,
+    SignalBlock,
+    Spectrum,
+    TuningReport,
+)
+from rclpy.node import Node
+
+from planetary_ros.bag.analyse_bag import rig_from_config, rig_from_info
+from planetary_ros.bag.blocks import EncoderBlockData, SignalBlockData
+from planetary_ros.bag.errors import BagError
+from planetary_ros.bag.msgdefs import installed
+from planetary_ros.bag.riginfo import RIG_INFO
+from planetary_ros.dsp.spectrum import amplitude_spectrum
+from planetary_ros.dsp.streaming import StreamingAnalyser, StreamReport
+from planetary_ros.errors import InputError
+from planetary_ros.gears.config import load_config
+from planetary_ros.nodes.common import Stop, param, run_node
+from planetary_ros.nodes.qos import LATCHED, RECORDER, RELIABLE
+
+NAME = "spectrum_analyser"
+_NS = 1_000_000_000
+#: Units the judged channels must carry (the analysis works in SI).
+REQUIRED_UNIT = {"acceleration": "m/s^2"}
+
+
+def _time(ns: int) -> tuple[int, int]:
+    return divmod(int(ns), _NS)
+
+
+class SpectrumAnalyser(Node):
+    def __init__(self, context: rclpy.Context, stop: Stop) -> None:
+        super().__init__(NAME, namespace="rig", context=context)
+        self.stop = stop
+        self.window_s = float(param(self, "window_s", 2.0))
+        self.hop_s = float(param(self, "hop_s", 0.25))
+        self.harmonics = int(param(self, "harmonics", 5))
+        self.spectrum_max_hz = float(param(self, "spectrum_max_hz", 5000.0))
+        config = str(param(self, "config", ""))
+        if not self.window_s >= 1.0:
+            raise InputError(f"parameter window_s {self.window_s}: must be >= 1 s (1 Hz lines)")
+        if not 0 < self.hop_s <= self.window_s:
+            raise InputError(f"parameter hop_s {self.hop_s}: must be in (0, window_s]")
+        self.members = ("sun1", "sun2")
+        self.analyser: StreamingAnalyser | None = None
+        self.config_name = ""
+        if config:
+            cfg = load_config(config)
+            name, rig, law = rig_from_config(cfg.name, cfg.to_yaml(), config)
+            self._start(name, rig, law, "config parameter")
+        self._layout: tuple | None = None
+        self._last_seq: int | None = None
+        self.bad_blocks = 0
+        self.waiting_blocks = 0
+        self.reports = 0
+        self.last_latency_ms = float("nan")
+        self.last_analysis_ms = float("nan")
+        self.busy_s = 0.0  # time in the analysis, for diagnostics beside the process's CPU
+        self.last_error = ""
+        self._store = installed().typestore(RIG_INFO)
+        self.create_subscription(SignalBlock, "signals", self._on_signals, RECORDER, raw=True)
+        self.create_subscription(EncoderBlock, "encoders", self._on_encoders, RECORDER, raw=True)
+        self.create_subscription(RigInfo, "rig_info", self._on_info, LATCHED, raw=True)
+        self._report = self.create_publisher(TuningReport, "tuning_report", RELIABLE)
+        self._spectrum = self.create_publisher(Spectrum, "spectrum", RELIABLE)
+        self._diag = self.create_publisher(DiagnosticArray, "/diagnostics", RELIABLE)
+        self.create_timer(1.0, self._diagnose)
+
+    def _start(self, name: str, rig, law: dict, source: str) -> None:
+        self.config_name = name
+        self.analyser = StreamingAnalyser(
+            rig, law, self.window_s, self.hop_s, self.members, self.harmonics
+        )
+        self.get_logger().info(f"analysing {name!r} (gear set from the {source})")
+
+    # -- input ------------------------------------------------------------------------
+
+    def _on_info(self, raw: bytes) -> None:
+        try:
+            info = self._store.deserialize_cdr(raw, RIG_INFO)
+            name, rig, law = rig_from_info(info)
+        except Exception as exc:  # a malformed message must not stop the analyser
+            self._bad(f"rig info not readable: {exc}")
+            return
+        if self.analyser is None or self.analyser.rig != rig:
+            self._start(name, rig, law, "rig info")
+
+    def _bad(self, why: str) -> None:
+        self.bad_blocks += 1
+        self.last_error = why
+        self.get_logger().warning(f"skipped: {why}", throttle_duration_sec=5.0)
+
+    def _on_signals(self, raw: bytes) -> None:
+        try:
+            block = SignalBlockData.from_cdr(raw)
+        except (BagError, InputError, ValueError, KeyError) as exc:
+            self._bad(f"malformed signal block: {exc}")
+            return
+        layout = (tuple(block.channel_names), tuple(block.units), block.sample_rate_hz)
+        restarted = self._last_seq is None or block.sequence <= self._last_seq
+        if self._layout is not None and layout != self._layout and not restarted:
+            self._bad(
+                f"signal block {block.sequence}: channels, units or rate changed mid-stream "
+                f"({len(block.channel_names)} channels at {block.sample_rate_hz:g} Hz)"
+            )
+            return
+        for name, unit, quantity in zip(
+            block.channel_names, block.units, block.quantities, strict=True
+        ):
+            want = REQUIRED_UNIT.get(quantity)
+            if name.endswith("_acc_x") and want is not None and unit != want:
+                self._bad(f"signal block {block.sequence}: {name} in {unit!r}, expected {want!r}")
+                return
+        self._layout = layout
+        self._last_seq = block.sequence
+        if self.analyser is None:
+            self.waiting_blocks += 1
+            return
+        t = time.perf_counter()
+        reports = self.analyser.add_signals(
+            block.sequence,
+            block.stamp_ns,
+            block.sample_rate_hz,
+            block.channel_names,
+            block.data,
+        )
+        self._publish(reports, time.perf_counter() - t)
+
+    def _on_encoders(self, raw: bytes) -> None:
+        if self.analyser is None:
+            return
+        try:
+            block = EncoderBlockData.from_cdr(raw)
+        except (BagError, InputError, ValueError, KeyError) as exc:
+            self._bad(f"malformed encoder block: {exc}")
+            return
+        t = time.perf_counter()
+        reports = self.analyser.add_encoders(
+            block.counter_clock_hz,
+            block.counter_epoch_ns,
+            block.window_end_ticks,
+            [
+                (
+                    s.shaft,
+                    s.lines_per_revolution * s.edges_per_line,
+                    s.first_edge_index,
+                    s.edge_ticks,
+                )
+                for s in block.shafts
+            ],
+        )
+        self._publish(reports, time.perf_counter() - t)
+
+    # -- output -----------------------------------------------------------------------
+
+    def _publish(self, reports: list[StreamReport], analysis_s: float) -> None:
+        self.busy_s += analysis_s
+        if reports:
+            self.last_analysis_ms = 1e3 * analysis_s / len(reports)
+        for report in reports:
+            self._report.publish(self._report_msg(report))
+            for member in self.members:
+                self._publish_spectrum(report, f"{member}_acc_x", "m/s^2")
+            self.reports += 1
+            self.last_latency_ms = (time.time_ns() - report.window_end_ns) / 1e6
+
+    def _report_msg(self, report: StreamReport) -> TuningReport:
+        msg = TuningReport()
+        msg.header.stamp.sec, msg.header.stamp.nanosec = _time(report.window_end_ns)
+        msg.window_start.sec, msg.window_start.nanosec = _time(report.window_start_ns)
+        msg.window_end.sec, msg.window_end.nanosec = _time(report.window_end_ns)
+        msg.resolution_hz = 1e9 / (report.window_end_ns - report.window_start_ns)
+        msg.config_name = self.config_name
+        result = report.result
+        for e in result.entries:
+            msg.entries.append(
+                HarmonicEntry(
+                    stage=e.stage,
+                    harmonic=e.harmonic,
+                    member=e.member,
+                    frequency_hz=e.rotational_line.frequency_hz,
+                    translational_channel=e.translational_channel,
+                    rotational_channel=e.rotational_channel,
+                    translational=e.translational,
+                    rotational=e.rotational,
+                    predicted_translational=e.predicted_translational,
+                    predicted_rotational=e.predicted_rotational,
+                    translational_amplitude=e.translational_line.amplitude,
+                    translational_unit="m/s^2",
+                    rotational_amplitude=e.rotational_line.amplitude,
+                    rotational_unit="rad/s^2",
+                    translational_snr_db=e.translational_line.snr_db,
+                    rotational_snr_db=e.rotational_line.snr_db,
+                    agree=e.agree,
+                )
+            )
+        msg.indeterminate_count = result.indeterminate
+        msg.gaps_detected = report.gaps
+        msg.all_agree = result.all_agree
+        return msg
+
+    def _publish_spectrum(self, report: StreamReport, channel: str, unit: str) -> None:
+        x = report.signals.get(channel)
+        if x is None:
+            return
+        spec = amplitude_spectrum(x, report.sample_rate_hz)
+        keep = int(self.spectrum_max_hz / spec.frequency_step_hz) + 1
+        msg = Spectrum()
+        msg.header.stamp.sec, msg.header.stamp.nanosec = _time(report.window_end_ns)
+        msg.channel = channel
+        msg.unit = unit
+        msg.window = spec.window
+        msg.frequency_start_hz = spec.frequency_start_hz
+        msg.frequency_step_hz = spec.frequency_step_hz
+        msg.amplitudes = spec.amplitude[:keep].astype(np.float32).tolist()
+        self._spectrum.publish(msg)
+
+    def _diagnose(self) -> None:
+        a = self.analyser
+        counters = {
+            "reports": self.reports,
+            "gaps": a.gaps if a else 0,
+            "bad_blocks": self.bad_blocks,
+            "failed_windows": a.failed_windows if a else 0,
+            "dropped_windows": a.dropped_windows if a else 0,
+            "encoder_restarts": a.encoder_restarts if a else 0,
+            "blocks_waiting_for_rig_info": self.waiting_blocks,
+        }
+        level = DiagnosticStatus.OK
+        message = "analysing"
+        if a is None:
+            level, message = DiagnosticStatus.WARN, "waiting for rig info (or a config parameter)"
+        elif self.bad_blocks or (a.failed_windows if a else 0):
+            level = DiagnosticStatus.WARN
+            message = self.last_error or (a.last_error if a else "")
+        values = [KeyValue(key=k, value=str(v)) for k, v in counters.items()]
+        values.append(KeyValue(key="report_latency_ms", value=f"{self.last_latency_ms:.1f}"))
+        values.append(KeyValue(key="analysis_ms", value=f"{self.last_analysis_ms:.1f}"))
+        values.append(KeyValue(key="analysis_s", value=f"{self.busy_s:.2f}"))
+        values.append(KeyValue(key="process_cpu_s", value=f"{time.process_time():.2f}"))
+        status = DiagnosticStatus(
+            level=level,
+            name=f"{self.get_namespace().rstrip('/')}/{NAME}",
+            message=message,
+            hardware_id=self.config_name,
+            values=values,
+        )
+        msg = DiagnosticArray(status=[status])
+        msg.header.stamp = self.get_clock().now().to_msg()
+        self._diag.publish(msg)
+
+
+def main(argv: list[str] | None = None) -> int:
+    return run_node(NAME, SpectrumAnalyser, argv)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

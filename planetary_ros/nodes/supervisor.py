@@ -1,0 +1,130 @@
+"""The project's own launcher: one process per node, started, watched and stopped by PID.
+
+Why a process per node: the machine has two cores and the simulator's integrator wants one
+of them to itself; separate processes run the simulator, the analyser and the recorder in
+parallel (one process would serialise them on the GIL), a recorder killed outright leaves
+the others running (and its bag readable), and it is the model ``ros2 launch`` uses, so a
+colcon user running ``ros2 run`` gets the same nodes. Each child's output goes to a log
+file; a child that fails is reported with the last lines of its log, and the others are
+stopped: SIGINT, then SIGTERM, then SIGKILL, each to that child's PID only.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+CONFIG_ROS = Path(__file__).resolve().parents[2] / "config" / "ros"
+
+
+def ros_value(value: Any) -> str:
+    """A parameter value as ``-p name:=value`` wants it (floats keep their point)."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return repr(value)
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(ros_value(v) for v in value) + "]"
+    if isinstance(value, str):
+        return value if value else "''"
+    return str(value)
+
+
+@dataclass
+class NodeSpec:
+    """One node process: its module (``planetary_ros.nodes.<name>``) and parameters."""
+
+    name: str
+    params: dict[str, Any] = field(default_factory=dict)
+
+    def command(self) -> list[str]:
+        cmd = [sys.executable, "-m", f"planetary_ros.nodes.{self.name}", "--ros-args"]
+        defaults = CONFIG_ROS / f"{self.name}.yaml"
+        if defaults.is_file():
+            cmd += ["--params-file", str(defaults)]
+        for key, value in self.params.items():
+            cmd += ["-p", f"{key}:={ros_value(value)}"]
+        return cmd
+
+
+@dataclass
+class Child:
+    spec: NodeSpec
+    proc: subprocess.Popen
+    log: Path
+
+
+class Graph:
+    """Node processes of one run. Use as a context manager: every child is stopped on exit."""
+
+    def __init__(self, log_dir: Path) -> None:
+        self.log_dir = log_dir
+        self.children: dict[str, Child] = {}
+
+    def start(self, spec: NodeSpec) -> Child:
+        self.log_dir.mkdir(parents=True, exist_ok=True)
+        log = self.log_dir / f"{spec.name}.log"
+        with log.open("wb") as out:
+            proc = subprocess.Popen(
+                spec.command(), stdout=out, stderr=subprocess.STDOUT, env=dict(os.environ)
+            )
+        child = Child(spec, proc, log)
+        self.children[spec.name] = child
+        return child
+
+    def failed(self) -> Child | None:
+        """A child that exited with a non-zero status, if any."""
+        for c in self.children.values():
+            if c.proc.poll() not in (None, 0):
+                return c
+        return None
+
+    def exited(self, name: str) -> bool:
+        return self.children[name].proc.poll() is not None
+
+    def stop(self, name: str, timeout_s: float = 8.0) -> int | None:
+        """Stop one child: SIGINT, then SIGTERM, then SIGKILL; returns its exit status."""
+        proc = self.children[name].proc
+        for sig, wait_s in (
+            (signal.SIGINT, timeout_s),
+            (signal.SIGTERM, 3.0),
+            (signal.SIGKILL, 3.0),
+        ):
+            if proc.poll() is not None:
+                break
+            proc.send_signal(sig)
+            try:
+                proc.wait(wait_s)
+            except subprocess.TimeoutExpired:
+                continue
+        return proc.poll()
+
+    def stop_all(self) -> None:
+        for name in list(self.children):
+            self.stop(name)
+
+    def tail(self, name: str, lines: int = 5) -> str:
+        text = self.children[name].log.read_text(errors="replace").strip().splitlines()
+        return "\n".join(text[-lines:])
+
+    def __enter__(self) -> Graph:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.stop_all()
+
+
+def wait_until(predicate, timeout_s: float, poll_s: float = 0.05) -> bool:
+    """Poll ``predicate`` until it holds or ``timeout_s`` passes."""
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if predicate():
+            return True
+        time.sleep(poll_s)
+    return predicate()

@@ -1,0 +1,221 @@
+"""The node suite over real DDS (localhost, this session's domain): ``planetary-rig up``
+with a recorded bag, replay into a fresh analyser, a recorder killed outright, bad
+parameters. Every process a test starts is stopped by PID in a finally."""
+
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from planetary_ros.bag import BagReader
+from planetary_ros.bag.blocks import SignalBlockData
+from planetary_ros.bag.sim_bag import ENCODERS, RIGINFO, SIGNALS
+from tests.conftest import REPO
+
+pytestmark = [pytest.mark.ros, pytest.mark.timeout(240)]
+
+REPORTS = "/rig/tuning_report"
+
+
+@pytest.fixture(scope="module")
+def live_run(tmp_path_factory):
+    """``planetary-rig up rig --duration 10 --record BAG`` as a user runs it."""
+    from planetary_ros.nodes.up import run_up
+
+    bag = tmp_path_factory.mktemp("up") / "run"
+    result = run_up("rig", 10.0, bag, live=False)
+    return result, bag
+
+
+def _reports(path):
+    reader = BagReader(path)
+    return reader, [reader.decode(m) for m in reader.messages([REPORTS])]
+
+
+def test_up_records_every_block_and_reports_that_agree_with_the_law(live_run):
+    result, bag = live_run
+    assert result.exit_code == 0, result.failure
+    assert all(code == 0 for code in result.node_exit.values()), result.node_exit
+    reader = BagReader(bag)
+    assert not reader.warnings
+    seqs = [reader.decode(m).sequence for m in reader.messages([SIGNALS])]
+    assert seqs == list(range(200))  # 10 s of 50 ms blocks, none lost, block 0 included
+    enc = [reader.decode(m).sequence for m in reader.messages([ENCODERS])]
+    assert enc == seqs
+    assert reader.topics[RIGINFO].message_count == 1
+    assert reader.topics["/diagnostics"].message_count >= 10
+    _, reports = _reports(bag)
+    assert len(reports) >= 30  # (10 s - 2 s window) / 0.25 s hop
+    for r in reports:
+        assert len(r.entries) == 20  # harmonics 1-5, both families, both suns
+        assert r.all_agree, [(e.stage, e.harmonic, e.member) for e in r.entries if not e.agree]
+        assert r.gaps_detected == 0
+    channels = {(e.translational_channel, e.rotational_channel) for e in reports[-1].entries}
+    assert channels == {("sun1_acc_x", "input_encoder"), ("sun2_acc_x", "input_encoder")}
+
+
+def test_live_bag_opens_with_rosbags_and_mcap_and_decodes_completely(live_run):
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+    from rosbags.highlevel import AnyReader
+    from rosbags.typesys import Stores, get_typestore
+
+    _, bag = live_run
+    ours = BagReader(bag)
+    with AnyReader([bag], default_typestore=get_typestore(Stores.EMPTY)) as reader:
+        count = 0
+        for conn, _, raw in reader.messages():
+            reader.deserialize(raw, conn.msgtype)
+            count += 1
+        assert count == ours.message_count
+    decoded = 0
+    with next(bag.glob("*.mcap")).open("rb") as f:
+        for _ in make_reader(f, decoder_factories=[DecoderFactory()]).iter_decoded_messages():
+            decoded += 1
+    assert decoded == ours.message_count
+
+
+def _spawn(module, *params):
+    cmd = [sys.executable, "-m", f"planetary_ros.nodes.{module}", "--ros-args"]
+    for p in params:
+        cmd += ["-p", p]
+    return subprocess.Popen(cmd, cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+
+
+def _stop(proc):
+    if proc.poll() is None:
+        proc.send_signal(signal.SIGINT)
+        try:
+            proc.wait(10)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait(5)
+
+
+def test_playing_the_bag_into_a_fresh_analyser_reproduces_the_live_reports(live_run, tmp_path):
+    _, bag = live_run
+    _, live = _reports(bag)
+    replay = tmp_path / "replay"
+    procs = []
+    try:
+        procs.append(_spawn("spectrum_analyser"))
+        recorder = _spawn("bag_recorder", f"out:={replay}", f"topics:=[{REPORTS}]")
+        procs.append(recorder)
+        player = _spawn(
+            "bag_player",
+            f"bag:={bag}",
+            f"topics:=[{SIGNALS}, {ENCODERS}, {RIGINFO}]",
+            "wait_for_subscribers:=1",
+        )
+        procs.append(player)
+        assert player.wait(60) == 0, player.stdout.read().decode()
+        time.sleep(2.0)
+    finally:
+        for p in reversed(procs):
+            _stop(p)
+    _, replayed = _reports(replay)
+    by_window = {(r.window_start.sec, r.window_start.nanosec): r for r in replayed}
+    matched = 0
+    for r in live:
+        again = by_window.get((r.window_start.sec, r.window_start.nanosec))
+        if again is None:
+            continue
+        matched += 1
+        for a, b in zip(r.entries, again.entries, strict=True):
+            assert (a.translational, a.rotational) == (b.translational, b.rotational)
+            assert a.translational_amplitude == pytest.approx(b.translational_amplitude, rel=1e-9)
+            assert a.rotational_amplitude == pytest.approx(b.rotational_amplitude, rel=1e-9)
+    assert matched >= len(live) - 2, (matched, len(live))
+
+
+def test_a_recorder_killed_mid_run_leaves_a_bag_analyse_reads_with_a_warning(tmp_path):
+    bag = tmp_path / "killed"
+    sim = _spawn("rig_simulator", "duration_s:=8.0", "wait_for_subscribers:=1")
+    rec = _spawn("bag_recorder", f"out:={bag}", "flush_period_s:=0.5")
+    try:
+        deadline = time.monotonic() + 60
+        # Until a few flushed chunks hold more than one analysis window of blocks.
+        while time.monotonic() < deadline:
+            mcap = next(bag.glob("*.mcap"), None) if bag.exists() else None
+            if mcap is not None and mcap.stat().st_size > 6_000_000:
+                break
+            time.sleep(0.2)
+        rec.send_signal(signal.SIGKILL)
+        rec.wait(10)
+    finally:
+        _stop(rec)
+        _stop(sim)
+    assert not (bag / "metadata.yaml").exists()
+    out = subprocess.run(
+        [sys.executable, "-m", "planetary_ros", "analyse", str(bag), "--json"],
+        capture_output=True,
+        text=True,
+        cwd=REPO,
+        timeout=120,
+    )
+    assert out.returncode == 0, out.stderr
+    import json
+
+    report = json.loads(out.stdout)
+    assert any("did not close the bag" in w for w in report["warnings"])
+    assert report["disagreements"] == 0
+    blocks = [
+        SignalBlockData.from_message(BagReader(bag).decode(m)).sequence
+        for m in BagReader(bag).messages([SIGNALS])
+    ]
+    assert blocks == list(range(len(blocks))) and len(blocks) >= 40
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--sample-rate", "5000"], "sample_rate_hz 5000"),
+        (["--duration", "-1"], "--duration -1"),
+        (["--config-typo"], "unrecognized arguments"),
+    ],
+)
+def test_bad_parameters_give_one_error_line_and_a_non_zero_exit(tmp_path, args, message):
+    out = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "planetary_ros",
+            "up",
+            "rig",
+            "--record",
+            str(tmp_path / "b"),
+            *args,
+        ],
+        capture_output=True,
+        text=True,
+        cwd=REPO,
+        timeout=120,
+    )
+    assert out.returncode != 0
+    assert message in out.stderr
+
+
+def test_an_unknown_config_is_refused_before_any_node_starts(tmp_path):
+    out = subprocess.run(
+        [sys.executable, "-m", "planetary_ros", "up", "no_such_rig", "--duration", "5"],
+        capture_output=True,
+        text=True,
+        cwd=REPO,
+        timeout=60,
+    )
+    assert out.returncode == 2
+    assert "no_such_rig" in out.stderr and len(out.stderr.strip().splitlines()) == 1
+
+
+def test_a_node_that_refuses_its_parameters_stops_the_others():
+    from planetary_ros.nodes.up import run_up
+
+    result = run_up("rig", 5.0, None, sample_rate_hz=4000.0, live=False)
+    assert result.failed_node == "rig_simulator"
+    assert result.exit_code == 2
+    assert "sample_rate_hz 4000" in result.failure
+    assert all(code is not None for code in result.node_exit.values())  # all stopped
+    assert np.isfinite(len(result.node_exit))
