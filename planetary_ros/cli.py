@@ -144,6 +144,10 @@ def _record(args: argparse.Namespace) -> int:
 
         load_config(args.config)
         params["config"] = args.config
+    if args.split_size_mb:
+        params["split_size_mb"] = float(args.split_size_mb)
+    if args.split_duration:
+        params["split_duration_s"] = float(args.split_duration)
     return _node_main("bag_recorder", params)
 
 
@@ -355,6 +359,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, help="bag directory to create (must not exist)")
     p.add_argument("topics", nargs="*", help="topics (default: the rig's and /diagnostics)")
     p.add_argument("--config", help="gear set to store in the bag")
+    p.add_argument("--split-size-mb", type=float, default=0.0, help="new file at this size")
+    p.add_argument("--split-duration", type=float, default=0.0, help="new file after S s")
     p.set_defaults(func=_record)
     return parser
 

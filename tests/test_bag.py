@@ -352,3 +352,33 @@ def test_a_bag_cut_anywhere_reads_without_crashing(tmp_path, chunked, cut):
     assert got == list(range(len(got)))  # a prefix, in order, nothing invented
     per_chunk = 40 / len(chunks)
     assert len(got) >= int(complete * per_chunk) - 1
+
+
+@pytest.mark.parametrize(
+    "split", [{"split_size_bytes": 20_000}, {"split_duration_ns": 300_000_000}]
+)
+def test_a_split_bag_lists_every_file_and_each_file_reads_on_its_own(tmp_path, split):
+    from mcap.reader import make_reader
+
+    path = tmp_path / "split"
+    with BagWriter(
+        path, config_yaml=CONFIG_YAML, config_name="sample", chunk_size=4096, **split
+    ) as bag:
+        bag.add_topic(SIGNALS, "planetary_rig_msgs/msg/SignalBlock")
+        bag.add_metadata("run", {"seed": "7"})
+        for seq in range(BLOCKS):
+            bag.write(SIGNALS, signal_block(seq).to_cdr(), T0 + seq * 100_000_000)
+    meta = yaml.safe_load((path / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    files = meta["relative_file_paths"]
+    assert len(files) >= 3 and files[0] == "split_0.mcap" and files[1] == "split_1.mcap"
+    assert sum(f["message_count"] for f in meta["files"]) == BLOCKS
+    for name in files:  # each storage file has its header, schema, channel and records
+        with (path / name).open("rb") as f:
+            reader = make_reader(f)
+            assert {c.topic for c in reader.get_summary().channels.values()} == {SIGNALS}
+            names = {m.name for m in reader.iter_metadata()}
+            assert {"rosbag2", CONFIG_RECORD, "run"} <= names
+    reader = BagReader(path)
+    seqs = [SignalBlockData.from_message(reader.decode(m)).sequence for m in reader.messages()]
+    assert seqs == list(range(BLOCKS))
+    assert reader.topics[SIGNALS].message_count == BLOCKS

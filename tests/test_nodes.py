@@ -219,3 +219,93 @@ def test_a_node_that_refuses_its_parameters_stops_the_others():
     assert "sample_rate_hz 4000" in result.failure
     assert all(code is not None for code in result.node_exit.values())  # all stopped
     assert np.isfinite(len(result.node_exit))
+
+
+def test_ctrl_c_stops_every_node_and_closes_the_bag(tmp_path):
+    bag = tmp_path / "interrupted"
+    cmd = [sys.executable, "-m", "planetary_ros", "up", "rig", "--duration", "0"]
+    proc = subprocess.Popen(
+        [*cmd, "--record", str(bag)], cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE
+    )
+    try:
+        deadline = time.monotonic() + 90
+        while time.monotonic() < deadline:  # until some blocks are on disk
+            mcap = next(bag.glob("*.mcap"), None) if bag.exists() else None
+            if mcap is not None and mcap.stat().st_size > 3_000_000:
+                break
+            time.sleep(0.2)
+        proc.send_signal(signal.SIGINT)  # what Ctrl-C sends
+        _, err = proc.communicate(timeout=60)
+    finally:
+        _stop(proc)
+    assert proc.returncode == 130, err
+    assert (bag / "metadata.yaml").is_file()  # closed cleanly, not recovered
+    reader = BagReader(bag)
+    assert not reader.warnings
+    seqs = [reader.decode(m).sequence for m in reader.messages([SIGNALS])]
+    assert seqs == list(range(len(seqs))) and len(seqs) > 10
+
+
+def test_the_recorder_splits_by_duration(tmp_path):
+    bag = tmp_path / "split"
+    sim = _spawn("rig_simulator", "duration_s:=3.0", "wait_for_subscribers:=1")
+    rec = _spawn("bag_recorder", f"out:={bag}", "split_duration_s:=1.0")
+    try:
+        assert sim.wait(90) == 0
+        time.sleep(1.0)
+    finally:
+        _stop(rec)
+        _stop(sim)
+    files = sorted(p.name for p in bag.glob("*.mcap"))
+    assert len(files) >= 3, files
+    reader = BagReader(bag)
+    seqs = [reader.decode(m).sequence for m in reader.messages([SIGNALS])]
+    assert seqs == list(range(60))
+
+
+def test_the_player_plays_a_bag_of_another_writer_with_its_timing_and_remapped(tmp_path):
+    import rclpy
+    from rclpy.signals import SignalHandlerOptions
+    from rosbags.rosbag2 import StoragePlugin, Writer
+    from rosbags.typesys import Stores, get_typestore
+    from std_msgs.msg import String
+
+    store = get_typestore(Stores.ROS2_JAZZY)
+    path = tmp_path / "foreign"
+    t0 = 1_700_000_000_000_000_000
+    with Writer(path, version=9, storage_plugin=StoragePlugin.MCAP) as writer:
+        conn = writer.add_connection("/chatter", "std_msgs/msg/String", typestore=store)
+        for i in range(10):  # 10 messages 0.2 s apart
+            msg = store.types["std_msgs/msg/String"](data=f"m{i}")
+            writer.write(
+                conn, t0 + i * 200_000_000, store.serialize_cdr(msg, "std_msgs/msg/String")
+            )
+    context = rclpy.Context()
+    rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
+    got: list[tuple[float, str]] = []
+    player = None
+    try:
+        node = rclpy.create_node("player_probe", context=context)
+        node.create_subscription(
+            String, "/renamed", lambda m: got.append((time.monotonic(), m.data)), 10
+        )
+        player = _spawn(
+            "bag_player",
+            f"bag:={path}",
+            "rate:=2.0",
+            "remap:=['/chatter:=/renamed']",
+            "wait_for_subscribers:=1",
+        )
+        executor = rclpy.executors.SingleThreadedExecutor(context=context)
+        executor.add_node(node)
+        deadline = time.monotonic() + 60
+        while len(got) < 10 and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.05)
+        assert player.wait(30) == 0
+    finally:
+        if player is not None:
+            _stop(player)
+        rclpy.try_shutdown(context=context)
+    assert [d for _, d in got] == [f"m{i}" for i in range(10)]
+    span = got[-1][0] - got[0][0]
+    assert span == pytest.approx(0.9, abs=0.25)  # 1.8 s of recording at rate 2

@@ -1,10 +1,11 @@
 """Writing bags in the rosbag2 (Jazzy) MCAP layout, without rclpy.
 
-A bag is a directory ``<name>/`` holding ``<name>_0.mcap`` and, once closed,
-``metadata.yaml`` (version 9). The MCAP file has profile ``ros2``, one ``ros2msg`` schema
-per type (from the installed ``.msg`` files), ``cdr`` channels whose metadata carries
-``offered_qos_profiles`` and ``topic_type_hash``, zstd-compressed chunks, a ``rosbag2``
-Metadata record at open and at close, and the rig config as a Metadata record.
+A bag is a directory ``<name>/`` holding ``<name>_0.mcap`` (and ``<name>_1.mcap``, ...
+when split by size or duration) and, once closed, ``metadata.yaml`` (version 9). Each MCAP
+file has profile ``ros2``, one ``ros2msg`` schema per type (from the installed ``.msg``
+files), ``cdr`` channels whose metadata carries ``offered_qos_profiles`` and
+``topic_type_hash``, zstd-compressed chunks, a ``rosbag2`` Metadata record at open and at
+close, and the rig config as a Metadata record: every file reads on its own.
 
 The file is written unbuffered: every finished chunk is handed to the OS at once, so a
 writer that is killed leaves a file readable up to its last finished chunk
@@ -85,6 +86,9 @@ class BagWriter:
         chunk_size: uncompressed chunk size [bytes] at which a chunk is finished.
         compression: chunk compression, "zstd" (default), "lz4" or "" for none.
         definitions: where message definitions come from (default: the installed ones).
+        split_size_bytes: start a new storage file ``<name>_<k>.mcap`` once the current
+            one has this many bytes (0: never), as ``ros2 bag record --max-bag-size``.
+        split_duration_ns: ... or once it spans this long in log time (0: never).
 
     Raises:
         BagError: the path exists, or an option is invalid. Nothing on disk is touched then.
@@ -102,22 +106,34 @@ class BagWriter:
         chunk_size: int = DEFAULT_CHUNK_SIZE,
         compression: str = "zstd",
         definitions: MessageDefinitions | None = None,
+        split_size_bytes: int = 0,
+        split_duration_ns: int = 0,
     ) -> None:
         self.path = Path(path)
         if compression not in _COMPRESSION:
             raise BagError(f"bag compression {compression!r}: expected zstd, lz4 or ''")
         if chunk_size <= 0:
             raise BagError(f"bag chunk_size {chunk_size}: must be > 0")
+        if split_size_bytes < 0 or split_duration_ns < 0:
+            raise BagError(
+                f"bag split ({split_size_bytes} bytes, {split_duration_ns} ns): must be >= 0"
+            )
         if self.path.exists() or self.path.is_symlink():
             raise BagError(f"{self.path}: already exists; refusing to overwrite a bag")
         self._defs = definitions or installed()
         self._compression = compression
+        self._chunk_size = chunk_size
+        self._split_size = split_size_bytes
+        self._split_ns = split_duration_ns
+        self._config = (config_name, config_yaml)
+        self._records: list[tuple[str, dict[str, str]]] = []  # repeated in every file
         self._topics: dict[str, _Topic] = {}
         self._schemas: dict[str, int] = {}
         self._start_ns: int | None = None
         self._end_ns = 0
         self._count = 0
         self._closed = False
+        self._done_files: list[FileMetadata] = []
 
         parent = self.path.parent
         if not parent.is_dir():
@@ -126,18 +142,70 @@ class BagWriter:
             self.path.mkdir()
         except FileExistsError as exc:
             raise BagError(f"{self.path}: already exists; refusing to overwrite a bag") from exc
-        self._file_name = f"{self.path.name}_0.mcap"
+        self._open_file(0)
+
+    def _open_file(self, index: int) -> None:
+        """Start storage file ``index``: header, records, and every declared topic again
+        (each file of a split bag reads on its own)."""
+        self._file_name = f"{self.path.name}_{index}.mcap"
+        self._file_start_ns: int | None = None
+        self._file_end_ns = 0
+        self._file_count = 0
         self._stream = _UnbufferedFile(self.path / self._file_name)
         self._writer = Writer(
-            self._stream, chunk_size=chunk_size, compression=_COMPRESSION[compression]
+            self._stream, chunk_size=self._chunk_size, compression=_COMPRESSION[self._compression]
         )
         self._writer.start(profile="ros2", library=LIBRARY)
         self._writer.add_metadata("ROS_DISTRO", {"ROS_DISTRO": "jazzy"})
         self._write_rosbag2_record()
-        if config_yaml is not None:
-            self._writer.add_metadata(
-                CONFIG_RECORD, {"config_name": config_name, "config_yaml": config_yaml}
+        name, text = self._config
+        if text is not None:
+            self._writer.add_metadata(CONFIG_RECORD, {"config_name": name, "config_yaml": text})
+        for record, data in self._records:
+            self._writer.add_metadata(record, data)
+        self._schemas = {}
+        for topic in self._topics.values():
+            topic.channel_id = self._register(topic.meta)
+
+    def _register(self, meta: TopicMetadata) -> int:
+        """Schema and channel of a topic in the current file."""
+        if meta.type not in self._schemas:
+            self._schemas[meta.type] = self._writer.register_schema(
+                name=meta.type, encoding="ros2msg", data=self._defs.schema(meta.type).encode()
             )
+        return self._writer.register_channel(
+            topic=meta.name,
+            message_encoding="cdr",
+            schema_id=self._schemas[meta.type],
+            metadata={
+                "offered_qos_profiles": dump_profiles(meta.offered_qos_profiles),
+                "topic_type_hash": meta.type_description_hash,
+            },
+        )
+
+    def _finish_file(self) -> None:
+        try:
+            self._writer.flush()
+            self._write_rosbag2_record()
+            self._writer.finish()
+        finally:
+            self._stream.close()
+        self._done_files.append(self._current_file())
+
+    def _current_file(self) -> FileMetadata:
+        start = self._file_start_ns or 0
+        duration = self._file_end_ns - start if self._file_count else 0
+        return FileMetadata(self._file_name, start, duration, self._file_count)
+
+    def _maybe_split(self, log_time_ns: int) -> None:
+        if not self._file_count:
+            return
+        too_big = self._split_size and self._stream.tell() >= self._split_size
+        assert self._file_start_ns is not None
+        too_long = self._split_ns and log_time_ns - self._file_start_ns >= self._split_ns
+        if too_big or too_long:
+            self._finish_file()
+            self._open_file(len(self._done_files))
 
     # -- topics -------------------------------------------------------------------------
 
@@ -168,30 +236,13 @@ class BagWriter:
         if not topic.startswith("/"):
             raise BagError(f"topic {topic!r}: a topic name must start with '/'")
         profiles = [qos] if isinstance(qos, QosProfile) else list(qos)
-        type_hash = self._defs.type_hash(msgtype)
-        if msgtype not in self._schemas:
-            schema = self._defs.schema(msgtype)
-            self._schemas[msgtype] = self._writer.register_schema(
-                name=msgtype, encoding="ros2msg", data=schema.encode()
-            )
-        channel_id = self._writer.register_channel(
-            topic=topic,
-            message_encoding="cdr",
-            schema_id=self._schemas[msgtype],
-            metadata={
-                "offered_qos_profiles": dump_profiles(profiles),
-                "topic_type_hash": type_hash,
-            },
+        meta = TopicMetadata(
+            name=topic,
+            type=msgtype,
+            offered_qos_profiles=profiles,
+            type_description_hash=self._defs.type_hash(msgtype),
         )
-        self._topics[topic] = _Topic(
-            channel_id,
-            TopicMetadata(
-                name=topic,
-                type=msgtype,
-                offered_qos_profiles=profiles,
-                type_description_hash=type_hash,
-            ),
-        )
+        self._topics[topic] = _Topic(self._register(meta), meta)
 
     # -- messages -----------------------------------------------------------------------
 
@@ -224,6 +275,7 @@ class BagWriter:
             data = self.serialize(entry.meta.type, message)
         if log_time_ns < 0:
             raise BagError(f"topic {topic!r}: log time {log_time_ns} ns is negative")
+        self._maybe_split(log_time_ns)
         self._writer.add_message(
             channel_id=entry.channel_id,
             log_time=int(log_time_ns),
@@ -233,6 +285,11 @@ class BagWriter:
         )
         entry.meta.message_count += 1
         self._count += 1
+        self._file_count += 1
+        self._file_start_ns = (
+            log_time_ns if self._file_start_ns is None else min(self._file_start_ns, log_time_ns)
+        )
+        self._file_end_ns = max(self._file_end_ns, log_time_ns)
         self._start_ns = log_time_ns if self._start_ns is None else min(self._start_ns, log_time_ns)
         self._end_ns = max(self._end_ns, log_time_ns)
 
@@ -260,6 +317,7 @@ class BagWriter:
         if not all(isinstance(k, str) and isinstance(v, str) for k, v in data.items()):
             raise BagError(f"metadata record {name!r}: keys and values must be strings")
         self._writer.add_metadata(name, dict(data))
+        self._records.append((name, dict(data)))
 
     def flush(self) -> None:
         """Finish the chunk in progress and hand it to the OS (survives a killed process)."""
@@ -275,7 +333,7 @@ class BagWriter:
         duration = self._end_ns - start if self._count else 0
         return BagMetadata(
             topics=[t.meta for t in self._topics.values()],
-            files=[FileMetadata(self._file_name, start, duration, self._count)],
+            files=[*self._done_files, *([] if self._closed else [self._current_file()])],
             starting_time_ns=start,
             duration_ns=duration,
             message_count=self._count,
@@ -291,13 +349,10 @@ class BagWriter:
         """Finish the MCAP file (summary and index) and write ``metadata.yaml``. Idempotent."""
         if self._closed:
             return
-        self._closed = True
         try:
-            self._writer.flush()
-            self._write_rosbag2_record()
-            self._writer.finish()
+            self._finish_file()
         finally:
-            self._stream.close()
+            self._closed = True
         self.metadata.write(self.path)
 
     def _check_open(self) -> None:

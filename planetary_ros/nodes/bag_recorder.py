@@ -9,7 +9,8 @@ its last flushed chunk. SIGINT and SIGTERM close the bag (index, metadata.yaml).
 
 Parameters (``config/ros/bag_recorder.yaml``): out (the bag directory, required),
 topics (default: the rig's topics and /diagnostics), config (a gear set to store in the
-bag, so it is analysable without rig info), flush_period_s.
+bag, so it is analysable without rig info), flush_period_s, split_size_mb and
+split_duration_s (a new storage file when the current one is that big or that long; 0: off).
 """
 
 from __future__ import annotations
@@ -54,15 +55,23 @@ class BagRecorder(Node):
         self.wanted = list(param(self, "topics", DEFAULT_TOPICS))
         config = str(param(self, "config", ""))
         flush_s = float(param(self, "flush_period_s", 1.0))
+        split_mb = float(param(self, "split_size_mb", 0.0))
+        split_s = float(param(self, "split_duration_s", 0.0))
         if not out:
             raise InputError("parameter out: the bag directory to create is required")
         if not flush_s > 0:
             raise InputError(f"parameter flush_period_s {flush_s}: must be > 0 s")
+        if split_mb < 0 or split_s < 0:
+            raise InputError(
+                f"parameters split_size_mb {split_mb}, split_duration_s {split_s}: must be >= 0"
+            )
         cfg = load_config(config) if config else None
         self.bag = BagWriter(
             out,
             config_yaml=cfg.to_yaml() if cfg else None,
             config_name=cfg.name if cfg else "",
+            split_size_bytes=round(split_mb * 1e6),
+            split_duration_ns=round(split_s * 1e9),
         )
         self.received: dict[str, int] = {}
         self._topic_subs: dict[str, object] = {}

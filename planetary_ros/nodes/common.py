@@ -72,11 +72,15 @@ def run_node(
     signal.signal(signal.SIGINT, stop)
     signal.signal(signal.SIGTERM, stop)
     context = rclpy.Context()
-    rclpy.init(
-        args=argv if argv is not None else sys.argv,
-        context=context,
-        signal_handler_options=SignalHandlerOptions.NO,
-    )
+    try:
+        rclpy.init(
+            args=argv if argv is not None else sys.argv,
+            context=context,
+            signal_handler_options=SignalHandlerOptions.NO,
+        )
+    except Exception as exc:  # rcl's parse errors of --ros-args (bad -p values, files)
+        print(f"{name}: error: {str(exc).splitlines()[0]}", file=sys.stderr, flush=True)
+        return EXIT_USAGE
     node = None
     try:
         try:

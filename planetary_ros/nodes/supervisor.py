@@ -30,10 +30,17 @@ def ros_value(value: Any) -> str:
     if isinstance(value, float):
         return repr(value)
     if isinstance(value, (list, tuple)):
-        return "[" + ", ".join(ros_value(v) for v in value) + "]"
+        return (
+            "[" + ", ".join(_quoted(v) if isinstance(v, str) else ros_value(v) for v in value) + "]"
+        )
     if isinstance(value, str):
-        return value if value else "''"
+        return _quoted(value) if not value or ":" in value or "," in value else value
     return str(value)
+
+
+def _quoted(text: str) -> str:
+    """A YAML single-quoted string (``:=`` or commas inside a value confuse rcl's parser)."""
+    return "'" + text.replace("'", "''") + "'"
 
 
 @dataclass
