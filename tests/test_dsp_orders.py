@@ -60,3 +60,19 @@ def test_order_tracking_refuses_a_standstill_and_edges_that_miss_the_signal():
     # Edges over the first half second only of a 1 s signal.
     with pytest.raises(InputError, match="cover only 5"):
         order_track(x, 0.0, 100.0, 0, np.arange(1, 400) * 100_000, CLOCK, EDGES)
+
+
+def test_the_shared_bspline_weights_equal_ndimage_map_coordinates():
+    from scipy import ndimage
+
+    from planetary_ros.dsp.order_tracking import bspline_matrix
+
+    rng = np.random.default_rng(3)
+    x = rng.standard_normal((3, 500))
+    pos = np.sort(rng.uniform(0, 499, 700))
+    pos[:2] = [0.0, 499.0]  # both ends: the mirror boundary
+    coef = ndimage.spline_filter1d(x, order=3, axis=-1, mode="mirror")
+    ours = (bspline_matrix(pos, 500) @ coef.T).T
+    for c in range(3):
+        ref = ndimage.map_coordinates(coef[c], pos[None], order=3, mode="mirror", prefilter=False)
+        np.testing.assert_allclose(ours[c], ref, rtol=0, atol=1e-12)
