@@ -151,6 +151,18 @@ def _record(args: argparse.Namespace) -> int:
     return _node_main("bag_recorder", params)
 
 
+def _recover(args: argparse.Namespace) -> int:
+    from planetary_ros.bag.recover import recover_bag
+
+    result = recover_bag(args.bag, args.out)
+    for w in result.warnings:
+        print(f"warning: {w}", file=sys.stderr)
+    for topic, n in result.topics.items():
+        print(f"  {topic:<28} {n:>8}")
+    print(f"recovered {result.messages} messages into {result.out}")
+    return 0
+
+
 def tuning_summary(config: str, harmonics: int) -> dict:
     """Kinematics, mesh phases and the predicted law of a config, as ``tuning --json``."""
     from planetary_ros.gears.config import load_config
@@ -354,6 +366,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--topics", nargs="+", help="only these topics")
     p.add_argument("--remap", nargs="+", metavar="FROM:=TO", help="rename topics")
     p.set_defaults(func=_play)
+
+    p = sub.add_parser("recover", help="rewrite what is readable of a damaged bag as a whole bag")
+    p.add_argument("bag", help="damaged or unfinished bag directory or .mcap file")
+    p.add_argument("--out", required=True, help="bag directory to create (must not exist)")
+    p.set_defaults(func=_recover)
 
     p = sub.add_parser("record", help="record topics to a bag until Ctrl-C")
     p.add_argument("--out", required=True, help="bag directory to create (must not exist)")

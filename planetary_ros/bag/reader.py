@@ -218,6 +218,10 @@ class BagReader:
     def message_count(self) -> int:
         return sum(t.message_count for t in self.topics.values())
 
+    def record_names(self) -> list[str]:
+        """Names of the MCAP Metadata records, each once, in file order."""
+        return list(dict.fromkeys(m.name for f in self._files for m in f.metadata))
+
     def metadata_records(self, name: str) -> list[dict[str, str]]:
         """The MCAP Metadata records of that name, in file order."""
         return [dict(m.metadata) for f in self._files for m in f.metadata if m.name == name]

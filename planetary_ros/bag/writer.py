@@ -129,6 +129,7 @@ class BagWriter:
         self._records: list[tuple[str, dict[str, str]]] = []  # repeated in every file
         self._topics: dict[str, _Topic] = {}
         self._schemas: dict[str, int] = {}
+        self._schema_text: dict[str, str] = {}  # schemas given with add_topic
         self._start_ns: int | None = None
         self._end_ns = 0
         self._count = 0
@@ -170,8 +171,9 @@ class BagWriter:
     def _register(self, meta: TopicMetadata) -> int:
         """Schema and channel of a topic in the current file."""
         if meta.type not in self._schemas:
+            text = self._schema_text.get(meta.type) or self._defs.schema(meta.type)
             self._schemas[meta.type] = self._writer.register_schema(
-                name=meta.type, encoding="ros2msg", data=self._defs.schema(meta.type).encode()
+                name=meta.type, encoding="ros2msg", data=text.encode()
             )
         return self._writer.register_channel(
             topic=meta.name,
@@ -214,6 +216,9 @@ class BagWriter:
         topic: str,
         msgtype: str,
         qos: QosProfile | list[QosProfile] = RELIABLE,
+        *,
+        schema: str | None = None,
+        type_hash: str | None = None,
     ) -> None:
         """Declare a topic before writing to it.
 
@@ -221,6 +226,9 @@ class BagWriter:
             topic: the topic name, e.g. "/rig/signals".
             msgtype: its type, "pkg/msg/Type" (or "pkg/Type").
             qos: the QoS profile(s) its publishers offered.
+            schema, type_hash: the type's ros2msg schema text and RIHS01 hash, when they
+                come from elsewhere than the installed definitions (copying a bag of types
+                not installed here); both or neither.
 
         Raises:
             BagError: unknown type, or the topic was declared with another type.
@@ -236,11 +244,17 @@ class BagWriter:
         if not topic.startswith("/"):
             raise BagError(f"topic {topic!r}: a topic name must start with '/'")
         profiles = [qos] if isinstance(qos, QosProfile) else list(qos)
+        if (schema is None) != (type_hash is None):
+            raise BagError(f"topic {topic!r}: give both schema and type_hash, or neither")
+        if schema is not None:
+            self._schema_text[msgtype] = schema
         meta = TopicMetadata(
             name=topic,
             type=msgtype,
             offered_qos_profiles=profiles,
-            type_description_hash=self._defs.type_hash(msgtype),
+            type_description_hash=type_hash
+            if type_hash is not None
+            else self._defs.type_hash(msgtype),
         )
         self._topics[topic] = _Topic(self._register(meta), meta)
 
