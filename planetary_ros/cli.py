@@ -163,6 +163,39 @@ def _recover(args: argparse.Namespace) -> int:
     return 0
 
 
+def _compare(args: argparse.Namespace) -> int:
+    from planetary_ros.bag.compare_bags import compare_bags
+
+    cmp = compare_bags(args.a, args.b, args.window)
+    out = cmp.to_json()
+    if args.json:
+        print(json.dumps(out, indent=2))
+        return 0
+    for side in ("a", "b"):
+        r = out[side]
+        print(
+            f"{side.upper()}: {r['bag']} ({r['config']}, {r['measured_input_speed_rpm']:.1f} rpm): "
+            f"{r['disagreements']} disagreements with its law, {r['indeterminate']} indeterminate"
+        )
+    print(f"{'family':>6} {'l':>2} {'member':<6} {'A':>6} {'B':>6}  {'dT dB':>7} {'dR dB':>7}  law")
+    for e in out["entries"]:
+        dt, dr = e["translational_db_difference"], e["rotational_db_difference"]
+        law = "same" if e["predicted_equal"] else "differs"
+        print(
+            f"{e['stage']:>6} {e['harmonic']:>2} {e['member']:<6} "
+            f"{e['a_translational']} {e['a_rotational']} {e['b_translational']} {e['b_rotational']}"
+            f"  {dt:>7.1f} {dr:>7.1f}  {law}"
+            if dt is not None and dr is not None
+            else f"{e['stage']:>6} {e['harmonic']:>2} {e['member']:<6} (no level)  {law}"
+        )
+    s = out["summary"]
+    print(
+        f"{s['classes_differ']} of {s['entries']} entries differ in class, the laws differ in "
+        f"{s['predicted_differ']}; differences as predicted: {s['differences_as_predicted']}"
+    )
+    return 0
+
+
 def tuning_summary(config: str, harmonics: int) -> dict:
     """Kinematics, mesh phases and the predicted law of a config, as ``tuning --json``."""
     from planetary_ros.gears.config import load_config
@@ -366,6 +399,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--topics", nargs="+", help="only these topics")
     p.add_argument("--remap", nargs="+", metavar="FROM:=TO", help="rename topics")
     p.set_defaults(func=_play)
+
+    p = sub.add_parser("compare", help="two runs side by side: classes and levels per harmonic")
+    p.add_argument("a", help="bag A")
+    p.add_argument("b", help="bag B")
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.add_argument("--window", type=float, default=2.0, help="analysis window [s] (2)")
+    p.set_defaults(func=_compare)
 
     p = sub.add_parser("recover", help="rewrite what is readable of a damaged bag as a whole bag")
     p.add_argument("bag", help="damaged or unfinished bag directory or .mcap file")
