@@ -98,6 +98,24 @@ def index_table(springs: np.ndarray, bearings: np.ndarray, meshes: np.ndarray) -
     return ia
 
 
+# Columns of the per-mesh constants the state forces read, packed contiguous
+# (:func:`mesh_constants`).
+C_RB_CENTRAL, C_RB_PLANET, C_BACKLASH, C_DAMP = range(4)
+
+
+@njit(cache=True)
+def mesh_constants(meshes: np.ndarray) -> np.ndarray:
+    """(M, 4): central base radius, signed planet base radius, half backlash, damping: the
+    constants of a mesh's force in one cache line (the mesh table row spans three)."""
+    mc = np.empty((meshes.shape[0], 4))
+    for j in range(meshes.shape[0]):
+        mc[j, C_RB_CENTRAL] = meshes[j, M_RB_CENTRAL]
+        mc[j, C_RB_PLANET] = meshes[j, M_SIGN_PLANET] * meshes[j, M_RB_PLANET]
+        mc[j, C_BACKLASH] = meshes[j, M_BACKLASH]
+        mc[j, C_DAMP] = meshes[j, M_DAMP]
+    return mc
+
+
 # Columns of the time-only terms per mesh and per bearing (:func:`time_terms`).
 G_DX, G_DY, G_DDX, G_DDY, G_K, G_ERR, G_ERR_RATE = range(7)
 GEO_MESH_COLS = 7
@@ -105,7 +123,7 @@ P_COS, P_SIN, P_OMEGA = range(3)
 GEO_BEARING_COLS = 3
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True, fastmath=True, inline="always")
 def time_terms(
     tau: float,
     tau_dot: float,
@@ -179,12 +197,12 @@ def time_terms(
         geo_mesh[j, G_ERR_RATE] = err_rate
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True, fastmath=True, inline="always")
 def state_forces(
     tau_ddot: float,
     q: np.ndarray,
     v: np.ndarray,
-    meshes: np.ndarray,
+    mc: np.ndarray,
     bearings: np.ndarray,
     springs: np.ndarray,
     force_dof: np.ndarray,
@@ -199,8 +217,8 @@ def state_forces(
     ia: np.ndarray,
 ) -> None:
     """Generalized forces at (q, v) into ``out`` given the time-only terms of
-    :func:`time_terms`; each mesh's force and deflection L into ``mesh_load`` and
-    ``mesh_deflection``. See :func:`forces`."""
+    :func:`time_terms` and the mesh constants ``mc`` of :func:`mesh_constants`; each mesh's
+    force and deflection L into ``mesh_load`` and ``mesh_deflection``. See :func:`forces`."""
     out[:] = 0.0
     for j in range(force_dof.size):
         out[force_dof[j]] += force_value[j]
@@ -248,13 +266,13 @@ def state_forces(
             out[p] += tangential * sp
             out[p + 1] -= tangential * cp
     # Meshes (Eqs. 9-13).
-    for j in range(meshes.shape[0]):
+    for j in range(mc.shape[0]):
         c = ia[4, j]
         p = ia[5, j]
         dx = geo_mesh[j, G_DX]
         dy = geo_mesh[j, G_DY]
-        rbc = meshes[j, M_RB_CENTRAL]
-        rbp = meshes[j, M_SIGN_PLANET] * meshes[j, M_RB_PLANET]
+        rbc = mc[j, C_RB_CENTRAL]
+        rbp = mc[j, C_RB_PLANET]
         ux = q[c] - q[p]
         uy = q[c + 1] - q[p + 1]
         deflection = dx * ux + dy * uy + rbc * q[c + 2] + rbp * q[p + 2] + geo_mesh[j, G_ERR]
@@ -267,8 +285,8 @@ def state_forces(
             + rbp * v[p + 2]
             + geo_mesh[j, G_ERR_RATE]
         )
-        b = meshes[j, M_BACKLASH]
-        damp = meshes[j, M_DAMP]
+        b = mc[j, C_BACKLASH]
+        damp = mc[j, C_DAMP]
         kt = geo_mesh[j, G_K]
         if mean_only:
             # The static problem: mean stiffness on the loaded flank, no dead zone.
@@ -330,7 +348,7 @@ def forces(
         tau_ddot,
         q,
         v,
-        meshes,
+        mesh_constants(meshes),
         bearings,
         springs,
         force_dof,
@@ -406,6 +424,7 @@ def rk4_block(
     eps = ripple[0]
     wr = ripple[1]
     ia = index_table(springs, bearings, meshes)
+    mc = mesh_constants(meshes)
     tau, td, tdd = nominal_clock(step0 * h, eps, wr)
     time_terms(tau, td, meshes, bearings, mesh_errors, False, g0m, g0b)
     for s in range(steps):
@@ -414,7 +433,7 @@ def rk4_block(
         time_terms(tau_m, td_m, meshes, bearings, mesh_errors, False, gmm, gmb)
         time_terms(tau_e, td_e, meshes, bearings, mesh_errors, False, g1m, g1b)
         state_forces(
-            tdd, q, v, meshes, bearings, springs, force_dof, force_value, inertial, False,
+            tdd, q, v, mc, bearings, springs, force_dof, force_value, inertial, False,
             g0m, g0b, f, load, defl, ia,
         )  # fmt: skip
         for j in range(nm):
@@ -428,7 +447,7 @@ def rk4_block(
             qt[i] = q[i] + 0.5 * h * k1q[i]
             vt[i] = v[i] + 0.5 * h * k1v[i]
         state_forces(
-            tdd_m, qt, vt, meshes, bearings, springs, force_dof, force_value, inertial, False,
+            tdd_m, qt, vt, mc, bearings, springs, force_dof, force_value, inertial, False,
             gmm, gmb, f, load, defl, ia,
         )  # fmt: skip
         for i in range(n):
@@ -437,7 +456,7 @@ def rk4_block(
             qt[i] = q[i] + 0.5 * h * k2q[i]
             vt[i] = v[i] + 0.5 * h * k2v[i]
         state_forces(
-            tdd_m, qt, vt, meshes, bearings, springs, force_dof, force_value, inertial, False,
+            tdd_m, qt, vt, mc, bearings, springs, force_dof, force_value, inertial, False,
             gmm, gmb, f, load, defl, ia,
         )  # fmt: skip
         for i in range(n):
@@ -446,7 +465,7 @@ def rk4_block(
             qt[i] = q[i] + h * k3q[i]
             vt[i] = v[i] + h * k3v[i]
         state_forces(
-            tdd_e, qt, vt, meshes, bearings, springs, force_dof, force_value, inertial, False,
+            tdd_e, qt, vt, mc, bearings, springs, force_dof, force_value, inertial, False,
             g1m, g1b, f, load, defl, ia,
         )  # fmt: skip
         for i in range(n):
