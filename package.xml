@@ -16,6 +16,8 @@
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <!-- numba, mcap, zstandard, rosbags and rich are not declared here (not every one has a
+       rosdep key): pip install -r requirements/colcon.txt (README, colcon workspace). -->
 
   <test_depend>python3-pytest</test_depend>
 

@@ -4,11 +4,16 @@ The data files register the package in the ament index, so ``ros2 run planetary_
 and ``ros2 pkg`` find it in a colcon workspace.
 """
 
+import glob
+
 from setuptools import setup
 
 setup(
     data_files=[
         ("share/ament_index/resource_index/packages", ["resource/planetary_ros"]),
         ("share/planetary_ros", ["package.xml"]),
+        # Gear sets and node parameters (found by planetary_ros.paths in an install).
+        ("share/planetary_ros/config", sorted(glob.glob("config/*.yaml"))),
+        ("share/planetary_ros/config/ros", sorted(glob.glob("config/ros/*.yaml"))),
     ],
 )

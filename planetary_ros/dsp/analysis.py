@@ -329,9 +329,15 @@ def analyse_window(
 def compare(result: WindowResult, predicted: dict[tuple[int, int], tuple[str, str]]) -> None:
     """Fill in the predicted classes and agreement of every entry: an entry agrees when
     every determinate measured class equals its prediction (an indeterminate class neither
-    agrees nor disagrees; :attr:`WindowResult.indeterminate` counts them)."""
+    agrees nor disagrees; :attr:`WindowResult.indeterminate` counts them). A harmonic the
+    law does not cover (a rig info of fewer harmonics) is not predicted: its predicted
+    classes are empty and it neither agrees nor disagrees."""
     for e in result.entries:
-        pt, pr = predicted[(e.stage, e.harmonic)]
+        pt, pr = predicted.get((e.stage, e.harmonic), ("", ""))
+        if not pt:
+            e.predicted_translational = e.predicted_rotational = ""
+            e.agree = True
+            continue
         e.predicted_translational, e.predicted_rotational = pt, pr
         e.agree = all(
             measured.endswith("?") or measured == want

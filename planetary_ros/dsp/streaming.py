@@ -11,6 +11,7 @@ restarts once a full window has arrived after it; so does a change of channels o
 
 from __future__ import annotations
 
+import math
 from collections import deque
 from dataclasses import dataclass, field
 
@@ -203,8 +204,25 @@ class StreamingAnalyser:
         names: list[str],
         data: np.ndarray,
     ) -> list[StreamReport]:
-        """Feed one signal block (channels x samples); returns the reports it completed."""
+        """Feed one signal block (channels x samples); returns the reports it completed.
+
+        Raises:
+            InputError: a rate that is not finite and positive, or too low for a window and
+                a hop of at least one sample each, or data that are not channels x samples
+                (the block is refused; the stream's state is untouched).
+        """
         data = np.asarray(data, dtype=np.float64)
+        if data.ndim != 2 or data.shape[0] != len(names):
+            raise InputError(
+                f"signal block {sequence}: data shape {data.shape} for {len(names)} channels"
+            )
+        if not (math.isfinite(sample_rate_hz) and sample_rate_hz > 0):
+            raise InputError(f"signal block {sequence}: sample rate {sample_rate_hz} Hz")
+        if round(self.hop_s * sample_rate_hz) < 1:
+            raise InputError(
+                f"signal block {sequence}: {sample_rate_hz:g} Hz is too slow for a "
+                f"{self.hop_s:g} s hop"
+            )
         if self._last_seq is not None and sequence != self._last_seq + 1:
             if sequence > self._last_seq + 1:
                 self.gaps += sequence - self._last_seq - 1
@@ -265,7 +283,13 @@ class StreamingAnalyser:
         """Feed one encoder block: (shaft, edges per revolution, first edge index, ticks) per
         shaft, covering counter ticks up to ``window_end_ticks`` (exclusive). Edges that do
         not continue the held ones (a lost block, another counter, a replay) start the
-        shaft's buffer anew."""
+        shaft's buffer anew.
+
+        Raises:
+            InputError: a counter clock that is not finite and positive.
+        """
+        if not (math.isfinite(counter_clock_hz) and counter_clock_hz > 0):
+            raise InputError(f"encoder block: counter clock {counter_clock_hz} Hz")
         for shaft, per_rev, first, ticks in shafts:
             had = shaft in self._edges
             restarted = add_edges(

@@ -26,8 +26,9 @@ from typing import Any
 import yaml
 
 from planetary_ros.errors import InputError
+from planetary_ros.paths import config_dir
 
-CONFIG_DIR = Path(__file__).resolve().parent.parent.parent / "config"
+CONFIG_DIR = config_dir()
 BUNDLED = ("model1", "model2", "model3", "rig")
 
 

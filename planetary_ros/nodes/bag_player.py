@@ -7,7 +7,8 @@ rosbag2-layout bags of other writers play alike; a topic whose type has no Pytho
 here is skipped with a warning.
 
 Parameters (``config/ros/bag_player.yaml``): bag (required), rate, loop, publish_clock
-(/clock follows the recorded time), start_offset_s (skip the first seconds), topics (only
+(/clock follows the recorded time), start_offset_s (skip the first seconds; messages of
+transient-local topics before it, the rig info, are still sent at once), topics (only
 these; default all), remap (``from:=to`` entries), wait_for_subscribers (hold playback
 until every topic has that many subscribers, at most 15 s).
 """
@@ -18,6 +19,7 @@ import time
 from collections.abc import Iterator
 
 import rclpy
+from rclpy.duration import Duration
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
@@ -69,6 +71,7 @@ class BagPlayer(Node):
         for w in self.reader.warnings:
             self.get_logger().warning(w)
         self._pubs = {}
+        self._latched: set[str] = set()  # topics whose messages matter to late joiners
         for name, info in self.reader.topics.items():
             if only and name not in only:
                 continue
@@ -79,6 +82,8 @@ class BagPlayer(Node):
                 continue
             profile = info.offered_qos_profiles[0] if info.offered_qos_profiles else None
             qos = to_rclpy(profile) if profile else RELIABLE
+            if profile is not None and profile.durability == "transient_local":
+                self._latched.add(name)
             self._pubs[name] = self.create_publisher(cls, remap.get(name, name), qos)
         if not self._pubs:
             raise InputError(f"{path}: no topic to play")
@@ -94,6 +99,7 @@ class BagPlayer(Node):
         self._next: RawMessage | None = next(self._messages, None)
         self._origin_ns: int | None = None
         self._wall0 = time.monotonic_ns()
+        self._played_this_pass = False
 
     def _ready(self) -> bool:
         """Whether playback may start: every topic has ``wait_for_subscribers`` (at most
@@ -119,24 +125,33 @@ class BagPlayer(Node):
                 self._origin_ns = m.log_time_ns
             rel = m.log_time_ns - self._origin_ns
             if rel < self.offset_ns:
+                if m.topic in self._latched:  # rig info and the like: still sent, at once
+                    self._pubs[m.topic].publish(m.data)
                 self._next = next(self._messages, None)
                 continue
             if self._wall0 + (rel - self.offset_ns) / self.rate > now:
                 return
             self._pubs[m.topic].publish(m.data)
+            self._played_this_pass = True
             if self._clock_pub is not None:
                 msg = Clock()
                 msg.clock.sec, msg.clock.nanosec = divmod(m.log_time_ns, _NS)
                 self._clock_pub.publish(msg)
             self.published += 1
             self._next = next(self._messages, None)
-        if self.loop:
+        if self.loop and self._played_this_pass:
             self.loops += 1
             self._begin()
+        elif self.loop:
+            raise InputError(
+                f"parameter start_offset_s {self.offset_ns / _NS:g}: nothing to play after it"
+            )
         elif self._done_at is None:
             self.get_logger().info(f"played {self.published} messages")
             self._done_at = now
-        elif now - self._done_at > _NS:  # reliable delivery of the last ones, then stop
+            # Every subscriber has acknowledged the last messages (or 5 s passed): stop.
+            for pub in self._pubs.values():
+                pub.wait_for_all_acked(Duration(seconds=5))
             self.stop()
 
 

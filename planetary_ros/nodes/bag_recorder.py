@@ -18,6 +18,7 @@ from __future__ import annotations
 import time
 
 import rclpy
+from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.node import Node
 
 from planetary_ros.bag import qos as bagqos
@@ -107,7 +108,17 @@ class BagRecorder(Node):
             return
         self.received[topic] = 0
         self._topic_subs[topic] = self.create_subscription(
-            cls, topic, lambda raw, topic=topic: self._write(topic, raw), qos, raw=True
+            cls,
+            topic,
+            lambda raw, topic=topic: self._write(topic, raw),
+            qos,
+            raw=True,
+            event_callbacks=SubscriptionEventCallbacks(
+                incompatible_qos=lambda info, topic=topic: self.get_logger().warning(
+                    f"{topic}: a publisher's QoS does not match this recorder's "
+                    f"(policy {info.last_policy_kind}): its messages are not recorded"
+                )
+            ),
         )
 
     def _write(self, topic: str, raw: bytes) -> None:

@@ -11,10 +11,12 @@ from __future__ import annotations
 
 import signal
 import sys
+import time
 from collections.abc import Callable
 from typing import Any
 
 import rclpy
+from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.exceptions import InvalidParameterTypeException
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
@@ -23,6 +25,8 @@ from rclpy.signals import SignalHandlerOptions
 from planetary_ros.errors import InputError
 
 EXIT_USAGE = 2
+#: How long a stopping node still serves callbacks that are already queued [s].
+DRAIN_S = 0.3
 
 
 class Stop:
@@ -43,7 +47,9 @@ def param(node: Node, name: str, default: Any) -> Any:
         InputError: the value given has another type (e.g. ``10`` for a float: ``10.0``).
     """
     try:
-        return node.declare_parameter(name, default).value
+        # Read once at start-up: read-only, so `ros2 param set` says so instead of
+        # appearing to change a running node.
+        return node.declare_parameter(name, default, ParameterDescriptor(read_only=True)).value
     except InvalidParameterTypeException as exc:
         raise InputError(
             f"parameter {name}: expected a {type(default).__name__} like {default!r} ({exc})"
@@ -93,6 +99,10 @@ def run_node(
         try:
             while not stop.requested and context.ok():
                 executor.spin_once(timeout_sec=0.05)
+            # Take what DDS still holds (the last reports for a recorder), briefly.
+            drain_until = time.monotonic() + DRAIN_S
+            while context.ok() and time.monotonic() < drain_until:
+                executor.spin_once(timeout_sec=0.01)
         except InputError as exc:
             print(f"{name}: error: {exc}", file=sys.stderr, flush=True)
             return EXIT_USAGE

@@ -26,6 +26,7 @@ import time
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from planetary_rig_msgs.msg import EncoderBlock, RigInfo, SignalBlock
+from rclpy.duration import Duration
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
@@ -41,6 +42,8 @@ from planetary_ros.nodes.common import Stop, param, run_node
 from planetary_ros.nodes.qos import LATCHED, RECORDER, RELIABLE
 
 NAME = "rig_simulator"
+#: Longest wait for ``wait_for_subscribers`` before streaming anyway [s].
+WAIT_LIMIT_S = 30.0
 _NS = 1_000_000_000
 
 
@@ -94,7 +97,8 @@ class RigSimulator(Node):
             self.create_publisher(Clock, "/clock", RELIABLE) if self.publish_clock else None
         )
         store = installed().typestore(RIG_INFO)
-        self._info.publish(bytes(store.serialize_cdr(rig_info_message(cfg, self.t0_ns), RIG_INFO)))
+        info = rig_info_message(cfg, time.time_ns(), harmonics)
+        self._info.publish(bytes(store.serialize_cdr(info, RIG_INFO)))
         self.published = 0
         self.late = 0
         self.compute_s = 0.0
@@ -122,10 +126,16 @@ class RigSimulator(Node):
         """Whether the stream may start: ``wait_for_subscribers`` matched (at most 15 s)."""
         if self.wait_for <= 0:
             return True
-        if (
+        matched = (
             self._signals.get_subscription_count() >= self.wait_for
             and self._encoders.get_subscription_count() >= self.wait_for
-        ) or time.monotonic() - self._start > 15.0:
+        )
+        if matched or time.monotonic() - self._start > WAIT_LIMIT_S:
+            if not matched:
+                self.get_logger().warning(
+                    f"streaming without {self.wait_for} subscribers: none matched within "
+                    f"{WAIT_LIMIT_S:g} s"
+                )
             self.wait_for = 0
             self._begin_stream()
             return True
@@ -135,9 +145,10 @@ class RigSimulator(Node):
         if not self._ready():
             return
         if self._finished_at is not None:
-            # Linger so reliable delivery of the last blocks completes, then stop.
-            if time.monotonic() - self._finished_at > 1.0:
-                self.stop()
+            # Every subscriber has acknowledged the last blocks (or 5 s passed): stop.
+            for pub in (self._signals, self._encoders):
+                pub.wait_for_all_acked(Duration(seconds=5))
+            self.stop()
             return
         elapsed = time.monotonic() - self._start
         due = int(elapsed / self.block_s) if self.real_time else self.published + 1
@@ -188,14 +199,19 @@ class RigSimulator(Node):
             self._clock_pub.publish(msg)
 
     def _diagnose(self) -> None:
-        wall = time.monotonic() - self._start
+        # The streamed span: frozen when the run has streamed its duration.
+        wall = (self._finished_at or time.monotonic()) - self._start
         simulated = self.published * self.block_s
         behind = self.real_time and self.lag_s > 2 * self.block_s
         status = DiagnosticStatus(
             level=DiagnosticStatus.WARN if behind else DiagnosticStatus.OK,
-            name=f"{self.get_namespace().rstrip('/')}/{NAME}",
+            name=self.get_fully_qualified_name(),
             message=(
-                f"cannot keep up: {self.lag_s:.2f} s behind real time" if behind else "streaming"
+                f"cannot keep up: {self.lag_s:.2f} s behind real time"
+                if behind
+                else "waiting for subscribers"
+                if self.wait_for > 0
+                else "streaming"
             ),
             hardware_id=self.sim.cfg.name,
             values=[

@@ -34,7 +34,6 @@ from rclpy.node import Node
 
 from planetary_ros.bag.analyse_bag import rig_from_config, rig_from_info
 from planetary_ros.bag.blocks import EncoderBlockData, SignalBlockData
-from planetary_ros.bag.errors import BagError
 from planetary_ros.bag.msgdefs import installed
 from planetary_ros.bag.riginfo import RIG_INFO
 from planetary_ros.dsp.spectrum import amplitude_spectrum
@@ -48,6 +47,8 @@ NAME = "spectrum_analyser"
 _NS = 1_000_000_000
 #: Units the judged channels must carry (the analysis works in SI).
 REQUIRED_UNIT = {"acceleration": "m/s^2"}
+#: Stamps after 2001 are wall-clock time; sim time starts at 0.
+WALL_CLOCK_NS = 1_000_000_000 * 1_000_000_000
 
 
 def _time(ns: int) -> tuple[int, int]:
@@ -105,7 +106,7 @@ class SpectrumAnalyser(Node):
         try:
             info = self._store.deserialize_cdr(raw, RIG_INFO)
             name, rig, law = rig_from_info(info)
-        except Exception as exc:  # a malformed message must not stop the analyser
+        except Exception as exc:  # anything a foreign publisher sends: never a crash
             self._bad(f"rig info not readable: {exc}")
             return
         if self.analyser is None or self.analyser.rig != rig:
@@ -119,12 +120,14 @@ class SpectrumAnalyser(Node):
     def _on_signals(self, raw: bytes) -> None:
         try:
             block = SignalBlockData.from_cdr(raw)
-        except (BagError, InputError, ValueError, KeyError) as exc:
+        except Exception as exc:  # rosbags raises its own SerdeError on short buffers
             self._bad(f"malformed signal block: {exc}")
             return
         layout = (tuple(block.channel_names), tuple(block.units), block.sample_rate_hz)
-        restarted = self._last_seq is None or block.sequence <= self._last_seq
-        if self._layout is not None and layout != self._layout and not restarted:
+        # Only a block that continues the sequence must keep the layout; after a gap or a
+        # restart (any other sequence number) a new layout starts a new stream.
+        continues = self._last_seq is not None and block.sequence == self._last_seq + 1
+        if self._layout is not None and layout != self._layout and continues:
             self._bad(
                 f"signal block {block.sequence}: channels, units or rate changed mid-stream "
                 f"({len(block.channel_names)} channels at {block.sample_rate_hz:g} Hz)"
@@ -137,19 +140,23 @@ class SpectrumAnalyser(Node):
             if name.endswith("_acc_x") and want is not None and unit != want:
                 self._bad(f"signal block {block.sequence}: {name} in {unit!r}, expected {want!r}")
                 return
-        self._layout = layout
-        self._last_seq = block.sequence
         if self.analyser is None:
             self.waiting_blocks += 1
             return
         t = time.perf_counter()
-        reports = self.analyser.add_signals(
-            block.sequence,
-            block.stamp_ns,
-            block.sample_rate_hz,
-            block.channel_names,
-            block.data,
-        )
+        try:
+            reports = self.analyser.add_signals(
+                block.sequence,
+                block.stamp_ns,
+                block.sample_rate_hz,
+                block.channel_names,
+                block.data,
+            )
+        except Exception as exc:  # a block the stream cannot take: count, skip, go on
+            self._bad(f"signal block {block.sequence}: {exc}")
+            return
+        self._layout = layout
+        self._last_seq = block.sequence
         self._publish(reports, time.perf_counter() - t)
 
     def _on_encoders(self, raw: bytes) -> None:
@@ -157,24 +164,28 @@ class SpectrumAnalyser(Node):
             return
         try:
             block = EncoderBlockData.from_cdr(raw)
-        except (BagError, InputError, ValueError, KeyError) as exc:
+        except Exception as exc:
             self._bad(f"malformed encoder block: {exc}")
             return
         t = time.perf_counter()
-        reports = self.analyser.add_encoders(
-            block.counter_clock_hz,
-            block.counter_epoch_ns,
-            block.window_end_ticks,
-            [
-                (
-                    s.shaft,
-                    s.lines_per_revolution * s.edges_per_line,
-                    s.first_edge_index,
-                    s.edge_ticks,
-                )
-                for s in block.shafts
-            ],
-        )
+        try:
+            reports = self.analyser.add_encoders(
+                block.counter_clock_hz,
+                block.counter_epoch_ns,
+                block.window_end_ticks,
+                [
+                    (
+                        s.shaft,
+                        s.lines_per_revolution * s.edges_per_line,
+                        s.first_edge_index,
+                        s.edge_ticks,
+                    )
+                    for s in block.shafts
+                ],
+            )
+        except Exception as exc:
+            self._bad(f"encoder block {block.sequence}: {exc}")
+            return
         self._publish(reports, time.perf_counter() - t)
 
     # -- output -----------------------------------------------------------------------
@@ -188,7 +199,9 @@ class SpectrumAnalyser(Node):
             for member in self.members:
                 self._publish_spectrum(report, f"{member}_acc_x", "m/s^2")
             self.reports += 1
-            self.last_latency_ms = (time.time_ns() - report.window_end_ns) / 1e6
+            # Meaningful when the data are stamped in wall time (not sim time from 0).
+            if report.window_end_ns > WALL_CLOCK_NS:
+                self.last_latency_ms = (time.time_ns() - report.window_end_ns) / 1e6
 
     def _report_msg(self, report: StreamReport) -> TuningReport:
         msg = TuningReport()
@@ -266,7 +279,7 @@ class SpectrumAnalyser(Node):
         values.append(KeyValue(key="process_cpu_s", value=f"{time.process_time():.2f}"))
         status = DiagnosticStatus(
             level=level,
-            name=f"{self.get_namespace().rstrip('/')}/{NAME}",
+            name=self.get_fully_qualified_name(),
             message=message,
             hardware_id=self.config_name,
             values=values,

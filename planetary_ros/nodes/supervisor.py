@@ -11,6 +11,8 @@ stopped: SIGINT, then SIGTERM, then SIGKILL, each to that child's PID only.
 
 from __future__ import annotations
 
+import contextlib
+import ctypes
 import os
 import signal
 import subprocess
@@ -20,7 +22,22 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-CONFIG_ROS = Path(__file__).resolve().parents[2] / "config" / "ros"
+import yaml
+
+from planetary_ros.paths import config_dir
+
+CONFIG_ROS = config_dir() / "ros"
+_PR_SET_PDEATHSIG = 1
+
+
+def _die_with_parent() -> None:
+    """In the child, before exec: SIGTERM when the supervisor dies, however it dies (even
+    SIGKILL), so no node outlives its graph (Linux; elsewhere a no-op)."""
+    try:
+        libc = ctypes.CDLL("libc.so.6", use_errno=True)
+        libc.prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
+    except OSError:
+        pass
 
 
 def ros_value(value: Any) -> str:
@@ -34,7 +51,9 @@ def ros_value(value: Any) -> str:
             "[" + ", ".join(_quoted(v) if isinstance(v, str) else ros_value(v) for v in value) + "]"
         )
     if isinstance(value, str):
-        return _quoted(value) if not value or ":" in value or "," in value else value
+        # Quoted unless YAML reads it back as this very string ("123", "true", "a:=b" not).
+        plain = not any(ch in value for ch in ":,[]{}#'\"") and value.strip() == value
+        return value if plain and value and yaml.safe_load(value) == value else _quoted(value)
     return str(value)
 
 
@@ -79,7 +98,11 @@ class Graph:
         log = self.log_dir / f"{spec.name}.log"
         with log.open("wb") as out:
             proc = subprocess.Popen(
-                spec.command(), stdout=out, stderr=subprocess.STDOUT, env=dict(os.environ)
+                spec.command(),
+                stdout=out,
+                stderr=subprocess.STDOUT,
+                env=dict(os.environ),
+                preexec_fn=_die_with_parent,
             )
         child = Child(spec, proc, log)
         self.children[spec.name] = child
@@ -95,26 +118,40 @@ class Graph:
     def exited(self, name: str) -> bool:
         return self.children[name].proc.poll() is not None
 
-    def stop(self, name: str, timeout_s: float = 8.0) -> int | None:
-        """Stop one child: SIGINT, then SIGTERM, then SIGKILL; returns its exit status."""
-        proc = self.children[name].proc
+    def stop(self, names: list[str] | None = None, timeout_s: float = 8.0) -> None:
+        """Stop children (default: all), in the order given: each gets SIGINT, then they
+        are waited for together; whoever is left gets SIGTERM, then SIGKILL."""
+        procs = [self.children[n].proc for n in (names or list(self.children))]
         for sig, wait_s in (
             (signal.SIGINT, timeout_s),
             (signal.SIGTERM, 3.0),
             (signal.SIGKILL, 3.0),
         ):
-            if proc.poll() is not None:
-                break
-            proc.send_signal(sig)
-            try:
-                proc.wait(wait_s)
-            except subprocess.TimeoutExpired:
-                continue
-        return proc.poll()
+            running = [p for p in procs if p.poll() is None]
+            if not running:
+                return
+            for p in running:
+                p.send_signal(sig)
+            deadline = time.monotonic() + wait_s
+            for p in running:
+                with contextlib.suppress(subprocess.TimeoutExpired):
+                    p.wait(max(0.0, deadline - time.monotonic()))
 
     def stop_all(self) -> None:
-        for name in list(self.children):
-            self.stop(name)
+        """Stop every child: the sources first (simulator, player), then the analyser, the
+        recorder last, so it records what the others still send."""
+        order = {"rig_simulator": 0, "bag_player": 0, "spectrum_analyser": 1, "bag_recorder": 2}
+        for rank in sorted(set(order.values()) | {3}):
+            names = [n for n in self.children if order.get(n, 3) == rank]
+            if names:
+                self.stop(names)
+
+    @staticmethod
+    def exit_status(code: int | None) -> int:
+        """A child's status as a shell reports it (killed by signal N: 128 + N)."""
+        if code is None:
+            return 1
+        return 128 - code if code < 0 else code
 
     def tail(self, name: str, lines: int = 5) -> str:
         text = self.children[name].log.read_text(errors="replace").strip().splitlines()

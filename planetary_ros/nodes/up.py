@@ -11,6 +11,7 @@ closes its bag). Ctrl-C stops everything the same way.
 
 from __future__ import annotations
 
+import signal
 import sys
 import time
 from dataclasses import dataclass, field
@@ -104,6 +105,10 @@ class _View:
         return Group(Text(self.headline()), self.table())
 
 
+def _interrupt(signum: int, frame: object) -> None:
+    raise KeyboardInterrupt
+
+
 def run_up(
     config: str,
     duration_s: float,
@@ -122,6 +127,9 @@ def run_up(
             "up-%Y%m%d-%H%M%S")
     )  # fmt: skip
     result = UpResult(0, record, log_dir)
+    # SIGTERM and SIGHUP stop the graph as Ctrl-C does (the nodes also die with this
+    # process: the supervisor sets their parent-death signal).
+    previous = {sig: signal.signal(sig, _interrupt) for sig in (signal.SIGTERM, signal.SIGHUP)}
     console = Console()
     live = console.is_terminal if live is None else live
     context = rclpy.Context()
@@ -161,7 +169,7 @@ def run_up(
                     last_print = time.monotonic()
                 bad = graph.failed()
                 if bad is not None:
-                    result.exit_code = bad.proc.returncode
+                    result.exit_code = Graph.exit_status(bad.proc.returncode)
                     result.failed_node = bad.spec.name
                     result.failure = graph.tail(bad.spec.name)
                     break
@@ -178,12 +186,19 @@ def run_up(
                 display.update(view.render())
                 display.stop()
     finally:
-        graph.stop_all()
+        # A second Ctrl-C must not cut the stop short (the recorder is closing its bag).
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        try:
+            graph.stop_all()
+        finally:
+            signal.signal(signal.SIGINT, signal.default_int_handler)
+            for sig, handler in previous.items():
+                signal.signal(sig, handler)
         for name, child in graph.children.items():
             code = child.proc.returncode
             result.node_exit[name] = code
             if code not in (0, None) and not result.failed_node and result.exit_code == 0:
-                result.exit_code, result.failed_node = code, name
+                result.exit_code, result.failed_node = Graph.exit_status(code), name
                 result.failure = graph.tail(name)
         result.reports = view.reports
         result.last_report = view.last
