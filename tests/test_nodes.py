@@ -2,6 +2,7 @@
 with a recorded bag, replay into a fresh analyser, a recorder killed outright, bad
 parameters. Every process a test starts is stopped by PID in a finally."""
 
+import os
 import signal
 import subprocess
 import sys
@@ -78,11 +79,13 @@ def test_live_bag_opens_with_rosbags_and_mcap_and_decodes_completely(live_run):
     assert decoded == ours.message_count
 
 
-def _spawn(module, *params):
+def _spawn(module, *params, log=None):
+    """A node process; its output goes to a file (a pipe nobody reads could block it)."""
     cmd = [sys.executable, "-m", f"planetary_ros.nodes.{module}", "--ros-args"]
     for p in params:
         cmd += ["-p", p]
-    return subprocess.Popen(cmd, cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    out = open(log, "wb") if log else subprocess.DEVNULL  # noqa: SIM115 (closed by the OS)
+    return subprocess.Popen(cmd, cwd=REPO, stdout=out, stderr=subprocess.STDOUT)
 
 
 def _stop(proc):
@@ -111,7 +114,7 @@ def test_playing_the_bag_into_a_fresh_analyser_reproduces_the_live_reports(live_
             "wait_for_subscribers:=1",
         )
         procs.append(player)
-        assert player.wait(60) == 0, player.stdout.read().decode()
+        assert player.wait(60) == 0
         time.sleep(2.0)
     finally:
         for p in reversed(procs):
@@ -217,15 +220,22 @@ def test_a_node_that_refuses_its_parameters_stops_the_others():
     assert result.failed_node == "rig_simulator"
     assert result.exit_code == 2
     assert "sample_rate_hz 4000" in result.failure
-    assert all(code is not None for code in result.node_exit.values())  # all stopped
-    assert np.isfinite(len(result.node_exit))
+    # The others were stopped cleanly by SIGINT (exit 0), not killed.
+    assert {k: v for k, v in result.node_exit.items() if k != "rig_simulator"} == {
+        "spectrum_analyser": 0
+    }
 
 
 def test_ctrl_c_stops_every_node_and_closes_the_bag(tmp_path):
     bag = tmp_path / "interrupted"
     cmd = [sys.executable, "-m", "planetary_ros", "up", "rig", "--duration", "0"]
+    # Its own process group, as a shell gives a foreground job: Ctrl-C reaches all of it.
     proc = subprocess.Popen(
-        [*cmd, "--record", str(bag)], cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE
+        [*cmd, "--record", str(bag)],
+        cwd=REPO,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        start_new_session=True,
     )
     try:
         deadline = time.monotonic() + 90
@@ -234,7 +244,7 @@ def test_ctrl_c_stops_every_node_and_closes_the_bag(tmp_path):
             if mcap is not None and mcap.stat().st_size > 3_000_000:
                 break
             time.sleep(0.2)
-        proc.send_signal(signal.SIGINT)  # what Ctrl-C sends
+        os.killpg(proc.pid, signal.SIGINT)  # what Ctrl-C sends: to the whole group
         _, err = proc.communicate(timeout=60)
     finally:
         _stop(proc)
@@ -309,3 +319,119 @@ def test_the_player_plays_a_bag_of_another_writer_with_its_timing_and_remapped(t
     assert [d for _, d in got] == [f"m{i}" for i in range(10)]
     span = got[-1][0] - got[0][0]
     assert span == pytest.approx(0.9, abs=0.25)  # 1.8 s of recording at rate 2
+
+
+def _children(pid):
+    with open(f"/proc/{pid}/task/{pid}/children") as f:
+        return [int(c) for c in f.read().split()]
+
+
+def _alive(pid):
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except FileNotFoundError:
+        return False
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGKILL])
+def test_up_stopped_by_a_signal_leaves_no_node_running(tmp_path, sig):
+    cmd = [sys.executable, "-m", "planetary_ros", "up", "rig", "--duration", "0"]
+    proc = subprocess.Popen(
+        [*cmd, "--record", str(tmp_path / "b")],
+        cwd=REPO,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    nodes = []
+    try:
+        deadline = time.monotonic() + 60
+        while len(nodes) < 3 and time.monotonic() < deadline:
+            nodes = _children(proc.pid)
+            time.sleep(0.2)
+        assert len(nodes) == 3
+        time.sleep(3.0)
+        proc.send_signal(sig)
+        proc.wait(60)
+        deadline = time.monotonic() + 30
+        while any(_alive(n) for n in nodes) and time.monotonic() < deadline:
+            time.sleep(0.2)
+        assert not any(_alive(n) for n in nodes)
+    finally:
+        _stop(proc)
+        for n in nodes:  # only if the test failed: these are this test's own children
+            if _alive(n):
+                os.kill(n, signal.SIGKILL)
+    if sig == signal.SIGTERM:
+        assert proc.returncode == 130  # stopped as by Ctrl-C
+        assert (tmp_path / "b" / "metadata.yaml").is_file()
+
+
+def test_the_analyser_counts_bad_blocks_and_keeps_analysing(tmp_path):
+    """Malformed bytes, a wrong channel count, another rate and a wrong unit mid-stream,
+    a rate too slow for a hop, then the rig again: the analyser logs, counts, skips and
+    reports on the good stream."""
+    import rclpy
+    from diagnostic_msgs.msg import DiagnosticArray
+    from planetary_rig_msgs.msg import SignalBlock, TuningReport
+    from rclpy.signals import SignalHandlerOptions
+
+    from planetary_ros.nodes.qos import RECORDER, RELIABLE
+
+    ana = _spawn("spectrum_analyser", "config:=rig", log=tmp_path / "ana.log")
+    sim = None
+    context = rclpy.Context()
+    rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
+    reports, diag = [], {}
+    try:
+        node = rclpy.create_node("bad_block_probe", context=context)
+        pub = node.create_publisher(SignalBlock, "/rig/signals", RECORDER)
+        node.create_subscription(TuningReport, "/rig/tuning_report", reports.append, RELIABLE)
+
+        def on_diag(msg):
+            for st in msg.status:
+                if st.name == "/rig/spectrum_analyser":
+                    diag.update({kv.key: kv.value for kv in st.values})
+
+        node.create_subscription(DiagnosticArray, "/diagnostics", on_diag, RELIABLE)
+        executor = rclpy.executors.SingleThreadedExecutor(context=context)
+        executor.add_node(node)
+        deadline = time.monotonic() + 60
+        while pub.get_subscription_count() < 1 and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.1)
+        good = np.zeros((1, 100), np.float32)
+        bad = [
+            b"\x00\x01\x00\x00garbage",
+            SignalBlockData(1, 0, 1000.0, ["sun1_acc_x"], ["m/s^2"], ["acceleration"], good),
+            SignalBlockData(
+                1,
+                1,
+                1000.0,
+                ["a", "b"],
+                ["m/s^2"] * 2,
+                ["acceleration"] * 2,
+                np.zeros((2, 100), np.float32),
+            ),
+            SignalBlockData(1, 2, 2000.0, ["sun1_acc_x"], ["m/s^2"], ["acceleration"], good),
+            SignalBlockData(1, 3, 1000.0, ["sun1_acc_x"], ["g"], ["acceleration"], good),
+            SignalBlockData(1, 10, 0.5, ["sun1_acc_x"], ["m/s^2"], ["acceleration"], good),
+        ]
+        for b in bad:
+            pub.publish(b if isinstance(b, bytes) else b.to_cdr())
+            executor.spin_once(timeout_sec=0.05)
+        # Then the rig itself: a new publisher, sequence from 0.
+        sim = _spawn("rig_simulator", "duration_s:=4.0", "wait_for_subscribers:=1")
+        while sim.poll() is None and time.monotonic() < deadline + 60:
+            executor.spin_once(timeout_sec=0.1)
+        end = time.monotonic() + 3.0
+        while time.monotonic() < end:
+            executor.spin_once(timeout_sec=0.1)
+        assert ana.poll() is None, (tmp_path / "ana.log").read_text()  # still running
+    finally:
+        if sim is not None:
+            _stop(sim)
+        _stop(ana)
+        rclpy.try_shutdown(context=context)
+    assert int(diag["bad_blocks"]) >= 4  # bytes, channels changed, rate changed, unit, rate
+    assert reports and all(r.all_agree for r in reports)
+    assert ana.returncode == 0

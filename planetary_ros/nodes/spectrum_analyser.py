@@ -18,6 +18,7 @@ spectrum_max_hz (the band of published spectra).
 from __future__ import annotations
 
 import time
+from collections import deque
 
 import numpy as np
 import rclpy
@@ -47,6 +48,8 @@ NAME = "spectrum_analyser"
 _NS = 1_000_000_000
 #: Units the judged channels must carry (the analysis works in SI).
 REQUIRED_UNIT = {"acceleration": "m/s^2"}
+#: Signal and encoder blocks held while no rig info has come (4 s of 50 ms blocks).
+HELD_BLOCKS = 160
 #: Stamps after 2001 are wall-clock time; sim time starts at 0.
 WALL_CLOCK_NS = 1_000_000_000 * 1_000_000_000
 
@@ -70,6 +73,7 @@ class SpectrumAnalyser(Node):
             raise InputError(f"parameter hop_s {self.hop_s}: must be in (0, window_s]")
         self.members = ("sun1", "sun2")
         self.analyser: StreamingAnalyser | None = None
+        self._held: deque = deque(maxlen=HELD_BLOCKS)
         self.config_name = ""
         if config:
             cfg = load_config(config)
@@ -99,6 +103,17 @@ class SpectrumAnalyser(Node):
             rig, law, self.window_s, self.hop_s, self.members, self.harmonics
         )
         self.get_logger().info(f"analysing {name!r} (gear set from the {source})")
+        # Blocks that came before the rig info (DDS does not order topics, and the
+        # executor may serve the blocks' subscription first) are analysed now, in order.
+        held, self._held = list(self._held), deque(maxlen=HELD_BLOCKS)
+        for callback, raw in held:
+            callback(raw)
+
+    def _hold(self, callback, raw: bytes) -> None:
+        """Keep a block until the gear set is known (the oldest drop out, counted)."""
+        if len(self._held) == self._held.maxlen:
+            self.waiting_blocks += 1
+        self._held.append((callback, raw))
 
     # -- input ------------------------------------------------------------------------
 
@@ -141,7 +156,7 @@ class SpectrumAnalyser(Node):
                 self._bad(f"signal block {block.sequence}: {name} in {unit!r}, expected {want!r}")
                 return
         if self.analyser is None:
-            self.waiting_blocks += 1
+            self._hold(self._on_signals, raw)
             return
         t = time.perf_counter()
         try:
@@ -161,6 +176,7 @@ class SpectrumAnalyser(Node):
 
     def _on_encoders(self, raw: bytes) -> None:
         if self.analyser is None:
+            self._hold(self._on_encoders, raw)
             return
         try:
             block = EncoderBlockData.from_cdr(raw)
@@ -263,7 +279,7 @@ class SpectrumAnalyser(Node):
             "failed_windows": a.failed_windows if a else 0,
             "dropped_windows": a.dropped_windows if a else 0,
             "encoder_restarts": a.encoder_restarts if a else 0,
-            "blocks_waiting_for_rig_info": self.waiting_blocks,
+            "blocks_dropped_waiting_for_rig_info": self.waiting_blocks,
         }
         level = DiagnosticStatus.OK
         message = "analysing"
