@@ -126,6 +126,7 @@ def _play(args: argparse.Namespace) -> int:
         "loop": args.loop,
         "publish_clock": args.clock,
         "start_offset_s": float(args.start_offset),
+        "wait_for_subscribers": args.wait_for_subscribers,
     }
     if args.topics:
         params["topics"] = args.topics
@@ -398,6 +399,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--start-offset", type=float, default=0.0, help="skip the first seconds")
     p.add_argument("--topics", nargs="+", help="only these topics")
     p.add_argument("--remap", nargs="+", metavar="FROM:=TO", help="rename topics")
+    p.add_argument(
+        "--wait-for-subscribers",
+        type=int,
+        default=0,
+        metavar="N",
+        help="hold playback until every topic has N subscribers (at most 15 s)",
+    )
     p.set_defaults(func=_play)
 
     p = sub.add_parser("compare", help="two runs side by side: classes and levels per harmonic")
