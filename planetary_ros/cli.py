@@ -197,6 +197,21 @@ def _compare(args: argparse.Namespace) -> int:
     return 0
 
 
+def _import(args: argparse.Namespace) -> int:
+    from planetary_ros.bag.daq_import import import_file, load_map
+    from planetary_ros.gears.config import load_config
+
+    cfg = load_config(args.config)
+    result = import_file(args.file, cfg, load_map(args.map), _new_bag_path(args.out))
+    print(
+        f"imported {result.samples} samples of {len(result.channels)} channels at "
+        f"{result.sample_rate_hz:g} Hz ({', '.join(result.channels)})"
+        + (f" and the {', '.join(result.encoders)} encoder(s)" if result.encoders else "")
+        + f" into {result.blocks} blocks: {result.out}"
+    )
+    return 0
+
+
 def tuning_summary(config: str, harmonics: int) -> dict:
     """Kinematics, mesh phases and the predicted law of a config, as ``tuning --json``."""
     from planetary_ros.gears.config import load_config
@@ -407,6 +422,13 @@ def build_parser() -> argparse.ArgumentParser:
         help="hold playback until every topic has N subscribers (at most 15 s)",
     )
     p.set_defaults(func=_play)
+
+    p = sub.add_parser("import", help="measured data (CSV, WAV, NPZ) into a bag with rig info")
+    p.add_argument("file", help="a .csv, .wav or .npz file")
+    p.add_argument("--config", required=True, help="the gear set the data were measured on")
+    p.add_argument("--map", required=True, help="mapping file (config/maps/example_daq.yaml)")
+    p.add_argument("--out", required=True, help="bag directory to create (must not exist)")
+    p.set_defaults(func=_import)
 
     p = sub.add_parser("compare", help="two runs side by side: classes and levels per harmonic")
     p.add_argument("a", help="bag A")

@@ -100,8 +100,8 @@ def analyse_bag(path: str | Path, window_s: float = 2.0, harmonics: int = 5) -> 
         name, rig, predicted = rig_from_config(*reader.config, str(reader.path))
     else:
         raise BagError(f"{reader.path}: no rig info topic and no config record")
-    if SIGNAL_BLOCK not in by_type or ENCODER_BLOCK not in by_type:
-        raise BagError(f"{reader.path}: needs SignalBlock and EncoderBlock topics")
+    if SIGNAL_BLOCK not in by_type:
+        raise BagError(f"{reader.path}: no SignalBlock topic")
 
     # The first window of consecutive blocks: a gap or a publisher restart starts it anew
     # (samples on either side of a gap do not share one time base).
@@ -138,7 +138,7 @@ def analyse_bag(path: str | Path, window_s: float = 2.0, harmonics: int = 5) -> 
     start_ns = signal_blocks[0].stamp_ns
     end_ns = start_ns + round(n_window * 1e9 / fs)
     buffers: dict[str, EdgeBuffer] = {}
-    for raw in reader.messages(by_type[ENCODER_BLOCK][:1]):
+    for raw in reader.messages(by_type.get(ENCODER_BLOCK, [])[:1]):
         block = EncoderBlockData.from_message(reader.decode(raw))
         for sh in block.shafts:
             add_edges(
@@ -153,16 +153,21 @@ def analyse_bag(path: str | Path, window_s: float = 2.0, harmonics: int = 5) -> 
             )
         if all(b.covers(last_sample_ns(end_ns, fs)) for b in buffers.values()) and buffers:
             break
-    if "input" not in buffers:
-        raise BagError(f"{reader.path}: no 'input' shaft encoder")
+    warnings = list(reader.warnings)
+    if buffers and "input" not in buffers:
+        raise BagError(f"{reader.path}: encoder blocks without an 'input' shaft")
     encoders = {shaft: window_edges(buf, start_ns, end_ns, fs) for shaft, buf in buffers.items()}
     # The signals' first sample in the input encoder's counter time base: order tracking.
-    signal_start_s = (start_ns - buffers["input"].epoch_ns) / 1e9
+    signal_start_s = (start_ns - buffers["input"].epoch_ns) / 1e9 if buffers else None
+    if not buffers:
+        warnings.append(
+            f"{reader.path}: no encoder blocks: lines read at the nominal speed "
+            f"({rig.input_hz * 60:g} rpm), rotation not judged"
+        )
     result = analyse_window(
         signals, fs, encoders, rig, harmonics=harmonics, signal_start_s=signal_start_s
     )
     compare(result, predicted)
-    warnings = list(reader.warnings)
     if restarts:
         warnings.append(
             f"{restarts} gap(s) or restart(s) in the signal blocks before a full window: "

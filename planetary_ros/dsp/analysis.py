@@ -223,13 +223,20 @@ def analyse_window(
     ``level_channels`` (further accelerometers) are read at the same translational lines
     into :attr:`WindowResult.channel_levels`, for display; they do not enter the entries.
 
+    Without an input encoder (accelerometers alone, as many measured files are), lines are
+    read at the rig's nominal speed, unsmeared only if the speed held steady, and every
+    rotational class is indeterminate (no torsion measured; ``rotational_channel`` "").
+
     Raises:
-        InputError: a member without its accelerometer channel or shaft encoder.
+        InputError: a member without its accelerometer channel, or encoders without the
+            input shaft's.
     """
     th = thresholds or Thresholds()
     enc_in = encoders.get("input")
+    if enc_in is None and encoders:
+        raise InputError("analysis: encoders but none on the 'input' shaft")
     if enc_in is None:
-        raise InputError("analysis: no 'input' encoder in the window")
+        return _translation_only(signals, sample_rate_hz, rig, members, harmonics, th)
     # Torsion only of the shafts the judged members sit on (and the input, for the speed).
     needed = {"input"} | {SHAFT_OF[m] for m in members if m in SHAFT_OF}
     torsion = {
@@ -321,6 +328,53 @@ def analyse_window(
                     rotational_channel=f"{shaft}_encoder",
                     translational_line=t_line,
                     rotational_line=r_levels[k],
+                )
+            )
+    return result
+
+
+def _translation_only(
+    signals: dict[str, np.ndarray],
+    sample_rate_hz: float,
+    rig: RigLines,
+    members: tuple[str, ...],
+    harmonics: int,
+    th: Thresholds,
+) -> WindowResult:
+    """The judgement of accelerometers alone, at the nominal lines (see analyse_window)."""
+    fam = [(i + 1, h, st) for i, st in enumerate(rig.stages) for h in range(1, harmonics + 1)]
+    t_lines = []
+    for _, h, st in fam:
+        t_lines += [h * st.mesh_hz + st.carrier_hz, abs(h * st.mesh_hz - st.carrier_hz)]
+    for member in members:
+        if f"{member}_acc_x" not in signals:
+            raise InputError(f"analysis: no channel {member + '_acc_x'!r} for member {member}")
+    accel = [f"{m}_acc_x" for m in members]
+    levels = _judge(
+        np.stack([signals[c] for c in accel]),
+        sample_rate_hz,
+        t_lines,
+        "acceleration",
+        RESOLUTION["acceleration"],
+        th,
+    )
+    result = WindowResult(measured_input_hz=rig.input_hz)
+    for member, t_levels in zip(members, levels, strict=True):
+        for k, (stage, h, st) in enumerate(fam):
+            plus, minus = t_levels[2 * k], t_levels[2 * k + 1]
+            t_line = plus if plus.amplitude >= minus.amplitude else minus
+            unmeasured = LineLevel(h * st.mesh_hz, 0.0, 0.0, float("nan"), INDETERMINATE)
+            result.entries.append(
+                Entry(
+                    stage=stage,
+                    harmonic=h,
+                    member=member,
+                    translational=_state("T", t_line),
+                    rotational=_state("R", unmeasured),
+                    translational_channel=f"{member}_acc_x",
+                    rotational_channel="",
+                    translational_line=t_line,
+                    rotational_line=unmeasured,
                 )
             )
     return result

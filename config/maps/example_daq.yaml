@@ -1,0 +1,20 @@
+# Import map: which column of a measured file is which rig channel (planetary-rig import).
+#
+#   planetary-rig import run.csv --config rig --map config/maps/example_daq.yaml --out BAG
+#
+# `source` is a CSV column name (header row), a WAV channel number (0-based) or an NPZ array
+# name. `scale` turns the raw values into the unit given (e.g. 9.80665 for g, or a WAV's
+# full scale: 1/32768 of a 16-bit PCM value times the sensor's range). The analyser needs
+# sun1_acc_x and sun2_acc_x (housing accelerometers in the fixed frame, m/s^2); encoder
+# edges (NPZ only) add order tracking and the rotational judgement.
+sample_rate_hz: 25600.0        # CSV without a time column, NPZ without a sample_rate_hz array
+time_column: time_s            # uniform sample times [s]; remove for a file without one
+start_time: 2026-05-04T10:00:00Z   # wall time of time 0 of the file (ISO 8601, UTC)
+channels:
+  - {source: acc_sun1_x, name: sun1_acc_x, unit: m/s^2, quantity: acceleration, scale: 9.80665}
+  - {source: acc_sun1_y, name: sun1_acc_y, unit: m/s^2, quantity: acceleration, scale: 9.80665}
+  - {source: acc_sun2_x, name: sun2_acc_x, unit: m/s^2, quantity: acceleration, scale: 9.80665}
+  - {source: torque_in, name: input_torque, unit: N*m, quantity: torque}
+# encoders:                    # NPZ arrays of edge times [s] (every edge, in order)
+#   - {source: input_edges_s, shaft: input, lines_per_revolution: 1024, edges_per_line: 4,
+#      counter_clock_hz: 80000000.0}

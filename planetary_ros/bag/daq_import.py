@@ -1,0 +1,365 @@
+"""``planetary-rig import``: measured data from a DAQ file into our bag format.
+
+Reads CSV (a header row of column names; a time column or a sample rate), multi-channel
+WAV (PCM 16/24/32-bit or float, as DAQ and audio interfaces write it) and NumPy ``.npz``
+(one array per channel, optional time and edge arrays). A mapping file (YAML, see
+``config/maps/example_daq.yaml`` and docs/import.md) says which column, WAV channel or
+array is which rig channel, with its unit, quantity and a scale to SI; and, optionally,
+which arrays hold encoder edge times. The bag gets signal blocks (100 ms), encoder blocks
+where edges are given, the rig info of ``--config`` at its operating point, and the config
+record, so ``analyse`` and ``compare`` take it like a simulated run. Timestamps are kept:
+sample 0 is at ``start_time`` (map) plus the file's own first time value.
+"""
+
+from __future__ import annotations
+
+import datetime as dt
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from planetary_ros.bag.blocks import (
+    ENCODER_BLOCK,
+    SIGNAL_BLOCK,
+    EncoderBlockData,
+    EncoderEdgesData,
+    SignalBlockData,
+)
+from planetary_ros.bag.errors import BagError
+from planetary_ros.bag.qos import LATCHED, SENSOR_DATA
+from planetary_ros.bag.riginfo import RIG_INFO, rig_info_message
+from planetary_ros.bag.sim_bag import ENCODERS, RIGINFO, SIGNALS
+from planetary_ros.bag.writer import BagWriter
+from planetary_ros.gears.config import GearConfig
+
+_NS = 1_000_000_000
+BLOCK_S = 0.1
+QUANTITIES = ("acceleration", "torque", "displacement", "angle", "velocity", "other")
+
+
+@dataclass(frozen=True)
+class ChannelMap:
+    """One rig channel: where it comes from and what it is."""
+
+    source: str | int
+    name: str
+    unit: str
+    quantity: str
+    scale: float = 1.0
+
+
+@dataclass(frozen=True)
+class EncoderMap:
+    """One shaft encoder: an array (NPZ) or column (CSV file of its own) of edge times."""
+
+    source: str
+    shaft: str
+    lines_per_revolution: int = 1024
+    edges_per_line: int = 4
+    counter_clock_hz: float = 80e6
+
+
+@dataclass(frozen=True)
+class ImportMap:
+    """A mapping file."""
+
+    channels: tuple[ChannelMap, ...]
+    encoders: tuple[EncoderMap, ...] = ()
+    sample_rate_hz: float | None = None
+    time_column: str | None = None
+    start_time_ns: int = 0
+    path: str = "<map>"
+
+
+def _err(path: str, key: str, value: Any, why: str) -> BagError:
+    return BagError(f"{path}: {key} = {value!r}: {why}")
+
+
+def load_map(path: str | Path) -> ImportMap:
+    """Read and check a mapping file.
+
+    Raises:
+        BagError: naming the file, the key and the value.
+    """
+    p = str(path)
+    try:
+        raw = yaml.safe_load(Path(path).read_text())
+    except OSError as exc:
+        raise BagError(f"{p}: cannot read the map ({exc.strerror})") from exc
+    except yaml.YAMLError as exc:
+        raise BagError(f"{p}: not YAML ({exc})") from exc
+    if not isinstance(raw, dict):
+        raise _err(p, "(top level)", raw, "expected a mapping")
+    known = {"channels", "encoders", "sample_rate_hz", "time_column", "start_time"}
+    for key in raw:
+        if key not in known:
+            raise _err(p, key, raw[key], f"unknown key (expected {', '.join(sorted(known))})")
+    rate = raw.get("sample_rate_hz")
+    if rate is not None and not (
+        isinstance(rate, (int, float)) and math.isfinite(rate) and rate > 0
+    ):
+        raise _err(p, "sample_rate_hz", rate, "must be a positive number [Hz]")
+    start = raw.get("start_time", 0)
+    if isinstance(start, str):
+        try:
+            start = dt.datetime.fromisoformat(start)
+        except ValueError as exc:
+            raise _err(p, "start_time", start, "expected an ISO 8601 time") from exc
+    if isinstance(start, (dt.datetime, dt.date)) and not isinstance(start, dt.datetime):
+        start = dt.datetime(start.year, start.month, start.day, tzinfo=dt.UTC)
+    if isinstance(start, dt.datetime):
+        start = start if start.tzinfo else start.replace(tzinfo=dt.UTC)
+        start_ns = round(start.timestamp() * _NS)
+    elif isinstance(start, (int, float)) and start >= 0:
+        start_ns = round(start * _NS)
+    else:
+        raise _err(p, "start_time", start, "expected an ISO 8601 time or seconds since 1970")
+    channels = []
+    entries = raw.get("channels")
+    if not isinstance(entries, list) or not entries:
+        raise _err(p, "channels", entries, "expected a non-empty list")
+    for i, c in enumerate(entries):
+        key = f"channels[{i}]"
+        if not isinstance(c, dict):
+            raise _err(p, key, c, "expected a mapping with source, name, unit, quantity")
+        for field_name in ("source", "name", "unit"):
+            if field_name not in c:
+                raise _err(p, f"{key}.{field_name}", None, "missing")
+        quantity = c.get("quantity", "other")
+        if quantity not in QUANTITIES:
+            raise _err(p, f"{key}.quantity", quantity, f"expected one of {', '.join(QUANTITIES)}")
+        scale = c.get("scale", 1.0)
+        if not (isinstance(scale, (int, float)) and math.isfinite(scale) and scale != 0):
+            raise _err(p, f"{key}.scale", scale, "must be a finite non-zero number")
+        channels.append(
+            ChannelMap(c["source"], str(c["name"]), str(c["unit"]), quantity, float(scale))
+        )
+    names = [c.name for c in channels]
+    if len(set(names)) != len(names):
+        raise _err(p, "channels[].name", names, "names repeat")
+    encoders = []
+    for i, e in enumerate(raw.get("encoders") or []):
+        key = f"encoders[{i}]"
+        if not isinstance(e, dict) or "source" not in e or "shaft" not in e:
+            raise _err(p, key, e, "expected a mapping with source and shaft")
+        try:
+            enc = EncoderMap(
+                str(e["source"]),
+                str(e["shaft"]),
+                int(e.get("lines_per_revolution", 1024)),
+                int(e.get("edges_per_line", 4)),
+                float(e.get("counter_clock_hz", 80e6)),
+            )
+        except (TypeError, ValueError) as exc:
+            raise _err(p, key, e, f"bad value ({exc})") from exc
+        if enc.lines_per_revolution < 1 or enc.edges_per_line not in (1, 2, 4):
+            raise _err(p, key, e, "lines_per_revolution >= 1, edges_per_line 1, 2 or 4")
+        if not enc.counter_clock_hz > 0:
+            raise _err(p, f"{key}.counter_clock_hz", enc.counter_clock_hz, "must be > 0")
+        encoders.append(enc)
+    time_column = raw.get("time_column")
+    return ImportMap(
+        tuple(channels),
+        tuple(encoders),
+        float(rate) if rate is not None else None,
+        str(time_column) if time_column is not None else None,
+        start_ns,
+        p,
+    )
+
+
+@dataclass
+class Samples:
+    """What a file held, mapped: channels x samples in SI, and edge times per shaft."""
+
+    rate_hz: float
+    first_time_s: float
+    data: np.ndarray
+    edges_s: dict[str, np.ndarray] = field(default_factory=dict)
+
+
+def _rate_from_times(path: str, key: str, t: np.ndarray) -> float:
+    d = np.diff(t)
+    if t.size < 2 or np.any(d <= 0):
+        raise _err(path, key, "...", "time values must increase")
+    # The span over the count: printed times carry rounding (a CSV's 9 digits are 1e-8 s
+    # at 5 s, 3e-4 of a 25.6 kHz step), which one interval would pass on to the rate.
+    rate = (t.size - 1) / float(t[-1] - t[0])
+    if np.max(np.abs(d * rate - 1.0)) > 0.01:
+        raise _err(path, key, f"{d.min():g}..{d.max():g} s", "samples are not uniformly spaced")
+    return rate
+
+
+def _pick(path: str, m: ImportMap, columns: dict[Any, np.ndarray]) -> np.ndarray:
+    rows = []
+    for i, c in enumerate(m.channels):
+        if c.source not in columns:
+            raise _err(m.path, f"channels[{i}].source", c.source, f"not in {path}")
+        rows.append(np.asarray(columns[c.source], dtype=np.float64) * c.scale)
+    return np.stack(rows)
+
+
+def read_csv(path: Path, m: ImportMap) -> Samples:
+    try:
+        table = np.genfromtxt(path, delimiter=",", names=True, dtype=np.float64, encoding="utf-8")
+    except (OSError, ValueError) as exc:
+        raise BagError(f"{path}: not a CSV file with a header row ({exc})") from exc
+    if table.dtype.names is None or table.size < 2:
+        raise BagError(f"{path}: no header row of column names, or fewer than 2 rows")
+    columns = {n: table[n] for n in table.dtype.names}
+    if m.time_column is not None:
+        if m.time_column not in columns:
+            raise _err(m.path, "time_column", m.time_column, f"not a column of {path}")
+        t = columns[m.time_column]
+        rate, first = _rate_from_times(m.path, "time_column", t), float(t[0])
+    elif m.sample_rate_hz is not None:
+        rate, first = m.sample_rate_hz, 0.0
+    else:
+        raise _err(m.path, "sample_rate_hz", None, "a CSV needs it, or a time_column")
+    if m.encoders:
+        raise _err(m.path, "encoders", [e.source for e in m.encoders], "CSV carries no edges")
+    return Samples(rate, first, _pick(str(path), m, columns))
+
+
+def read_wav(path: Path, m: ImportMap) -> Samples:
+    from scipy.io import wavfile
+
+    try:
+        rate, data = wavfile.read(path)
+    except (OSError, ValueError) as exc:
+        raise BagError(f"{path}: not a readable WAV file ({exc})") from exc
+    data = data.reshape(data.shape[0], -1).T  # channels x samples
+    columns = {i: data[i] for i in range(data.shape[0])}
+    if m.sample_rate_hz is not None and abs(m.sample_rate_hz - rate) > 1e-9 * rate:
+        raise _err(m.path, "sample_rate_hz", m.sample_rate_hz, f"{path} says {rate} Hz")
+    if m.encoders:
+        raise _err(m.path, "encoders", [e.source for e in m.encoders], "WAV carries no edges")
+    return Samples(float(rate), 0.0, _pick(str(path), m, columns))
+
+
+def read_npz(path: Path, m: ImportMap) -> Samples:
+    try:
+        arrays = dict(np.load(path, allow_pickle=False))
+    except (OSError, ValueError) as exc:
+        raise BagError(f"{path}: not a readable .npz file ({exc})") from exc
+    if m.time_column is not None:
+        if m.time_column not in arrays:
+            raise _err(m.path, "time_column", m.time_column, f"no such array in {path}")
+        t = arrays[m.time_column]
+        rate, first = _rate_from_times(m.path, "time_column", t), float(t[0])
+    elif m.sample_rate_hz is not None:
+        rate, first = m.sample_rate_hz, 0.0
+    elif "sample_rate_hz" in arrays:
+        rate, first = float(arrays["sample_rate_hz"]), 0.0
+    else:
+        raise _err(m.path, "sample_rate_hz", None, f"neither the map nor {path} gives it")
+    edges = {}
+    for i, e in enumerate(m.encoders):
+        if e.source not in arrays:
+            raise _err(m.path, f"encoders[{i}].source", e.source, f"no such array in {path}")
+        edges[e.shaft] = np.asarray(arrays[e.source], dtype=np.float64)
+    return Samples(rate, first, _pick(str(path), m, arrays), edges)
+
+
+READERS = {".csv": read_csv, ".wav": read_wav, ".npz": read_npz}
+
+
+@dataclass
+class ImportResult:
+    out: Path
+    blocks: int
+    samples: int
+    sample_rate_hz: float
+    channels: list[str]
+    encoders: list[str]
+
+
+def import_file(path: str | Path, cfg: GearConfig, m: ImportMap, out: str | Path) -> ImportResult:
+    """Read ``path`` with map ``m`` and write it as a bag ``out`` with ``cfg``'s rig info.
+
+    Raises:
+        BagError: an unknown file type, a file or map that does not fit (naming the key).
+    """
+    path = Path(path)
+    reader = READERS.get(path.suffix.lower())
+    if reader is None:
+        raise BagError(f"{path}: unknown file type (expected {', '.join(READERS)})")
+    if not path.is_file():
+        raise BagError(f"{path}: no such file")
+    s = reader(path, m)
+    n = s.data.shape[1]
+    t0_ns = m.start_time_ns + round(s.first_time_s * _NS)
+    block = max(1, round(BLOCK_S * s.rate_hz))
+    enc = {e.shaft: e for e in m.encoders}
+    # Counter ticks from sample 0 (the counter's epoch); edges before it are dropped.
+    ticks = {}
+    for shaft, t in s.edges_s.items():
+        later = t[t >= s.first_time_s] - s.first_time_s
+        ticks[shaft] = np.round(later * enc[shaft].counter_clock_hz).astype(np.int64)
+    for shaft, tk in ticks.items():
+        if tk.size < 2 or np.any(np.diff(tk) <= 0):
+            raise BagError(f"{path}: edges of the {shaft} encoder do not increase")
+    clocks = {e.counter_clock_hz for e in m.encoders}
+    if len(clocks) > 1:
+        raise _err(m.path, "encoders[].counter_clock_hz", sorted(clocks), "must be one clock")
+    blocks = 0
+    with BagWriter(out, config_yaml=cfg.to_yaml(), config_name=cfg.name) as bag:
+        bag.add_metadata("planetary_rig_import", {"source": str(path), "map": m.path})
+        bag.add_topic(RIGINFO, RIG_INFO, LATCHED)
+        bag.add_topic(SIGNALS, SIGNAL_BLOCK, SENSOR_DATA)
+        if ticks:
+            bag.add_topic(ENCODERS, ENCODER_BLOCK, SENSOR_DATA)
+        bag.write(RIGINFO, rig_info_message(cfg, t0_ns), t0_ns)
+        seen = dict.fromkeys(ticks, 0)
+        prev_end = 0
+        for seq, start in enumerate(range(0, n, block)):
+            stop = min(n, start + block)
+            stamp = t0_ns + round(start * _NS / s.rate_hz)
+            end_ns = t0_ns + round(stop * _NS / s.rate_hz)
+            signal = SignalBlockData(
+                stamp_ns=stamp,
+                sequence=seq,
+                sample_rate_hz=s.rate_hz,
+                channel_names=[c.name for c in m.channels],
+                units=[c.unit for c in m.channels],
+                quantities=[c.quantity for c in m.channels],
+                data=s.data[:, start:stop],
+            )
+            bag.write(SIGNALS, signal.to_cdr(), end_ns)
+            if ticks:
+                clock = next(iter(clocks))
+                # Counter window [previous end, the block's last sample): the DAQ's rule.
+                last = (stop - 1) / s.rate_hz
+                window_end = math.floor(last * clock)
+                shafts = []
+                for shaft, tk in ticks.items():
+                    hi = int(np.searchsorted(tk, window_end, side="left"))
+                    e = enc[shaft]
+                    shafts.append(
+                        EncoderEdgesData(
+                            shaft=shaft,
+                            lines_per_revolution=e.lines_per_revolution,
+                            edges_per_line=e.edges_per_line,
+                            direction=1,
+                            first_edge_index=seen[shaft],
+                            edge_ticks=tk[seen[shaft] : hi].astype(np.uint64),
+                        )
+                    )
+                    seen[shaft] = hi
+                encoders = EncoderBlockData(
+                    stamp_ns=stamp,
+                    sequence=seq,
+                    counter_clock_hz=clock,
+                    counter_epoch_ns=t0_ns,
+                    window_start_ticks=prev_end,
+                    window_end_ticks=window_end,
+                    shafts=shafts,
+                )
+                prev_end = window_end
+                bag.write(ENCODERS, encoders.to_cdr(), end_ns)
+            blocks += 1
+    return ImportResult(Path(out), blocks, n, s.rate_hz, [c.name for c in m.channels], list(ticks))

@@ -1,0 +1,183 @@
+"""Import of measured data: a known synthetic signal from CSV, WAV and NPZ comes back, through
+the bag and the analyser, with harmonic amplitudes within 0.1 dB of the truth."""
+
+import math
+
+import numpy as np
+import pytest
+import yaml
+from scipy.io import wavfile
+
+from planetary_ros.bag import BagError, BagReader
+from planetary_ros.bag.analyse_bag import analyse_bag
+from planetary_ros.bag.daq_import import import_file, load_map
+from planetary_ros.gears.config import load_config
+from planetary_ros.gears.kinematics import kinematics
+
+FS = 25600.0
+SECONDS = 2.3
+G = 9.80665
+CFG = load_config("rig")
+KIN = kinematics(CFG)
+# Truth: per (member, stage, harmonic) the amplitude [m/s^2] at the line l f_m + f_c.
+TRUTH = {
+    ("sun1", 1, 1): 2.0,
+    ("sun1", 1, 3): 0.7,
+    ("sun1", 2, 1): 0.4,
+    ("sun2", 1, 1): 1.1,
+    ("sun2", 2, 3): 0.9,
+    ("sun2", 2, 5): 0.3,
+}
+
+
+def _line(stage, harmonic):
+    s = KIN.stages[stage - 1]
+    return harmonic * s.mesh_hz + abs(s.carrier_hz)
+
+
+def _signals():
+    t = np.arange(round(SECONDS * FS)) / FS
+    out = {}
+    for member in ("sun1", "sun2"):
+        x = np.zeros_like(t)
+        for (m, stage, harmonic), a in TRUTH.items():
+            if m == member:
+                x += a * np.cos(2 * math.pi * _line(stage, harmonic) * t + 0.3 * harmonic)
+        out[member] = x
+    return t, out
+
+
+def _map(tmp_path, sources, **extra):
+    m = {
+        "channels": [
+            {
+                "source": sources[0],
+                "name": "sun1_acc_x",
+                "unit": "m/s^2",
+                "quantity": "acceleration",
+                "scale": G,
+            },
+            {
+                "source": sources[1],
+                "name": "sun2_acc_x",
+                "unit": "m/s^2",
+                "quantity": "acceleration",
+                "scale": G,
+            },
+        ],
+        **extra,
+    }
+    path = tmp_path / "map.yaml"
+    path.write_text(yaml.safe_dump(m))
+    return load_map(path)
+
+
+def _check(bag):
+    result = analyse_bag(bag)
+    for e in result.result.entries:
+        truth = TRUTH.get((e.member, e.stage, e.harmonic))
+        if truth is not None:
+            db = 20 * math.log10(e.translational_line.amplitude / truth)
+            assert abs(db) < 0.1, (e.member, e.stage, e.harmonic, db)
+            assert e.translational == "TE"
+    return result
+
+
+def test_csv_with_a_time_column_in_g(tmp_path):
+    t, x = _signals()
+    csv = tmp_path / "run.csv"
+    table = np.column_stack([t + 5.0, x["sun1"] / G, x["sun2"] / G])
+    np.savetxt(csv, table, delimiter=",", header="time_s,a1,a2", comments="", fmt="%.9g")
+    m = _map(tmp_path, ["a1", "a2"], time_column="time_s", start_time="2026-05-04T10:00:00Z")
+    out = tmp_path / "bag"
+    import_file(csv, CFG, m, out)
+    reader = BagReader(out)
+    first = reader.decode(next(iter(reader.messages(["/rig/signals"]))))
+    # Timestamps kept: 10:00:00 UTC plus the file's first time, 5 s.
+    assert first.header.stamp.sec == 1777888800 + 5
+    assert reader.config[0] == "rig"
+    result = _check(out)
+    assert any("no encoder blocks" in w for w in result.warnings)
+    assert all(e.rotational == "R?" for e in result.result.entries)
+
+
+@pytest.mark.parametrize("pcm", [False, True])
+def test_multichannel_wav_float_and_16_bit_pcm(tmp_path, pcm):
+    _, x = _signals()
+    data = np.stack([x["sun1"] / G, x["sun2"] / G], axis=1)
+    wav = tmp_path / "run.wav"
+    full_scale = 4.0  # g at 32767 for the 16-bit file
+    if pcm:
+        wavfile.write(wav, int(FS), np.round(data / full_scale * 32767).astype(np.int16))
+    else:
+        wavfile.write(wav, int(FS), data.astype(np.float32))
+    m = _map(tmp_path, [0, 1])
+    if pcm:  # the map's scale carries the full scale: counts -> g -> m/s^2
+        for c in m.channels:
+            object.__setattr__(c, "scale", G * full_scale / 32767)
+    out = tmp_path / "bag"
+    import_file(wav, CFG, m, out)
+    _check(out)
+
+
+def test_npz_with_encoder_edges_is_order_tracked_and_judges_rotation(tmp_path):
+    _, x = _signals()
+    epr = 4096
+    n_edges = int(SECONDS * KIN.input_hz * epr)
+    edges_in = (np.arange(1, n_edges) / epr) / KIN.input_hz
+    edges_out = (np.arange(1, int(SECONDS * KIN.output_hz * epr)) / epr) / KIN.output_hz
+    npz = tmp_path / "run.npz"
+    np.savez(npz, a1=x["sun1"] / G, a2=x["sun2"] / G, sample_rate_hz=FS, e_in=edges_in,
+             e_out=edges_out)  # fmt: skip
+    m = _map(
+        tmp_path,
+        ["a1", "a2"],
+        encoders=[
+            {"source": "e_in", "shaft": "input", "lines_per_revolution": 1024},
+            {"source": "e_out", "shaft": "output", "lines_per_revolution": 1024},
+        ],
+    )
+    out = tmp_path / "bag"
+    import_file(npz, CFG, m, out)
+    result = _check(out)
+    assert not any("no encoder blocks" in w for w in result.warnings)
+    assert result.result.measured_input_hz == pytest.approx(KIN.input_hz, rel=1e-6)
+    # A steady shaft: no torsional line at all, and none is invented (a channel with no line
+    # reads suppressed only where its floor is below significance; the quantisation floor of
+    # an 80 MHz counter is not, so indeterminate).
+    assert all(e.rotational in ("RS", "R?") for e in result.result.entries)
+    assert all(e.rotational_channel == "input_encoder" for e in result.result.entries)
+
+
+@pytest.mark.parametrize(
+    ("content", "needle"),
+    [
+        ({"channels": []}, "channels = []: expected a non-empty list"),
+        ({"channels": [{"source": "a", "name": "x"}]}, "channels[0].unit = None: missing"),
+        (
+            {"channels": [{"source": "a", "name": "x", "unit": "g", "quantity": "loudness"}]},
+            "channels[0].quantity = 'loudness'",
+        ),
+        (
+            {"sample_rate_hz": -3, "channels": [{"source": 0, "name": "x", "unit": "V"}]},
+            "sample_rate_hz = -3",
+        ),
+        ({"chanels": []}, "chanels = []: unknown key"),
+    ],
+)
+def test_a_bad_map_names_the_file_key_and_value(tmp_path, content, needle):
+    path = tmp_path / "bad.yaml"
+    path.write_text(yaml.safe_dump(content))
+    with pytest.raises(BagError) as err:
+        load_map(path)
+    assert str(err.value).startswith(f"{path}: ") and needle in str(err.value)
+
+
+def test_a_source_missing_from_the_file_names_the_map_key(tmp_path):
+    _t, x = _signals()
+    csv = tmp_path / "run.csv"
+    np.savetxt(csv, np.column_stack([x["sun1"], x["sun2"]]), delimiter=",", header="a1,a2",
+               comments="")  # fmt: skip
+    m = _map(tmp_path, ["a1", "acc_sun2"], sample_rate_hz=FS)
+    with pytest.raises(BagError, match=r"channels\[1\]\.source = 'acc_sun2': not in"):
+        import_file(csv, CFG, m, tmp_path / "bag")
