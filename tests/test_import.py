@@ -181,3 +181,90 @@ def test_a_source_missing_from_the_file_names_the_map_key(tmp_path):
     m = _map(tmp_path, ["a1", "acc_sun2"], sample_rate_hz=FS)
     with pytest.raises(BagError, match=r"channels\[1\]\.source = 'acc_sun2': not in"):
         import_file(csv, CFG, m, tmp_path / "bag")
+
+
+def test_foreign_topics_of_a_rosbags_bag_imu_per_sample_and_multiarray_blocks(tmp_path):
+    from rosbags.rosbag2 import StoragePlugin, Writer
+    from rosbags.typesys import Stores, get_typestore
+
+    store = get_typestore(Stores.ROS2_JAZZY)
+    T = store.types
+    _, x = _signals()
+    t0 = 1_777_888_800_000_000_000
+    src = tmp_path / "lab_bag"
+    with Writer(src, version=9, storage_plugin=StoragePlugin.MCAP) as writer:
+        imu = writer.add_connection("/imu/sun1", "sensor_msgs/msg/Imu", typestore=store)
+        block = writer.add_connection(
+            "/daq/block", "std_msgs/msg/Float64MultiArray", typestore=store
+        )
+        zero3 = T["geometry_msgs/msg/Vector3"](x=0.0, y=0.0, z=0.0)
+        quat = T["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0)
+        cov = np.zeros(9)
+        for i, a in enumerate(x["sun1"] / G):  # the IMU reports in g: scale in the map
+            ns = t0 + round(i * 1e9 / FS)
+            stamp = T["builtin_interfaces/msg/Time"](sec=ns // 10**9, nanosec=ns % 10**9)
+            msg = T["sensor_msgs/msg/Imu"](
+                header=T["std_msgs/msg/Header"](stamp=stamp, frame_id="sun1"),
+                orientation=quat,
+                orientation_covariance=cov,
+                angular_velocity=zero3,
+                angular_velocity_covariance=cov,
+                linear_acceleration=T["geometry_msgs/msg/Vector3"](x=float(a), y=0.0, z=0.0),
+                linear_acceleration_covariance=cov,
+            )
+            writer.write(imu, ns, store.serialize_cdr(msg, "sensor_msgs/msg/Imu"))
+        n = 2560
+        for k in range(0, x["sun2"].size, n):
+            rows = np.stack([x["sun2"][k : k + n], np.ones(min(n, x["sun2"].size - k))])
+            dims = [
+                T["std_msgs/msg/MultiArrayDimension"](label="channel", size=2, stride=rows.size),
+                T["std_msgs/msg/MultiArrayDimension"](
+                    label="sample", size=rows.shape[1], stride=rows.shape[1]
+                ),
+            ]
+            msg = T["std_msgs/msg/Float64MultiArray"](
+                layout=T["std_msgs/msg/MultiArrayLayout"](dim=dims, data_offset=0),
+                data=rows.ravel(),
+            )
+            ns = t0 + round(k * 1e9 / FS)
+            writer.write(block, ns, store.serialize_cdr(msg, "std_msgs/msg/Float64MultiArray"))
+    m_path = tmp_path / "lab.yaml"
+    m_path.write_text(
+        yaml.safe_dump(
+            {
+                "topics": [
+                    {
+                        "topic": "/imu/sun1",
+                        "fields": [
+                            {
+                                "field": "linear_acceleration.x",
+                                "name": "sun1_acc_x",
+                                "unit": "m/s^2",
+                                "quantity": "acceleration",
+                                "scale": G,
+                            }
+                        ],
+                    },
+                    {
+                        "topic": "/daq/block",
+                        "sample_rate_hz": FS,
+                        "rows": [
+                            {
+                                "row": 0,
+                                "name": "sun2_acc_x",
+                                "unit": "m/s^2",
+                                "quantity": "acceleration",
+                            }
+                        ],
+                    },
+                ]
+            }
+        )
+    )
+    out = tmp_path / "bag"
+    result = import_file(src, CFG, load_map(m_path), out)
+    assert result.channels == ["sun1_acc_x", "sun2_acc_x"]
+    reader = BagReader(out)
+    first = reader.decode(next(iter(reader.messages(["/rig/signals"]))))
+    assert (first.header.stamp.sec, first.header.stamp.nanosec) == (t0 // 10**9, t0 % 10**9)
+    _check(out)

@@ -18,3 +18,15 @@ channels:
 # encoders:                    # NPZ arrays of edge times [s] (every edge, in order)
 #   - {source: input_edges_s, shaft: input, lines_per_revolution: 1024, edges_per_line: 4,
 #      counter_clock_hz: 80000000.0}
+
+# A bag of another writer instead of a file (planetary-rig import BAG ...): a `topics`
+# section replaces `channels`. Per-sample topics map fields (dotted paths); block topics
+# map rows of a numeric array (channels x samples, as a MultiArray's layout.dim says).
+# topics:
+#   - topic: /imu/sun1                     # sensor_msgs/msg/Imu, one message a sample
+#     fields:
+#       - {field: linear_acceleration.x, name: sun1_acc_x, unit: m/s^2, quantity: acceleration}
+#   - topic: /daq/block                    # std_msgs/msg/Float64MultiArray blocks
+#     sample_rate_hz: 25600.0
+#     rows:
+#       - {row: 0, name: sun2_acc_x, unit: m/s^2, quantity: acceleration}

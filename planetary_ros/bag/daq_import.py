@@ -1,8 +1,9 @@
 """``planetary-rig import``: measured data from a DAQ file into our bag format.
 
 Reads CSV (a header row of column names; a time column or a sample rate), multi-channel
-WAV (PCM 16/24/32-bit or float, as DAQ and audio interfaces write it) and NumPy ``.npz``
-(one array per channel, optional time and edge arrays). A mapping file (YAML, see
+WAV (PCM 16/24/32-bit or float, as DAQ and audio interfaces write it), NumPy ``.npz``
+(one array per channel, optional time and edge arrays) and bags of other writers whose
+topics the map's ``topics`` section maps (:mod:`.foreign_topics`). A mapping file (YAML, see
 ``config/maps/example_daq.yaml`` and docs/import.md) says which column, WAV channel or
 array is which rig channel, with its unit, quantity and a scale to SI; and, optionally,
 which arrays hold encoder edge times. The bag gets signal blocks (100 ms), encoder blocks
@@ -30,6 +31,7 @@ from planetary_ros.bag.blocks import (
     SignalBlockData,
 )
 from planetary_ros.bag.errors import BagError
+from planetary_ros.bag.foreign_topics import FieldChannel, TopicMap, read_topics
 from planetary_ros.bag.qos import LATCHED, SENSOR_DATA
 from planetary_ros.bag.riginfo import RIG_INFO, rig_info_message
 from planetary_ros.bag.sim_bag import ENCODERS, RIGINFO, SIGNALS
@@ -73,6 +75,7 @@ class ImportMap:
     time_column: str | None = None
     start_time_ns: int = 0
     path: str = "<map>"
+    topics: tuple[TopicMap, ...] = ()
 
 
 def _err(path: str, key: str, value: Any, why: str) -> BagError:
@@ -94,7 +97,7 @@ def load_map(path: str | Path) -> ImportMap:
         raise BagError(f"{p}: not YAML ({exc})") from exc
     if not isinstance(raw, dict):
         raise _err(p, "(top level)", raw, "expected a mapping")
-    known = {"channels", "encoders", "sample_rate_hz", "time_column", "start_time"}
+    known = {"channels", "encoders", "sample_rate_hz", "time_column", "start_time", "topics"}
     for key in raw:
         if key not in known:
             raise _err(p, key, raw[key], f"unknown key (expected {', '.join(sorted(known))})")
@@ -119,8 +122,13 @@ def load_map(path: str | Path) -> ImportMap:
     else:
         raise _err(p, "start_time", start, "expected an ISO 8601 time or seconds since 1970")
     channels = []
-    entries = raw.get("channels")
-    if not isinstance(entries, list) or not entries:
+    topics = _load_topics(p, raw.get("topics"))
+    for t in topics:
+        for c in t.channels:
+            source = f"{t.topic}:{c.field}" if c.field else f"{t.topic}:row{c.row}"
+            channels.append(ChannelMap(source, c.name, c.unit, c.quantity, c.scale))
+    entries = raw.get("channels", [] if topics else None)
+    if not topics and (not isinstance(entries, list) or not entries):
         raise _err(p, "channels", entries, "expected a non-empty list")
     for i, c in enumerate(entries):
         key = f"channels[{i}]"
@@ -169,7 +177,56 @@ def load_map(path: str | Path) -> ImportMap:
         str(time_column) if time_column is not None else None,
         start_ns,
         p,
+        topics,
     )
+
+
+def _load_topics(p: str, entries: Any) -> tuple[TopicMap, ...]:
+    """The map's ``topics`` section (foreign topics of a bag; see foreign_topics)."""
+    if entries is None:
+        return ()
+    if not isinstance(entries, list) or not entries:
+        raise _err(p, "topics", entries, "expected a non-empty list")
+    out = []
+    for i, t in enumerate(entries):
+        key = f"topics[{i}]"
+        if not isinstance(t, dict) or "topic" not in t:
+            raise _err(p, key, t, "expected a mapping with topic and fields or rows")
+        per_sample, rows = t.get("fields"), t.get("rows")
+        if (per_sample is None) == (rows is None):
+            raise _err(p, key, t.get("topic"), "give fields (one message a sample) or rows")
+        chans = []
+        for j, c in enumerate(per_sample or rows):
+            ck = f"{key}.{'fields' if per_sample else 'rows'}[{j}]"
+            where = "field" if per_sample else "row"
+            for name in (where, "name", "unit"):
+                if not isinstance(c, dict) or name not in c:
+                    raise _err(p, f"{ck}.{name}", None, "missing")
+            quantity = c.get("quantity", "other")
+            if quantity not in QUANTITIES:
+                raise _err(
+                    p, f"{ck}.quantity", quantity, f"expected one of {', '.join(QUANTITIES)}"
+                )
+            chans.append(
+                FieldChannel(
+                    str(c["name"]),
+                    str(c["unit"]),
+                    quantity,
+                    float(c.get("scale", 1.0)),
+                    field=str(c["field"]) if per_sample else "",
+                    row=-1 if per_sample else int(c["row"]),
+                )
+            )
+        rate = t.get("sample_rate_hz")
+        out.append(
+            TopicMap(
+                str(t["topic"]),
+                tuple(chans),
+                str(t.get("array_field", "data")),
+                float(rate) if rate is not None else None,
+            )
+        )
+    return tuple(out)
 
 
 @dataclass
@@ -180,6 +237,7 @@ class Samples:
     first_time_s: float
     data: np.ndarray
     edges_s: dict[str, np.ndarray] = field(default_factory=dict)
+    start_ns: int | None = None  # absolute time of sample 0, where the file says it
 
 
 def _rate_from_times(path: str, key: str, t: np.ndarray) -> float:
@@ -265,7 +323,15 @@ def read_npz(path: Path, m: ImportMap) -> Samples:
     return Samples(rate, first, _pick(str(path), m, arrays), edges)
 
 
-READERS = {".csv": read_csv, ".wav": read_wav, ".npz": read_npz}
+def read_bag(path: Path, m: ImportMap) -> Samples:
+    """Foreign topics of a bag (directory or .mcap), by the map's ``topics`` section."""
+    if not m.topics:
+        raise _err(m.path, "topics", None, f"{path} is a bag: the map needs a topics section")
+    rate, start_ns, data = read_topics(path, m.topics, m.path)
+    return Samples(rate, 0.0, data, start_ns=start_ns)
+
+
+READERS = {".csv": read_csv, ".wav": read_wav, ".npz": read_npz, ".mcap": read_bag}
 
 
 @dataclass
@@ -285,14 +351,14 @@ def import_file(path: str | Path, cfg: GearConfig, m: ImportMap, out: str | Path
         BagError: an unknown file type, a file or map that does not fit (naming the key).
     """
     path = Path(path)
-    reader = READERS.get(path.suffix.lower())
+    reader = read_bag if path.is_dir() else READERS.get(path.suffix.lower())
     if reader is None:
-        raise BagError(f"{path}: unknown file type (expected {', '.join(READERS)})")
-    if not path.is_file():
+        raise BagError(f"{path}: unknown file type (expected {', '.join(READERS)} or a bag)")
+    if not path.exists():
         raise BagError(f"{path}: no such file")
     s = reader(path, m)
     n = s.data.shape[1]
-    t0_ns = m.start_time_ns + round(s.first_time_s * _NS)
+    t0_ns = s.start_ns if s.start_ns is not None else m.start_time_ns + round(s.first_time_s * _NS)
     block = max(1, round(BLOCK_S * s.rate_hz))
     enc = {e.shaft: e for e in m.encoders}
     # Counter ticks from sample 0 (the counter's epoch); edges before it are dropped.
