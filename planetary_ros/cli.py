@@ -169,6 +169,12 @@ def _compare(args: argparse.Namespace) -> int:
 
     cmp = compare_bags(args.a, args.b, args.window)
     out = cmp.to_json()
+    if args.plots:
+        from planetary_ros.bag.plots import overlay_figure, write_figures
+
+        fig = overlay_figure(cmp.a, cmp.b, f"A: {cmp.a.config_name}", f"B: {cmp.b.config_name}")
+        for path in write_figures([fig], args.plots):
+            print(f"plot: {path}", file=sys.stderr)
     if args.json:
         print(json.dumps(out, indent=2))
         return 0
@@ -330,9 +336,19 @@ def _simulate(args: argparse.Namespace) -> int:
 def _analyse(args: argparse.Namespace) -> int:
     from planetary_ros.bag.analyse_bag import analyse_bag
 
-    analysis = analyse_bag(args.bag, window_s=args.window)
+    analysis = analyse_bag(args.bag, window_s=args.window, config=args.config)
     for w in analysis.warnings:
         print(f"warning: {w}", file=sys.stderr)
+    if args.plots or args.report:
+        from planetary_ros.bag.html_report import write_report
+        from planetary_ros.bag.plots import figures, write_figures
+
+        figs = figures(analysis)
+        if args.plots:
+            for path in write_figures(figs, args.plots):
+                print(f"plot: {path}", file=sys.stderr)
+        if args.report:
+            print(f"report: {write_report(analysis, figs, args.bag, args.report)}", file=sys.stderr)
     if args.json:
         print(json.dumps(analysis.to_json(), indent=2))
         return 0
@@ -388,6 +404,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("bag", help="bag directory or .mcap file (e.g. from simulate)")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.add_argument("--window", type=float, default=2.0, help="analysis window [s] (2)")
+    p.add_argument("--plots", metavar="DIR", help="write spectra and time views (PNG) here")
+    p.add_argument("--report", metavar="FILE", help="write a self-contained HTML report")
+    p.add_argument("--config", help="gear set, where the bag has no rig info (or to override)")
     p.set_defaults(func=_analyse)
 
     p = sub.add_parser("info", help="summarise a bag (topics, types, counts, QoS)")
@@ -435,6 +454,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("b", help="bag B")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.add_argument("--window", type=float, default=2.0, help="analysis window [s] (2)")
+    p.add_argument("--plots", metavar="DIR", help="write the spectral overlay (PNG) here")
     p.set_defaults(func=_compare)
 
     p = sub.add_parser("recover", help="rewrite what is readable of a damaged bag as a whole bag")

@@ -20,6 +20,7 @@ from planetary_ros.bag.errors import BagError
 from planetary_ros.bag.reader import BagReader
 from planetary_ros.bag.riginfo import RIG_INFO
 from planetary_ros.dsp.analysis import (
+    Encoder,
     RigLines,
     StageLines,
     WindowResult,
@@ -40,6 +41,9 @@ class BagAnalysis:
     blocks: int
     gaps: int
     warnings: list[str] = field(default_factory=list)
+    #: The analysed window: samples per channel, and the encoders' edges (for plots).
+    signals: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
+    encoders: dict[str, Encoder] = field(default_factory=dict, repr=False)
 
     def to_json(self) -> dict[str, Any]:
         return {
@@ -81,11 +85,15 @@ def rig_from_config(name: str, text: str, source: str) -> tuple[str, RigLines, d
     )
 
 
-def analyse_bag(path: str | Path, window_s: float = 2.0, harmonics: int = 5) -> BagAnalysis:
-    """Analyse the first ``window_s`` seconds of a bag's signals.
+def analyse_bag(
+    path: str | Path, window_s: float = 2.0, harmonics: int = 5, config: str | None = None
+) -> BagAnalysis:
+    """Analyse the first ``window_s`` seconds of a bag's signals. ``config`` (a bundled name
+    or a YAML path) gives the gear set where the bag carries neither rig info nor a config
+    record, and overrides them where it does.
 
     Raises:
-        BagError: no signal or encoder blocks, no rig description, or too short a run.
+        BagError: no signal blocks, no rig description, or too short a run.
     """
     if not window_s > 0:
         raise BagError(f"--window {window_s}: must be > 0 s")
@@ -93,13 +101,20 @@ def analyse_bag(path: str | Path, window_s: float = 2.0, harmonics: int = 5) -> 
     by_type: dict[str, list[str]] = {}
     for topic in reader.topics.values():
         by_type.setdefault(topic.msgtype, []).append(topic.name)
-    if RIG_INFO in by_type:
+    if config is not None:
+        from planetary_ros.gears.config import load_config
+
+        cfg = load_config(config)
+        name, rig, predicted = rig_from_config(cfg.name, cfg.to_yaml(), config)
+    elif RIG_INFO in by_type:
         info = reader.decode(next(iter(reader.messages(by_type[RIG_INFO][:1]))))
         name, rig, predicted = rig_from_info(info)
     elif reader.config is not None:
         name, rig, predicted = rig_from_config(*reader.config, str(reader.path))
     else:
-        raise BagError(f"{reader.path}: no rig info topic and no config record")
+        raise BagError(
+            f"{reader.path}: no rig info topic and no config record: give --config CONFIG"
+        )
     if SIGNAL_BLOCK not in by_type:
         raise BagError(f"{reader.path}: no SignalBlock topic")
 
@@ -173,4 +188,6 @@ def analyse_bag(path: str | Path, window_s: float = 2.0, harmonics: int = 5) -> 
             f"{restarts} gap(s) or restart(s) in the signal blocks before a full window: "
             "the window starts after the last one"
         )
-    return BagAnalysis(result, name, window_s, fs, len(signal_blocks), restarts, warnings)
+    return BagAnalysis(
+        result, name, window_s, fs, len(signal_blocks), restarts, warnings, signals, encoders
+    )
