@@ -189,3 +189,16 @@ def test_analyse_order_tracks_a_wobbling_run(tmp_path):
     assert analysis.result.disagreements == 0
     assert analysis.result.indeterminate <= 2
     assert analysis.gaps == 0
+
+
+def test_the_committed_sample_bags_are_small_and_analysable():
+    from planetary_ros.bag.analyse_bag import analyse_bag
+    from tests.conftest import REPO
+
+    bags = [REPO / "bags" / "rig_clean", REPO / "bags" / "rig_measured_like"]
+    size = sum(p.stat().st_size for b in bags for p in b.iterdir())
+    assert size <= 2_000_000
+    clean = analyse_bag(bags[0])
+    assert clean.result.all_agree and not clean.warnings
+    noisy = analyse_bag(bags[1])
+    assert noisy.result.entries and noisy.config_name == "rig"

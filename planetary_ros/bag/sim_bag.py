@@ -120,9 +120,11 @@ def simulate_to_bag(
     sensors: SensorConfig | None = None,
     imperfections: Imperfections | None = None,
     start_ns: int | None = None,
+    channels: list[str] | None = None,
 ) -> SimulationResult:
     """Run the rig offline and write the run as a bag (with the sensor and imperfection
-    settings as a metadata record, so the run can be repeated).
+    settings as a metadata record, so the run can be repeated). ``channels`` keeps only
+    those (default: every simulated channel).
 
     Raises:
         InputError: a non-positive duration or block length, or an existing ``out``.
@@ -148,6 +150,11 @@ def simulate_to_bag(
         bag.add_topic(SIGNALS, SIGNAL_BLOCK, SENSOR_DATA)
         bag.add_topic(ENCODERS, ENCODER_BLOCK, SENSOR_DATA)
         bag.write(RIGINFO, rig_info_message(cfg, t0_ns), t0_ns)
+        names = [c.name for c in sim.channels]
+        unknown = sorted(set(channels or []) - set(names))
+        if unknown:
+            raise InputError(f"channels {unknown}: not simulated (these are: {', '.join(names)})")
+        rows = [names.index(c) for c in channels] if channels else None
         samples = max(1, round(block_s * sim.sensors.sample_rate_hz))
         total = round(duration_s * sim.sensors.sample_rate_hz)
         seq = 0
@@ -156,6 +163,10 @@ def simulate_to_bag(
         while done < total:
             n = min(samples, total - done)
             block = sim.next_block(n)
+            if rows is not None:
+                block = dataclasses.replace(
+                    block, channels=[block.channels[i] for i in rows], data=block.data[rows]
+                )
             stamp = t0_ns + round((block.start_s + n / block.sample_rate_hz) * _NS)
             bag.write(SIGNALS, signal_block(block, seq, t0_ns).to_cdr(), stamp)
             bag.write(ENCODERS, encoder_block(block, seq, t0_ns, sim).to_cdr(), stamp)
