@@ -333,9 +333,34 @@ def _simulate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _analyse_all(args: argparse.Namespace) -> int:
+    from planetary_ros.bag.analyse_run import analyse_whole_bag
+
+    run = analyse_whole_bag(args.bag, window_s=args.window, config=args.config)
+    for w in run.warnings:
+        print(f"warning: {w}", file=sys.stderr)
+    if args.json:
+        print(json.dumps(run.to_json(), indent=2))
+        return 0
+    print(
+        f"{run.config_name}: {run.windows} windows of {run.window_s:g} s, "
+        f"{run.windows_all_agree} agree with the law throughout, {run.gaps} gaps"
+    )
+    for t in run.tallies.values():
+        tr = " ".join(f"{k}:{v}" for k, v in sorted(t.translational.items()))
+        ro = " ".join(f"{k}:{v}" for k, v in sorted(t.rotational.items()))
+        print(
+            f"  stage {t.stage} l={t.harmonic} {t.member}: predicted {t.predicted_translational} "
+            f"{t.predicted_rotational}; measured {tr} | {ro}; agree in {t.agree}"
+        )
+    return 0
+
+
 def _analyse(args: argparse.Namespace) -> int:
     from planetary_ros.bag.analyse_bag import analyse_bag
 
+    if args.all:
+        return _analyse_all(args)
     analysis = analyse_bag(args.bag, window_s=args.window, config=args.config)
     for w in analysis.warnings:
         print(f"warning: {w}", file=sys.stderr)
@@ -404,6 +429,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("bag", help="bag directory or .mcap file (e.g. from simulate)")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.add_argument("--window", type=float, default=2.0, help="analysis window [s] (2)")
+    p.add_argument(
+        "--all", action="store_true", help="every window of the run (a tally), in constant memory"
+    )
     p.add_argument("--plots", metavar="DIR", help="write spectra and time views (PNG) here")
     p.add_argument("--report", metavar="FILE", help="write a self-contained HTML report")
     p.add_argument("--config", help="gear set, where the bag has no rig info (or to override)")

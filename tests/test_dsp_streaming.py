@@ -138,3 +138,24 @@ def test_a_lost_encoder_block_restarts_the_edges_without_a_crash():
     assert reports and all(r.window_start_ns >= T0 + 600_000_000 for r in reports)
     for r in reports:
         assert r.result.disagreements == 0
+
+
+def test_back_to_back_windows_keep_the_edges_they_need():
+    """A hop as long as the window (as ``analyse --all`` runs): every window is judged, none
+    fails for edges trimmed too early (the next window's start, not now minus a hop)."""
+    sig, enc, rig, pred = run()
+    analyser = StreamingAnalyser(rig, pred, window_s=1.0, hop_s=1.0)
+    reports = []
+    for s, e in zip(sig, enc, strict=True):
+        reports += analyser.add_signals(
+            s.sequence, s.stamp_ns, s.sample_rate_hz, s.channel_names, s.data
+        )
+        reports += analyser.add_encoders(
+            e.counter_clock_hz,
+            e.counter_epoch_ns,
+            e.window_end_ticks,
+            [(x.shaft, 4096, x.first_edge_index, x.edge_ticks) for x in e.shafts],
+        )
+    assert analyser.failed_windows == 0, analyser.last_error
+    assert len(reports) == 2  # 2.6 s: windows [0, 1) and [1, 2) s
+    assert all(r.result.all_agree for r in reports)

@@ -310,8 +310,12 @@ class StreamingAnalyser:
         """Start of the oldest window still to be analysed (pending or the next one)."""
         starts = [p[0] for p in self._pending]
         if self._names is not None:
-            full = self._total >= self._n_window
-            nxt = self._total - self._n_window + self._n_hop if full else 0
+            # The next report's window: it ends at the next hop boundary after the samples
+            # held (reports fall at n_window + k n_hop samples).
+            nxt = 0
+            if self._total >= self._n_window:
+                hops_done = (self._total - self._n_window) // self._n_hop
+                nxt = (hops_done + 1) * self._n_hop
             starts.append(self._start_ns + round(nxt * _NS / self._fs))
         return min(starts) if starts else -(2**62)
 
