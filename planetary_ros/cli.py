@@ -510,3 +510,6 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("planetary-rig: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # `planetary-rig ... | head`: the reader has what it wanted
+        sys.stdout = None  # no flush of the dead pipe at exit
+        return 0

@@ -96,6 +96,7 @@ class MessageDefinitions:
         self._prefixes = list(prefixes) if prefixes is not None else search_prefixes()
         self._texts: dict[str, str] = {}
         self._store: Typestore = get_typestore(Stores.EMPTY)
+        self._complete: set[str] = set()  # types whose whole closure is registered
 
     def _file(self, msgtype: str, suffix: str) -> Path | None:
         pkg, _, name = normalize_type(msgtype).split("/")
@@ -154,6 +155,8 @@ class MessageDefinitions:
 
     def typestore(self, *msgtypes: str) -> Typestore:
         """A rosbags typestore holding at least the given types and their dependencies."""
+        if all(t in self._complete for t in msgtypes):  # every block decode asks: be quick
+            return self._store
         missing: dict = {}
         for msgtype in msgtypes:
             for t in self.closure(msgtype):
@@ -161,6 +164,7 @@ class MessageDefinitions:
                     missing.update(get_types_from_msg(self.text(t), t))
         if missing:
             self._store.register(missing)
+        self._complete.update(msgtypes)
         return self._store
 
 

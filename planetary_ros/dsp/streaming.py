@@ -235,6 +235,7 @@ class StreamingAnalyser:
             self._n_window = round(self.window_s * sample_rate_hz)
             self._n_hop = round(self.hop_s * sample_rate_hz)
             self._buffer = np.zeros((len(names), self._n_window))
+            self._head = 0  # ring position of the oldest sample
             self._start_ns = stamp_ns
         self._last_seq = sequence
         reports: list[StreamReport] = []
@@ -255,7 +256,7 @@ class StreamingAnalyser:
                 start_ns = self._start_ns + round((self._total - self._n_window) * _NS / self._fs)
                 assert self._buffer is not None
                 self._pending.append(
-                    (start_ns, end_ns, self._buffer.copy(), list(self._names), self._fs)
+                    (start_ns, end_ns, self._window(), list(self._names), self._fs)
                 )
                 if len(self._pending) > MAX_PENDING:  # encoders stopped: drop the oldest
                     self._pending.pop(0)
@@ -264,14 +265,24 @@ class StreamingAnalyser:
         return reports
 
     def _push(self, chunk: np.ndarray) -> None:
-        """Append samples to the window buffer (oldest drop out)."""
+        """Append samples to the ring buffer (the oldest are overwritten): no shifting of a
+        window's samples per block (that moved 3 MB a block for 8 channels)."""
         assert self._buffer is not None
         k = chunk.shape[1]
-        if k >= self._n_window:
-            self._buffer[:] = chunk[:, -self._n_window :]
-        elif k:
-            self._buffer[:, :-k] = self._buffer[:, k:]
-            self._buffer[:, -k:] = chunk
+        n = self._n_window
+        if k >= n:
+            self._buffer[:] = chunk[:, -n:]
+            self._head = 0
+            return
+        first = min(k, n - self._head)
+        self._buffer[:, self._head : self._head + first] = chunk[:, :first]
+        self._buffer[:, : k - first] = chunk[:, first:]
+        self._head = (self._head + k) % n
+
+    def _window(self) -> np.ndarray:
+        """The buffer's samples oldest first (a copy: the window of a pending report)."""
+        assert self._buffer is not None
+        return np.concatenate((self._buffer[:, self._head :], self._buffer[:, : self._head]), 1)
 
     def add_encoders(
         self,
