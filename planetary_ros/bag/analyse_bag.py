@@ -85,6 +85,35 @@ def rig_from_config(name: str, text: str, source: str) -> tuple[str, RigLines, d
     )
 
 
+def topics_by_type(reader: BagReader) -> dict[str, list[str]]:
+    """The bag's topic names per message type."""
+    by_type: dict[str, list[str]] = {}
+    for topic in reader.topics.values():
+        by_type.setdefault(topic.msgtype, []).append(topic.name)
+    return by_type
+
+
+def bag_rig(
+    reader: BagReader, by_type: dict[str, list[str]], config: str | None
+) -> tuple[str, RigLines, dict]:
+    """The gear set a bag was recorded on: ``config`` when given, else its rig info, else
+    its config record.
+
+    Raises:
+        BagError: none of the three.
+    """
+    if config is not None:
+        from planetary_ros.gears.config import load_config
+
+        cfg = load_config(config)
+        return rig_from_config(cfg.name, cfg.to_yaml(), config)
+    if RIG_INFO in by_type:
+        return rig_from_info(reader.decode(next(iter(reader.messages(by_type[RIG_INFO][:1])))))
+    if reader.config is not None:
+        return rig_from_config(*reader.config, str(reader.path))
+    raise BagError(f"{reader.path}: no rig info topic and no config record: give --config CONFIG")
+
+
 def analyse_bag(
     path: str | Path, window_s: float = 2.0, harmonics: int = 5, config: str | None = None
 ) -> BagAnalysis:
@@ -98,23 +127,8 @@ def analyse_bag(
     if not window_s > 0:
         raise BagError(f"--window {window_s}: must be > 0 s")
     reader = BagReader(path)
-    by_type: dict[str, list[str]] = {}
-    for topic in reader.topics.values():
-        by_type.setdefault(topic.msgtype, []).append(topic.name)
-    if config is not None:
-        from planetary_ros.gears.config import load_config
-
-        cfg = load_config(config)
-        name, rig, predicted = rig_from_config(cfg.name, cfg.to_yaml(), config)
-    elif RIG_INFO in by_type:
-        info = reader.decode(next(iter(reader.messages(by_type[RIG_INFO][:1]))))
-        name, rig, predicted = rig_from_info(info)
-    elif reader.config is not None:
-        name, rig, predicted = rig_from_config(*reader.config, str(reader.path))
-    else:
-        raise BagError(
-            f"{reader.path}: no rig info topic and no config record: give --config CONFIG"
-        )
+    by_type = topics_by_type(reader)
+    name, rig, predicted = bag_rig(reader, by_type, config)
     if SIGNAL_BLOCK not in by_type:
         raise BagError(f"{reader.path}: no SignalBlock topic")
 
@@ -155,15 +169,15 @@ def analyse_bag(
     buffers: dict[str, EdgeBuffer] = {}
     for raw in reader.messages(by_type.get(ENCODER_BLOCK, [])[:1]):
         block = EncoderBlockData.from_message(reader.decode(raw))
-        for sh in block.shafts:
+        for shaft, per_rev, first, ticks in block.shaft_edges():
             add_edges(
                 buffers,
-                sh.shaft,
+                shaft,
                 block.counter_clock_hz,
                 block.counter_epoch_ns,
-                sh.lines_per_revolution * sh.edges_per_line,
-                sh.first_edge_index,
-                sh.edge_ticks,
+                per_rev,
+                first,
+                ticks,
                 block.window_end_ticks,
             )
         if all(b.covers(last_sample_ns(end_ns, fs)) for b in buffers.values()) and buffers:

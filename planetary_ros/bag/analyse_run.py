@@ -15,11 +15,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from planetary_ros.bag.analyse_bag import rig_from_config, rig_from_info
+from planetary_ros.bag.analyse_bag import bag_rig, topics_by_type
 from planetary_ros.bag.blocks import ENCODER_BLOCK, SIGNAL_BLOCK, EncoderBlockData, SignalBlockData
 from planetary_ros.bag.errors import BagError
 from planetary_ros.bag.reader import BagReader
-from planetary_ros.bag.riginfo import RIG_INFO
 from planetary_ros.dsp.streaming import StreamingAnalyser
 
 
@@ -82,20 +81,8 @@ def analyse_whole_bag(
         BagError: no signal and encoder blocks, or no rig description.
     """
     reader = BagReader(path)
-    by_type: dict[str, list[str]] = {}
-    for topic in reader.topics.values():
-        by_type.setdefault(topic.msgtype, []).append(topic.name)
-    if config is not None:
-        from planetary_ros.gears.config import load_config
-
-        cfg = load_config(config)
-        name, rig, law = rig_from_config(cfg.name, cfg.to_yaml(), config)
-    elif RIG_INFO in by_type:
-        name, rig, law = rig_from_info(reader.decode(next(reader.messages(by_type[RIG_INFO][:1]))))
-    elif reader.config is not None:
-        name, rig, law = rig_from_config(*reader.config, str(reader.path))
-    else:
-        raise BagError(f"{reader.path}: no rig info and no config record: give --config CONFIG")
+    by_type = topics_by_type(reader)
+    name, rig, law = bag_rig(reader, by_type, config)
     if SIGNAL_BLOCK not in by_type or ENCODER_BLOCK not in by_type:
         raise BagError(f"{reader.path}: --all needs SignalBlock and EncoderBlock topics")
     signals, encoders = by_type[SIGNAL_BLOCK][0], by_type[ENCODER_BLOCK][0]
@@ -110,18 +97,7 @@ def analyse_whole_bag(
         else:
             e = EncoderBlockData.from_cdr(raw.data)
             reports = analyser.add_encoders(
-                e.counter_clock_hz,
-                e.counter_epoch_ns,
-                e.window_end_ticks,
-                [
-                    (
-                        s.shaft,
-                        s.lines_per_revolution * s.edges_per_line,
-                        s.first_edge_index,
-                        s.edge_ticks,
-                    )
-                    for s in e.shafts
-                ],
+                e.counter_clock_hz, e.counter_epoch_ns, e.window_end_ticks, e.shaft_edges()
             )
         for report in reports:
             run.windows += 1

@@ -262,6 +262,14 @@ class EncoderBlockData:
             ],
         )
 
+    def shaft_edges(self) -> list[tuple[str, int, int, np.ndarray]]:
+        """(shaft, edges per revolution, first edge index, ticks) of each shaft: what the
+        streaming analyser takes."""
+        return [
+            (s.shaft, s.lines_per_revolution * s.edges_per_line, s.first_edge_index, s.edge_ticks)
+            for s in self.shafts
+        ]
+
     @classmethod
     def from_cdr(cls, raw: bytes | memoryview) -> EncoderBlockData:
         store = installed().typestore(ENCODER_BLOCK)

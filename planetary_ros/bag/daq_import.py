@@ -252,6 +252,22 @@ def _rate_from_times(path: str, key: str, t: np.ndarray) -> float:
     return rate
 
 
+def _timing(
+    path: Path, m: ImportMap, columns: dict[Any, np.ndarray], own_rate_hz: float | None
+) -> tuple[float, float]:
+    """(sample rate [Hz], time of the first sample [s]): from the map's time column, else
+    its sample rate, else the file's own rate."""
+    if m.time_column is not None:
+        if m.time_column not in columns:
+            raise _err(m.path, "time_column", m.time_column, f"not in {path}")
+        t = columns[m.time_column]
+        return _rate_from_times(m.path, "time_column", t), float(t[0])
+    rate = m.sample_rate_hz if m.sample_rate_hz is not None else own_rate_hz
+    if rate is None:
+        raise _err(m.path, "sample_rate_hz", None, f"neither the map nor {path} gives it")
+    return rate, 0.0
+
+
 def _pick(path: str, m: ImportMap, columns: dict[Any, np.ndarray]) -> np.ndarray:
     rows = []
     for i, c in enumerate(m.channels):
@@ -269,15 +285,7 @@ def read_csv(path: Path, m: ImportMap) -> Samples:
     if table.dtype.names is None or table.size < 2:
         raise BagError(f"{path}: no header row of column names, or fewer than 2 rows")
     columns = {n: table[n] for n in table.dtype.names}
-    if m.time_column is not None:
-        if m.time_column not in columns:
-            raise _err(m.path, "time_column", m.time_column, f"not a column of {path}")
-        t = columns[m.time_column]
-        rate, first = _rate_from_times(m.path, "time_column", t), float(t[0])
-    elif m.sample_rate_hz is not None:
-        rate, first = m.sample_rate_hz, 0.0
-    else:
-        raise _err(m.path, "sample_rate_hz", None, "a CSV needs it, or a time_column")
+    rate, first = _timing(path, m, columns, None)
     if m.encoders:
         raise _err(m.path, "encoders", [e.source for e in m.encoders], "CSV carries no edges")
     return Samples(rate, first, _pick(str(path), m, columns))
@@ -304,17 +312,8 @@ def read_npz(path: Path, m: ImportMap) -> Samples:
         arrays = dict(np.load(path, allow_pickle=False))
     except (OSError, ValueError) as exc:
         raise BagError(f"{path}: not a readable .npz file ({exc})") from exc
-    if m.time_column is not None:
-        if m.time_column not in arrays:
-            raise _err(m.path, "time_column", m.time_column, f"no such array in {path}")
-        t = arrays[m.time_column]
-        rate, first = _rate_from_times(m.path, "time_column", t), float(t[0])
-    elif m.sample_rate_hz is not None:
-        rate, first = m.sample_rate_hz, 0.0
-    elif "sample_rate_hz" in arrays:
-        rate, first = float(arrays["sample_rate_hz"]), 0.0
-    else:
-        raise _err(m.path, "sample_rate_hz", None, f"neither the map nor {path} gives it")
+    own = float(arrays["sample_rate_hz"]) if "sample_rate_hz" in arrays else None
+    rate, first = _timing(path, m, arrays, own)
     edges = {}
     for i, e in enumerate(m.encoders):
         if e.source not in arrays:

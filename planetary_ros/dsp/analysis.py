@@ -311,26 +311,40 @@ def analyse_window(
                 hz_per_unit=speed_hz,
             )[0]
     for member in members:
-        channel = f"{member}_acc_x"
         shaft = SHAFT_OF[member]
-        t_levels, r_levels = t_of[channel], rot_of[shaft]
-        for k, (stage, h, _) in enumerate(fam):
-            plus, minus = t_levels[2 * k], t_levels[2 * k + 1]
-            t_line = plus if plus.amplitude >= minus.amplitude else minus
-            result.entries.append(
-                Entry(
-                    stage=stage,
-                    harmonic=h,
-                    member=member,
-                    translational=_state("T", t_line),
-                    rotational=_state("R", r_levels[k]),
-                    translational_channel=channel,
-                    rotational_channel=f"{shaft}_encoder",
-                    translational_line=t_line,
-                    rotational_line=r_levels[k],
-                )
-            )
+        result.entries += _entries(
+            member, fam, t_of[f"{member}_acc_x"], rot_of[shaft], f"{shaft}_encoder"
+        )
     return result
+
+
+def _entries(
+    member: str,
+    fam: list[tuple[int, int, StageLines]],
+    t_levels: list[LineLevel],
+    r_levels: list[LineLevel],
+    rotational_channel: str,
+) -> list[Entry]:
+    """One member's entries: the stronger of each harmonic's two fixed-frame translational
+    lines (the analyser does not ask the law which side), and its rotational line."""
+    out = []
+    for k, (stage, h, _) in enumerate(fam):
+        plus, minus = t_levels[2 * k], t_levels[2 * k + 1]
+        t_line = plus if plus.amplitude >= minus.amplitude else minus
+        out.append(
+            Entry(
+                stage=stage,
+                harmonic=h,
+                member=member,
+                translational=_state("T", t_line),
+                rotational=_state("R", r_levels[k]),
+                translational_channel=f"{member}_acc_x",
+                rotational_channel=rotational_channel,
+                translational_line=t_line,
+                rotational_line=r_levels[k],
+            )
+        )
+    return out
 
 
 def _translation_only(
@@ -359,24 +373,11 @@ def _translation_only(
         th,
     )
     result = WindowResult(measured_input_hz=rig.input_hz)
+    unmeasured = [
+        LineLevel(h * st.mesh_hz, 0.0, 0.0, float("nan"), INDETERMINATE) for _, h, st in fam
+    ]
     for member, t_levels in zip(members, levels, strict=True):
-        for k, (stage, h, st) in enumerate(fam):
-            plus, minus = t_levels[2 * k], t_levels[2 * k + 1]
-            t_line = plus if plus.amplitude >= minus.amplitude else minus
-            unmeasured = LineLevel(h * st.mesh_hz, 0.0, 0.0, float("nan"), INDETERMINATE)
-            result.entries.append(
-                Entry(
-                    stage=stage,
-                    harmonic=h,
-                    member=member,
-                    translational=_state("T", t_line),
-                    rotational=_state("R", unmeasured),
-                    translational_channel=f"{member}_acc_x",
-                    rotational_channel="",
-                    translational_line=t_line,
-                    rotational_line=unmeasured,
-                )
-            )
+        result.entries += _entries(member, fam, t_levels, unmeasured, "")
     return result
 
 

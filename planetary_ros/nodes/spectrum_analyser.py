@@ -189,15 +189,7 @@ class SpectrumAnalyser(Node):
                 block.counter_clock_hz,
                 block.counter_epoch_ns,
                 block.window_end_ticks,
-                [
-                    (
-                        s.shaft,
-                        s.lines_per_revolution * s.edges_per_line,
-                        s.first_edge_index,
-                        s.edge_ticks,
-                    )
-                    for s in block.shafts
-                ],
+                block.shaft_edges(),
             )
         except Exception as exc:
             self._bad(f"encoder block {block.sequence}: {exc}")
