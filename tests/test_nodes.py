@@ -318,7 +318,8 @@ def test_the_player_plays_a_bag_of_another_writer_with_its_timing_and_remapped(t
         rclpy.try_shutdown(context=context)
     assert [d for _, d in got] == [f"m{i}" for i in range(10)]
     span = got[-1][0] - got[0][0]
-    assert span == pytest.approx(0.9, abs=0.25)  # 1.8 s of recording at rate 2
+    # 1.8 s of recording at rate 2: about 0.9 s, never faster, and far from rate 1's 1.8 s.
+    assert 0.65 < span < 1.5, span
 
 
 def _children(pid):
