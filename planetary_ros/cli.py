@@ -185,15 +185,16 @@ def _compare(args: argparse.Namespace) -> int:
             f"{r['disagreements']} disagreements with its law, {r['indeterminate']} indeterminate"
         )
     print(f"{'family':>6} {'l':>2} {'member':<6} {'A':>6} {'B':>6}  {'dT dB':>7} {'dR dB':>7}  law")
+
+    def db(x: float | None) -> str:
+        return f"{x:>7.1f}" if x is not None else "      -"
+
     for e in out["entries"]:
-        dt, dr = e["translational_db_difference"], e["rotational_db_difference"]
         law = "same" if e["predicted_equal"] else "differs"
         print(
             f"{e['stage']:>6} {e['harmonic']:>2} {e['member']:<6} "
             f"{e['a_translational']} {e['a_rotational']} {e['b_translational']} {e['b_rotational']}"
-            f"  {dt:>7.1f} {dr:>7.1f}  {law}"
-            if dt is not None and dr is not None
-            else f"{e['stage']:>6} {e['harmonic']:>2} {e['member']:<6} (no level)  {law}"
+            f"  {db(e['translational_db_difference'])} {db(e['rotational_db_difference'])}  {law}"
         )
     s = out["summary"]
     print(
@@ -369,18 +370,23 @@ def _analyse(args: argparse.Namespace) -> int:
         from planetary_ros.bag.plots import figures, write_figures
 
         figs = figures(analysis)
-        if args.plots:
-            for path in write_figures(figs, args.plots):
-                print(f"plot: {path}", file=sys.stderr)
-        if args.report:
-            print(f"report: {write_report(analysis, figs, args.bag, args.report)}", file=sys.stderr)
+        try:
+            if args.plots:
+                for path in write_figures(figs, args.plots):
+                    print(f"plot: {path}", file=sys.stderr)
+            if args.report:
+                report = write_report(analysis, figs, args.bag, args.report)
+                print(f"report: {report}", file=sys.stderr)
+        except OSError as exc:
+            raise InputError(f"{exc.filename}: cannot write ({exc.strerror})") from exc
     if args.json:
         print(json.dumps(analysis.to_json(), indent=2))
         return 0
     r = analysis.result
     print(
         f"{analysis.config_name}: {analysis.window_s:g} s window at "
-        f"{analysis.sample_rate_hz:g} Hz, input {r.measured_input_hz * 60:.1f} rpm (encoder)"
+        f"{analysis.sample_rate_hz:g} Hz, input {r.measured_input_hz * 60:.1f} rpm "
+        + ("(encoder)" if analysis.encoders else "(nominal: no encoder)")
     )
     print("stage  l  member  measured  predicted  agree  T amp [m/s^2]  T SNR  R SNR  channels")
     for e in r.entries:

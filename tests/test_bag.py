@@ -441,3 +441,31 @@ def test_recover_keeps_a_type_that_is_not_installed_here(tmp_path):
     reader = BagReader(fixed)
     assert reader.topics["/dyno"].msgtype == "rig_lab/msg/Dyno"
     assert [reader.decode(m).count for m in reader.messages()] == list(range(50))
+
+
+def test_a_corrupt_chunk_is_not_read_as_data(tmp_path):
+    """A file whose summary reads but one of whose chunks is corrupt: the reader stops at
+    that chunk with a warning (CRCs checked), never returns the altered bytes."""
+    from mcap.reader import make_reader
+
+    path = tmp_path / "c"
+    with BagWriter(path, chunk_size=8 * 1024) as bag:
+        bag.add_topic(SIGNALS, "planetary_rig_msgs/msg/SignalBlock")
+        for seq in range(BLOCKS):
+            bag.write(SIGNALS, signal_block(seq).to_cdr(), T0 + seq)
+    mcap = path / "c_0.mcap"
+    data = bytearray(mcap.read_bytes())
+    with mcap.open("rb") as f:
+        chunks = sorted(
+            make_reader(f).get_summary().chunk_indexes, key=lambda c: c.chunk_start_offset
+        )
+    bad = chunks[len(chunks) // 2]
+    middle = bad.chunk_start_offset + bad.chunk_length // 2
+    data[middle : middle + 8] = bytes(8 ^ b for b in data[middle : middle + 8])
+    mcap.write_bytes(bytes(data))
+    reader = BagReader(path)
+    got = [SignalBlockData.from_message(reader.decode(m)) for m in reader.messages()]
+    assert [b.sequence for b in got] == list(range(len(got))) and len(got) < BLOCKS
+    for b in got:
+        np.testing.assert_array_equal(b.data, signal_block(b.sequence).data)
+    assert any("corrupt data" in w for w in reader.warnings)

@@ -112,9 +112,9 @@ def test_multichannel_wav_float_and_16_bit_pcm(tmp_path, pcm):
     else:
         wavfile.write(wav, int(FS), data.astype(np.float32))
     m = _map(tmp_path, [0, 1])
-    if pcm:  # the map's scale carries the full scale: counts -> g -> m/s^2
+    if pcm:  # PCM reads as a fraction of full scale; the map's scale is the full scale
         for c in m.channels:
-            object.__setattr__(c, "scale", G * full_scale / 32767)
+            object.__setattr__(c, "scale", G * full_scale * 32767 / 32768)
     out = tmp_path / "bag"
     import_file(wav, CFG, m, out)
     _check(out)
@@ -268,3 +268,58 @@ def test_foreign_topics_of_a_rosbags_bag_imu_per_sample_and_multiarray_blocks(tm
     first = reader.decode(next(iter(reader.messages(["/rig/signals"]))))
     assert (first.header.stamp.sec, first.header.stamp.nanosec) == (t0 // 10**9, t0 % 10**9)
     _check(out)
+
+
+def test_times_printed_to_the_microsecond_are_uniform_and_a_gap_is_not(tmp_path):
+    t, x = _signals()
+    csv = tmp_path / "run.csv"
+    np.savetxt(csv, np.column_stack([t, x["sun1"], x["sun2"]]), delimiter=",",
+               header="time_s,a1,a2", comments="", fmt=["%.6f", "%.9g", "%.9g"])  # fmt: skip
+    import_file(csv, CFG, _map(tmp_path, ["a1", "a2"], time_column="time_s"), tmp_path / "b1")
+    gap = np.delete(np.column_stack([t, x["sun1"], x["sun2"]]), 1000, axis=0)
+    np.savetxt(csv, gap, delimiter=",", header="time_s,a1,a2", comments="", fmt="%.9g")
+    with pytest.raises(BagError, match="time_column"):
+        import_file(csv, CFG, _map(tmp_path, ["a1", "a2"], time_column="time_s"), tmp_path / "b2")
+
+
+def test_an_empty_cell_is_refused_with_its_place(tmp_path):
+    _, x = _signals()
+    csv = tmp_path / "run.csv"
+    rows = np.column_stack([x["sun1"], x["sun2"]]).astype(object)
+    rows[500, 1] = ""
+    with csv.open("w") as f:
+        f.write("a1,a2\n")
+        f.writelines(f"{a},{b}\n" for a, b in rows)
+    with pytest.raises(BagError, match=r"'a2' \(channel sun2_acc_x\): 1 empty .* sample 500"):
+        import_file(csv, CFG, _map(tmp_path, ["a1", "a2"], sample_rate_hz=FS), tmp_path / "b")
+
+
+def test_a_run_without_encoders_against_one_with_compares_translation_only(tmp_path):
+    from planetary_ros.bag.compare_bags import compare_bags
+    from planetary_ros.bag.plots import overlay_figure
+    from planetary_ros.bag.sim_bag import simulate_to_bag
+
+    sim = tmp_path / "sim"
+    simulate_to_bag(CFG, 2.2, sim)
+    reader = BagReader(sim)
+    blocks = [reader.decode(m) for m in reader.messages(["/rig/signals"])]
+    names = list(blocks[0].channel_names)
+    data = np.concatenate(
+        [np.asarray(b.data, np.float64).reshape(len(names), -1) for b in blocks], axis=1
+    )
+    npz = tmp_path / "acc.npz"
+    np.savez(npz, a1=data[names.index("sun1_acc_x")], a2=data[names.index("sun2_acc_x")])
+    m = _map(tmp_path, ["a1", "a2"], sample_rate_hz=FS)
+    object.__setattr__(m.channels[0], "scale", 1.0)
+    object.__setattr__(m.channels[1], "scale", 1.0)
+    import_file(npz, CFG, m, tmp_path / "acc")
+    cmp = compare_bags(sim, tmp_path / "acc")
+    # The same accelerometer signals: no class differs where both runs judged it (the
+    # rotation of the encoder-less run is indeterminate, not a difference).
+    assert cmp.classes_differ == 0
+    fig = overlay_figure(cmp.a, cmp.b, "sim", "acc")
+    titles = [p.title for p in fig.panels]
+    assert titles == [
+        "sun1: translation (sun1_acc_x)", "sun1: translation (sun1_acc_x)",
+        "sun2: translation (sun2_acc_x)", "sun2: translation (sun2_acc_x)",
+    ]  # fmt: skip

@@ -3,8 +3,9 @@
 #   planetary-rig import run.csv --config rig --map config/maps/example_daq.yaml --out BAG
 #
 # `source` is a CSV column name (header row), a WAV channel number (0-based) or an NPZ array
-# name. `scale` turns the raw values into the unit given (e.g. 9.80665 for g, or a WAV's
-# full scale: 1/32768 of a 16-bit PCM value times the sensor's range). The analyser needs
+# name. `scale` turns the raw values into the unit given (e.g. 9.80665 for g). A WAV's
+# integer PCM (8 to 32 bit) reads as a fraction of full scale, so its scale is the sensor's
+# full-scale value in the unit (e.g. 4 g full scale: 39.2266 for m/s^2). The analyser needs
 # sun1_acc_x and sun2_acc_x (housing accelerometers in the fixed frame, m/s^2); encoder
 # edges (NPZ only) add order tracking and the rotational judgement.
 sample_rate_hz: 25600.0        # CSV without a time column, NPZ without a sample_rate_hz array
@@ -28,5 +29,6 @@ channels:
 #       - {field: linear_acceleration.x, name: sun1_acc_x, unit: m/s^2, quantity: acceleration}
 #   - topic: /daq/block                    # std_msgs/msg/Float64MultiArray blocks
 #     sample_rate_hz: 25600.0
+#     rows_total: 4                        # channels a block holds, if layout.dim is empty
 #     rows:
 #       - {row: 0, name: sun2_acc_x, unit: m/s^2, quantity: acceleration}

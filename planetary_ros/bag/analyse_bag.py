@@ -107,8 +107,9 @@ def bag_rig(
 
         cfg = load_config(config)
         return rig_from_config(cfg.name, cfg.to_yaml(), config)
-    if RIG_INFO in by_type:
-        return rig_from_info(reader.decode(next(iter(reader.messages(by_type[RIG_INFO][:1])))))
+    info = next(iter(reader.messages(by_type.get(RIG_INFO, [])[:1])), None)
+    if info is not None:  # (a rig info topic whose message sits in a corrupt chunk: none)
+        return rig_from_info(reader.decode(info))
     if reader.config is not None:
         return rig_from_config(*reader.config, str(reader.path))
     raise BagError(f"{reader.path}: no rig info topic and no config record: give --config CONFIG")
@@ -151,7 +152,8 @@ def analyse_bag(
         if collected >= window_s * block.sample_rate_hz:
             break
     if not signal_blocks:
-        raise BagError(f"{reader.path}: no signal blocks")
+        why = f" ({reader.warnings[-1]})" if reader.warnings else ""
+        raise BagError(f"{reader.path}: no signal blocks{why}")
     fs = signal_blocks[0].sample_rate_hz
     n_window = round(window_s * fs)
     data = np.concatenate([b.data for b in signal_blocks], axis=1)[:, :n_window]

@@ -43,10 +43,13 @@ class PairedEntry:
 
     @property
     def classes_equal(self) -> bool:
-        return (self.a.translational, self.a.rotational) == (
-            self.b.translational,
-            self.b.rotational,
+        """No class differs where both runs determined it (an indeterminate class, e.g. the
+        rotation of a run without encoders, is not a difference)."""
+        pairs = (
+            (self.a.translational, self.b.translational),
+            (self.a.rotational, self.b.rotational),
         )
+        return all(x == y for x, y in pairs if _determinate(x) and _determinate(y))
 
     @property
     def predicted_equal(self) -> bool:

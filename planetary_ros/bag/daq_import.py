@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import datetime as dt
 import math
+import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -128,8 +129,12 @@ def load_map(path: str | Path) -> ImportMap:
             source = f"{t.topic}:{c.field}" if c.field else f"{t.topic}:row{c.row}"
             channels.append(ChannelMap(source, c.name, c.unit, c.quantity, c.scale))
     entries = raw.get("channels", [] if topics else None)
-    if not topics and (not isinstance(entries, list) or not entries):
+    if not isinstance(entries, list) or (not topics and not entries):
         raise _err(p, "channels", entries, "expected a non-empty list")
+    if topics and entries:
+        raise _err(p, "channels", "...", "a map has channels (a file) or topics (a bag), not both")
+    if not isinstance(raw.get("encoders") or [], list):
+        raise _err(p, "encoders", raw.get("encoders"), "expected a list")
     for i, c in enumerate(entries):
         key = f"channels[{i}]"
         if not isinstance(c, dict):
@@ -207,23 +212,40 @@ def _load_topics(p: str, entries: Any) -> tuple[TopicMap, ...]:
                 raise _err(
                     p, f"{ck}.quantity", quantity, f"expected one of {', '.join(QUANTITIES)}"
                 )
+            try:
+                scale = float(c.get("scale", 1.0))
+                row = -1 if per_sample else int(c["row"])
+            except (TypeError, ValueError) as exc:
+                raise _err(p, ck, c, f"scale must be a number, row an integer ({exc})") from exc
+            if not per_sample and row < 0:
+                raise _err(p, f"{ck}.row", row, "must be >= 0")
+            if not (math.isfinite(scale) and scale != 0):
+                raise _err(p, f"{ck}.scale", scale, "must be a finite non-zero number")
             chans.append(
                 FieldChannel(
                     str(c["name"]),
                     str(c["unit"]),
                     quantity,
-                    float(c.get("scale", 1.0)),
+                    scale,
                     field=str(c["field"]) if per_sample else "",
-                    row=-1 if per_sample else int(c["row"]),
+                    row=row,
                 )
             )
+        rows_total = t.get("rows_total")
+        if rows_total is not None and not (isinstance(rows_total, int) and rows_total >= 1):
+            raise _err(p, f"{key}.rows_total", rows_total, "must be a positive integer")
         rate = t.get("sample_rate_hz")
+        if rate is not None and not (
+            isinstance(rate, (int, float)) and math.isfinite(rate) and rate > 0
+        ):
+            raise _err(p, f"{key}.sample_rate_hz", rate, "must be a positive number [Hz]")
         out.append(
             TopicMap(
                 str(t["topic"]),
                 tuple(chans),
                 str(t.get("array_field", "data")),
                 float(rate) if rate is not None else None,
+                rows_total,
             )
         )
     return tuple(out)
@@ -247,7 +269,9 @@ def _rate_from_times(path: str, key: str, t: np.ndarray) -> float:
     # The span over the count: printed times carry rounding (a CSV's 9 digits are 1e-8 s
     # at 5 s, 3e-4 of a 25.6 kHz step), which one interval would pass on to the rate.
     rate = (t.size - 1) / float(t[-1] - t[0])
-    if np.max(np.abs(d * rate - 1.0)) > 0.01:
+    # Each sample within half a step of its place on the uniform grid (printed times carry
+    # rounding, e.g. microseconds at 25.6 kHz: 3 % of a step; a gap or a jump is a step).
+    if np.max(np.abs((t - t[0]) * rate - np.arange(t.size))) > 0.5:
         raise _err(path, key, f"{d.min():g}..{d.max():g} s", "samples are not uniformly spaced")
     return rate
 
@@ -260,11 +284,13 @@ def _timing(
     if m.time_column is not None:
         if m.time_column not in columns:
             raise _err(m.path, "time_column", m.time_column, f"not in {path}")
-        t = columns[m.time_column]
+        t = np.asarray(columns[m.time_column], dtype=np.float64).reshape(-1)
         return _rate_from_times(m.path, "time_column", t), float(t[0])
     rate = m.sample_rate_hz if m.sample_rate_hz is not None else own_rate_hz
     if rate is None:
         raise _err(m.path, "sample_rate_hz", None, f"neither the map nor {path} gives it")
+    if not (math.isfinite(rate) and rate > 0):
+        raise BagError(f"{path}: sample_rate_hz {rate}: must be a positive number [Hz]")
     return rate, 0.0
 
 
@@ -273,7 +299,16 @@ def _pick(path: str, m: ImportMap, columns: dict[Any, np.ndarray]) -> np.ndarray
     for i, c in enumerate(m.channels):
         if c.source not in columns:
             raise _err(m.path, f"channels[{i}].source", c.source, f"not in {path}")
-        rows.append(np.asarray(columns[c.source], dtype=np.float64) * c.scale)
+        row = np.asarray(columns[c.source], dtype=np.float64).reshape(-1) * c.scale
+        bad = np.flatnonzero(~np.isfinite(row))
+        if bad.size:
+            raise BagError(
+                f"{path}: {c.source!r} (channel {c.name}): {bad.size} empty or non-numeric "
+                f"values, the first at sample {bad[0]}"
+            )
+        if rows and row.size != rows[0].size:
+            raise BagError(f"{path}: {c.source!r} has {row.size} samples, the first {rows[0].size}")
+        rows.append(row)
     return np.stack(rows)
 
 
@@ -298,6 +333,13 @@ def read_wav(path: Path, m: ImportMap) -> Samples:
         rate, data = wavfile.read(path)
     except (OSError, ValueError) as exc:
         raise BagError(f"{path}: not a readable WAV file ({exc})") from exc
+    # Integer PCM as a fraction of full scale (+-1), whatever its width: the map's scale is
+    # then the sensor's full scale in its unit. (scipy returns 24-bit PCM left-justified in
+    # int32 and 8-bit unsigned.)
+    if data.dtype == np.uint8:
+        data = (data.astype(np.float64) - 128.0) / 128.0
+    elif np.issubdtype(data.dtype, np.integer):
+        data = data.astype(np.float64) / float(-np.iinfo(data.dtype).min)
     data = data.reshape(data.shape[0], -1).T  # channels x samples
     columns = {i: data[i] for i in range(data.shape[0])}
     if m.sample_rate_hz is not None and abs(m.sample_rate_hz - rate) > 1e-9 * rate:
@@ -310,7 +352,7 @@ def read_wav(path: Path, m: ImportMap) -> Samples:
 def read_npz(path: Path, m: ImportMap) -> Samples:
     try:
         arrays = dict(np.load(path, allow_pickle=False))
-    except (OSError, ValueError) as exc:
+    except (OSError, ValueError, zipfile.BadZipFile, EOFError) as exc:
         raise BagError(f"{path}: not a readable .npz file ({exc})") from exc
     own = float(arrays["sample_rate_hz"]) if "sample_rate_hz" in arrays else None
     rate, first = _timing(path, m, arrays, own)

@@ -14,8 +14,9 @@ Two shapes of topic:
   MultiArray when it says so, else as many rows as the map lists); the block's first
   sample at its header stamp or log time, spaced by the map's ``sample_rate_hz``.
 
-Topics of one file are taken as sampled by one DAQ clock: each is read from its first
-sample, all are cut to the shortest, and time 0 is the earliest first sample.
+Topics of one file are taken as sampled by one DAQ clock: they start together at the
+latest first sample (earlier topics drop what precedes it) and are cut to the shortest.
+A per-sample topic with a lost message is refused (its stamps leave the uniform grid).
 """
 
 from __future__ import annotations
@@ -52,6 +53,7 @@ class TopicMap:
     channels: tuple[FieldChannel, ...]
     array_field: str = "data"
     sample_rate_hz: float | None = None
+    rows_total: int | None = None  # channels a block holds, where its layout does not say
 
     @property
     def blocks(self) -> bool:
@@ -77,7 +79,12 @@ def _rows(msg: Any, t: TopicMap, map_path: str) -> np.ndarray:
     dims = getattr(getattr(msg, "layout", None), "dim", None)
     if dims is not None and len(dims) >= 2 and int(dims[0].size) * int(dims[1].size) == data.size:
         return data.reshape(int(dims[0].size), int(dims[1].size))
-    n_rows = max(c.row for c in t.channels) + 1
+    if t.rows_total is None:
+        raise BagError(
+            f"{map_path}: topics {t.topic}: no layout.dim in its messages: give rows_total "
+            "(the channels a block holds)"
+        )
+    n_rows = t.rows_total
     if data.size % n_rows:
         raise BagError(
             f"{map_path}: topics {t.topic}: {data.size} values do not split into {n_rows} rows"
@@ -136,12 +143,27 @@ def read_topics(bag_path: Path, topics: tuple[TopicMap, ...], map_path: str):
                 rate = t.sample_rate_hz
             if not math.isfinite(rate):
                 raise BagError(f"{map_path}: topics[{i}]: stamps do not advance")
+            # One message a sample: every stamp within half a step of the uniform grid (a
+            # lost message is a gap, not a sample to splice over).
+            k = (np.asarray(stamps) - stamps[0]) / _NS * rate
+            worst = int(np.argmax(np.abs(k - np.arange(k.size))))
+            if abs(k[worst] - worst) > 0.5:
+                raise BagError(
+                    f"{map_path}: topics[{i}] {t.topic}: message {worst} is "
+                    f"{k[worst] - worst:+.1f} samples off a uniform {rate:.6g} Hz (lost messages?)"
+                )
             rows = [np.asarray(col) * c.scale for col, c in zip(columns, t.channels, strict=True)]
         per_topic.append((rate, stamps[0], rows))
     rates = [r for r, _, _ in per_topic]
     if max(rates) - min(rates) > 1e-3 * max(rates):
         listed = ", ".join(f"{r:.6g}" for r in rates)
         raise BagError(f"{map_path}: topics sample at different rates ({listed} Hz)")
-    n = min(row.size for _, _, rows in per_topic for row in rows)
-    data = np.stack([row[:n] for _, _, rows in per_topic for row in rows])
-    return float(np.mean(rates)), min(s for _, s, _ in per_topic), data
+    # A common start: the latest first sample; earlier topics drop what precedes it.
+    rate = float(np.mean(rates))
+    start = max(s for _, s, _ in per_topic)
+    cut = []
+    for _, first, rows in per_topic:
+        skip = round((start - first) / _NS * rate)
+        cut += [row[skip:] for row in rows]
+    n = min(row.size for row in cut)
+    return rate, start, np.stack([row[:n] for row in cut])

@@ -50,6 +50,12 @@ class Panel:
     markers: list[Marker] = field(default_factory=list)
 
 
+def _agrees(measured: str, predicted: str) -> bool:
+    """A marker's colour: this channel's class against its own prediction (not the
+    entry's, which a disagreement on the other channel would turn red)."""
+    return measured.endswith("?") or not predicted or measured == predicted
+
+
 def spectrum_panels(analysis: BagAnalysis) -> list[Panel]:
     """The translational and rotational spectra of every judged member, with markers."""
     panels = []
@@ -82,7 +88,7 @@ def spectrum_panels(analysis: BagAnalysis) -> list[Panel]:
                         e.translational,
                         e.stage,
                         e.harmonic,
-                        e.agree,
+                        _agrees(e.translational, e.predicted_translational),
                     )
                     for e in mine
                 ],
@@ -102,7 +108,7 @@ def spectrum_panels(analysis: BagAnalysis) -> list[Panel]:
                             e.rotational,
                             e.stage,
                             e.harmonic,
-                            e.agree,
+                            _agrees(e.rotational, e.predicted_rotational),
                         )
                         for e in mine
                     ],
@@ -168,8 +174,8 @@ class Figure:
 
 
 def figures(analysis: BagAnalysis) -> list[Figure]:
-    """The run's figures: spectra (markers: measured class, stage/harmonic; green agrees
-    with the law, red does not) and time views."""
+    """The run's figures: spectra (markers: measured class, stage/harmonic; green where
+    that channel's class agrees with the law, red where not) and time views."""
     head = f"{analysis.config_name}: {analysis.window_s:g} s window"
     spectra = spectrum_panels(analysis)
     times = time_panels(analysis)
@@ -180,11 +186,14 @@ def figures(analysis: BagAnalysis) -> list[Figure]:
 
 
 def overlay_figure(a: BagAnalysis, b: BagAnalysis, label_a: str, label_b: str) -> Figure:
-    """Translational spectra of two runs over each other, per judged member."""
-    pa, pb = spectrum_panels(a), spectrum_panels(b)
-    fig, axes = plt.subplots(len(pa), 1, figsize=(10, 2.6 * len(pa)), squeeze=False)
+    """Translational spectra of two runs over each other, per member both judged (panels
+    paired by member, never by position: a run without encoders has no rotation panels)."""
+    pa = {p.title.split(":")[0]: p for p in spectrum_panels(a) if "translation" in p.title}
+    pb = {p.title.split(":")[0]: p for p in spectrum_panels(b) if "translation" in p.title}
+    pairs = [(pa[m], pb[m]) for m in pa if m in pb]
+    fig, axes = plt.subplots(len(pairs), 1, figsize=(10, 2.6 * len(pairs)), squeeze=False)
     panels = []
-    for ax, x, y in zip(axes[:, 0], pa, pb, strict=False):
+    for ax, (x, y) in zip(axes[:, 0], pairs, strict=True):
         ax.plot(x.x, x.y, lw=0.6, label=label_a)
         ax.plot(y.x, y.y, lw=0.6, label=label_b, alpha=0.8)
         ax.set_yscale("log")

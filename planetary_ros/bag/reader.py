@@ -256,9 +256,24 @@ class BagReader:
                 continue
             if f.healthy:
                 with f.path.open("rb") as stream:
-                    for _, ch, msg in make_reader(stream).iter_messages(
+                    # CRCs checked: a corrupt chunk in a file whose summary reads must not
+                    # pass as data. Reading stops at it, with a warning.
+                    it = make_reader(stream, validate_crcs=True).iter_messages(
                         topics=list(set(names.values()))
-                    ):
+                    )
+                    count = 0
+                    while True:
+                        try:
+                            _, ch, msg = next(it)
+                        except StopIteration:
+                            break
+                        except _DAMAGE as exc:
+                            self.warnings.append(
+                                f"{f.path}: corrupt data after {count} messages ({exc}); "
+                                "the rest of the file is not read"
+                            )
+                            break
+                        count += 1
                         yield self._raw(names[ch.id], msg)
             else:
                 for record, _ in self._stream_records(f):

@@ -83,6 +83,9 @@ class Entry:
     agree: bool = False
 
     def to_dict(self) -> dict[str, object]:
+        def num(x: float) -> float | None:  # JSON has no NaN: an unmeasured value is null
+            return None if x != x else x
+
         return {
             "stage": self.stage,
             "harmonic": self.harmonic,
@@ -94,12 +97,12 @@ class Entry:
             "agree": self.agree,
             "translational_channel": self.translational_channel,
             "rotational_channel": self.rotational_channel,
-            "translational_frequency_hz": self.translational_line.frequency_hz,
-            "translational_amplitude": self.translational_line.amplitude,
-            "translational_snr_db": self.translational_line.snr_db,
-            "rotational_frequency_hz": self.rotational_line.frequency_hz,
-            "rotational_amplitude": self.rotational_line.amplitude,
-            "rotational_snr_db": self.rotational_line.snr_db,
+            "translational_frequency_hz": num(self.translational_line.frequency_hz),
+            "translational_amplitude": num(self.translational_line.amplitude),
+            "translational_snr_db": num(self.translational_line.snr_db),
+            "rotational_frequency_hz": num(self.rotational_line.frequency_hz),
+            "rotational_amplitude": num(self.rotational_line.amplitude),
+            "rotational_snr_db": num(self.rotational_line.snr_db),
         }
 
 
