@@ -472,7 +472,7 @@ def build_parser() -> argparse.ArgumentParser:
         type=int,
         default=0,
         metavar="N",
-        help="hold playback until every topic has N subscribers (at most 15 s)",
+        help="hold playback until every topic has N subscribers (at most 30 s)",
     )
     p.set_defaults(func=_play)
 

@@ -56,6 +56,23 @@ def _agrees(measured: str, predicted: str) -> bool:
     return measured.endswith("?") or not predicted or measured == predicted
 
 
+def _markers(entries: list, side: str) -> list[Marker]:
+    """A marker per entry at its ``side`` ("translational" or "rotational") line."""
+    out = []
+    for e in entries:
+        measured = getattr(e, side)
+        out.append(
+            Marker(
+                getattr(e, f"{side}_line").frequency_hz,
+                measured,
+                e.stage,
+                e.harmonic,
+                _agrees(measured, getattr(e, f"predicted_{side}")),
+            )
+        )
+    return out
+
+
 def spectrum_panels(analysis: BagAnalysis) -> list[Panel]:
     """The translational and rotational spectra of every judged member, with markers."""
     panels = []
@@ -82,16 +99,7 @@ def spectrum_panels(analysis: BagAnalysis) -> list[Panel]:
                 spec.frequency_hz[keep],
                 spec.amplitude[keep],
                 "m/s^2",
-                [
-                    Marker(
-                        e.translational_line.frequency_hz,
-                        e.translational,
-                        e.stage,
-                        e.harmonic,
-                        _agrees(e.translational, e.predicted_translational),
-                    )
-                    for e in mine
-                ],
+                _markers(mine, "translational"),
             )
         )
         if torsion is not None:
@@ -102,16 +110,7 @@ def spectrum_panels(analysis: BagAnalysis) -> list[Panel]:
                     torsion.frequency_hz[keep],
                     torsion.amplitude[keep],
                     "rad/s^2",
-                    [
-                        Marker(
-                            e.rotational_line.frequency_hz,
-                            e.rotational,
-                            e.stage,
-                            e.harmonic,
-                            _agrees(e.rotational, e.predicted_rotational),
-                        )
-                        for e in mine
-                    ],
+                    _markers(mine, "rotational"),
                 )
             )
     return panels

@@ -10,7 +10,7 @@ Parameters (``config/ros/bag_player.yaml``): bag (required), rate, loop, publish
 (/clock follows the recorded time), start_offset_s (skip the first seconds; messages of
 transient-local topics before it, the rig info, are still sent at once), topics (only
 these; default all), remap (``from:=to`` entries), wait_for_subscribers (hold playback
-until every topic has that many subscribers, at most 15 s).
+until every topic has that many subscribers, at most 30 s).
 """
 
 from __future__ import annotations
@@ -19,13 +19,12 @@ import time
 from collections.abc import Iterator
 
 import rclpy
-from rclpy.duration import Duration
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
 from planetary_ros.bag.reader import BagReader, RawMessage
 from planetary_ros.errors import InputError
-from planetary_ros.nodes.common import Stop, param, run_node
+from planetary_ros.nodes.common import Stop, SubscriberGate, param, run_node, stop_when_acked
 from planetary_ros.nodes.graph_types import message_class
 from planetary_ros.nodes.qos import RELIABLE, to_rclpy
 
@@ -59,8 +58,7 @@ class BagPlayer(Node):
         self.offset_ns = round(float(param(self, "start_offset_s", 0.0)) * _NS)
         only = [t for t in param(self, "topics", [""]) if t]
         remap = parse_remaps([r for r in param(self, "remap", [""]) if r])
-        self.wait_for = int(param(self, "wait_for_subscribers", 0))
-        self._wait_start = time.monotonic()
+        wait_for = int(param(self, "wait_for_subscribers", 0))
         if not path:
             raise InputError("parameter bag: the bag to play is required")
         if not self.rate > 0:
@@ -88,6 +86,7 @@ class BagPlayer(Node):
         if not self._pubs:
             raise InputError(f"{path}: no topic to play")
         self._clock_pub = self.create_publisher(Clock, "/clock", RELIABLE) if clock else None
+        self._gate = SubscriberGate(self, list(self._pubs.values()), wait_for)
         self.published = 0
         self.loops = 0
         self._done_at: int | None = None
@@ -101,23 +100,11 @@ class BagPlayer(Node):
         self._wall0 = time.monotonic_ns()
         self._played_this_pass = False
 
-    def _ready(self) -> bool:
-        """Whether playback may start: every topic has ``wait_for_subscribers`` (at most
-        15 s), so a fresh analyser sees the bag from its first block."""
-        if self.wait_for <= 0:
-            return True
-        if (
-            all(p.get_subscription_count() >= self.wait_for for p in self._pubs.values())
-            or time.monotonic() - self._wait_start > 15.0
-        ):
-            self.wait_for = 0
-            self._wall0 = time.monotonic_ns()
-            return True
-        return False
-
     def _tick(self) -> None:
-        if not self._ready():
-            return
+        if self._gate.waiting:
+            if not self._gate.ready():
+                return
+            self._wall0 = time.monotonic_ns()  # playback's clock starts now
         now = time.monotonic_ns()
         while self._next is not None:
             m = self._next
@@ -149,10 +136,7 @@ class BagPlayer(Node):
         elif self._done_at is None:
             self.get_logger().info(f"played {self.published} messages")
             self._done_at = now
-            # Every subscriber has acknowledged the last messages (or 5 s passed): stop.
-            for pub in self._pubs.values():
-                pub.wait_for_all_acked(Duration(seconds=5))
-            self.stop()
+            stop_when_acked(list(self._pubs.values()), self.stop)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -13,7 +13,7 @@ is skipped) and diagnostics say how far behind it is.
 Parameters (defaults in ``config/ros/rig_simulator.yaml``): config, sample_rate_hz,
 block_duration_s, real_time, publish_clock, measured_like, seed, duration_s (0: until
 stopped), harmonics (the analysed ones: the sample rate must cover them),
-wait_for_subscribers (hold the stream until that many subscribers matched, at most 15 s:
+wait_for_subscribers (hold the stream until that many subscribers matched, at most 30 s:
 the graph's recorder and analyser see block 0), reference_channels (false: only the
 DAQ's accelerometers and torques, not the model's own member motions).
 """
@@ -26,7 +26,6 @@ import time
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from planetary_rig_msgs.msg import EncoderBlock, RigInfo, SignalBlock
-from rclpy.duration import Duration
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
@@ -38,12 +37,10 @@ from planetary_ros.gears.config import load_config
 from planetary_ros.gears.kinematics import highest_analysed_line_hz, kinematics
 from planetary_ros.gears.sensors import SensorConfig
 from planetary_ros.gears.simulator import Simulator
-from planetary_ros.nodes.common import Stop, param, run_node
+from planetary_ros.nodes.common import Stop, SubscriberGate, param, run_node, stop_when_acked
 from planetary_ros.nodes.qos import LATCHED, RECORDER, RELIABLE
 
 NAME = "rig_simulator"
-#: Longest wait for ``wait_for_subscribers`` before streaming anyway [s].
-WAIT_LIMIT_S = 30.0
 _NS = 1_000_000_000
 
 
@@ -62,7 +59,7 @@ class RigSimulator(Node):
         seed = int(param(self, "seed", 0))
         self.duration_s = float(param(self, "duration_s", 0.0))
         harmonics = int(param(self, "harmonics", 5))
-        self.wait_for = int(param(self, "wait_for_subscribers", 0))
+        wait_for = int(param(self, "wait_for_subscribers", 0))
         reference = bool(param(self, "reference_channels", True))
         cfg = load_config(config)
         if self.duration_s < 0:
@@ -92,6 +89,7 @@ class RigSimulator(Node):
         self._signals = self.create_publisher(SignalBlock, "signals", RECORDER)
         self._encoders = self.create_publisher(EncoderBlock, "encoders", RECORDER)
         self._info = self.create_publisher(RigInfo, "rig_info", LATCHED)
+        self._gate = SubscriberGate(self, [self._signals, self._encoders], wait_for)
         self._diag = self.create_publisher(DiagnosticArray, "/diagnostics", RELIABLE)
         self._clock_pub = (
             self.create_publisher(Clock, "/clock", RELIABLE) if self.publish_clock else None
@@ -122,33 +120,13 @@ class RigSimulator(Node):
         if not self.publish_clock:
             self.t0_ns = time.time_ns()
 
-    def _ready(self) -> bool:
-        """Whether the stream may start: ``wait_for_subscribers`` matched (at most 15 s)."""
-        if self.wait_for <= 0:
-            return True
-        matched = (
-            self._signals.get_subscription_count() >= self.wait_for
-            and self._encoders.get_subscription_count() >= self.wait_for
-        )
-        if matched or time.monotonic() - self._start > WAIT_LIMIT_S:
-            if not matched:
-                self.get_logger().warning(
-                    f"streaming without {self.wait_for} subscribers: none matched within "
-                    f"{WAIT_LIMIT_S:g} s"
-                )
-            self.wait_for = 0
-            self._begin_stream()
-            return True
-        return False
-
     def _tick(self) -> None:
-        if not self._ready():
-            return
+        if self._gate.waiting:
+            if not self._gate.ready():
+                return
+            self._begin_stream()
         if self._finished_at is not None:
-            # Every subscriber has acknowledged the last blocks (or 5 s passed): stop.
-            for pub in (self._signals, self._encoders):
-                pub.wait_for_all_acked(Duration(seconds=5))
-            self.stop()
+            stop_when_acked([self._signals, self._encoders], self.stop)
             return
         elapsed = time.monotonic() - self._start
         due = int(elapsed / self.block_s) if self.real_time else self.published + 1
@@ -210,7 +188,7 @@ class RigSimulator(Node):
                 f"cannot keep up: {self.lag_s:.2f} s behind real time"
                 if behind
                 else "waiting for subscribers"
-                if self.wait_for > 0
+                if self._gate.waiting
                 else "streaming"
             ),
             hardware_id=self.sim.cfg.name,
