@@ -62,10 +62,10 @@ def test_order_tracking_refuses_a_standstill_and_edges_that_miss_the_signal():
         order_track(x, 0.0, 100.0, 0, np.arange(1, 400) * 100_000, CLOCK, EDGES)
 
 
-def test_the_shared_bspline_weights_equal_ndimage_map_coordinates():
+def test_the_shared_bspline_weights_and_the_compiled_evaluation_equal_ndimage():
     from scipy import ndimage
 
-    from planetary_ros.dsp.order_tracking import bspline_matrix
+    from planetary_ros.dsp.order_tracking import _bspline_resample, bspline_matrix
 
     rng = np.random.default_rng(3)
     x = rng.standard_normal((3, 500))
@@ -73,6 +73,23 @@ def test_the_shared_bspline_weights_equal_ndimage_map_coordinates():
     pos[:2] = [0.0, 499.0]  # both ends: the mirror boundary
     coef = ndimage.spline_filter1d(x, order=3, axis=-1, mode="mirror")
     ours = (bspline_matrix(pos, 500) @ coef.T).T
+    compiled = _bspline_resample(x, pos)  # its own prefilter, then the evaluation
     for c in range(3):
         ref = ndimage.map_coordinates(coef[c], pos[None], order=3, mode="mirror", prefilter=False)
         np.testing.assert_allclose(ours[c], ref, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(compiled[c], ref, rtol=0, atol=1e-12)
+    # The prefilter alone against ndimage's, short signals included (the mirror start).
+    for n in (4, 5, 9, 40, 3000):
+        y = rng.standard_normal((2, n))
+        want = ndimage.spline_filter1d(y, order=3, axis=-1, mode="mirror")
+        got = _bspline_resample(y, np.arange(n, dtype=np.float64))
+        # At the knots the spline is the signal, and its coefficients give it back:
+        np.testing.assert_allclose(got, y, rtol=0, atol=1e-12)
+        mid = np.arange(n - 1) + 0.5
+        ref = np.stack(
+            [
+                ndimage.map_coordinates(want[c], mid[None], order=3, mode="mirror", prefilter=False)
+                for c in range(2)
+            ]
+        )
+        np.testing.assert_allclose(_bspline_resample(y, mid), ref, rtol=0, atol=1e-12)

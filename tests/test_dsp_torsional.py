@@ -84,3 +84,42 @@ def test_bad_edges_are_named():
         torsional_vibration(0, np.array([1, 2]), CLOCK, EDGES, 25600.0)
     with pytest.raises(InputError, match="do not increase"):
         torsional_vibration(0, np.array([1, 3, 2, 4]), CLOCK, EDGES, 25600.0)
+
+
+def test_torsion_on_the_angle_grid_gives_the_amplitude_and_the_documented_floor():
+    """The order-tracked analysis reads torsion on the input's angle grid (one grid for the
+    accelerometers and the torsion): the same amplitude at the line's order, the same
+    quantisation floor as on the time grid."""
+    from planetary_ros.dsp.order_tracking import angle_grid
+    from planetary_ros.dsp.spectrum import amplitude_spectrum
+
+    spr = float(round(25600.0 / SPEED_HZ))
+    first, ticks = edges(1.0, vib_amp_rad=2e-5)
+    grid = angle_grid(first, ticks, CLOCK, EDGES, 0.001, 0.999, spr, fast_length=True)
+    assert grid.mean_speed_hz == pytest.approx(SPEED_HZ, rel=1e-6)
+    fit = tone_amplitudes(grid.torsion_rad(), spr, [666.35 / SPEED_HZ])
+    assert 20 * np.log10(fit.amplitude[0] / 2e-5) == pytest.approx(0.0, abs=0.05)
+    # The floor: angle-domain spectrum of quantisation alone, per order bin.
+    first, ticks = edges(1.0)
+    grid = angle_grid(first, ticks, CLOCK, EDGES, 0.001, 0.999, spr, fast_length=True)
+    spec = amplitude_spectrum(grid.torsion_rad(), spr)
+    orders = spec.frequency_hz
+    band = (orders > 200 / SPEED_HZ) & (orders < 10000 / SPEED_HZ)
+    measured_rms = np.sqrt(np.mean(spec.amplitude[band] ** 2))
+    predicted = quantisation_floor_rad(SPEED_HZ, CLOCK, grid.size)
+    assert measured_rms == pytest.approx(predicted, rel=0.25)
+
+
+def test_angle_grid_instants_are_the_edge_time_interpolation():
+    """Each grid point's instant, found by arithmetic on the edge number, is the linear
+    interpolation of edge time against edge angle (what np.interp gives)."""
+    from planetary_ros.dsp.order_tracking import angle_grid
+
+    first, ticks = edges(0.2, vib_amp_rad=1e-3)
+    grid = angle_grid(first, ticks, CLOCK, EDGES, 0.01, 0.19, 777.0)
+    rev = grid.start_revolution + np.arange(grid.size) / grid.samples_per_revolution
+    rev_edges = (first + np.arange(ticks.size)) / EDGES
+    want = np.interp(rev, rev_edges, ticks / CLOCK)
+    np.testing.assert_allclose(grid.time_s, want, rtol=0, atol=1e-12)
+    assert grid.time_s[0] >= 0.01 and grid.time_s[-1] <= 0.19 + 1e-12
+    assert 0.19 - grid.time_s[-1] < 1.5 / (777.0 * SPEED_HZ)  # the grid reaches the end

@@ -25,7 +25,7 @@ from planetary_ros.dsp.classify import (
     robust_floors,
 )
 from planetary_ros.dsp.harmonics import tone_amplitudes
-from planetary_ros.dsp.order_tracking import order_track
+from planetary_ros.dsp.order_tracking import angle_grid, resample
 from planetary_ros.dsp.spectrum import amplitude_spectrum
 from planetary_ros.dsp.torsional import TorsionalSignal, quantisation_floor_rad, torsional_vibration
 from planetary_ros.errors import InputError
@@ -176,36 +176,6 @@ def _state(prefix: str, line: LineLevel) -> str:
     return prefix + {EXCITED: "E", SUPPRESSED: "S"}.get(line.state, "?")
 
 
-class _OrderTracker:
-    """Resamples a window's channels to input-shaft angle at one grid density."""
-
-    def __init__(self, enc: Encoder, start_s: float, fs: float, nominal_hz: float) -> None:
-        self.enc = enc
-        self.fs = fs
-        self.start_s = start_s
-        self.samples_per_rev = float(round(fs / nominal_hz))
-
-    def _track(self, x: np.ndarray, start_s: float, fs: float) -> np.ndarray:
-        e = self.enc
-        return order_track(
-            x,
-            start_s,
-            fs,
-            e.first_edge_index,
-            e.ticks,
-            e.counter_clock_hz,
-            e.edges_per_revolution,
-            self.samples_per_rev,
-        ).data
-
-    def resample(self, x: np.ndarray) -> np.ndarray:
-        """Channels (rows of ``x``) on the angle grid, shape (channels, samples)."""
-        return self._track(x, self.start_s, self.fs)
-
-    def resample_torsion(self, sig: TorsionalSignal) -> np.ndarray:
-        return self._track(sig.angle_rad, sig.start_s, sig.sample_rate_hz)[0]
-
-
 def analyse_window(
     signals: dict[str, np.ndarray],
     sample_rate_hz: float,
@@ -240,85 +210,99 @@ def analyse_window(
         raise InputError("analysis: encoders but none on the 'input' shaft")
     if enc_in is None:
         return _translation_only(signals, sample_rate_hz, rig, members, harmonics, th)
-    # Torsion only of the shafts the judged members sit on (and the input, for the speed).
-    needed = {"input"} | {SHAFT_OF[m] for m in members if m in SHAFT_OF}
-    torsion = {
-        shaft: torsional_vibration(
-            e.first_edge_index, e.ticks, e.counter_clock_hz, e.edges_per_revolution, sample_rate_hz
-        )
-        for shaft, e in encoders.items()
-        if shaft in needed
-    }
-    speed_hz = torsion["input"].mean_speed_hz
-    scale = speed_hz / rig.input_hz
-    fam = [(i + 1, h, st) for i, st in enumerate(rig.stages) for h in range(1, harmonics + 1)]
-    result = WindowResult(measured_input_hz=speed_hz)
-    tracker = None
-    if signal_start_s is not None:
-        tracker = _OrderTracker(enc_in, signal_start_s, sample_rate_hz, rig.input_hz)
     for member in members:
         if f"{member}_acc_x" not in signals:
             raise InputError(f"analysis: no channel {member + '_acc_x'!r} for member {member}")
-        if SHAFT_OF.get(member) not in torsion:
+        if SHAFT_OF.get(member) not in encoders:
             raise InputError(
                 f"analysis: no encoder on the {SHAFT_OF.get(member)} shaft for member {member}"
             )
-    # Every accelerometer is read at the same lines: one batch (one fit, one spectrum).
-    accel = [f"{m}_acc_x" for m in members] + [c for c in level_channels if c in signals]
-    t_lines = []
+    fam = [(i + 1, h, st) for i, st in enumerate(rig.stages) for h in range(1, harmonics + 1)]
+    # Every line as an order of the input shaft (fixed ratios): the same numbers every
+    # window, whatever the speed.
+    t_orders = []
     for _, h, st in fam:
-        f = h * st.mesh_hz * scale
-        t_lines += [f + st.carrier_hz * scale, abs(f - st.carrier_hz * scale)]
+        f = h * st.mesh_hz
+        t_orders += [(f + st.carrier_hz) / rig.input_hz, abs(f - st.carrier_hz) / rig.input_hz]
+    r_orders = [h * st.mesh_hz / rig.input_hz for _, h, st in fam]
+    # Every accelerometer is read at the same lines: one batch (one fit, one spectrum).
+    accel = list(dict.fromkeys([f"{m}_acc_x" for m in members] + list(level_channels)))
+    accel = [c for c in accel if c in signals]
     x = np.stack([signals[c] for c in accel])
-    if tracker is None:
-        t_all = _judge(x, sample_rate_hz, t_lines, "acceleration", RESOLUTION["acceleration"], th)
+    shafts = sorted({SHAFT_OF[m] for m in members})
+    # Per shaft: vibration angle, its rate and line unit (Hz, or orders of the input when
+    # order-tracked), and its quantisation floor.
+    rotation: dict[str, tuple[np.ndarray, float, float, float]] = {}
+    if signal_start_s is not None:
+        # One angle grid of the input shaft serves the accelerometers and its torsion.
+        grid = angle_grid(
+            enc_in.first_edge_index,
+            enc_in.ticks,
+            enc_in.counter_clock_hz,
+            enc_in.edges_per_revolution,
+            signal_start_s,
+            signal_start_s + (x.shape[-1] - 1) / sample_rate_hz,
+            float(round(sample_rate_hz / rig.input_hz)),
+            fast_length=True,
+        )
+        speed_hz = grid.mean_speed_hz
+        x = resample(grid, x, signal_start_s, sample_rate_hz)
+        t_rate, t_unit_hz = grid.samples_per_revolution, speed_hz
+        floor = quantisation_floor_rad(speed_hz, enc_in.counter_clock_hz, grid.size)
+        rotation["input"] = (grid.torsion_rad(), t_rate, t_unit_hz, floor)
     else:
-        t_all = _judge(
-            tracker.resample(x),
-            tracker.samples_per_rev,
-            [f / speed_hz for f in t_lines],
-            "acceleration",
-            RESOLUTION["acceleration"],
-            th,
-            hz_per_unit=speed_hz,
-        )
+        speed_hz = _torsion(enc_in, sample_rate_hz).mean_speed_hz
+        t_rate, t_unit_hz = sample_rate_hz, 1.0
+    for shaft in shafts:
+        if shaft not in rotation:
+            e = encoders[shaft]
+            sig = _torsion(e, sample_rate_hz)
+            floor = quantisation_floor_rad(
+                sig.mean_speed_hz, e.counter_clock_hz, sig.angle_rad.size
+            )
+            rotation[shaft] = (sig.angle_rad, sig.sample_rate_hz, 1.0, floor)
+    result = WindowResult(measured_input_hz=speed_hz)
+
+    def lines(orders: list[float], unit_hz: float) -> list[float]:
+        return [o * speed_hz / unit_hz for o in orders]
+
+    t_all = _judge(
+        x,
+        t_rate,
+        lines(t_orders, t_unit_hz),
+        "acceleration",
+        RESOLUTION["acceleration"],
+        th,
+        hz_per_unit=t_unit_hz,
+    )
     t_of = dict(zip(accel, t_all, strict=True))
-    result.channel_levels = {c: t_of[c] for c in accel[len(members) :]}
+    judged = {f"{m}_acc_x" for m in members}
+    result.channel_levels = {c: t_of[c] for c in accel if c not in judged}
     rot_of: dict[str, list[LineLevel]] = {}
-    for shaft in sorted({SHAFT_OF[m] for m in members}):
-        sig = torsion[shaft]
-        e = encoders[shaft]
-        resolution = quantisation_floor_rad(
-            sig.mean_speed_hz, e.counter_clock_hz, sig.angle_rad.size
-        )
-        r_lines = [h * st.mesh_hz * scale for _, h, st in fam]
-        if tracker is None or shaft != "input":
-            rot_of[shaft] = _judge(
-                sig.angle_rad,
-                sig.sample_rate_hz,
-                r_lines,
-                "angular_acceleration",
-                resolution,
-                th,
-                differentiate=2,
-            )[0]
-        else:
-            rot_of[shaft] = _judge(
-                tracker.resample_torsion(sig),
-                tracker.samples_per_rev,
-                [f / speed_hz for f in r_lines],
-                "angular_acceleration",
-                resolution,
-                th,
-                differentiate=2,
-                hz_per_unit=speed_hz,
-            )[0]
+    for shaft in shafts:
+        angle, rate, unit_hz, floor = rotation[shaft]
+        rot_of[shaft] = _judge(
+            angle,
+            rate,
+            lines(r_orders, unit_hz),
+            "angular_acceleration",
+            floor,
+            th,
+            differentiate=2,
+            hz_per_unit=unit_hz,
+        )[0]
     for member in members:
         shaft = SHAFT_OF[member]
         result.entries += _entries(
             member, fam, t_of[f"{member}_acc_x"], rot_of[shaft], f"{shaft}_encoder"
         )
     return result
+
+
+def _torsion(e: Encoder, sample_rate_hz: float) -> TorsionalSignal:
+    return torsional_vibration(
+        e.first_edge_index, e.ticks, e.counter_clock_hz, e.edges_per_revolution, sample_rate_hz
+    )
 
 
 def _entries(

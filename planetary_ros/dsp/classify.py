@@ -67,26 +67,33 @@ def robust_floors(
 ) -> np.ndarray:
     """Median spectrum amplitude around each of ``frequencies_hz``, known lines and guards
     left out; shape (..., lines) for a spectrum of shape (..., bins): the bins each floor
-    reads are chosen once for every channel."""
+    reads are chosen once for every channel, and every line's median comes from one sort
+    (bins left out sort last as +inf; a line's median is the middle of its own count)."""
     amplitude = spectrum.amplitude
     step = spectrum.frequency_step_hz
+    nbins = amplitude.shape[-1]
     half = int(np.ceil(thresholds.floor_half_width_hz / step))
     guard = (thresholds.guard_bins + 0.5) * step
     known = np.asarray(known_hz, dtype=np.float64).reshape(-1)
     freqs = np.asarray(frequencies_hz, dtype=np.float64).reshape(-1)
-    out = np.empty((*amplitude.shape[:-1], freqs.size))
-    for i, frequency_hz in enumerate(freqs):
-        centre = round((frequency_hz - spectrum.frequency_start_hz) / step)
-        lo, hi = max(0, centre - half), min(amplitude.shape[-1], centre + half + 1)
-        bins = spectrum.frequency_start_hz + step * np.arange(lo, hi)
-        near = np.abs(bins - frequency_hz) <= thresholds.floor_half_width_hz
-        close = known[np.abs(known - frequency_hz) <= thresholds.floor_half_width_hz + guard]
-        for k in close:
-            near &= np.abs(bins - k) > guard
-        if not near.any():
-            out[..., i] = np.median(amplitude, axis=-1)
-        else:
-            out[..., i] = np.median(amplitude[..., lo:hi][..., near], axis=-1)
+    centre = np.round((freqs - spectrum.frequency_start_hz) / step).astype(np.int64)
+    index = centre[:, None] + np.arange(-half, half + 1)[None, :]  # (lines, 2 half + 1)
+    bins_hz = spectrum.frequency_start_hz + step * index
+    use = (index >= 0) & (index < nbins)
+    use &= np.abs(bins_hz - freqs[:, None]) <= thresholds.floor_half_width_hz
+    if known.size:
+        near_known = np.abs(bins_hz[..., None] - known[None, None, :]) <= guard
+        use &= ~near_known.any(axis=-1)
+    counts = use.sum(axis=-1)
+    values = np.where(use, amplitude[..., np.clip(index, 0, nbins - 1)], np.inf)
+    values.sort(axis=-1)
+    line = np.arange(freqs.size)
+    lower = values[..., line, np.maximum(counts - 1, 0) // 2]
+    upper = values[..., line, np.minimum(counts // 2, values.shape[-1] - 1)]
+    out = 0.5 * (lower + upper)
+    empty = counts == 0
+    if empty.any():  # nothing left near the line: the whole spectrum's median
+        out[..., empty] = np.median(amplitude, axis=-1)[..., None]
     return out
 
 

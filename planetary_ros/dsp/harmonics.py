@@ -59,17 +59,30 @@ def _hann_dtft(d: np.ndarray, n: int) -> np.ndarray:
 
 
 def _dtft(x: np.ndarray, w: np.ndarray, block: int = 256) -> np.ndarray:
-    """sum_k x_k exp(-i w k) at each w for each row of ``x`` (C, n), shape (m, C), with
-    k = block a + b split so that only m (n / block + block) exponentials are evaluated and
-    the rest is matrix products."""
+    """sum_k x_k exp(-i w k) at each w for each row of ``x`` (C, n), shape (m, C).
+
+    With k = block a + b, exp(-i w k) = exp(-i w block a) exp(-i w b): one real matrix
+    product of the cos and sin of w b with the signal cut into rows of ``block`` samples
+    (all channels at once), then a short sum over a with exp(-i w block a), so only
+    m (n / block + block) exponentials are evaluated. Real arithmetic throughout: a
+    complex product would first copy the signal to complex (2.7x slower)."""
     c, n = x.shape
-    rows = -(-n // block)
-    padded = np.zeros((c, rows * block))
-    padded[:, :n] = x
-    # inner[m, c, a] = sum_b exp(-i w_m b) x[c, block a + b]
-    inner = np.exp(-1j * np.outer(w, np.arange(block))) @ padded.reshape(c * rows, block).T
-    outer = np.exp(-1j * np.outer(w, block * np.arange(rows)))
-    return np.einsum("mca,ma->mc", inner.reshape(w.size, c, rows), outer)
+    m = w.size
+    rows = n // block
+    main = rows * block
+    phase = np.outer(w, np.arange(block))
+    basis = np.concatenate([np.cos(phase), np.sin(phase)])  # (2 m, block)
+    inner = (basis @ x[:, :main].reshape(c * rows, block).T).reshape(2 * m, c, rows)
+    cos_part, sin_part = inner[:m], inner[m:]
+    turn = w[:, None] * (block * np.arange(rows))[None, :]
+    oc, os_ = np.cos(turn), np.sin(turn)  # exp(-i w block a) = oc - i os_
+    # (cos_part - i sin_part)(oc - i os_), summed over a.
+    real = np.einsum("mca,ma->mc", cos_part, oc) - np.einsum("mca,ma->mc", sin_part, os_)
+    imag = -np.einsum("mca,ma->mc", cos_part, os_) - np.einsum("mca,ma->mc", sin_part, oc)
+    out = real + 1j * imag
+    if main < n:
+        out += np.exp(-1j * np.outer(w, np.arange(main, n))) @ x[:, main:].T
+    return out
 
 
 @functools.lru_cache(maxsize=8)
@@ -80,13 +93,13 @@ def _hann(n: int) -> np.ndarray:
     return w
 
 
-def _hann_normal_equations(x: np.ndarray, w: np.ndarray) -> np.ndarray:
-    """The Hann-weighted least-squares fit of cos/sin at ``w`` [rad/sample] plus a constant
-    to each row of ``x`` (C, n), coefficients (2 m + 1, C), by its normal equations: the
-    Gram matrix from the window's closed-form DTFT (no n x m design matrix, one for every
-    channel), the right side from one windowed DTFT per frequency. Same solution as the
-    weighted least squares, at a fraction of the cost."""
-    n = x.shape[-1]
+@functools.lru_cache(maxsize=16)
+def _hann_gram(w_bytes: bytes, n: int) -> np.ndarray:
+    """The Gram matrix of the Hann-weighted fit of cos/sin at the frequencies ``w_bytes``
+    (float64 rad/sample) plus a constant over ``n`` samples, from the window's closed-form
+    DTFT. Cached: a stream asks for the same lines over the same length every window (an
+    order-tracked window's lines are fixed orders)."""
+    w = np.frombuffer(w_bytes, dtype=np.float64)
     m = w.size
     dm = w[:, None] - w[None, :]
     dp = w[:, None] + w[None, :]
@@ -100,6 +113,18 @@ def _hann_normal_equations(x: np.ndarray, w: np.ndarray) -> np.ndarray:
     g[:m, 2 * m] = g[2 * m, :m] = w1.real
     g[m : 2 * m, 2 * m] = g[2 * m, m : 2 * m] = w1.imag
     g[2 * m, 2 * m] = _hann_dtft(np.zeros(1), n)[0].real
+    g.flags.writeable = False
+    return g
+
+
+def _hann_normal_equations(x: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """The Hann-weighted least-squares fit of cos/sin at ``w`` [rad/sample] plus a constant
+    to each row of ``x`` (C, n), coefficients (2 m + 1, C), by its normal equations: the
+    Gram matrix in closed form (:func:`_hann_gram`; no n x m design matrix, one for every
+    channel), the right side from one windowed DTFT per frequency. Same solution as the
+    weighted least squares, at a fraction of the cost."""
+    n = x.shape[-1]
+    g = _hann_gram(np.ascontiguousarray(w, dtype=np.float64).tobytes(), n)
     wx = x * _hann(n)
     spectrum = _dtft(wx, w)
     rhs = np.concatenate([spectrum.real, -spectrum.imag, wx.sum(axis=-1)[None, :]])
