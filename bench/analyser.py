@@ -4,7 +4,9 @@ Signals: 60 s of the simulated rig (8 accelerometer channels: 2 seats x x/y for 
 sun 2 and the output carrier, plus both torques: the 8 of the rig's DAQ) at 25.6 kHz,
 and the input encoder. Offline: 2 s windows back to back over the 60 s, every channel's
 harmonic lines judged (tone fit, spectrum, floors, decisions) plus the encoder torsion.
-Streaming: one hop's update (one window analysed) with the same 8 channels. One core.
+Streaming: one hop's update (one window analysed) with the same 8 channels. One core,
+one BLAS thread, and the allocator kept from page-faulting every window's arrays, as the
+analyser node and the CLI run (planetary_ros/allocator.py).
 
     .venv/bin/python bench/analyser.py
 
@@ -25,6 +27,7 @@ import time
 
 import numpy as np
 
+from planetary_ros.allocator import keep_window_arrays_in_heap
 from planetary_ros.dsp.analysis import Encoder, RigLines, StageLines, _judge, analyse_window
 from planetary_ros.dsp.classify import Thresholds
 from planetary_ros.gears.config import load_config
@@ -35,6 +38,7 @@ WINDOW_S = 2.0
 
 
 def main() -> None:
+    keep_window_arrays_in_heap()  # as the analyser node and the CLI run it
     sim = Simulator(load_config("rig"))
     blocks = [sim.next_block(2560) for _ in range(SECONDS * 10)]
     data = np.concatenate([b.data for b in blocks], axis=1)

@@ -14,6 +14,7 @@ import sys
 from pathlib import Path
 from typing import NoReturn
 
+from planetary_ros.allocator import keep_window_arrays_in_heap
 from planetary_ros.errors import InputError
 
 EXIT_USAGE = 2
@@ -507,6 +508,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    keep_window_arrays_in_heap()  # window-sized arrays: no page faults every window
     args = build_parser().parse_args(argv)
     try:
         return int(args.func(args))

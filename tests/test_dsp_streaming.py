@@ -35,9 +35,16 @@ def offline(sig, enc, rig, pred, start_ns, end_ns):
     encoders = {}
     for j, shaft in enumerate(("input", "output")):
         buf = EdgeBuffer(enc[0].counter_clock_hz, enc[0].counter_epoch_ns, 4096)
-        buf.first_index = enc[0].shafts[j].first_edge_index
         for e in enc:
-            buf.ticks.append(e.shafts[j].edge_ticks.astype(np.int64))
+            edges = e.shafts[j]
+            assert buf.extend(
+                e.counter_clock_hz,
+                e.counter_epoch_ns,
+                4096,
+                edges.first_edge_index,
+                edges.edge_ticks,
+                e.window_end_ticks,
+            )
         encoders[shaft] = window_edges(buf, start_ns, end_ns, 25600.0)
     start_s = (start_ns - enc[0].counter_epoch_ns) / 1e9
     result = analyse_window(signals, 25600.0, encoders, rig, signal_start_s=start_s)

@@ -3,9 +3,11 @@
 The bag is read message by message (the MCAP reader holds one chunk at a time) and fed to
 the streaming analyser (:class:`planetary_ros.dsp.streaming.StreamingAnalyser`, one window
 of samples and edges held), with a hop of one window: back-to-back windows over the whole
-run. What comes out is a tally per (mesh family, harmonic, member): how many windows read
-each class, against the predicted classes, so a long measured run shows whether its
-judgement holds or wanders (a speed change, a warming gearbox, a fault growing).
+run; the bag's chunks are read and decompressed on a second thread, ahead of the
+analysis (:meth:`planetary_ros.bag.reader.BagReader.messages` in file order). What comes
+out is a tally per (mesh family, harmonic, member): how many windows read each class,
+against the predicted classes, so a long measured run shows whether its judgement holds
+or wanders (a speed change, a warming gearbox, a fault growing).
 """
 
 from __future__ import annotations
@@ -88,7 +90,8 @@ def analyse_whole_bag(
     signals, encoders = by_type[SIGNAL_BLOCK][0], by_type[ENCODER_BLOCK][0]
     analyser = StreamingAnalyser(rig, law, window_s, window_s, harmonics=harmonics)
     run = RunAnalysis(name, window_s, warnings=list(reader.warnings))
-    for raw in reader.messages([signals, encoders]):
+    # File order: the analyser needs each topic's own order only.
+    for raw in reader.messages([signals, encoders], log_time_order=False):
         if raw.topic == signals:
             b = SignalBlockData.from_cdr(raw.data)
             reports = analyser.add_signals(

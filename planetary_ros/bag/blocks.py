@@ -173,7 +173,8 @@ class EncoderEdgesData:
                 f"encoder {self.shaft!r}: lines_per_revolution "
                 f"{self.lines_per_revolution} must be > 0"
             )
-        if self.edge_ticks.size > 1 and not np.all(np.diff(self.edge_ticks.astype(np.int64)) > 0):
+        ticks = self.edge_ticks
+        if ticks.size > 1 and bool(np.any(ticks[1:] <= ticks[:-1])):  # uint64: no diff
             raise BagError(f"encoder {self.shaft!r}: edge_ticks are not strictly increasing")
 
     @property

@@ -15,17 +15,21 @@ says how much of the file could not be read.
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import struct
+import zlib
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import zstandard
+from mcap.data_stream import ReadDataStream
 from mcap.exceptions import McapError
 from mcap.reader import make_reader
-from mcap.records import Channel, Message, Metadata, Schema
-from mcap.stream_reader import StreamReader
+from mcap.records import Channel, Chunk, ChunkIndex, Message, Metadata, Schema
+from mcap.stream_reader import CRCValidationError, StreamReader, breakup_chunk
 from rosbags.typesys import Stores, get_typestore
 from zstandard import ZstdError
 
@@ -39,6 +43,7 @@ from planetary_ros.bag.metadata import (
 )
 from planetary_ros.bag.msgdefs import normalize_type, types_from_schema
 from planetary_ros.bag.qos import QosProfile, load_profiles
+from planetary_ros.bag.read_ahead import read_ahead
 
 
 @dataclass
@@ -80,6 +85,24 @@ class _File:
 # then (a short read surfaces as EndOfFile, a bad length or CRC as ValueError or struct.error,
 # garbage compression as the codec's own error, which zstandard derives from Exception).
 _DAMAGE = (McapError, EOFError, ValueError, struct.error, OSError, MemoryError, ZstdError)
+
+
+def _decompressed_chunks(path: Path, indexes: list[ChunkIndex]) -> Iterator[Chunk]:
+    """The chunks at ``indexes``, read and zstd-decompressed, their CRCs checked: the part
+    of reading that releases the GIL, for a reader thread (:func:`read_ahead`). Chunks in
+    another compression come as they are (``breakup_chunk`` decompresses those)."""
+    with path.open("rb") as stream:
+        for index in indexes:
+            stream.seek(index.chunk_start_offset + 1 + 8)  # past opcode and length
+            chunk = Chunk.read(ReadDataStream(stream))
+            if chunk.compression != "zstd":
+                yield chunk
+                continue
+            data = zstandard.decompress(chunk.data, chunk.uncompressed_size)
+            if chunk.uncompressed_crc != 0 and zlib.crc32(data) != chunk.uncompressed_crc:
+                raise CRCValidationError(chunk.uncompressed_crc, zlib.crc32(data), chunk)
+            # Checked: a CRC of 0 means "not computed", so breakup_chunk does not redo it.
+            yield dataclasses.replace(chunk, compression="", data=data, uncompressed_crc=0)
 
 
 class BagReader:
@@ -242,9 +265,24 @@ class BagReader:
 
     # -- messages -----------------------------------------------------------------------
 
-    def messages(self, topics: Iterable[str] | None = None) -> Iterator[RawMessage]:
+    def messages(
+        self, topics: Iterable[str] | None = None, log_time_order: bool = True
+    ) -> Iterator[RawMessage]:
         """Messages of the given topics (all by default), file by file, each in log-time order
-        (file order for a damaged file)."""
+        (file order for a damaged file).
+
+        ``log_time_order=False`` reads in file order: each topic's messages in the order
+        they were written, which is all a reader of blocks by sequence number needs, one
+        chunk in memory at a time and no heap over every message (a sixth of the cost of
+        reading a bag). It walks the chunk index itself: mcap 1.6's own file-order read
+        (``iter_messages(log_time_order=False)``) decompresses every chunk before it
+        yields the first message (1.7 GB for a 10-minute bag, measured), and its
+        record-by-record stream reader checks a second CRC over every byte. Chunks are
+        read and decompressed on a second thread, a few ahead (:mod:`read_ahead`).
+
+        CRCs are checked: a corrupt chunk in a file whose summary reads must not pass as
+        data. Reading stops at it, with a warning.
+        """
         wanted = set(topics) if topics is not None else None
         for f in self._files:
             names = {
@@ -254,31 +292,52 @@ class BagReader:
             }
             if not names:
                 continue
-            if f.healthy:
-                with f.path.open("rb") as stream:
-                    # CRCs checked: a corrupt chunk in a file whose summary reads must not
-                    # pass as data. Reading stops at it, with a warning.
-                    it = make_reader(stream, validate_crcs=True).iter_messages(
-                        topics=list(set(names.values()))
-                    )
-                    count = 0
-                    while True:
-                        try:
-                            _, ch, msg = next(it)
-                        except StopIteration:
-                            break
-                        except _DAMAGE as exc:
-                            self.warnings.append(
-                                f"{f.path}: corrupt data after {count} messages ({exc}); "
-                                "the rest of the file is not read"
-                            )
-                            break
-                        count += 1
-                        yield self._raw(names[ch.id], msg)
-            else:
+            if not f.healthy:
                 for record, _ in self._stream_records(f):
                     if isinstance(record, Message) and record.channel_id in names:
                         yield self._raw(names[record.channel_id], record)
+                continue
+            count = 0
+            try:
+                for msg in self._indexed_messages(f, set(names), log_time_order):
+                    count += 1
+                    yield self._raw(names[msg.channel_id], msg)
+            except _DAMAGE as exc:
+                self._corrupt(f, count, exc)
+
+    @staticmethod
+    def _indexed_messages(
+        f: _File, channel_ids: set[int], log_time_order: bool
+    ) -> Iterator[Message]:
+        """A healthy file's messages of ``channel_ids`` through its chunk index: by log time
+        (mcap's reader), or chunk by chunk in file order (mcap's own reading of a chunk,
+        without its queue)."""
+        with f.path.open("rb") as stream:
+            reader = make_reader(stream, validate_crcs=True)
+            summary = reader.get_summary()
+            if log_time_order or summary is None or not summary.chunk_indexes:
+                topics = list({f.channels[c].topic for c in channel_ids})
+                for _, _, msg in reader.iter_messages(topics=topics):
+                    if msg.channel_id in channel_ids:
+                        yield msg
+                return
+            # A chunk that holds none of them is skipped (an empty index says nothing).
+            indexes = [
+                index
+                for index in sorted(summary.chunk_indexes, key=lambda c: c.chunk_start_offset)
+                if not index.message_index_offsets
+                or channel_ids & index.message_index_offsets.keys()
+            ]
+            for chunk in read_ahead(lambda: _decompressed_chunks(f.path, indexes), depth=4):
+                for record in breakup_chunk(chunk, validate_crc=True):
+                    if isinstance(record, Message) and record.channel_id in channel_ids:
+                        yield record
+
+    def _corrupt(self, f: _File, count: int, exc: Exception) -> None:
+        self.warnings.append(
+            f"{f.path}: corrupt data after {count} messages ({exc}); "
+            "the rest of the file is not read"
+        )
 
     def _raw(self, topic: str, msg: Message) -> RawMessage:
         return RawMessage(

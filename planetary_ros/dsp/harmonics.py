@@ -16,7 +16,7 @@ import functools
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import linalg, signal
+from scipy import linalg
 
 from planetary_ros.errors import InputError
 
@@ -175,6 +175,8 @@ def tone_amplitudes(
     if window == "hann":
         coef = _hann_normal_equations(x, w_rad)
     else:
+        from scipy import signal  # not at import: 0.65 s of every start, for Hann's sake
+
         t = np.arange(n)
         sw = np.sqrt(signal.get_window(window, n, fftbins=False))
         phase = np.outer(t, w_rad)

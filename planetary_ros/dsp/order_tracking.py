@@ -210,7 +210,7 @@ def resample(
 _POLE = math.sqrt(3.0) - 2.0
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)  # nogil: a bag's reader thread runs meanwhile
 def _bspline_resample(data: np.ndarray, position: np.ndarray) -> np.ndarray:
     """The cubic B-spline interpolant of each row of ``data`` (C, n) at fractional sample
     ``position``s, mirror boundary, shape (C, positions).

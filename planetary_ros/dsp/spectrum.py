@@ -15,7 +15,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy import fft as sp_fft
-from scipy import signal
 
 from planetary_ros.errors import InputError
 
@@ -52,8 +51,15 @@ class AmplitudeSpectrum:
 
 @functools.lru_cache(maxsize=16)
 def _window(window: str, n: int) -> np.ndarray:
-    """A periodic (FFT) window, cached: a stream asks for the same one every hop."""
-    w = signal.get_window(window, n)
+    """A periodic (FFT) window, cached: a stream asks for the same one every hop. Hann,
+    the default, is computed here: importing ``scipy.signal`` for it costs 0.65 s of every
+    command's start (it is imported where Welch, zoom or another window need it)."""
+    if window == "hann":
+        w = 0.5 - 0.5 * np.cos(2 * np.pi * np.arange(n) / n)
+    else:
+        from scipy import signal
+
+        w = signal.get_window(window, n)
     w.flags.writeable = False
     return w
 
@@ -103,6 +109,8 @@ def amplitude_spectrum(
         if nperseg % 2 == 0:
             amp[..., -1] /= np.sqrt(2.0)
         return AmplitudeSpectrum(0.0, sample_rate_hz / nperseg, amp, window, 1)
+    from scipy import signal
+
     f, p = signal.welch(
         x,
         axis=-1,
@@ -131,6 +139,8 @@ def zoom_spectrum(
     lo, hi = band_hz
     if not 0 <= lo < hi <= sample_rate_hz / 2:
         raise InputError(f"zoom band {band_hz}: must lie in [0, {sample_rate_hz / 2:g}] Hz")
+    from scipy import signal
+
     x = np.asarray(x, dtype=np.float64)
     w = signal.get_window(window, x.size, fftbins=True)
     zoom = signal.ZoomFFT(x.size, [lo, hi], m=points, fs=sample_rate_hz, endpoint=False)

@@ -12,7 +12,6 @@ restarts once a full window has arrived after it; so does a change of channels o
 from __future__ import annotations
 
 import math
-from collections import deque
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -65,13 +64,14 @@ def _ticks_at(ns: int, epoch_ns: int, clock_hz: float) -> int:
 
 @dataclass
 class EdgeBuffer:
-    """Consecutive edges of one shaft in its counter's time base.
+    """Consecutive edges of one shaft in its counter's time base, held in one contiguous
+    array: a window's edges are a slice of it, not a join of its blocks (which cost 1 ms
+    and 2 MB of fresh memory a window for the input encoder).
 
     Attributes:
         clock_hz, epoch_ns: the counter (time of tick 0).
         per_rev: edges per revolution.
         first_index: cumulative index of the oldest edge held.
-        ticks: arrays of consecutive edge ticks, oldest first.
         covered_until_ticks: the counter window end of the newest block (exclusive).
     """
 
@@ -79,10 +79,17 @@ class EdgeBuffer:
     epoch_ns: int
     per_rev: int
     first_index: int | None = None
-    ticks: deque = field(default_factory=deque)
     covered_until_ticks: int = 0
+    _store: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    _lo: int = 0  # held edges are _store[_lo:_hi]
+    _hi: int = 0
     _next_index: int | None = None
     _last_tick: int = -1
+
+    @property
+    def ticks(self) -> np.ndarray:
+        """The held edges' ticks, oldest first (a view: valid until the next extend)."""
+        return self._store[self._lo : self._hi]
 
     def extend(
         self,
@@ -95,7 +102,7 @@ class EdgeBuffer:
     ) -> bool:
         """Append a block's edges; False (and nothing appended) when they do not continue
         the held ones: another counter, a lost block, or ticks going back (a replay)."""
-        ticks = np.asarray(ticks, dtype=np.int64)
+        ticks = np.asarray(ticks)
         same_counter = (clock_hz, epoch_ns, per_rev) == (self.clock_hz, self.epoch_ns, self.per_rev)
         if not same_counter:
             return False
@@ -106,7 +113,7 @@ class EdgeBuffer:
                 return False
             if self.first_index is None:
                 self.first_index = int(first_index)
-            self.ticks.append(ticks)
+            self._append(ticks)
             self._next_index = int(first_index) + ticks.size
             self._last_tick = int(ticks[-1])
         if window_end_ticks < self.covered_until_ticks:
@@ -114,17 +121,31 @@ class EdgeBuffer:
         self.covered_until_ticks = int(window_end_ticks)
         return True
 
+    def _append(self, ticks: np.ndarray) -> None:
+        k = ticks.size
+        if self._hi + k > self._store.size:
+            # Move what is held to the front of a new array (a new one: windows already
+            # handed out keep their views), with room for as much again.
+            held = self._hi - self._lo
+            store = np.empty(max(2 * (held + k), 1 << 16), np.int64)
+            store[:held] = self._store[self._lo : self._hi]
+            self._store, self._lo, self._hi = store, 0, held
+        self._store[self._hi : self._hi + k] = ticks  # uint64 counter values into int64
+        self._hi += k
+
     def covers(self, end_ns: int) -> bool:
         """Whether every edge latched before ``end_ns`` has arrived."""
         return _ticks_at(end_ns, self.epoch_ns, self.clock_hz) <= self.covered_until_ticks
 
     def trim_before(self, ns: int) -> None:
-        """Drop whole arrays of edges latched before ``ns``."""
+        """Drop the edges latched before ``ns`` (the newest is always kept)."""
         limit = _ticks_at(ns, self.epoch_ns, self.clock_hz)
-        while len(self.ticks) > 1 and int(self.ticks[0][-1]) < limit:
-            head = self.ticks.popleft()
+        drop = int(np.searchsorted(self.ticks, limit, side="left"))
+        drop = min(drop, self._hi - self._lo - 1)
+        if drop > 0:
             assert self.first_index is not None
-            self.first_index += head.size
+            self._lo += drop
+            self.first_index += drop
 
 
 def add_edges(
@@ -386,9 +407,9 @@ def window_edges(buf: EdgeBuffer, start_ns: int, end_ns: int, sample_rate_hz: fl
     """The edges of one shaft latched from the window's first sample (``start_ns``) to its
     last (:func:`last_sample_ns`): the one rule both the streaming and the offline analysis
     use."""
-    ticks = np.concatenate(list(buf.ticks)) if buf.ticks else np.zeros(0, np.int64)
     lo = _ticks_at(start_ns, buf.epoch_ns, buf.clock_hz)
     hi = _ticks_at(last_sample_ns(end_ns, sample_rate_hz), buf.epoch_ns, buf.clock_hz)
+    ticks = buf.ticks
     i0 = int(np.searchsorted(ticks, lo, side="left"))
     i1 = int(np.searchsorted(ticks, hi, side="left"))
     return Encoder((buf.first_index or 0) + i0, ticks[i0:i1], buf.clock_hz, buf.per_rev)

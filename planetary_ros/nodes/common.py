@@ -23,6 +23,7 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
+from planetary_ros.allocator import keep_window_arrays_in_heap
 from planetary_ros.errors import InputError
 
 EXIT_USAGE = 2
@@ -119,6 +120,7 @@ def run_node(
     Returns:
         The exit status: the node's ``stop.exit_code``, 2 for bad input.
     """
+    keep_window_arrays_in_heap()  # window-sized arrays: no page faults every window
     stop = Stop()
     signal.signal(signal.SIGINT, stop)
     signal.signal(signal.SIGTERM, stop)

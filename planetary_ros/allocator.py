@@ -1,0 +1,58 @@
+"""Process-wide tuning of glibc's allocator for window-sized arrays.
+
+An analysis window makes a dozen temporaries of 0.4-4 MB (spectra, resampled channels,
+edge times). glibc serves blocks over its mmap threshold (128 kB, rising only to the
+largest block freed so far) with fresh mmaps and hands freed heap tops back to the kernel
+past its trim threshold, so every window's arrays are new pages, and the kernel zeroes and
+faults in each one on first touch: 30-45 % of a window's cost, measured (the 10-minute
+bag: 8.1 s -> 5.2-6.1 s; an analyser window: 6.2 -> 3.1 ms for its spectrum). Keeping
+them in the heap (mmap only past 32 MB, the largest threshold glibc takes; trim only past
+256 MB) reuses the same pages window after window. Memory stays bounded: what is kept is
+what the previous window freed.
+
+Elsewhere than glibc (musl, macOS) this does nothing.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import ctypes.util
+
+# mallopt parameters (malloc.h).
+_M_TRIM_THRESHOLD = -1
+_M_TOP_PAD = -2
+_M_MMAP_THRESHOLD = -3
+
+MMAP_THRESHOLD_BYTES = 32 * 2**20
+TRIM_THRESHOLD_BYTES = 256 * 2**20
+TOP_PAD_BYTES = 16 * 2**20
+
+_done = False
+
+
+def keep_window_arrays_in_heap() -> bool:
+    """Tune glibc's allocator as the module text says (once per process); False where
+    there is no glibc ``mallopt`` or it refused a value."""
+    global _done
+    if _done:
+        return True
+    name = ctypes.util.find_library("c")
+    if name is None:
+        return False
+    try:
+        libc = ctypes.CDLL(name)
+        mallopt = libc.mallopt
+    except (OSError, AttributeError):
+        return False
+    mallopt.argtypes = [ctypes.c_int, ctypes.c_int]
+    mallopt.restype = ctypes.c_int
+    ok = all(
+        mallopt(param, value) == 1
+        for param, value in (
+            (_M_MMAP_THRESHOLD, MMAP_THRESHOLD_BYTES),
+            (_M_TRIM_THRESHOLD, TRIM_THRESHOLD_BYTES),
+            (_M_TOP_PAD, TOP_PAD_BYTES),
+        )
+    )
+    _done = ok
+    return ok
