@@ -146,6 +146,25 @@ def test_messages_come_out_in_log_time_order(sample):
     assert times == sorted(times)
 
 
+def test_file_order_gives_every_message_and_each_topic_in_its_order(tmp_path):
+    """The file-order read (chunk by chunk on a reader thread) yields what the log-time
+    read does, each topic in the order written, on a bag of many small chunks."""
+    path = tmp_path / "many"
+    with BagWriter(path, chunk_size=4 * 1024) as bag:
+        bag.add_topic(SIGNALS, "planetary_rig_msgs/msg/SignalBlock")
+        bag.add_topic(ENCODERS, "planetary_rig_msgs/msg/EncoderBlock")
+        for seq in range(BLOCKS):
+            bag.write(SIGNALS, signal_block(seq).to_cdr(), T0 + 2 * seq)
+            bag.write(ENCODERS, encoder_block(seq).to_cdr(), T0 + 2 * seq + 1)
+    reader = BagReader(path)
+    by_time = [(m.topic, m.log_time_ns, bytes(m.data)) for m in reader.messages()]
+    by_file = [(m.topic, m.log_time_ns, bytes(m.data)) for m in reader.messages(None, False)]
+    assert by_file == by_time and len(by_file) == 2 * BLOCKS
+    only = [m.log_time_ns for m in reader.messages([ENCODERS], log_time_order=False)]
+    assert only == [T0 + 2 * s + 1 for s in range(BLOCKS)]
+    assert reader.warnings == []
+
+
 def test_rosbags_anyreader_reads_back_equal(sample):
     from rosbags.highlevel import AnyReader
     from rosbags.typesys import Stores, get_typestore
@@ -463,9 +482,13 @@ def test_a_corrupt_chunk_is_not_read_as_data(tmp_path):
     middle = bad.chunk_start_offset + bad.chunk_length // 2
     data[middle : middle + 8] = bytes(8 ^ b for b in data[middle : middle + 8])
     mcap.write_bytes(bytes(data))
-    reader = BagReader(path)
-    got = [SignalBlockData.from_message(reader.decode(m)) for m in reader.messages()]
-    assert [b.sequence for b in got] == list(range(len(got))) and len(got) < BLOCKS
-    for b in got:
-        np.testing.assert_array_equal(b.data, signal_block(b.sequence).data)
-    assert any("corrupt data" in w for w in reader.warnings)
+    for log_time_order in (True, False):  # mcap's reader, and ours on a reader thread
+        reader = BagReader(path)
+        got = [
+            SignalBlockData.from_message(reader.decode(m))
+            for m in reader.messages(None, log_time_order)
+        ]
+        assert [b.sequence for b in got] == list(range(len(got))) and len(got) < BLOCKS
+        for b in got:
+            np.testing.assert_array_equal(b.data, signal_block(b.sequence).data)
+        assert any("corrupt data" in w for w in reader.warnings)

@@ -166,3 +166,38 @@ def test_back_to_back_windows_keep_the_edges_they_need():
     assert analyser.failed_windows == 0, analyser.last_error
     assert len(reports) == 2  # 2.6 s: windows [0, 1) and [1, 2) s
     assert all(r.result.all_agree for r in reports)
+
+
+def test_the_edge_buffer_hands_out_slices_that_stay_valid_and_trims_by_time():
+    """Edges live in one contiguous array: a window's edges are a slice, still right after
+    later blocks move the store, and trimming keeps the index of the oldest edge right."""
+    clock, epoch = 80e6, 0
+    buf = EdgeBuffer(clock, epoch, 4096)
+    per_block = 5000
+    all_ticks = np.cumsum(np.full(40 * per_block, 100, dtype=np.uint64)).astype(np.uint64)
+    views = []
+    for b in range(40):
+        block = all_ticks[b * per_block : (b + 1) * per_block]
+        assert buf.extend(clock, epoch, 4096, b * per_block, block, int(block[-1]) + 1)
+        views.append((buf.first_index, buf.ticks))
+        if b % 7 == 6:  # keep the newest ~2 blocks' time
+            buf.trim_before(round((int(block[0]) - 2 * per_block * 100) / clock * 1e9))
+    for first, view in views:
+        np.testing.assert_array_equal(view, all_ticks[first : first + view.size])
+    assert buf.ticks.size < 10 * per_block  # trimmed: bounded
+    np.testing.assert_array_equal(buf.ticks, all_ticks[buf.first_index :])
+    # A window's edges: the slice between two instants, with its cumulative index.
+    enc = window_edges(
+        buf,
+        round(int(all_ticks[-3000]) / clock * 1e9),
+        round(int(all_ticks[-1]) / clock * 1e9),
+        25600.0,
+    )
+    assert enc.ticks[0] >= all_ticks[-3001] and enc.ticks[-1] <= all_ticks[-1]
+    np.testing.assert_array_equal(
+        enc.ticks, all_ticks[enc.first_edge_index : enc.first_edge_index + enc.ticks.size]
+    )
+    # A block that does not continue (a lost one) is refused, nothing appended.
+    held = buf.ticks.size
+    assert not buf.extend(clock, epoch, 4096, 10**9, all_ticks[-10:] + 10**6, 0)
+    assert buf.ticks.size == held
