@@ -52,8 +52,8 @@ def offline(sig, enc, rig, pred, start_ns, end_ns):
     return result
 
 
-def stream(sig, enc, rig, pred, sizes, drop=None, lead_s=0.0, drop_encoder=None):
-    analyser = StreamingAnalyser(rig, pred)
+def stream(sig, enc, rig, pred, sizes, drop=None, lead_s=0.0, drop_encoder=None, channels=None):
+    analyser = StreamingAnalyser(rig, pred, channels=channels)
     data = np.concatenate([s.data for s in sig], axis=1).astype(np.float64)
     names = sig[0].channel_names
     reports = []
@@ -201,3 +201,16 @@ def test_the_edge_buffer_hands_out_slices_that_stay_valid_and_trims_by_time():
     held = buf.ticks.size
     assert not buf.extend(clock, epoch, 4096, 10**9, all_ticks[-10:] + 10**6, 0)
     assert buf.ticks.size == held
+
+
+def test_holding_only_the_judged_channels_gives_the_same_judgement():
+    """A whole-bag analysis holds only the judged accelerometers: same entries, and its
+    reports carry those channels alone."""
+    sig, enc, rig, pred = run()
+    _, every = stream(sig, enc, rig, pred, [5120])
+    _, judged = stream(sig, enc, rig, pred, [5120], channels=("sun1_acc_x", "sun2_acc_x"))
+    assert len(every) == len(judged) >= 2
+    for a, b in zip(every, judged, strict=True):
+        _same(a.result, b.result)
+    assert set(judged[0].signals) == {"sun1_acc_x", "sun2_acc_x"}
+    assert len(every[0].signals) > 2

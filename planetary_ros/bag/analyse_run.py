@@ -88,7 +88,16 @@ def analyse_whole_bag(
     if SIGNAL_BLOCK not in by_type or ENCODER_BLOCK not in by_type:
         raise BagError(f"{reader.path}: --all needs SignalBlock and EncoderBlock topics")
     signals, encoders = by_type[SIGNAL_BLOCK][0], by_type[ENCODER_BLOCK][0]
-    analyser = StreamingAnalyser(rig, law, window_s, window_s, harmonics=harmonics)
+    members = ("sun1", "sun2")
+    analyser = StreamingAnalyser(
+        rig,
+        law,
+        window_s,
+        window_s,
+        members=members,
+        harmonics=harmonics,
+        channels=tuple(f"{m}_acc_x" for m in members),  # the judged ones: a quarter of 8
+    )
     run = RunAnalysis(name, window_s, warnings=list(reader.warnings))
     # File order: the analyser needs each topic's own order only.
     for raw in reader.messages([signals, encoders], log_time_order=False):

@@ -179,6 +179,8 @@ class StreamingAnalyser:
         hop_s: report interval [s].
         members: central members to judge.
         harmonics: harmonics 1..L of every stage.
+        channels: the signal channels to hold (default: all; reports carry the held ones).
+            A whole-bag analysis holds only the judged accelerometers.
     """
 
     def __init__(
@@ -189,8 +191,10 @@ class StreamingAnalyser:
         hop_s: float = 0.25,
         members: tuple[str, ...] = ("sun1", "sun2"),
         harmonics: int = 5,
+        channels: tuple[str, ...] | None = None,
     ) -> None:
         self.rig = rig
+        self.channels = None if channels is None else frozenset(channels)
         self.predicted = predicted
         self.window_s = window_s
         self.hop_s = hop_s
@@ -232,11 +236,16 @@ class StreamingAnalyser:
                 a hop of at least one sample each, or data that are not channels x samples
                 (the block is refused; the stream's state is untouched).
         """
-        data = np.asarray(data, dtype=np.float64)
+        data = np.asarray(data)
         if data.ndim != 2 or data.shape[0] != len(names):
             raise InputError(
                 f"signal block {sequence}: data shape {data.shape} for {len(names)} channels"
             )
+        if self.channels is not None:
+            rows = [i for i, name in enumerate(names) if name in self.channels]
+            names = [names[i] for i in rows]
+            data = data[rows]
+        data = np.asarray(data, dtype=np.float64)
         if not (math.isfinite(sample_rate_hz) and sample_rate_hz > 0):
             raise InputError(f"signal block {sequence}: sample rate {sample_rate_hz} Hz")
         if round(self.hop_s * sample_rate_hz) < 1:
