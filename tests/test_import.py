@@ -323,3 +323,31 @@ def test_a_run_without_encoders_against_one_with_compares_translation_only(tmp_p
         "sun1: translation (sun1_acc_x)", "sun1: translation (sun1_acc_x)",
         "sun2: translation (sun2_acc_x)", "sun2: translation (sun2_acc_x)",
     ]  # fmt: skip
+
+
+def test_an_import_stopped_half_way_leaves_no_bag(tmp_path, monkeypatch):
+    """A failure while writing (here the third block; a full disk or Ctrl-C alike) removes
+    the half-written bag: nothing at --out looks like a whole import."""
+    from planetary_ros.bag import blocks
+
+    _, x = _signals()
+    path = tmp_path / "run.npz"
+    np.savez(path, a1=x["sun1"] / G, a2=x["sun2"] / G, sample_rate_hz=FS)
+    m = _map(tmp_path, ["a1", "a2"])
+    written = []
+    real = blocks.SignalBlockData.to_cdr
+
+    def failing(self):
+        if len(written) == 2:
+            raise OSError(28, "No space left on device")
+        written.append(self.sequence)
+        return real(self)
+
+    monkeypatch.setattr(blocks.SignalBlockData, "to_cdr", failing)
+    out = tmp_path / "bag"
+    with pytest.raises(OSError, match="No space"):
+        import_file(path, CFG, m, out)
+    assert written == [0, 1] and not out.exists()
+    monkeypatch.setattr(blocks.SignalBlockData, "to_cdr", real)
+    import_file(path, CFG, m, out)  # and the path is free for the rerun
+    _check(out)

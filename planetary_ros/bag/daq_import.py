@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import datetime as dt
 import math
+import shutil
 import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -413,6 +414,31 @@ def import_file(path: str | Path, cfg: GearConfig, m: ImportMap, out: str | Path
     clocks = {e.counter_clock_hz for e in m.encoders}
     if len(clocks) > 1:
         raise _err(m.path, "encoders[].counter_clock_hz", sorted(clocks), "must be one clock")
+    try:
+        blocks = _write(out, cfg, m, path, s, ticks, enc, clocks, t0_ns, block)
+    except BaseException:
+        # An import stopped half-way (a full disk, Ctrl-C) leaves no bag that looks whole:
+        # the writer refuses an existing path, so ``out`` is this call's own.
+        if Path(out).exists():
+            shutil.rmtree(out, ignore_errors=True)
+        raise
+    return ImportResult(Path(out), blocks, n, s.rate_hz, [c.name for c in m.channels], list(ticks))
+
+
+def _write(
+    out: str | Path,
+    cfg: GearConfig,
+    m: ImportMap,
+    path: Path,
+    s: Samples,
+    ticks: dict[str, np.ndarray],
+    enc: dict[str, Any],
+    clocks: set[float],
+    t0_ns: int,
+    block: int,
+) -> int:
+    """Write the imported samples and edges as blocks; the number of blocks."""
+    n = s.data.shape[1]
     blocks = 0
     with BagWriter(out, config_yaml=cfg.to_yaml(), config_name=cfg.name) as bag:
         bag.add_metadata("planetary_rig_import", {"source": str(path), "map": m.path})
@@ -469,4 +495,4 @@ def import_file(path: str | Path, cfg: GearConfig, m: ImportMap, out: str | Path
                 prev_end = window_end
                 bag.write(ENCODERS, encoders.to_cdr(), end_ns)
             blocks += 1
-    return ImportResult(Path(out), blocks, n, s.rate_hz, [c.name for c in m.channels], list(ticks))
+    return blocks
