@@ -351,3 +351,19 @@ def test_an_import_stopped_half_way_leaves_no_bag(tmp_path, monkeypatch):
     monkeypatch.setattr(blocks.SignalBlockData, "to_cdr", real)
     import_file(path, CFG, m, out)  # and the path is free for the rerun
     _check(out)
+
+
+def test_csv_column_names_are_taken_as_written_and_a_short_header_is_refused(tmp_path):
+    """DAQ exports name columns like "time (s)" or "acc sun1 [g]": the map's sources are
+    those names as written (surrounding spaces dropped)."""
+    t, x = _signals()
+    csv = tmp_path / "run.csv"
+    table = np.column_stack([t, x["sun1"] / G, x["sun2"] / G])
+    header = "time (s), acc sun1 [g],acc sun2 [g]"
+    np.savetxt(csv, table, delimiter=",", header=header, comments="", fmt="%.9g")
+    m = _map(tmp_path, ["acc sun1 [g]", "acc sun2 [g]"], time_column="time (s)")
+    import_file(csv, CFG, m, tmp_path / "bag")
+    _check(tmp_path / "bag")
+    np.savetxt(csv, table, delimiter=",", header="time (s),a1", comments="", fmt="%.9g")
+    with pytest.raises(BagError, match="2 column names in the header, 3 columns of data"):
+        import_file(csv, CFG, m, tmp_path / "bag2")
