@@ -5,10 +5,10 @@ edge times). glibc serves blocks over its mmap threshold (128 kB, rising only to
 largest block freed so far) with fresh mmaps and hands freed heap tops back to the kernel
 past its trim threshold, so every window's arrays are new pages, and the kernel zeroes and
 faults in each one on first touch: 30-45 % of a window's cost, measured (the 10-minute
-bag: 8.1 s -> 5.2-6.1 s; an analyser window: 6.2 -> 3.1 ms for its spectrum). Keeping
-them in the heap (mmap only past 32 MB, the largest threshold glibc takes; trim only past
-256 MB) reuses the same pages window after window. Memory stays bounded: what is kept is
-what the previous window freed.
+bag: 8.1 s -> 5.2-6.1 s; a spectrum of 6 x 51200 samples: 6.2 -> 3.1 ms). Keeping them
+in the heap (mmap only past 32 MB, the largest threshold glibc takes; trim only past
+64 MB, above a window's temporaries all together) reuses the same pages window after
+window. Memory stays bounded: a process keeps at most 64 MB freed per arena.
 
 Elsewhere than glibc (musl, macOS) this does nothing.
 """
@@ -24,7 +24,7 @@ _M_TOP_PAD = -2
 _M_MMAP_THRESHOLD = -3
 
 MMAP_THRESHOLD_BYTES = 32 * 2**20
-TRIM_THRESHOLD_BYTES = 256 * 2**20
+TRIM_THRESHOLD_BYTES = 64 * 2**20
 TOP_PAD_BYTES = 16 * 2**20
 
 _done = False

@@ -492,3 +492,29 @@ def test_a_corrupt_chunk_is_not_read_as_data(tmp_path):
         for b in got:
             np.testing.assert_array_equal(b.data, signal_block(b.sequence).data)
         assert any("corrupt data" in w for w in reader.warnings)
+
+
+def test_analyse_all_reports_a_corrupt_chunk_it_stopped_at(tmp_path):
+    """The whole-run analysis reads the bag as it goes: a corrupt chunk found half-way is in
+    its warnings (they were taken before reading)."""
+    import shutil
+
+    from mcap.reader import make_reader
+
+    from planetary_ros.bag.analyse_run import analyse_whole_bag
+    from tests.conftest import REPO
+
+    bag = tmp_path / "rig_clean"
+    shutil.copytree(REPO / "bags" / "rig_clean", bag)
+    mcap = bag / "rig_clean_0.mcap"
+    data = bytearray(mcap.read_bytes())
+    with mcap.open("rb") as f:
+        chunks = sorted(
+            make_reader(f).get_summary().chunk_indexes, key=lambda c: c.chunk_start_offset
+        )
+    bad = chunks[len(chunks) // 2]
+    middle = bad.chunk_start_offset + bad.chunk_length // 2
+    data[middle : middle + 8] = bytes(8 ^ b for b in data[middle : middle + 8])
+    mcap.write_bytes(bytes(data))
+    run = analyse_whole_bag(bag)
+    assert any("corrupt data" in w for w in run.warnings), run.warnings

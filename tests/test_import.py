@@ -351,6 +351,11 @@ def test_an_import_stopped_half_way_leaves_no_bag(tmp_path, monkeypatch):
     monkeypatch.setattr(blocks.SignalBlockData, "to_cdr", real)
     import_file(path, CFG, m, out)  # and the path is free for the rerun
     _check(out)
+    # An existing bag at --out is refused and left as it was (never removed).
+    before = sorted(p.name for p in out.iterdir())
+    with pytest.raises(BagError, match="already exists"):
+        import_file(path, CFG, m, out)
+    assert sorted(p.name for p in out.iterdir()) == before
 
 
 def test_csv_column_names_are_taken_as_written_and_a_short_header_is_refused(tmp_path):

@@ -98,7 +98,7 @@ def analyse_whole_bag(
         harmonics=harmonics,
         channels=tuple(f"{m}_acc_x" for m in members),  # the judged ones: a quarter of 8
     )
-    run = RunAnalysis(name, window_s, warnings=list(reader.warnings))
+    run = RunAnalysis(name, window_s)
     # File order: the analyser needs each topic's own order only.
     for raw in reader.messages([signals, encoders], log_time_order=False):
         if raw.topic == signals:
@@ -124,6 +124,7 @@ def analyse_whole_bag(
                 t.translational[entry.translational] += 1
                 t.rotational[entry.rotational] += 1
                 t.agree += entry.agree
+    run.warnings = list(reader.warnings)  # after reading: a corrupt chunk is found then
     run.gaps = analyser.gaps
     run.failed_windows = analyser.failed_windows
     if analyser.failed_windows:

@@ -434,19 +434,19 @@ def import_file(path: str | Path, cfg: GearConfig, m: ImportMap, out: str | Path
     clocks = {e.counter_clock_hz for e in m.encoders}
     if len(clocks) > 1:
         raise _err(m.path, "encoders[].counter_clock_hz", sorted(clocks), "must be one clock")
+    # The writer refuses an existing path: what it creates is this call's own.
+    bag = BagWriter(out, config_yaml=cfg.to_yaml(), config_name=cfg.name)
     try:
-        blocks = _write(out, cfg, m, path, s, ticks, enc, clocks, t0_ns, block)
+        blocks = _write(bag, cfg, m, path, s, ticks, enc, clocks, t0_ns, block)
     except BaseException:
-        # An import stopped half-way (a full disk, Ctrl-C) leaves no bag that looks whole:
-        # the writer refuses an existing path, so ``out`` is this call's own.
-        if Path(out).exists():
-            shutil.rmtree(out, ignore_errors=True)
+        # An import stopped half-way (a full disk, Ctrl-C) leaves no bag that looks whole.
+        shutil.rmtree(bag.path, ignore_errors=True)
         raise
     return ImportResult(Path(out), blocks, n, s.rate_hz, [c.name for c in m.channels], list(ticks))
 
 
 def _write(
-    out: str | Path,
+    bag: BagWriter,
     cfg: GearConfig,
     m: ImportMap,
     path: Path,
@@ -457,10 +457,11 @@ def _write(
     t0_ns: int,
     block: int,
 ) -> int:
-    """Write the imported samples and edges as blocks; the number of blocks."""
+    """Write the imported samples and edges as blocks into ``bag`` (closed after); the
+    number of blocks."""
     n = s.data.shape[1]
     blocks = 0
-    with BagWriter(out, config_yaml=cfg.to_yaml(), config_name=cfg.name) as bag:
+    with bag:
         bag.add_metadata("planetary_rig_import", {"source": str(path), "map": m.path})
         bag.add_topic(RIGINFO, RIG_INFO, LATCHED)
         bag.add_topic(SIGNALS, SIGNAL_BLOCK, SENSOR_DATA)

@@ -251,8 +251,11 @@ def analyse_window(
         floor = quantisation_floor_rad(speed_hz, enc_in.counter_clock_hz, grid.size)
         rotation["input"] = (grid.torsion_rad(), t_rate, t_unit_hz, floor)
     else:
-        speed_hz = _torsion(enc_in, sample_rate_hz).mean_speed_hz
+        sig = _torsion(enc_in, sample_rate_hz)
+        speed_hz = sig.mean_speed_hz
         t_rate, t_unit_hz = sample_rate_hz, 1.0
+        floor = quantisation_floor_rad(speed_hz, enc_in.counter_clock_hz, sig.angle_rad.size)
+        rotation["input"] = (sig.angle_rad, sig.sample_rate_hz, 1.0, floor)
     for shaft in shafts:
         if shaft not in rotation:
             e = encoders[shaft]
@@ -264,6 +267,8 @@ def analyse_window(
     result = WindowResult(measured_input_hz=speed_hz)
 
     def lines(orders: list[float], unit_hz: float) -> list[float]:
+        if unit_hz == speed_hz:  # read in orders: the same numbers (and cached Gram) always
+            return orders
         return [o * speed_hz / unit_hz for o in orders]
 
     t_all = _judge(
@@ -276,8 +281,7 @@ def analyse_window(
         hz_per_unit=t_unit_hz,
     )
     t_of = dict(zip(accel, t_all, strict=True))
-    judged = {f"{m}_acc_x" for m in members}
-    result.channel_levels = {c: t_of[c] for c in accel if c not in judged}
+    result.channel_levels = {c: t_of[c] for c in level_channels if c in t_of}
     rot_of: dict[str, list[LineLevel]] = {}
     for shaft in shafts:
         angle, rate, unit_hz, floor = rotation[shaft]

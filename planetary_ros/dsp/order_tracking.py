@@ -164,8 +164,8 @@ def angle_grid(
         start_s, end_s: the signal's first and last sample instants [s], in the counter's
             time base.
         samples_per_revolution: grid density [1/rev].
-        fast_length: end the grid at the longest length whose FFT is fast (5-smooth; a few
-            tenths of a percent shorter at most): an FFT of 51198 points costs 2.5x one
+        fast_length: end the grid at the longest length whose FFT is fast (a few tenths of
+            a percent shorter): an FFT of 51198 points (2 x 3 x 7 x 23 x 53) costs 2.5x one
             of 51030.
 
     Raises:
@@ -180,7 +180,9 @@ def angle_grid(
     start = math.ceil(rev_lo * spr) / spr
     count = math.floor((rev_hi - start) * spr) + 1
     if fast_length:
-        count = sp_fft.prev_fast_len(count, real=True)
+        # Not real=True: that gives 5-smooth lengths only (50625 for 51198: 1.1 % shorter),
+        # where pocketfft's rFFT is as fast at the 7- and 11-smooth ones (51030).
+        count = sp_fft.prev_fast_len(count, real=False)
     # Edge number of each grid point; its two edges by arithmetic (edges are uniform in
     # angle), its instant linear between their times.
     q = (start + np.arange(count) / spr) * edges_per_revolution - first_edge_index
