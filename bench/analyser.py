@@ -90,7 +90,7 @@ def main() -> None:
         one_window(w)
     offline = time.perf_counter() - start
     hop = []
-    for w in range(5):
+    for w in range(15):  # the median of 15: this machine's speed wanders between runs
         t = time.perf_counter()
         one_window(w)
         hop.append(time.perf_counter() - t)

@@ -27,6 +27,7 @@ a robust noise floor around it, and the strongest detected line of the same chan
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -59,6 +60,38 @@ class LineLevel:
     state: str
 
 
+@functools.lru_cache(maxsize=32)
+def _floor_bins(
+    start_hz: float,
+    step_hz: float,
+    nbins: int,
+    freqs_bytes: bytes,
+    known_bytes: bytes,
+    half_width_hz: float,
+    guard_bins: int,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The bins each floor reads: (index (lines, bins) clipped into the spectrum, which of
+    them count, how many per line). Cached: a stream's windows ask for the same lines on
+    the same bins (an order-tracked window's lines are fixed orders)."""
+    freqs = np.frombuffer(freqs_bytes, dtype=np.float64)
+    known = np.frombuffer(known_bytes, dtype=np.float64)
+    half = int(np.ceil(half_width_hz / step_hz))
+    guard = (guard_bins + 0.5) * step_hz
+    centre = np.round((freqs - start_hz) / step_hz).astype(np.int64)
+    index = centre[:, None] + np.arange(-half, half + 1)[None, :]  # (lines, 2 half + 1)
+    bins_hz = start_hz + step_hz * index
+    use = (index >= 0) & (index < nbins)
+    use &= np.abs(bins_hz - freqs[:, None]) <= half_width_hz
+    if known.size:
+        near_known = np.abs(bins_hz[..., None] - known[None, None, :]) <= guard
+        use &= ~near_known.any(axis=-1)
+    counts = use.sum(axis=-1)
+    index = np.clip(index, 0, nbins - 1)
+    for a in (index, use, counts):
+        a.flags.writeable = False
+    return index, use, counts
+
+
 def robust_floors(
     spectrum: AmplitudeSpectrum,
     frequencies_hz: np.ndarray | list[float],
@@ -70,22 +103,18 @@ def robust_floors(
     reads are chosen once for every channel, and every line's median comes from one sort
     (bins left out sort last as +inf; a line's median is the middle of its own count)."""
     amplitude = spectrum.amplitude
-    step = spectrum.frequency_step_hz
     nbins = amplitude.shape[-1]
-    half = int(np.ceil(thresholds.floor_half_width_hz / step))
-    guard = (thresholds.guard_bins + 0.5) * step
-    known = np.asarray(known_hz, dtype=np.float64).reshape(-1)
     freqs = np.asarray(frequencies_hz, dtype=np.float64).reshape(-1)
-    centre = np.round((freqs - spectrum.frequency_start_hz) / step).astype(np.int64)
-    index = centre[:, None] + np.arange(-half, half + 1)[None, :]  # (lines, 2 half + 1)
-    bins_hz = spectrum.frequency_start_hz + step * index
-    use = (index >= 0) & (index < nbins)
-    use &= np.abs(bins_hz - freqs[:, None]) <= thresholds.floor_half_width_hz
-    if known.size:
-        near_known = np.abs(bins_hz[..., None] - known[None, None, :]) <= guard
-        use &= ~near_known.any(axis=-1)
-    counts = use.sum(axis=-1)
-    values = np.where(use, amplitude[..., np.clip(index, 0, nbins - 1)], np.inf)
+    index, use, counts = _floor_bins(
+        spectrum.frequency_start_hz,
+        spectrum.frequency_step_hz,
+        nbins,
+        freqs.tobytes(),
+        np.asarray(known_hz, dtype=np.float64).reshape(-1).tobytes(),
+        thresholds.floor_half_width_hz,
+        thresholds.guard_bins,
+    )
+    values = np.where(use, amplitude[..., index], np.inf)
     values.sort(axis=-1)
     line = np.arange(freqs.size)
     lower = values[..., line, np.maximum(counts - 1, 0) // 2]
@@ -132,27 +161,30 @@ def classify_channel(
     snr = 20 * np.log10(np.maximum(amps, 1e-300) / limits)
     detected = snr >= th.snr_db
     detect_limit = limits * 10 ** (th.snr_db / 20)
-    out = []
-    strongest = float(amps[detected].max()) if detected.any() else None
-    for i in range(amps.size):
-        if strongest is None:
-            state = SUPPRESSED if detect_limit[i] <= significance else INDETERMINATE
-        else:
-            excited_bar = strongest * 10 ** (-th.excited_within_db / 20)
-            weak_bar = strongest * 10 ** (-th.suppressed_below_db / 20)
-            expected = strongest * 10 ** (-th.expected_within_db / 20)
-            if detected[i]:
-                if amps[i] >= excited_bar:
-                    state = EXCITED
-                elif amps[i] <= weak_bar:
-                    state = SUPPRESSED
-                else:
-                    state = INDETERMINATE
-            else:
-                state = SUPPRESSED if detect_limit[i] <= expected else INDETERMINATE
-        out.append(
-            LineLevel(
-                float(frequencies_hz[i]), float(amps[i]), float(limits[i]), float(snr[i]), state
-            )
+    if not detected.any():
+        states = np.where(detect_limit <= significance, SUPPRESSED, INDETERMINATE)
+    else:
+        strongest = float(amps[detected].max())
+        excited_bar = strongest * 10 ** (-th.excited_within_db / 20)
+        weak_bar = strongest * 10 ** (-th.suppressed_below_db / 20)
+        expected = strongest * 10 ** (-th.expected_within_db / 20)
+        states = np.where(
+            detected,
+            np.where(
+                amps >= excited_bar,
+                EXCITED,
+                np.where(amps <= weak_bar, SUPPRESSED, INDETERMINATE),
+            ),
+            np.where(detect_limit <= expected, SUPPRESSED, INDETERMINATE),
         )
-    return out
+    return [
+        LineLevel(f, a, lim, r, str(state))
+        for f, a, lim, r, state in zip(
+            np.asarray(frequencies_hz, dtype=np.float64).tolist(),
+            amps.tolist(),
+            limits.tolist(),
+            snr.tolist(),
+            states.tolist(),
+            strict=True,
+        )
+    ]

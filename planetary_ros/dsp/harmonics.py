@@ -58,7 +58,16 @@ def _hann_dtft(d: np.ndarray, n: int) -> np.ndarray:
     )
 
 
-def _dtft(x: np.ndarray, w: np.ndarray, block: int = 256) -> np.ndarray:
+@functools.lru_cache(maxsize=64)
+def _block_for(n: int) -> int:
+    """A block length for :func:`_dtft`: the divisor of ``n`` nearest 256 within 128-512
+    (the signal then cuts into rows without a copy; a fast FFT length always has one), or
+    256."""
+    divisors = [b for b in range(128, 513) if n % b == 0]
+    return min(divisors, key=lambda b: abs(b - 256)) if divisors else 256
+
+
+def _dtft(x: np.ndarray, w: np.ndarray, block: int | None = None) -> np.ndarray:
     """sum_k x_k exp(-i w k) at each w for each row of ``x`` (C, n), shape (m, C).
 
     With k = block a + b, exp(-i w k) = exp(-i w block a) exp(-i w b): one real matrix
@@ -67,6 +76,8 @@ def _dtft(x: np.ndarray, w: np.ndarray, block: int = 256) -> np.ndarray:
     m (n / block + block) exponentials are evaluated. Real arithmetic throughout: a
     complex product would first copy the signal to complex (2.7x slower)."""
     c, n = x.shape
+    if block is None:
+        block = _block_for(n)
     m = w.size
     rows = n // block
     main = rows * block

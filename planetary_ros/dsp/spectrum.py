@@ -64,6 +64,11 @@ def _window(window: str, n: int) -> np.ndarray:
     return w
 
 
+@functools.lru_cache(maxsize=16)
+def _window_sum(window: str, n: int) -> float:
+    return float(_window(window, n).sum())
+
+
 def _check(window: str, fs: float) -> None:
     if window not in WINDOWS:
         raise InputError(f"window {window!r}: expected one of {', '.join(WINDOWS)}")
@@ -102,8 +107,11 @@ def amplitude_spectrum(
     if nperseg == n:
         # One segment: the windowed FFT itself (welch's result, without its per-call setup).
         w = _window(window, nperseg)
-        spec = sp_fft.rfft((x - x.mean(axis=-1, keepdims=True)) * w, axis=-1)
-        amp = np.abs(spec) * (2.0 / w.sum())
+        # In place where it can be: each (channels, n) temporary is a pass over memory.
+        centred = x - x.mean(axis=-1, keepdims=True)
+        centred *= w
+        amp = np.abs(sp_fft.rfft(centred, axis=-1, overwrite_x=True))
+        amp *= 2.0 / _window_sum(window, nperseg)
         # Welch's one-sided scaling does not double DC (nor Nyquist): keep its numbers.
         amp[..., 0] /= np.sqrt(2.0)
         if nperseg % 2 == 0:
