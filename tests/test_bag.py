@@ -462,17 +462,10 @@ def test_recover_keeps_a_type_that_is_not_installed_here(tmp_path):
     assert [reader.decode(m).count for m in reader.messages()] == list(range(50))
 
 
-def test_a_corrupt_chunk_is_not_read_as_data(tmp_path):
-    """A file whose summary reads but one of whose chunks is corrupt: the reader stops at
-    that chunk with a warning (CRCs checked), never returns the altered bytes."""
+def corrupt_middle_chunk(mcap):
+    """Flip 8 bytes in the middle of the file's middle chunk (its summary still reads)."""
     from mcap.reader import make_reader
 
-    path = tmp_path / "c"
-    with BagWriter(path, chunk_size=8 * 1024) as bag:
-        bag.add_topic(SIGNALS, "planetary_rig_msgs/msg/SignalBlock")
-        for seq in range(BLOCKS):
-            bag.write(SIGNALS, signal_block(seq).to_cdr(), T0 + seq)
-    mcap = path / "c_0.mcap"
     data = bytearray(mcap.read_bytes())
     with mcap.open("rb") as f:
         chunks = sorted(
@@ -482,6 +475,18 @@ def test_a_corrupt_chunk_is_not_read_as_data(tmp_path):
     middle = bad.chunk_start_offset + bad.chunk_length // 2
     data[middle : middle + 8] = bytes(8 ^ b for b in data[middle : middle + 8])
     mcap.write_bytes(bytes(data))
+
+
+def test_a_corrupt_chunk_is_not_read_as_data(tmp_path):
+    """A file whose summary reads but one of whose chunks is corrupt: the reader stops at
+    that chunk with a warning (CRCs checked), never returns the altered bytes."""
+    path = tmp_path / "c"
+    with BagWriter(path, chunk_size=8 * 1024) as bag:
+        bag.add_topic(SIGNALS, "planetary_rig_msgs/msg/SignalBlock")
+        for seq in range(BLOCKS):
+            bag.write(SIGNALS, signal_block(seq).to_cdr(), T0 + seq)
+    mcap = path / "c_0.mcap"
+    corrupt_middle_chunk(mcap)
     for log_time_order in (True, False):  # mcap's reader, and ours on a reader thread
         reader = BagReader(path)
         got = [
@@ -499,22 +504,12 @@ def test_analyse_all_reports_a_corrupt_chunk_it_stopped_at(tmp_path):
     its warnings (they were taken before reading)."""
     import shutil
 
-    from mcap.reader import make_reader
-
     from planetary_ros.bag.analyse_run import analyse_whole_bag
     from tests.conftest import REPO
 
     bag = tmp_path / "rig_clean"
     shutil.copytree(REPO / "bags" / "rig_clean", bag)
     mcap = bag / "rig_clean_0.mcap"
-    data = bytearray(mcap.read_bytes())
-    with mcap.open("rb") as f:
-        chunks = sorted(
-            make_reader(f).get_summary().chunk_indexes, key=lambda c: c.chunk_start_offset
-        )
-    bad = chunks[len(chunks) // 2]
-    middle = bad.chunk_start_offset + bad.chunk_length // 2
-    data[middle : middle + 8] = bytes(8 ^ b for b in data[middle : middle + 8])
-    mcap.write_bytes(bytes(data))
+    corrupt_middle_chunk(mcap)
     run = analyse_whole_bag(bag)
     assert any("corrupt data" in w for w in run.warnings), run.warnings
