@@ -6,7 +6,7 @@ and the input encoder. Offline: 2 s windows back to back over the 60 s, every ch
 harmonic lines judged (tone fit, spectrum, floors, decisions) plus the encoder torsion.
 Streaming: one hop's update (one window analysed) with the same 8 channels. One core,
 one BLAS thread, and the allocator kept from page-faulting every window's arrays, as the
-analyser node and the CLI run (planetary_ros/allocator.py).
+analyser node and the CLI run (planetary_ros/process_setup.py).
 
     .venv/bin/python bench/analyser.py
 
@@ -16,22 +16,21 @@ The last line is a JSON object with "offline_speedup" (signal s per wall s) and
 
 from __future__ import annotations
 
-import os
+from planetary_ros.process_setup import one_blas_thread
 
 # One core, as the figure claims: BLAS would otherwise add (and spin) a second thread.
-for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS"):
-    os.environ.setdefault(_var, "1")
+one_blas_thread()
 
 import json
 import time
 
 import numpy as np
 
-from planetary_ros.allocator import keep_window_arrays_in_heap
 from planetary_ros.dsp.analysis import Encoder, RigLines, StageLines, _judge, analyse_window
 from planetary_ros.dsp.classify import Thresholds
 from planetary_ros.gears.config import load_config
 from planetary_ros.gears.simulator import Simulator
+from planetary_ros.process_setup import keep_window_arrays_in_heap
 
 SECONDS = 60
 WINDOW_S = 2.0

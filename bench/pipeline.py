@@ -25,10 +25,12 @@ import tempfile
 import time
 from pathlib import Path
 
+from planetary_ros.process_setup import one_blas_thread
+
 os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
 os.environ.setdefault("ROS_DOMAIN_ID", str(101 + os.getpid() % 100))
-for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS"):
-    os.environ.setdefault(_var, "1")
+# One core, as the figure claims: BLAS would otherwise add (and spin) a second thread.
+one_blas_thread()
 
 import numpy as np
 import rclpy

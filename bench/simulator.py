@@ -19,9 +19,10 @@ from __future__ import annotations
 
 import os
 
+from planetary_ros.process_setup import one_blas_thread
+
 # One core, as the figure claims: BLAS would otherwise add (and spin) a second thread.
-for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS"):
-    os.environ.setdefault(_var, "1")
+one_blas_thread()
 
 import json
 import time

@@ -14,8 +14,8 @@ import sys
 from pathlib import Path
 from typing import NoReturn
 
-from planetary_ros.allocator import keep_window_arrays_in_heap
 from planetary_ros.errors import InputError
+from planetary_ros.process_setup import keep_window_arrays_in_heap, one_blas_thread
 
 EXIT_USAGE = 2
 
@@ -508,6 +508,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    one_blas_thread()  # before numpy: the commands' matrices are small (process_setup)
     keep_window_arrays_in_heap()  # window-sized arrays: no page faults every window
     args = build_parser().parse_args(argv)
     try:

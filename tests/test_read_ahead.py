@@ -6,8 +6,8 @@ import time
 
 import pytest
 
-from planetary_ros.allocator import keep_window_arrays_in_heap
 from planetary_ros.bag.read_ahead import read_ahead
+from planetary_ros.process_setup import keep_window_arrays_in_heap
 
 
 def test_items_come_in_order_and_the_producer_runs_at_most_depth_ahead():
