@@ -372,3 +372,55 @@ def test_csv_column_names_are_taken_as_written_and_a_short_header_is_refused(tmp
     np.savetxt(csv, table, delimiter=",", header="time (s),a1", comments="", fmt="%.9g")
     with pytest.raises(BagError, match="2 column names in the header, 3 columns of data"):
         import_file(csv, CFG, m, tmp_path / "bag2")
+
+
+def _wav_24_bit(path, rate, frames):
+    """A 24-bit PCM WAV (scipy writes none): frames (samples, channels) of int in +-2^23."""
+    import struct
+
+    channels = frames.shape[1]
+    raw = frames.astype("<i4").reshape(-1).view(np.uint8).reshape(-1, 4)[:, :3].tobytes()
+    fmt = struct.pack("<HHIIHH", 1, channels, rate, rate * 3 * channels, 3 * channels, 24)
+    body = b"WAVE" + b"fmt " + struct.pack("<I", len(fmt)) + fmt
+    body += b"data" + struct.pack("<I", len(raw)) + raw
+    path.write_bytes(b"RIFF" + struct.pack("<I", len(body)) + body)
+
+
+@pytest.mark.parametrize("width", [8, 24, 32])
+def test_wav_pcm_of_any_width_reads_as_a_fraction_of_full_scale(tmp_path, width):
+    """8-bit (unsigned), 24-bit (read whole: scipy cannot memory-map it) and 32-bit PCM:
+    the same amplitudes, the map's scale being the sensor's full scale."""
+    from planetary_ros.bag.daq_import import read_wav
+
+    _, x = _signals()
+    full_scale = 4.0  # g
+    data = np.stack([x["sun1"] / G, x["sun2"] / G], axis=1) / full_scale  # +-1
+    wav = tmp_path / "run.wav"
+    top = 2 ** (width - 1)
+    if width == 8:
+        wavfile.write(wav, int(FS), (np.round(data * 127) + 128).astype(np.uint8))
+    elif width == 24:
+        _wav_24_bit(wav, int(FS), np.round(data * (top - 1)).astype(np.int64))
+    else:
+        wavfile.write(wav, int(FS), np.round(data * (top - 1)).astype(np.int32))
+    m = _map(tmp_path, [0, 1])
+    for c in m.channels:
+        object.__setattr__(c, "scale", G * full_scale)
+    if width != 8:  # 8 bits: 48 dB of range, too coarse for the weakest truth line
+        import_file(wav, CFG, m, tmp_path / "bag")
+        _check(tmp_path / "bag")
+    samples = read_wav(wav, m)
+    block = samples.data[:, 1000:1100]
+    want = np.stack([x["sun1"], x["sun2"]])[:, 1000:1100]
+    step = G * full_scale / (127 if width == 8 else top - 1)  # one PCM count
+    np.testing.assert_allclose(block, want, atol=1.01 * step)
+    # Memory-mapped (the file's samples are not copied whole), except 24-bit PCM.
+    assert all(_on_a_memory_map(src) for src in samples.data.sources) == (width != 24)
+
+
+def _on_a_memory_map(a):
+    while a is not None:
+        if isinstance(a, np.memmap):
+            return True
+        a = a.base
+    return False

@@ -19,6 +19,7 @@ import datetime as dt
 import math
 import shutil
 import zipfile
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -253,13 +254,61 @@ def _load_topics(p: str, entries: Any) -> tuple[TopicMap, ...]:
     return tuple(out)
 
 
+class MappedChannels:
+    """The map's channels of a file, (channels, samples) in their units, converted a block
+    at a time: ``x[:, start:stop]`` gives float64 rows. The sources stay as the file
+    holds them (a memory-mapped WAV, a parsed table's columns), so an hour-long recording
+    is not copied to float64 whole (a 10-minute, 8-channel 16-bit WAV was 2 GB of copies).
+
+    Args:
+        sources: one 1-D array (or memory map) per channel, equal lengths.
+        scales: per channel, what a source value is in the channel's unit.
+        convert: source values to float64 before scaling (integer PCM to full scale).
+    """
+
+    def __init__(
+        self,
+        sources: list[np.ndarray],
+        scales: list[float],
+        convert: Callable[[np.ndarray], np.ndarray] | None = None,
+    ) -> None:
+        self.sources = sources
+        self.scales = scales
+        self.convert = convert or (lambda v: np.asarray(v, dtype=np.float64))
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return len(self.sources), (self.sources[0].shape[0] if self.sources else 0)
+
+    def __getitem__(self, key: tuple[slice, slice]) -> np.ndarray:
+        rows, cols = key
+        if rows != slice(None):
+            raise IndexError("MappedChannels: every row or none")
+        pairs = zip(self.sources, self.scales, strict=True)
+        return np.stack([self.convert(src[cols]) * scale for src, scale in pairs])
+
+    def first_bad(self, chunk: int = 1 << 20) -> tuple[int, int, int] | None:
+        """(channel, how many, first sample) of the first channel with values that are not
+        finite, read a chunk at a time; None when all are."""
+        for c, src in enumerate(self.sources):
+            count, first = 0, -1
+            for start in range(0, src.shape[0], chunk):
+                bad = np.flatnonzero(~np.isfinite(self.convert(src[start : start + chunk])))
+                if bad.size:
+                    first = start + int(bad[0]) if first < 0 else first
+                    count += bad.size
+            if count:
+                return c, count, first
+        return None
+
+
 @dataclass
 class Samples:
     """What a file held, mapped: channels x samples in SI, and edge times per shaft."""
 
     rate_hz: float
     first_time_s: float
-    data: np.ndarray
+    data: np.ndarray | MappedChannels
     edges_s: dict[str, np.ndarray] = field(default_factory=dict)
     start_ns: int | None = None  # absolute time of sample 0, where the file says it
 
@@ -296,22 +345,36 @@ def _timing(
     return rate, 0.0
 
 
-def _pick(path: str, m: ImportMap, columns: dict[Any, np.ndarray]) -> np.ndarray:
-    rows = []
+def _pick(
+    path: str,
+    m: ImportMap,
+    columns: dict[Any, np.ndarray],
+    convert: Callable[[np.ndarray], np.ndarray] | None = None,
+) -> MappedChannels:
+    """The map's channels of a file's columns, checked whole (lengths, every value finite)
+    before anything is written, converted block by block as the bag is written."""
+    sources = []
     for i, c in enumerate(m.channels):
         if c.source not in columns:
             raise _err(m.path, f"channels[{i}].source", c.source, f"not in {path}")
-        row = np.asarray(columns[c.source], dtype=np.float64).reshape(-1) * c.scale
-        bad = np.flatnonzero(~np.isfinite(row))
-        if bad.size:
+        src = columns[c.source]
+        if src.ndim != 1:
+            src = np.asarray(src).reshape(-1)
+        if sources and src.shape[0] != sources[0].shape[0]:
             raise BagError(
-                f"{path}: {c.source!r} (channel {c.name}): {bad.size} empty or non-numeric "
-                f"values, the first at sample {bad[0]}"
+                f"{path}: {c.source!r} has {src.shape[0]} samples, the first {sources[0].shape[0]}"
             )
-        if rows and row.size != rows[0].size:
-            raise BagError(f"{path}: {c.source!r} has {row.size} samples, the first {rows[0].size}")
-        rows.append(row)
-    return np.stack(rows)
+        sources.append(src)
+    mapped = MappedChannels(sources, [c.scale for c in m.channels], convert)
+    bad = mapped.first_bad()
+    if bad is not None:
+        c, count, first = bad
+        ch = m.channels[c]
+        raise BagError(
+            f"{path}: {ch.source!r} (channel {ch.name}): {count} empty or non-numeric "
+            f"values, the first at sample {first}"
+        )
+    return mapped
 
 
 def read_csv(path: Path, m: ImportMap) -> Samples:
@@ -348,26 +411,39 @@ def read_csv(path: Path, m: ImportMap) -> Samples:
 
 
 def read_wav(path: Path, m: ImportMap) -> Samples:
+    """Multi-channel WAV, memory-mapped where scipy can (PCM 8, 16 and 32 bit and float;
+    24-bit PCM is read whole), converted a block at a time."""
     from scipy.io import wavfile
 
     try:
-        rate, data = wavfile.read(path)
+        try:
+            rate, data = wavfile.read(path, mmap=True)
+        except ValueError:  # 24-bit PCM cannot be memory-mapped
+            rate, data = wavfile.read(path)
     except (OSError, ValueError) as exc:
         raise BagError(f"{path}: not a readable WAV file ({exc})") from exc
     # Integer PCM as a fraction of full scale (+-1), whatever its width: the map's scale is
     # then the sensor's full scale in its unit. (scipy returns 24-bit PCM left-justified in
     # int32 and 8-bit unsigned.)
+    convert = None
     if data.dtype == np.uint8:
-        data = (data.astype(np.float64) - 128.0) / 128.0
+
+        def convert(v: np.ndarray) -> np.ndarray:
+            return (np.asarray(v, dtype=np.float64) - 128.0) / 128.0
+
     elif np.issubdtype(data.dtype, np.integer):
-        data = data.astype(np.float64) / float(-np.iinfo(data.dtype).min)
-    data = data.reshape(data.shape[0], -1).T  # channels x samples
-    columns = {i: data[i] for i in range(data.shape[0])}
+        full_scale = float(-np.iinfo(data.dtype).min)
+
+        def convert(v: np.ndarray) -> np.ndarray:
+            return np.asarray(v, dtype=np.float64) / full_scale
+
+    frames = data.reshape(data.shape[0], -1)  # samples x channels (a view)
+    columns = {i: frames[:, i] for i in range(frames.shape[1])}
     if m.sample_rate_hz is not None and abs(m.sample_rate_hz - rate) > 1e-9 * rate:
         raise _err(m.path, "sample_rate_hz", m.sample_rate_hz, f"{path} says {rate} Hz")
     if m.encoders:
         raise _err(m.path, "encoders", [e.source for e in m.encoders], "WAV carries no edges")
-    return Samples(float(rate), 0.0, _pick(str(path), m, columns))
+    return Samples(float(rate), 0.0, _pick(str(path), m, columns, convert))
 
 
 def read_npz(path: Path, m: ImportMap) -> Samples:
