@@ -513,3 +513,17 @@ def test_analyse_all_reports_a_corrupt_chunk_it_stopped_at(tmp_path):
     corrupt_middle_chunk(mcap)
     run = analyse_whole_bag(bag)
     assert any("corrupt data" in w for w in run.warnings), run.warnings
+
+
+def test_a_bag_that_cannot_be_started_leaves_no_directory(tmp_path, monkeypatch):
+    """A full disk when the first file opens: one BagError, and no empty bag directory
+    that a rerun would take for an existing bag."""
+    from planetary_ros.bag import writer
+
+    def full(*args, **kwargs):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(writer, "_UnbufferedFile", full)
+    with pytest.raises(BagError, match=r"cannot write the bag \(No space left"):
+        BagWriter(tmp_path / "b")
+    assert not (tmp_path / "b").exists()

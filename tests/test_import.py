@@ -424,3 +424,24 @@ def _on_a_memory_map(a):
             return True
         a = a.base
     return False
+
+
+def test_csv_edge_cases_a_byte_order_mark_one_column_and_an_empty_wav(tmp_path):
+    """Excel's UTF-8 CSV starts with a BOM; a one-column file's bad cell is named; a WAV
+    without samples is one line, not a traceback."""
+    _, x = _signals()
+    csv = tmp_path / "bom.csv"
+    rows = "\n".join(f"{a:.9g},{b:.9g}" for a, b in zip(x["sun1"] / G, x["sun2"] / G, strict=True))
+    csv.write_bytes(b"\xef\xbb\xbf" + ('"a1", "a2"\n' + rows + "\n").encode())
+    import_file(csv, CFG, _map(tmp_path, ["a1", "a2"], sample_rate_hz=FS), tmp_path / "b1")
+    _check(tmp_path / "b1")
+    one = tmp_path / "one.csv"
+    one.write_text("a1\n1\n2\nn/a\n4\n")
+    m1 = _map(tmp_path, ["a1", "a1"], sample_rate_hz=FS)
+    with pytest.raises(BagError, match=r"'a1' \(channel sun1_acc_x\): 1 empty .* sample 2"):
+        import_file(one, CFG, m1, tmp_path / "b2")
+    empty = tmp_path / "empty.wav"
+    wavfile.write(empty, int(FS), np.zeros((0, 2), np.int16))
+    with pytest.raises(BagError, match="0 samples"):
+        import_file(empty, CFG, _map(tmp_path, [0, 1]), tmp_path / "b3")
+    assert not (tmp_path / "b2").exists() and not (tmp_path / "b3").exists()

@@ -384,15 +384,16 @@ def read_csv(path: Path, m: ImportMap) -> Samples:
     or non-numeric cell) is read again by ``genfromtxt``, which keeps the bad cells as NaN
     so that the error can name the column and the sample."""
     try:
-        with path.open(newline="", encoding="utf-8") as f:
-            header = next(csv.reader(f), None)
+        # utf-8-sig: Excel's "CSV UTF-8" starts with a byte-order mark.
+        with path.open(newline="", encoding="utf-8-sig") as f:
+            header = next(csv.reader(f, skipinitialspace=True), None)
             try:
                 table = np.loadtxt(f, delimiter=",", dtype=np.float64, ndmin=2)
             except ValueError:
                 table = None
         if table is None:
-            table = np.atleast_2d(
-                np.genfromtxt(path, delimiter=",", skip_header=1, dtype=np.float64)
+            table = np.genfromtxt(
+                path, delimiter=",", skip_header=1, dtype=np.float64, encoding="utf-8-sig", ndmin=2
             )
     except (OSError, ValueError, UnicodeDecodeError) as exc:
         raise BagError(f"{path}: not a CSV file with a header row ({exc})") from exc
@@ -412,7 +413,9 @@ def read_csv(path: Path, m: ImportMap) -> Samples:
 
 def read_wav(path: Path, m: ImportMap) -> Samples:
     """Multi-channel WAV, memory-mapped where scipy can (PCM 8, 16 and 32 bit and float;
-    24-bit PCM is read whole), converted a block at a time."""
+    24-bit PCM is read whole), converted a block at a time. (A file that shrinks while it
+    is imported, or a drive that fails, then ends the process with SIGBUS: import a copy
+    of a file that is still being written; docs/import.md.)"""
     from scipy.io import wavfile
 
     try:
@@ -437,7 +440,9 @@ def read_wav(path: Path, m: ImportMap) -> Samples:
         def convert(v: np.ndarray) -> np.ndarray:
             return np.asarray(v, dtype=np.float64) / full_scale
 
-    frames = data.reshape(data.shape[0], -1)  # samples x channels (a view)
+    if data.shape[0] < 2:
+        raise BagError(f"{path}: {data.shape[0]} samples: nothing to import")
+    frames = data if data.ndim == 2 else data[:, None]  # samples x channels (a view)
     columns = {i: frames[:, i] for i in range(frames.shape[1])}
     if m.sample_rate_hz is not None and abs(m.sample_rate_hz - rate) > 1e-9 * rate:
         raise _err(m.path, "sample_rate_hz", m.sample_rate_hz, f"{path} says {rate} Hz")

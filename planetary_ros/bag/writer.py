@@ -15,6 +15,7 @@ writer that is killed leaves a file readable up to its last finished chunk
 from __future__ import annotations
 
 import os
+import shutil
 from dataclasses import dataclass
 from pathlib import Path
 from types import TracebackType
@@ -143,7 +144,13 @@ class BagWriter:
             self.path.mkdir()
         except FileExistsError as exc:
             raise BagError(f"{self.path}: already exists; refusing to overwrite a bag") from exc
-        self._open_file(0)
+        except OSError as exc:
+            raise BagError(f"{self.path}: cannot create the bag ({exc.strerror or exc})") from exc
+        try:
+            self._open_file(0)
+        except OSError as exc:  # a full disk, no permission: no empty bag left behind
+            shutil.rmtree(self.path, ignore_errors=True)
+            raise BagError(f"{self.path}: cannot write the bag ({exc.strerror or exc})") from exc
 
     def _open_file(self, index: int) -> None:
         """Start storage file ``index``: header, records, and every declared topic again
