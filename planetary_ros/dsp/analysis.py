@@ -304,6 +304,7 @@ def analyse_window(
 
 
 def _torsion(e: Encoder, sample_rate_hz: float) -> TorsionalSignal:
+    """A shaft's torsion on a uniform time grid (the path without order tracking)."""
     return torsional_vibration(
         e.first_edge_index, e.ticks, e.counter_clock_hz, e.edges_per_revolution, sample_rate_hz
     )
