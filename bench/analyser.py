@@ -10,8 +10,9 @@ analyser node and the CLI run (planetary_ros/process_setup.py).
 
     .venv/bin/python bench/analyser.py
 
-The last line is a JSON object with "offline_speedup" (signal s per wall s) and
-"hop_latency_ms".
+The last line is a JSON object with "offline_speedup" (signal s per wall s, the median of
+five passes over the 60 s, best and worst beside it) and "hop_latency_ms" (the median of
+15 windows).
 """
 
 from __future__ import annotations
@@ -34,6 +35,7 @@ from planetary_ros.process_setup import keep_window_arrays_in_heap
 
 SECONDS = 60
 WINDOW_S = 2.0
+PASSES = 5
 
 
 def main() -> None:
@@ -84,12 +86,18 @@ def main() -> None:
 
     one_window(0)  # warm-up
     windows = int(SECONDS / WINDOW_S)
-    start = time.perf_counter()
-    for w in range(windows):
-        one_window(w)
-    offline = time.perf_counter() - start
+    # Five passes over the 60 s: this machine's speed wanders by up to 1.7x from one
+    # second to the next, so one pass is a lottery; the median pass is the figure, the
+    # best and worst are printed beside it.
+    passes = []
+    for _ in range(PASSES):
+        start = time.perf_counter()
+        for w in range(windows):
+            one_window(w)
+        passes.append(time.perf_counter() - start)
+    offline = float(np.median(passes))
     hop = []
-    for w in range(15):  # the median of 15: this machine's speed wanders between runs
+    for w in range(15):  # the median of 15 single windows
         t = time.perf_counter()
         one_window(w)
         hop.append(time.perf_counter() - t)
@@ -97,11 +105,14 @@ def main() -> None:
         "signal_s": SECONDS,
         "channels": len(channels),
         "window_s": WINDOW_S,
+        "passes": PASSES,
         "offline_wall_s": round(offline, 3),
         "offline_speedup": round(SECONDS / offline, 1),
+        "offline_speedup_best": round(SECONDS / min(passes), 1),
+        "offline_speedup_worst": round(SECONDS / max(passes), 1),
         "hop_latency_ms": round(1e3 * float(np.median(hop)), 1),
     }
-    print(f"60 s of {len(channels)} channels analysed in {offline:.2f} s")
+    print(f"60 s of {len(channels)} channels analysed in {offline:.2f} s (median of {PASSES})")
     print(json.dumps(result))
 
 
