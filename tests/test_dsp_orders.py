@@ -62,21 +62,19 @@ def test_order_tracking_refuses_a_standstill_and_edges_that_miss_the_signal():
         order_track(x, 0.0, 100.0, 0, np.arange(1, 400) * 100_000, CLOCK, EDGES)
 
 
-def test_the_shared_bspline_weights_and_the_compiled_evaluation_equal_ndimage():
+def test_the_compiled_bspline_resampling_equals_ndimage():
     from scipy import ndimage
 
-    from planetary_ros.dsp.order_tracking import _bspline_resample, bspline_matrix
+    from planetary_ros.dsp.order_tracking import _bspline_resample
 
     rng = np.random.default_rng(3)
     x = rng.standard_normal((3, 500))
     pos = np.sort(rng.uniform(0, 499, 700))
     pos[:2] = [0.0, 499.0]  # both ends: the mirror boundary
     coef = ndimage.spline_filter1d(x, order=3, axis=-1, mode="mirror")
-    ours = (bspline_matrix(pos, 500) @ coef.T).T
     compiled = _bspline_resample(x, pos)  # its own prefilter, then the evaluation
     for c in range(3):
         ref = ndimage.map_coordinates(coef[c], pos[None], order=3, mode="mirror", prefilter=False)
-        np.testing.assert_allclose(ours[c], ref, rtol=0, atol=1e-12)
         np.testing.assert_allclose(compiled[c], ref, rtol=0, atol=1e-12)
     # The prefilter alone against ndimage's, short signals included (the mirror start).
     for n in (4, 5, 9, 40, 3000):

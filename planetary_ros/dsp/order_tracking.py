@@ -30,7 +30,6 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 from scipy import fft as sp_fft
-from scipy import sparse
 
 from planetary_ros.dsp.harmonics import ToneFit, tone_amplitudes
 from planetary_ros.errors import InputError
@@ -223,7 +222,7 @@ def _bspline_resample(data: np.ndarray, position: np.ndarray) -> np.ndarray:
     sums all n terms of a series that underflows after a few dozen). They are kept
     sample-major, (n, C), so the recursions run over every channel at once and a point's
     four coefficients of all channels lie together. Evaluation: a point's four weights
-    (as :func:`bspline_matrix`) computed once for every channel."""
+    computed once for every channel."""
     z = _POLE
     gain = (1.0 - z) * (1.0 - 1.0 / z)
     channels, n = data.shape
@@ -322,28 +321,6 @@ def order_track(
     return AngleSignal(
         grid.samples_per_revolution, grid.start_revolution, resampled, grid.mean_speed_hz
     )
-
-
-def bspline_matrix(position: np.ndarray, n: int) -> sparse.csr_array:
-    """The cubic B-spline evaluation at fractional sample ``position``s of a signal of ``n``
-    samples as a sparse matrix (positions x n, four weights a row), mirror boundary as
-    ``ndimage.map_coordinates(..., order=3, mode="mirror", prefilter=False)``: the
-    reference that :func:`resample`'s compiled evaluation is tested against."""
-    i = np.floor(position).astype(np.int64)
-    t = position - i
-    t2, t3 = t * t, t * t * t
-    weights = np.stack(
-        [(1 - t) ** 3 / 6, (3 * t3 - 6 * t2 + 4) / 6, (-3 * t3 + 3 * t2 + 3 * t + 1) / 6, t3 / 6],
-        axis=1,
-    )
-    cols = i[:, None] + np.arange(-1, 3)[None, :]
-    # Mirror about the end samples (positions lie in [0, n - 1], so only a neighbour of an
-    # end falls outside): index -k is k, index n - 1 + k is n - 1 - k.
-    cols = np.where(cols < 0, -cols, cols)
-    cols = np.where(cols > n - 1, 2 * (n - 1) - cols, cols)
-    # Straight to CSR: four entries a row, in order.
-    indptr = np.arange(0, 4 * position.size + 1, 4)
-    return sparse.csr_array((weights.ravel(), cols.ravel(), indptr), shape=(position.size, n))
 
 
 def order_amplitudes(
