@@ -182,14 +182,37 @@ def angle_grid(
         # Not real=True: that gives 5-smooth lengths only (50625 for 51198: 1.1 % shorter),
         # where pocketfft's rFFT is as fast at the 7- and 11-smooth ones (51030).
         count = sp_fft.prev_fast_len(count, real=False)
-    # Edge number of each grid point; its two edges by arithmetic (edges are uniform in
-    # angle), its instant linear between their times.
-    q = (start + np.arange(count) / spr) * edges_per_revolution - first_edge_index
-    k = np.clip(np.floor(q).astype(np.int64), 0, ticks.size - 2)
-    t0 = ticks[k].astype(np.float64)
-    t1 = ticks[k + 1].astype(np.float64)
-    time_s = (t0 + (q - k) * (t1 - t0)) / counter_clock_hz
+    time_s = _grid_instants(
+        ticks, float(first_edge_index), float(edges_per_revolution), start, spr, count,
+        counter_clock_hz,
+    )  # fmt: skip
     return AngleGrid(spr, start, time_s, float(mean_speed_hz))
+
+
+@njit(cache=True, nogil=True)
+def _grid_instants(
+    ticks: np.ndarray,
+    first_edge_index: float,
+    edges_per_revolution: float,
+    start_revolution: float,
+    samples_per_revolution: float,
+    count: int,
+    counter_clock_hz: float,
+) -> np.ndarray:
+    """The instant [s] of each of ``count`` grid points: its edge number, its two edges
+    by arithmetic (edges are uniform in angle), its instant linear between their times
+    (what ``np.interp`` of edge time against edge angle gives, tested; one pass instead of
+    six array expressions)."""
+    out = np.empty(count)
+    last = ticks.size - 2
+    for j in range(count):
+        q = (start_revolution + j / samples_per_revolution) * edges_per_revolution
+        q -= first_edge_index
+        k = min(max(math.floor(q), 0), last)
+        t0 = float(ticks[k])
+        t1 = float(ticks[k + 1])
+        out[j] = (t0 + (q - k) * (t1 - t0)) / counter_clock_hz
+    return out
 
 
 def resample(
