@@ -21,6 +21,7 @@ from planetary_ros.bag.analyse_bag import bag_rig, topics_by_type
 from planetary_ros.bag.blocks import ENCODER_BLOCK, SIGNAL_BLOCK, EncoderBlockData, SignalBlockData
 from planetary_ros.bag.errors import BagError
 from planetary_ros.bag.reader import BagReader
+from planetary_ros.dsp.analysis import MEMBERS, translational_channel
 from planetary_ros.dsp.streaming import StreamingAnalyser
 
 
@@ -88,15 +89,14 @@ def analyse_whole_bag(
     if SIGNAL_BLOCK not in by_type or ENCODER_BLOCK not in by_type:
         raise BagError(f"{reader.path}: --all needs SignalBlock and EncoderBlock topics")
     signals, encoders = by_type[SIGNAL_BLOCK][0], by_type[ENCODER_BLOCK][0]
-    members = ("sun1", "sun2")
     analyser = StreamingAnalyser(
         rig,
         law,
         window_s,
         window_s,
-        members=members,
         harmonics=harmonics,
-        channels=tuple(f"{m}_acc_x" for m in members),  # the judged ones: a quarter of 8
+        # Only the judged accelerometers are held: a quarter of the DAQ's 8.
+        channels=tuple(translational_channel(m) for m in MEMBERS),
     )
     run = RunAnalysis(name, window_s)
     # File order: the analyser needs each topic's own order only.

@@ -37,6 +37,13 @@ SIGNIFICANCE = {"acceleration": 1e-4, "angular_acceleration": 1e-2}
 RESOLUTION = {"acceleration": 1e-9}
 #: Which encoder carries each central member's rotation.
 SHAFT_OF = {"sun1": "input", "sun2": "input"}
+#: The central members judged by default.
+MEMBERS = ("sun1", "sun2")
+
+
+def translational_channel(member: str) -> str:
+    """The housing accelerometer a member's translation is read from (fixed-frame x)."""
+    return f"{member}_acc_x"
 
 
 @dataclass(frozen=True)
@@ -181,7 +188,7 @@ def analyse_window(
     sample_rate_hz: float,
     encoders: dict[str, Encoder],
     rig: RigLines,
-    members: tuple[str, ...] = ("sun1", "sun2"),
+    members: tuple[str, ...] = MEMBERS,
     harmonics: int = 5,
     thresholds: Thresholds | None = None,
     signal_start_s: float | None = None,
@@ -211,8 +218,10 @@ def analyse_window(
     if enc_in is None:
         return _translation_only(signals, sample_rate_hz, rig, members, harmonics, th)
     for member in members:
-        if f"{member}_acc_x" not in signals:
-            raise InputError(f"analysis: no channel {member + '_acc_x'!r} for member {member}")
+        if translational_channel(member) not in signals:
+            raise InputError(
+                f"analysis: no channel {translational_channel(member)!r} for member {member}"
+            )
         if SHAFT_OF.get(member) not in encoders:
             raise InputError(
                 f"analysis: no encoder on the {SHAFT_OF.get(member)} shaft for member {member}"
@@ -226,7 +235,7 @@ def analyse_window(
         t_orders += [(f + st.carrier_hz) / rig.input_hz, abs(f - st.carrier_hz) / rig.input_hz]
     r_orders = [h * st.mesh_hz / rig.input_hz for _, h, st in fam]
     # Every accelerometer is read at the same lines: one batch (one fit, one spectrum).
-    accel = list(dict.fromkeys([f"{m}_acc_x" for m in members] + list(level_channels)))
+    accel = list(dict.fromkeys([translational_channel(m) for m in members] + list(level_channels)))
     accel = [c for c in accel if c in signals]
     x = np.stack([signals[c] for c in accel])
     shafts = sorted({SHAFT_OF[m] for m in members})
@@ -298,7 +307,7 @@ def analyse_window(
     for member in members:
         shaft = SHAFT_OF[member]
         result.entries += _entries(
-            member, fam, t_of[f"{member}_acc_x"], rot_of[shaft], f"{shaft}_encoder"
+            member, fam, t_of[translational_channel(member)], rot_of[shaft], f"{shaft}_encoder"
         )
     return result
 
@@ -330,7 +339,7 @@ def _entries(
                 member=member,
                 translational=_state("T", t_line),
                 rotational=_state("R", r_levels[k]),
-                translational_channel=f"{member}_acc_x",
+                translational_channel=translational_channel(member),
                 rotational_channel=rotational_channel,
                 translational_line=t_line,
                 rotational_line=r_levels[k],
@@ -353,9 +362,11 @@ def _translation_only(
     for _, h, st in fam:
         t_lines += [h * st.mesh_hz + st.carrier_hz, abs(h * st.mesh_hz - st.carrier_hz)]
     for member in members:
-        if f"{member}_acc_x" not in signals:
-            raise InputError(f"analysis: no channel {member + '_acc_x'!r} for member {member}")
-    accel = [f"{m}_acc_x" for m in members]
+        if translational_channel(member) not in signals:
+            raise InputError(
+                f"analysis: no channel {translational_channel(member)!r} for member {member}"
+            )
+    accel = [translational_channel(m) for m in members]
     levels = _judge(
         np.stack([signals[c] for c in accel]),
         sample_rate_hz,

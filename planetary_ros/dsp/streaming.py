@@ -16,7 +16,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from planetary_ros.dsp.analysis import Encoder, RigLines, WindowResult, analyse_window, compare
+from planetary_ros.dsp.analysis import (
+    MEMBERS,
+    Encoder,
+    RigLines,
+    WindowResult,
+    analyse_window,
+    compare,
+)
 from planetary_ros.errors import InputError
 
 _NS = 1_000_000_000
@@ -189,7 +196,7 @@ class StreamingAnalyser:
         predicted: dict | None = None,
         window_s: float = 2.0,
         hop_s: float = 0.25,
-        members: tuple[str, ...] = ("sun1", "sun2"),
+        members: tuple[str, ...] = MEMBERS,
         harmonics: int = 5,
         channels: tuple[str, ...] | None = None,
     ) -> None:

@@ -37,6 +37,7 @@ from planetary_ros.bag.analyse_bag import rig_from_config, rig_from_info
 from planetary_ros.bag.blocks import EncoderBlockData, SignalBlockData
 from planetary_ros.bag.msgdefs import installed
 from planetary_ros.bag.riginfo import RIG_INFO
+from planetary_ros.dsp.analysis import MEMBERS, translational_channel
 from planetary_ros.dsp.spectrum import amplitude_spectrum
 from planetary_ros.dsp.streaming import StreamingAnalyser, StreamReport
 from planetary_ros.errors import InputError
@@ -71,7 +72,7 @@ class SpectrumAnalyser(Node):
             raise InputError(f"parameter window_s {self.window_s}: must be >= 1 s (1 Hz lines)")
         if not 0 < self.hop_s <= self.window_s:
             raise InputError(f"parameter hop_s {self.hop_s}: must be in (0, window_s]")
-        self.members = ("sun1", "sun2")
+        self.members = MEMBERS
         self.analyser: StreamingAnalyser | None = None
         self._held: deque = deque(maxlen=HELD_BLOCKS)
         self.config_name = ""
@@ -205,7 +206,7 @@ class SpectrumAnalyser(Node):
         for report in reports:
             self._report.publish(self._report_msg(report))
             for member in self.members:
-                self._publish_spectrum(report, f"{member}_acc_x", "m/s^2")
+                self._publish_spectrum(report, translational_channel(member), "m/s^2")
             self.reports += 1
             # Meaningful when the data are stamped in wall time (not sim time from 0).
             if report.window_end_ns > WALL_CLOCK_NS:
