@@ -23,6 +23,17 @@ import pytest
 REPO = Path(__file__).resolve().parent.parent
 
 
+def run_cli(*args: str, timeout: float = 120) -> subprocess.CompletedProcess:
+    """``planetary-rig ARGS`` as a user runs it (``python -m planetary_ros``), output kept."""
+    return subprocess.run(
+        [sys.executable, "-m", "planetary_ros", *args],
+        capture_output=True,
+        text=True,
+        cwd=REPO,
+        timeout=timeout,
+    )
+
+
 def ros_available() -> bool:
     try:
         import planetary_rig_msgs.msg  # noqa: F401

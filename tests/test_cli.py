@@ -1,28 +1,16 @@
 """planetary-rig: bag summaries, and bad input as one line with exit status 2."""
 
 import json
-import subprocess
-import sys
 
 import pytest
 
 from tests.bag_samples import SIGNALS, write_sample
-from tests.conftest import REPO
-
-
-def _cli(*args: str, timeout: float = 120) -> subprocess.CompletedProcess:
-    return subprocess.run(
-        [sys.executable, "-m", "planetary_ros", *args],
-        capture_output=True,
-        text=True,
-        cwd=REPO,
-        timeout=timeout,
-    )
+from tests.conftest import run_cli
 
 
 def test_info_json_summarises_a_bag(tmp_path):
     write_sample(tmp_path / "s", blocks=4)
-    result = _cli("info", str(tmp_path / "s"), "--json")
+    result = run_cli("info", str(tmp_path / "s"), "--json")
     assert result.returncode == 0, result.stderr
     info = json.loads(result.stdout)
     counts = {t["name"]: t["message_count"] for t in info["topics"]}
@@ -45,7 +33,7 @@ def test_info_json_summarises_a_bag(tmp_path):
     ],
 )
 def test_bad_input_is_one_line_exit_2(args, needle):
-    result = _cli(*args)
+    result = run_cli(*args)
     assert result.returncode == 2
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1, result.stderr
@@ -56,13 +44,13 @@ def test_bad_input_is_one_line_exit_2(args, needle):
 def test_info_of_a_corrupt_file_names_it(tmp_path):
     junk = tmp_path / "junk.mcap"
     junk.write_bytes(b"\x00" * 64)
-    result = _cli("info", str(junk))
+    result = run_cli("info", str(junk))
     assert result.returncode == 2
     assert f"{junk}: not an MCAP file" in result.stderr
 
 
 def test_tuning_json_follows_the_design_contract():
-    result = _cli("tuning", "model3", "--json", "--harmonics", "6")
+    result = run_cli("tuning", "model3", "--json", "--harmonics", "6")
     assert result.returncode == 0, result.stderr
     out = json.loads(result.stdout)
     assert out["law"][0] == {
@@ -86,7 +74,7 @@ def test_tuning_json_follows_the_design_contract():
     ],
 )
 def test_tuning_bad_input_is_one_line(args, needle):
-    result = _cli(*args)
+    result = run_cli(*args)
     assert result.returncode == 2
     (line,) = result.stderr.strip().splitlines()
     assert line.startswith(f"planetary-rig: error: {needle}")

@@ -2,15 +2,13 @@
 do (the second stage flips between translational and rotational excitation)."""
 
 import json
-import subprocess
-import sys
 
 import pytest
 
 from planetary_ros.bag.compare_bags import compare_bags
 from planetary_ros.bag.sim_bag import simulate_to_bag
 from planetary_ros.gears.config import load_config
-from tests.conftest import REPO
+from tests.conftest import run_cli
 
 
 @pytest.fixture(scope="module")
@@ -49,13 +47,7 @@ def test_model1_against_model3_differs_where_the_laws_do(runs):
 
 
 def test_a_bag_against_itself_differs_nowhere_and_the_json_says_so(runs):
-    out = subprocess.run(
-        [sys.executable, "-m", "planetary_ros", "compare", str(runs[0]), str(runs[0]), "--json"],
-        capture_output=True,
-        text=True,
-        cwd=REPO,
-        timeout=120,
-    )
+    out = run_cli("compare", str(runs[0]), str(runs[0]), "--json")
     assert out.returncode == 0, out.stderr
     report = json.loads(out.stdout)
     assert report["summary"] == {

@@ -14,7 +14,7 @@ import pytest
 from planetary_ros.bag import BagReader
 from planetary_ros.bag.blocks import SignalBlockData
 from planetary_ros.bag.sim_bag import ENCODERS, RIGINFO, SIGNALS
-from tests.conftest import REPO
+from tests.conftest import REPO, run_cli
 
 pytestmark = [pytest.mark.ros, pytest.mark.timeout(240)]
 
@@ -152,13 +152,7 @@ def test_a_recorder_killed_mid_run_leaves_a_bag_analyse_reads_with_a_warning(tmp
         _stop(rec)
         _stop(sim)
     assert not (bag / "metadata.yaml").exists()
-    out = subprocess.run(
-        [sys.executable, "-m", "planetary_ros", "analyse", str(bag), "--json"],
-        capture_output=True,
-        text=True,
-        cwd=REPO,
-        timeout=120,
-    )
+    out = run_cli("analyse", str(bag), "--json", timeout=120)
     assert out.returncode == 0, out.stderr
     import json
 
@@ -181,34 +175,13 @@ def test_a_recorder_killed_mid_run_leaves_a_bag_analyse_reads_with_a_warning(tmp
     ],
 )
 def test_bad_parameters_give_one_error_line_and_a_non_zero_exit(tmp_path, args, message):
-    out = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "planetary_ros",
-            "up",
-            "rig",
-            "--record",
-            str(tmp_path / "b"),
-            *args,
-        ],
-        capture_output=True,
-        text=True,
-        cwd=REPO,
-        timeout=120,
-    )
+    out = run_cli("up", "rig", "--record", str(tmp_path / "b"), *args, timeout=120)
     assert out.returncode != 0
     assert message in out.stderr
 
 
 def test_an_unknown_config_is_refused_before_any_node_starts(tmp_path):
-    out = subprocess.run(
-        [sys.executable, "-m", "planetary_ros", "up", "no_such_rig", "--duration", "5"],
-        capture_output=True,
-        text=True,
-        cwd=REPO,
-        timeout=60,
-    )
+    out = run_cli("up", "no_such_rig", "--duration", "5", timeout=60)
     assert out.returncode == 2
     assert "no_such_rig" in out.stderr and len(out.stderr.strip().splitlines()) == 1
 

@@ -2,9 +2,6 @@
 blank, and the data behind them put the markers at the judged lines, on spectral peaks
 where a line is excited."""
 
-import subprocess
-import sys
-
 import matplotlib.image as mpimg
 import numpy as np
 import pytest
@@ -13,7 +10,7 @@ from planetary_ros.bag.analyse_bag import analyse_bag
 from planetary_ros.bag.plots import figures, spectrum_panels
 from planetary_ros.bag.sim_bag import simulate_to_bag
 from planetary_ros.gears.config import load_config
-from tests.conftest import REPO
+from tests.conftest import run_cli
 
 
 @pytest.fixture(scope="module")
@@ -49,21 +46,13 @@ def test_spectra_put_a_marker_on_every_judged_line_and_excited_ones_on_peaks(run
 
 
 def test_plot_files_and_the_report_are_written_and_not_blank(run, tmp_path):
-    out = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "planetary_ros",
-            "analyse",
-            str(run),
-            "--plots",
-            str(tmp_path / "plots"),
-            "--report",
-            str(tmp_path / "report.html"),
-        ],
-        capture_output=True,
-        text=True,
-        cwd=REPO,
+    out = run_cli(
+        "analyse",
+        str(run),
+        "--plots",
+        str(tmp_path / "plots"),
+        "--report",
+        str(tmp_path / "report.html"),
         timeout=180,
     )
     assert out.returncode == 0, out.stderr
@@ -78,22 +67,7 @@ def test_plot_files_and_the_report_are_written_and_not_blank(run, tmp_path):
 
 
 def test_compare_plots_an_overlay(run, tmp_path):
-    out = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "planetary_ros",
-            "compare",
-            str(run),
-            str(run),
-            "--plots",
-            str(tmp_path),
-        ],
-        capture_output=True,
-        text=True,
-        cwd=REPO,
-        timeout=180,
-    )
+    out = run_cli("compare", str(run), str(run), "--plots", str(tmp_path), timeout=180)
     assert out.returncode == 0, out.stderr
     assert mpimg.imread(tmp_path / "overlay.png")[..., :3].std() > 0.05
 

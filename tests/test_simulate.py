@@ -2,7 +2,6 @@
 
 import itertools
 import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -12,7 +11,7 @@ from planetary_ros.bag.sim_bag import ENCODERS, RIGINFO, SIGNALS, simulate_to_ba
 from planetary_ros.gears.config import load_config
 from planetary_ros.gears.phasing import law
 from planetary_ros.gears.simulator import Simulator
-from tests.conftest import REPO
+from tests.conftest import REPO, run_cli
 
 T0 = 1_750_000_000_000_000_000
 
@@ -70,10 +69,7 @@ def test_encoder_blocks_join_without_gaps(bag):
 
 
 def _simulate(out) -> subprocess.CompletedProcess:
-    cmd = [sys.executable, "-m", "planetary_ros", "simulate", "rig", "--duration", "0.2"]
-    return subprocess.run(
-        [*cmd, "--out", str(out)], capture_output=True, text=True, cwd=REPO, timeout=300
-    )
+    return run_cli("simulate", "rig", "--duration", "0.2", "--out", str(out), timeout=300)
 
 
 def test_simulate_cli_and_its_errors(tmp_path):
@@ -134,13 +130,7 @@ def test_analyse_a_simulated_bag_gives_the_design_json(tmp_path):
 
     out = tmp_path / "run"
     simulate_to_bag(load_config("rig"), 2.2, out, start_ns=T0)
-    result = subprocess.run(
-        [sys.executable, "-m", "planetary_ros", "analyse", str(out), "--json"],
-        capture_output=True,
-        text=True,
-        cwd=REPO,
-        timeout=300,
-    )
+    result = run_cli("analyse", str(out), "--json", timeout=300)
     assert result.returncode == 0, result.stderr
     report = json.loads(result.stdout)
     assert report["all_agree"] is True and report["disagreements"] == 0
@@ -162,13 +152,7 @@ def test_analyse_a_simulated_bag_gives_the_design_json(tmp_path):
     ):
         assert key in first
     assert {h["translational_channel"] for h in report["harmonics"]} == {"sun1_acc_x", "sun2_acc_x"}
-    short = subprocess.run(
-        [sys.executable, "-m", "planetary_ros", "analyse", str(out), "--window", "5"],
-        capture_output=True,
-        text=True,
-        cwd=REPO,
-        timeout=300,
-    )
+    short = run_cli("analyse", str(out), "--window", "5", timeout=300)
     assert short.returncode == 2
     assert "the window needs 5 s" in short.stderr
 
@@ -193,7 +177,6 @@ def test_analyse_order_tracks_a_wobbling_run(tmp_path):
 
 def test_the_committed_sample_bags_are_small_and_analysable():
     from planetary_ros.bag.analyse_bag import analyse_bag
-    from tests.conftest import REPO
 
     bags = [REPO / "bags" / "rig_clean", REPO / "bags" / "rig_measured_like"]
     size = sum(p.stat().st_size for b in bags for p in b.iterdir())
