@@ -237,11 +237,13 @@ def analyse_window(
     # Every accelerometer is read at the same lines: one batch (one fit, one spectrum).
     accel = list(dict.fromkeys([translational_channel(m) for m in members] + list(level_channels)))
     accel = [c for c in accel if c in signals]
-    x = np.stack([signals[c] for c in accel])
+    # float64 once here (the blocks are float32): the resampling takes it as it is.
+    x = np.stack([signals[c] for c in accel], dtype=np.float64)
     shafts = sorted({SHAFT_OF[m] for m in members})
-    # Per shaft: vibration angle, its rate and line unit (Hz, or orders of the input when
-    # order-tracked), and its quantisation floor.
-    rotation: dict[str, tuple[np.ndarray, float, float, float]] = {}
+    # Per shaft: vibration angle, its rate, its lines and their unit (orders of the input
+    # when order-tracked: the same numbers every window, so the fit's Gram matrix is
+    # cached; else Hz at the measured speed), and its quantisation floor.
+    rotation: dict[str, tuple[np.ndarray, float, list[float], float, float]] = {}
     if signal_start_s is not None:
         # One angle grid of the input shaft serves the accelerometers and its torsion.
         grid = angle_grid(
@@ -256,15 +258,16 @@ def analyse_window(
         )
         speed_hz = grid.mean_speed_hz
         x = resample(grid, x, signal_start_s, sample_rate_hz)
-        t_rate, t_unit_hz = grid.samples_per_revolution, speed_hz
+        t_rate, t_lines, t_unit_hz = grid.samples_per_revolution, t_orders, speed_hz
         floor = quantisation_floor_rad(speed_hz, enc_in.counter_clock_hz, grid.size)
-        rotation["input"] = (grid.torsion_rad(), t_rate, t_unit_hz, floor)
+        rotation["input"] = (grid.torsion_rad(), t_rate, r_orders, speed_hz, floor)
     else:
         sig = _torsion(enc_in, sample_rate_hz)
         speed_hz = sig.mean_speed_hz
-        t_rate, t_unit_hz = sample_rate_hz, 1.0
+        t_rate, t_lines, t_unit_hz = sample_rate_hz, [o * speed_hz for o in t_orders], 1.0
         floor = quantisation_floor_rad(speed_hz, enc_in.counter_clock_hz, sig.angle_rad.size)
-        rotation["input"] = (sig.angle_rad, sig.sample_rate_hz, 1.0, floor)
+        r_hz = [o * speed_hz for o in r_orders]
+        rotation["input"] = (sig.angle_rad, sig.sample_rate_hz, r_hz, 1.0, floor)
     for shaft in shafts:
         if shaft not in rotation:
             e = encoders[shaft]
@@ -272,18 +275,13 @@ def analyse_window(
             floor = quantisation_floor_rad(
                 sig.mean_speed_hz, e.counter_clock_hz, sig.angle_rad.size
             )
-            rotation[shaft] = (sig.angle_rad, sig.sample_rate_hz, 1.0, floor)
+            r_hz = [o * speed_hz for o in r_orders]
+            rotation[shaft] = (sig.angle_rad, sig.sample_rate_hz, r_hz, 1.0, floor)
     result = WindowResult(measured_input_hz=speed_hz)
-
-    def lines(orders: list[float], unit_hz: float) -> list[float]:
-        if unit_hz == speed_hz:  # read in orders: the same numbers (and cached Gram) always
-            return orders
-        return [o * speed_hz / unit_hz for o in orders]
-
     t_all = _judge(
         x,
         t_rate,
-        lines(t_orders, t_unit_hz),
+        t_lines,
         "acceleration",
         RESOLUTION["acceleration"],
         th,
@@ -293,11 +291,11 @@ def analyse_window(
     result.channel_levels = {c: t_of[c] for c in level_channels if c in t_of}
     rot_of: dict[str, list[LineLevel]] = {}
     for shaft in shafts:
-        angle, rate, unit_hz, floor = rotation[shaft]
+        angle, rate, r_lines, unit_hz, floor = rotation[shaft]
         rot_of[shaft] = _judge(
             angle,
             rate,
-            lines(r_orders, unit_hz),
+            r_lines,
             "angular_acceleration",
             floor,
             th,
