@@ -301,7 +301,6 @@ def order_track(
     counter_clock_hz: float,
     edges_per_revolution: int,
     samples_per_revolution: float | None = None,
-    fast_length: bool = False,
 ) -> AngleSignal:
     """Channels sampled uniformly in time, resampled onto a uniform shaft-angle grid.
 
@@ -316,7 +315,6 @@ def order_track(
         edges_per_revolution: lines x edges per line [-].
         samples_per_revolution: grid density (default: the mean samples per revolution,
             which keeps the signal's band).
-        fast_length: see :func:`angle_grid`.
 
     Raises:
         InputError: edges that do not increase (standstill or reversal), or that cover
@@ -338,7 +336,6 @@ def order_track(
         start_s,
         end_s,
         samples_per_revolution,
-        fast_length,
     )
     resampled = resample(grid, data, start_s, sample_rate_hz)
     return AngleSignal(
