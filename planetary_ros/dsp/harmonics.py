@@ -67,7 +67,7 @@ def _block_for(n: int) -> int:
     return min(divisors, key=lambda b: abs(b - 256)) if divisors else 256
 
 
-def _dtft(x: np.ndarray, w: np.ndarray, block: int | None = None) -> np.ndarray:
+def _dtft(x: np.ndarray, w: np.ndarray) -> np.ndarray:
     """sum_k x_k exp(-i w k) at each w for each row of ``x`` (C, n), shape (m, C).
 
     With k = block a + b, exp(-i w k) = exp(-i w block a) exp(-i w b): one real matrix
@@ -76,8 +76,7 @@ def _dtft(x: np.ndarray, w: np.ndarray, block: int | None = None) -> np.ndarray:
     m (n / block + block) exponentials are evaluated. Real arithmetic throughout: a
     complex product would first copy the signal to complex (2.7x slower)."""
     c, n = x.shape
-    if block is None:
-        block = _block_for(n)
+    block = _block_for(n)
     m = w.size
     rows = n // block
     main = rows * block
