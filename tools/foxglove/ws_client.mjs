@@ -13,6 +13,11 @@
 // the client stops reading for S seconds after the first message, then disconnects without
 // a goodbye: a viewer that hangs and drops away. Exit status 0 when it heard something and
 // decoded all, 1 otherwise.
+//
+// foxglove-sdk 0.30 sends a channel's advertisement before it registers the channel for the
+// client, so a subscription answered at once can be refused ("Unknown channel ID: N", a
+// status message). The client then subscribes again, as a user would re-add the topic;
+// `resubscribed` counts it and `status` lists every status message the server sent.
 
 import { parse } from "@foxglove/rosmsg";
 import { MessageReader } from "@foxglove/rosmsg2-serialization";
@@ -28,7 +33,7 @@ const option = (name, fallback) => {
 };
 const stall = Number(option("--stall", 0));
 const startTopic = option("--start", "/rig/signals");
-const out = { url, topics: {}, errors: [], time_messages: 0 };
+const out = { url, topics: {}, errors: [], time_messages: 0, status: [], resubscribed: 0 };
 
 function plain(value) {
   if (typeof value === "bigint") return value.toString();
@@ -46,6 +51,7 @@ function finish(code) {
 }
 
 const bySubscription = new Map();
+const byChannel = new Map();
 const deadline = Date.now() + 30_000;
 let ws;
 let client;
@@ -89,7 +95,18 @@ function listen(client) {
         out.errors.push(`${ch.topic}: schema: ${err.message}`);
         continue;
       }
-      bySubscription.set(client.subscribe(ch.id), { topic, reader, name: ch.topic });
+      byChannel.set(ch.id, { topic, reader, name: ch.topic });
+      bySubscription.set(client.subscribe(ch.id), byChannel.get(ch.id));
+    }
+  });
+
+  client.on("status", (status) => {
+    out.status.push(`${status.level} ${status.message}`);
+    const refused = /^Unknown channel ID: (\d+)$/.exec(status.message);
+    const channel = refused && byChannel.get(Number(refused[1]));
+    if (channel) {
+      out.resubscribed += 1;
+      setTimeout(() => bySubscription.set(client.subscribe(Number(refused[1])), channel), 50);
     }
   });
 
