@@ -19,6 +19,10 @@ from collections.abc import Mapping
 from enum import StrEnum
 from typing import NamedTuple
 
+#: The central members judged by default: both suns, whose housing accelerometers and input
+#: encoder the rig has (the paper's test rig measures sun 1).
+MEMBERS = ("sun1", "sun2")
+
 
 class Direction(StrEnum):
     """The motion of a central member that a class is about."""

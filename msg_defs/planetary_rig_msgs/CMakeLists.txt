@@ -17,6 +17,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/HarmonicEntry.msg"
   "msg/StageVerdict.msg"
   "msg/TuningReport.msg"
+  "msg/SpectrumLine.msg"
   "msg/Spectrum.msg"
   DEPENDENCIES builtin_interfaces std_msgs
 )

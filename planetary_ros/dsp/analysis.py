@@ -26,7 +26,7 @@ from planetary_ros.dsp.classify import (
 from planetary_ros.dsp.harmonics import tone_amplitudes
 from planetary_ros.dsp.order_tracking import angle_grid, resample
 from planetary_ros.dsp.settings import DEFAULT, MEMBERS, AnalysisSettings
-from planetary_ros.dsp.spectrum import amplitude_spectrum
+from planetary_ros.dsp.spectrum import AmplitudeSpectrum, amplitude_spectrum
 from planetary_ros.dsp.torsional import TorsionalSignal, quantisation_floor_rad, torsional_vibration
 from planetary_ros.dsp.verdict import Observation, StageVerdict, Verdict, VerdictSettings, judge
 from planetary_ros.errors import InputError
@@ -175,6 +175,13 @@ class WindowResult:
     #: Every rotational channel's judged lines, by (stage, harmonic): the verdict weighs
     #: them all, while an entry shows the one its class came from.
     rotation_levels: dict[str, dict[tuple[int, int], LineLevel]] = field(default_factory=dict)
+    #: The spectrum each channel was judged on (``keep_spectra``), in Hz and the judged
+    #: quantity's unit: accelerometers in m/s^2, ``<shaft>_encoder`` as angular acceleration
+    #: (rad/s^2), torque in N m. Order-tracked windows give it on the tracked grid, its
+    #: bins uniform in orders and scaled to Hz at the window's mean speed.
+    spectra: dict[str, AmplitudeSpectrum] = field(default_factory=dict)
+    #: Whether the window was order-tracked (the spectra are then of the tracked signals).
+    order_tracked: bool = False
 
     def observations(self) -> list[Observation]:
         """Every judged line of every channel, once (the verdict's evidence)."""
@@ -263,10 +270,12 @@ def _judge(
     quantity: str,
     thresholds: Thresholds,
     differentiate: int = 0,
+    keep: tuple[dict[str, AmplitudeSpectrum], list[str]] | None = None,
 ) -> list[list[LineLevel]]:
     """Decide the lines of each channel (row): one tone fit, one spectrum and one choice of
     floor bins for them all. ``differentiate`` = 2 turns an angle into an angular
-    acceleration (amplitudes and floors times (2 pi f)^2). Reported frequencies are in Hz."""
+    acceleration (amplitudes and floors times (2 pi f)^2). Reported frequencies are in Hz.
+    ``keep`` = (spectra, row names) stores each row's spectrum in Hz and the judged unit."""
     x = np.atleast_2d(channels.x)
     lines, hz_per_unit = channels.lines, channels.hz_per_unit
     f = np.array(lines)
@@ -276,6 +285,8 @@ def _judge(
     spec = amplitude_spectrum(x, channels.rate)
     th = replace(thresholds, floor_half_width_hz=thresholds.floor_half_width_hz / hz_per_unit)
     floors = robust_floors(spec, f, f, th)
+    if keep is not None:
+        _keep_spectra(spec, hz_per_unit, differentiate, *keep)
     out = []
     for c in range(x.shape[0]):
         levels = classify_channel(
@@ -294,6 +305,24 @@ def _judge(
             ]
         )
     return out
+
+
+def _keep_spectra(
+    spec: AmplitudeSpectrum,
+    hz_per_unit: float,
+    differentiate: int,
+    spectra: dict[str, AmplitudeSpectrum],
+    names: list[str],
+) -> None:
+    """Store each row of ``spec`` under its name, on a Hz axis, differentiated as judged."""
+    start_hz = spec.frequency_start_hz * hz_per_unit
+    step_hz = spec.frequency_step_hz * hz_per_unit
+    amp = np.atleast_2d(spec.amplitude)
+    if differentiate:
+        hz = start_hz + step_hz * np.arange(amp.shape[-1])
+        amp = amp * (2 * np.pi * hz) ** differentiate
+    for name, row in zip(names, amp, strict=True):
+        spectra[name] = AmplitudeSpectrum(start_hz, step_hz, row, spec.window, spec.segments)
 
 
 def _check_members(
@@ -324,6 +353,7 @@ def analyse_window(
     *,
     signal_start_s: float | None = None,
     level_channels: tuple[str, ...] = (),
+    keep_spectra: bool = False,
 ) -> WindowResult:
     """Judge harmonics 1..``settings.harmonics`` of every stage's mesh frequency in every
     member of ``settings.members``.
@@ -334,6 +364,7 @@ def analyse_window(
     Without it, lines are read at fixed frequencies scaled by the measured mean speed.
     ``level_channels`` (further accelerometers) are read at the same translational lines
     into :attr:`WindowResult.channel_levels`, for display; they do not enter the entries.
+    ``keep_spectra`` keeps the spectra the lines were judged on (:attr:`WindowResult.spectra`).
 
     Without an input encoder (accelerometers alone, as many measured files are), lines are
     read at the rig's nominal speed, unsmeared only if the speed held steady, and every
@@ -348,7 +379,7 @@ def analyse_window(
     if enc_in is None and encoders:
         raise InputError("analysis: encoders but none on the 'input' shaft")
     if enc_in is None:
-        return _translation_only(signals, sample_rate_hz, rig, settings)
+        return _translation_only(signals, sample_rate_hz, rig, settings, keep_spectra)
     _check_members(signals, encoders, members)
     fam = _families(rig, settings.harmonics)
     # Every line as an order of the input shaft (fixed ratios): the same numbers every
@@ -385,14 +416,29 @@ def analyse_window(
             )
             r_hz = [o * speed_hz for o in r_orders]
             rotation[shaft] = _Channels(sig.angle_rad, sig.sample_rate_hz, r_hz, 1.0, floor)
-    result = WindowResult(measured_input_hz=speed_hz)
-    t_of = dict(zip(accel, _judge(translation, "acceleration", th), strict=True))
+    result = WindowResult(measured_input_hz=speed_hz, order_tracked=signal_start_s is not None)
+    spectra = result.spectra if keep_spectra else None
+
+    def keep(names: list[str]) -> tuple[dict[str, AmplitudeSpectrum], list[str]] | None:
+        return None if spectra is None else (spectra, names)
+
+    t_of = dict(zip(accel, _judge(translation, "acceleration", th, keep=keep(accel)), strict=True))
     result.channel_levels = {c: t_of[c] for c in level_channels if c in t_of}
     rot_of = {
-        shaft: _judge(rotation[shaft], "angular_acceleration", th, differentiate=2)[0]
+        shaft: _judge(
+            rotation[shaft],
+            "angular_acceleration",
+            th,
+            differentiate=2,
+            keep=keep([f"{shaft}_encoder"]),
+        )[0]
         for shaft in shafts
     }
-    torque_of = dict(zip(torques, _judge(torque, "torque", th), strict=True)) if torques else {}
+    torque_of = (
+        dict(zip(torques, _judge(torque, "torque", th, keep=keep(torques)), strict=True))
+        if torques
+        else {}
+    )
     for shaft in shafts:
         result.rotation_levels[f"{shaft}_encoder"] = _by_family(fam, rot_of[shaft])
         if TORQUE_OF.get(shaft) in torque_of:
@@ -538,6 +584,7 @@ def _translation_only(
     sample_rate_hz: float,
     rig: RigLines,
     settings: AnalysisSettings,
+    keep_spectra: bool = False,
 ) -> WindowResult:
     """The judgement of accelerometers alone, at the nominal lines (see analyse_window)."""
     fam = _families(rig, settings.harmonics)
@@ -554,8 +601,9 @@ def _translation_only(
         1.0,
         RESOLUTION["acceleration"],
     )
-    levels = _judge(channels, "acceleration", settings.thresholds)
     result = WindowResult(measured_input_hz=rig.input_hz)
+    keep = (result.spectra, accel) if keep_spectra else None
+    levels = _judge(channels, "acceleration", settings.thresholds, keep=keep)
     unmeasured = [
         LineLevel(f_.harmonic * f_.lines.mesh_hz, 0.0, 0.0, float("nan"), LineState.INDETERMINATE)
         for f_ in fam

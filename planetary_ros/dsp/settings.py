@@ -10,6 +10,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from planetary_ros.tuning_class import MEMBERS
+
 
 @dataclass(frozen=True)
 class Thresholds:
@@ -21,11 +23,6 @@ class Thresholds:
     expected_within_db: float = 30.0
     floor_half_width_hz: float = 40.0
     guard_bins: int = 3
-
-
-#: The central members judged by default: both suns, whose housing accelerometers and input
-#: encoder the rig has (the paper's test rig measures sun 1).
-MEMBERS = ("sun1", "sun2")
 
 
 @dataclass(frozen=True)

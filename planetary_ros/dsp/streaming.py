@@ -49,9 +49,6 @@ class StreamReport:
     window_end_ns: int
     result: WindowResult
     gaps: int
-    #: The window's samples per channel and their rate (for spectra of live plots).
-    signals: dict[str, np.ndarray] = field(default_factory=dict)
-    sample_rate_hz: float = 0.0
 
 
 class ShaftEdges(Protocol):
@@ -219,6 +216,8 @@ class StreamingAnalyser:
         settings: window, hop [s], harmonics, members and thresholds.
         channels: the signal channels to hold (default: all; reports carry the held ones).
             A whole-bag analysis holds only the judged accelerometers.
+        keep_spectra: keep in each report the spectra its lines were judged on (for live
+            plots; :attr:`planetary_ros.dsp.analysis.WindowResult.spectra`).
     """
 
     def __init__(
@@ -227,8 +226,10 @@ class StreamingAnalyser:
         predicted: PredictedLaw | None = None,
         settings: AnalysisSettings = DEFAULT,
         channels: tuple[str, ...] | None = None,
+        keep_spectra: bool = False,
     ) -> None:
         self.rig = rig
+        self.keep_spectra = keep_spectra
         self.channels = None if channels is None else frozenset(channels)
         self.predicted = predicted
         self.settings = settings
@@ -423,11 +424,17 @@ class StreamingAnalyser:
         if "input" in self._edges:  # order-track against the input encoder
             start_s = (start_ns - self._edges["input"].epoch_ns) / _NS
         result = analyse_window(
-            signals, fs, encoders, self.rig, self.settings, signal_start_s=start_s
+            signals,
+            fs,
+            encoders,
+            self.rig,
+            self.settings,
+            signal_start_s=start_s,
+            keep_spectra=self.keep_spectra,
         )
         if self.predicted is not None:
             compare(result, self.predicted, self._verdict_settings)
-        return StreamReport(start_ns, end_ns, result, self.gaps, signals, fs)
+        return StreamReport(start_ns, end_ns, result, self.gaps)
 
 
 def last_sample_ns(end_ns: int, sample_rate_hz: float) -> int:

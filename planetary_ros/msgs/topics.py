@@ -10,6 +10,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from planetary_ros.tuning_class import MEMBERS, Direction
+
 NAMESPACE = "/rig"
 
 
@@ -30,10 +32,21 @@ SIGNALS = Topic(f"{NAMESPACE}/signals", "planetary_rig_msgs/msg/SignalBlock")
 ENCODERS = Topic(f"{NAMESPACE}/encoders", "planetary_rig_msgs/msg/EncoderBlock")
 RIG_INFO = Topic(f"{NAMESPACE}/rig_info", "planetary_rig_msgs/msg/RigInfo")
 TUNING_REPORT = Topic(f"{NAMESPACE}/tuning_report", "planetary_rig_msgs/msg/TuningReport")
-SPECTRUM = Topic(f"{NAMESPACE}/spectrum", "planetary_rig_msgs/msg/Spectrum")
+SPECTRUM_TYPE = "planetary_rig_msgs/msg/Spectrum"
+
+
+def spectrum_topic(member: str, direction: Direction | str) -> Topic:
+    """One member's judged spectrum in one direction. Each has its own topic: a viewer that
+    plots the latest message of a topic against an array of it (Foxglove's Plot) would
+    otherwise show whichever spectrum came last."""
+    return Topic(f"{NAMESPACE}/spectrum/{member}_{direction}", SPECTRUM_TYPE)
+
+
+#: The spectra the analyser publishes: each judged member's translation and rotation.
+SPECTRA = tuple(spectrum_topic(m, d) for m in MEMBERS for d in Direction)
 DIAGNOSTICS = Topic("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray")
 CLOCK = Topic("/clock", "rosgraph_msgs/msg/Clock")
 
 #: What the recorder records unless told otherwise: everything the rig graph publishes
 #: but /clock.
-RECORDED = (RIG_INFO, SIGNALS, ENCODERS, TUNING_REPORT, SPECTRUM, DIAGNOSTICS)
+RECORDED = (RIG_INFO, SIGNALS, ENCODERS, TUNING_REPORT, *SPECTRA, DIAGNOSTICS)

@@ -41,7 +41,7 @@ from planetary_ros.msgs.topics import (
     NAMESPACE,
     RIG_INFO,
     SIGNALS,
-    SPECTRUM,
+    SPECTRA,
     TUNING_REPORT,
 )
 from planetary_ros.nodes.graph_types import message_class, new_publishers, subscription_profile
@@ -53,7 +53,7 @@ NAME = "foxglove_bridge"
 #: The diagnostics status of this node.
 STATUS = f"{NAMESPACE}/{NAME}"
 DEFAULT_PORT = 8765
-FORWARDED = [t.name for t in (SIGNALS, ENCODERS, RIG_INFO, TUNING_REPORT, SPECTRUM, DIAGNOSTICS)]
+FORWARDED = [t.name for t in (SIGNALS, ENCODERS, RIG_INFO, TUNING_REPORT, *SPECTRA, DIAGNOSTICS)]
 PARAMETERS = (
     Param("port", DEFAULT_PORT, "WebSocket port (0: any free port)", 0, 65535),
     Param("host", "127.0.0.1", "address to bind (another than loopback exposes the rig)"),

@@ -2,8 +2,9 @@
 
 Subscribes to ``signals``, ``encoders`` and ``rig_info`` in its namespace (default
 ``/rig``) and feeds :class:`planetary_ros.dsp.streaming.StreamingAnalyser`. At every hop it
-publishes a ``tuning_report`` (TuningReport), the ``spectrum`` (Spectrum) of each judged
-accelerometer, and ``/diagnostics`` once a second.
+publishes a ``tuning_report`` (TuningReport), and every ``spectrum_interval_s`` the
+``spectrum`` (Spectrum) of each judged member's translation and rotation with its judged
+lines (:mod:`planetary_ros.dsp.judged_spectra`), and ``/diagnostics`` once a second.
 
 The gear set comes from the rig info; the ``config`` parameter stands in where no rig info
 comes (a foreign publisher, an old bag). Blocks that do not fit the stream (another channel
@@ -29,14 +30,15 @@ from planetary_rig_msgs.msg import (
     RigInfo,
     SignalBlock,
     Spectrum,
+    SpectrumLine,
     StageVerdict,
     TuningReport,
 )
 from rclpy.node import Node
 
-from planetary_ros.dsp.analysis import rotational_unit, translational_channel
+from planetary_ros.dsp.analysis import rotational_unit
+from planetary_ros.dsp.judged_spectra import MemberSpectrum, member_spectra
 from planetary_ros.dsp.settings import DEFAULT, AnalysisSettings
-from planetary_ros.dsp.spectrum import amplitude_spectrum
 from planetary_ros.dsp.streaming import StreamingAnalyser, StreamReport
 from planetary_ros.errors import InputError
 from planetary_ros.gears.config import load_config
@@ -53,12 +55,13 @@ from planetary_ros.msgs.topics import (
     ENCODERS,
     RIG_INFO,
     SIGNALS,
-    SPECTRUM,
     TUNING_REPORT,
+    spectrum_topic,
 )
 from planetary_ros.nodes.parameters import Param, declare
 from planetary_ros.nodes.process import Stop, run_node
 from planetary_ros.nodes.qos import LATCHED, RECORDER, RELIABLE
+from planetary_ros.tuning_class import Direction
 
 NAME = "spectrum_analyser"
 PARAMETERS = (
@@ -67,6 +70,12 @@ PARAMETERS = (
     Param("hop_s", DEFAULT.hop_s, "report interval [s], in (0, window_s]"),
     Param("harmonics", DEFAULT.harmonics, "harmonics 1..L of each mesh frequency", 1),
     Param("spectrum_max_hz", 5000.0, "band of the published spectra [Hz]", 0.0),
+    Param(
+        "spectrum_interval_s",
+        1.0,
+        "least time between published spectra [s] of the data's time (0: every report)",
+        0.0,
+    ),
 )
 _NS = 1_000_000_000
 #: Units the judged channels must carry (the analysis works in SI).
@@ -92,6 +101,8 @@ class SpectrumAnalyser(Node):
         self.stop = stop
         p = declare(self, PARAMETERS)
         self.spectrum_max_hz = p["spectrum_max_hz"]
+        self.spectrum_interval_ns = round(p["spectrum_interval_s"] * _NS)
+        self._last_spectrum_ns: int | None = None
         window_s, hop_s = p["window_s"], p["hop_s"]
         if not 0 < hop_s <= window_s:
             raise InputError(f"parameter hop_s {hop_s}: must be in (0, window_s]")
@@ -117,13 +128,17 @@ class SpectrumAnalyser(Node):
         sub(EncoderBlock, ENCODERS.relative, self._on_encoders, RECORDER, raw=True)
         sub(RigInfo, RIG_INFO.relative, self._on_info, LATCHED, raw=True)
         self._report = self.create_publisher(TuningReport, TUNING_REPORT.relative, RELIABLE)
-        self._spectrum = self.create_publisher(Spectrum, SPECTRUM.relative, RELIABLE)
+        # Every spectrum's publisher from the start, so that a recorder finds them at once.
+        self._spectra = {
+            t: self.create_publisher(Spectrum, t.relative, RELIABLE)
+            for t in (spectrum_topic(m, d) for m in self.settings.members for d in Direction)
+        }
         self._diag = self.create_publisher(DiagnosticArray, DIAGNOSTICS.name, RELIABLE)
         self.create_timer(1.0, self._diagnose)
 
     def _start(self, rig: RigDescription, source: str) -> None:
         self.config_name = rig.config_name
-        self.analyser = StreamingAnalyser(rig.lines, rig.law, self.settings)
+        self.analyser = StreamingAnalyser(rig.lines, rig.law, self.settings, keep_spectra=True)
         self.get_logger().info(f"analysing {rig.config_name!r} (gear set from the {source})")
         # Blocks that came before the rig info (DDS does not order topics, and the
         # executor may serve the blocks' subscription first) are analysed now, in order.
@@ -225,8 +240,7 @@ class SpectrumAnalyser(Node):
             self.last_analysis_ms = 1e3 * analysis_s / len(reports)
         for report in reports:
             self._report.publish(self._report_msg(report))
-            for member in self.settings.members:
-                self._publish_spectrum(report, translational_channel(member), "m/s^2")
+            self._publish_spectra(report)
             self.reports += 1
             # Meaningful when the data are stamped in wall time (not sim time from 0).
             if report.window_end_ns > WALL_CLOCK_NS:
@@ -287,21 +301,16 @@ class SpectrumAnalyser(Node):
         msg.verdict = str(result.verdict or "")
         return msg
 
-    def _publish_spectrum(self, report: StreamReport, channel: str, unit: str) -> None:
-        x = report.signals.get(channel)
-        if x is None:
+    def _publish_spectra(self, report: StreamReport) -> None:
+        last = self._last_spectrum_ns
+        # A restarted stream (time going back) publishes at once.
+        if last is not None and last <= report.window_end_ns < last + self.spectrum_interval_ns:
             return
-        spec = amplitude_spectrum(x, report.sample_rate_hz)
-        keep = int(self.spectrum_max_hz / spec.frequency_step_hz) + 1
-        msg = Spectrum()
-        msg.header.stamp.sec, msg.header.stamp.nanosec = _time(report.window_end_ns)
-        msg.channel = channel
-        msg.unit = unit
-        msg.window = spec.window
-        msg.frequency_start_hz = spec.frequency_start_hz
-        msg.frequency_step_hz = spec.frequency_step_hz
-        msg.amplitudes = spec.amplitude[:keep].astype(np.float32).tolist()
-        self._spectrum.publish(msg)
+        self._last_spectrum_ns = report.window_end_ns
+        members = self.settings.members
+        for spec in member_spectra(report.result, members, self.spectrum_max_hz):
+            topic = spectrum_topic(spec.member, spec.direction)
+            self._spectra[topic].publish(_spectrum_msg(spec, report.window_end_ns))
 
     def _diagnose(self) -> None:
         a = self.analyser
@@ -336,6 +345,41 @@ class SpectrumAnalyser(Node):
         msg = DiagnosticArray(status=[status])
         msg.header.stamp = self.get_clock().now().to_msg()
         self._diag.publish(msg)
+
+
+def _spectrum_msg(spec: MemberSpectrum, stamp_ns: int) -> Spectrum:
+    msg = Spectrum()
+    msg.header.stamp.sec, msg.header.stamp.nanosec = _time(stamp_ns)
+    msg.member, msg.direction = spec.member, str(spec.direction)
+    msg.channel, msg.unit, msg.window = spec.channel, spec.unit, spec.window
+    msg.order_tracked = spec.order_tracked
+    msg.speed_rpm = 60.0 * spec.speed_hz
+    msg.frequency_start_hz = spec.frequency_start_hz
+    msg.frequency_step_hz = spec.frequency_step_hz
+    # numpy arrays go into the float32[] fields as they are (no per-element conversion).
+    msg.amplitudes = spec.amplitude
+    msg.frequencies_hz = spec.frequency_hz.astype(np.float32)
+    msg.amplitudes_db = spec.amplitude_db
+    for name, marks in spec.marks_db().items():
+        setattr(msg, f"{name}_db", marks)
+    msg.lines = [
+        SpectrumLine(
+            stage=ln.stage,
+            harmonic=ln.harmonic,
+            frequency_hz=ln.frequency_hz,
+            amplitude=ln.amplitude,
+            amplitude_db=ln.amplitude_db,
+            unit=ln.unit,
+            channel=ln.channel,
+            snr_db=ln.snr_db,
+            measured=ln.measured,
+            predicted=ln.predicted,
+            cause=ln.cause,
+            mark=ln.mark,
+        )
+        for ln in spec.lines
+    ]
+    return msg
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -206,13 +206,13 @@ def test_the_edge_buffer_hands_out_slices_that_stay_valid_and_trims_by_time():
 
 def test_holding_only_the_judged_channels_gives_the_same_judgement():
     """A whole-bag analysis holds only the judged channels: same entries, and its
-    reports carry those channels alone."""
+    buffer holds those channels alone."""
     sig, enc, rig, pred = run()
-    _, every = stream(sig, enc, rig, pred, [5120])
+    every_analyser, every = stream(sig, enc, rig, pred, [5120])
     held = ("sun1_acc_x", "sun2_acc_x", "input_torque")
-    _, judged = stream(sig, enc, rig, pred, [5120], channels=held)
+    held_analyser, judged = stream(sig, enc, rig, pred, [5120], channels=held)
     assert len(every) == len(judged) >= 2
     for a, b in zip(every, judged, strict=True):
         _same(a.result, b.result)
-    assert set(judged[0].signals) == set(held)
-    assert len(every[0].signals) > 2
+    assert set(held_analyser._names) == set(held)
+    assert len(every_analyser._names) > len(held)

@@ -23,6 +23,7 @@ ALL_TYPES = [
     "HarmonicEntry",
     "StageVerdict",
     "TuningReport",
+    "SpectrumLine",
     "Spectrum",
 ]
 
@@ -91,10 +92,20 @@ def _filled(msgs, name):
         m.all_agree = True
         m.verdicts = [_filled(msgs, "StageVerdict")]
         m.verdict = "confirmed"
+    elif name == "SpectrumLine":
+        m.stage, m.harmonic, m.frequency_hz = 2, 3, 1812.5
+        m.amplitude, m.amplitude_db, m.unit, m.channel = 0.1, -20.0, "m/s^2", "sun1_acc_x"
+        m.measured, m.predicted, m.cause, m.mark = "TE", "TS", "error", "error"
     elif name == "Spectrum":
+        m.member, m.direction = "sun1", "translational"
         m.channel, m.unit, m.window = "sun1_acc_x", "m/s^2", "hann"
+        m.order_tracked, m.speed_rpm = True, 2000.0
         m.frequency_step_hz = 0.5
         m.amplitudes = array.array("f", [0.0, 1.0, 2.0])
+        m.frequencies_hz = array.array("f", [0.0, 0.5, 1.0])
+        m.amplitudes_db = array.array("f", [-300.0, 0.0, 6.0])
+        m.lines = [_filled(msgs, "SpectrumLine")]
+        m.error_db = array.array("f", [-1.0, 0.0, 6.0])
     return m
 
 

@@ -52,7 +52,7 @@ def test_a_foxglove_client_decodes_every_rig_topic_at_its_rate(processes, tmp_pa
         topics.ENCODERS,
         topics.RIG_INFO,
         topics.TUNING_REPORT,
-        topics.SPECTRUM,
+        *topics.SPECTRA,
     ):
         assert t.name in served, sorted(served)
         assert served[t.name]["schema_name"] == t.msgtype
@@ -66,6 +66,14 @@ def test_a_foxglove_client_decodes_every_rig_topic_at_its_rate(processes, tmp_pa
     assert first["sample_rate_hz"] == 25600 and "sun1_acc_x" in first["channel_names"]
     assert served[topics.RIG_INFO.name]["first"]["config_name"] == "rig"
     assert served[topics.TUNING_REPORT.name]["count"] >= 5
+    # Each spectrum once a second (spectrum_interval_s), with its judged lines marked.
+    for t in topics.SPECTRA:
+        assert served[t.name]["count"] >= 2, rates
+        spectrum = served[t.name]["first"]
+        assert (spectrum["member"], spectrum["direction"]) == tuple(
+            t.name.rsplit("/")[-1].split("_")
+        )
+        assert len(spectrum["lines"]) == 10 and spectrum["order_tracked"] is True
     assert up.wait(120) == 0, up.stderr.read()
     assert_foxglove_reads(bag)
 

@@ -8,8 +8,8 @@
 // Connects (retrying for up to 30 s while the bridge starts), listens SECONDS from the first
 // message of TOPIC (default /rig/signals: the rig's data, not the graph starting up), and
 // prints one JSON object: per topic the schema name and encodings, messages
-// received, their rate over the listening time, and the first decoded message (arrays cut to
-// 8 items, bigints as strings); `errors` lists what failed to parse or decode. With --stall S
+// received, their rate over the listening time, and the first decoded message (numeric
+// arrays cut to 8 items, arrays of messages to 64, bigints as strings); `errors` lists what failed to parse or decode. With --stall S
 // the client stops reading for S seconds after the first message, then disconnects without
 // a goodbye: a viewer that hangs and drops away. Exit status 0 when it heard something and
 // decoded all, 1 otherwise.
@@ -38,7 +38,7 @@ const out = { url, topics: {}, errors: [], time_messages: 0, status: [], resubsc
 function plain(value) {
   if (typeof value === "bigint") return value.toString();
   if (ArrayBuffer.isView(value)) return Array.from(value.slice(0, 8), (v) => plain(v));
-  if (Array.isArray(value)) return value.slice(0, 8).map(plain);
+  if (Array.isArray(value)) return value.slice(0, 64).map(plain);
   if (value && typeof value === "object") {
     return Object.fromEntries(Object.entries(value).map(([k, v]) => [k, plain(v)]));
   }
