@@ -10,6 +10,7 @@ import sys
 from planetary_ros.cli import (
     analyse,
     compare,
+    foxglove_layout,
     identify,
     import_data,
     info,
@@ -39,6 +40,7 @@ COMMANDS = (
     compare,
     recover,
     record,
+    foxglove_layout,
 )
 
 

@@ -1,0 +1,217 @@
+"""The Foxglove layout of a live run: what a viewer opens beside ``up --foxglove``.
+
+The layout is Foxglove's JSON (``configById``, ``layout``, ``globalVariables``,
+``userNodes``, ``playbackConfig``) built from the topics (:mod:`planetary_ros.msgs.topics`)
+and the gear set's law (:mod:`planetary_ros.gears.phasing`), so that it names the harmonics the
+law predicts excited for that gear set. Panels:
+
+- four spectra (Plot, x from each message's ``frequencies_hz``): each sun's translation and
+  rotation in dB, the judged lines as coloured caps from the mark arrays;
+- the excited harmonics' levels over time (Plot against time), per direction;
+- the tuning report's entries and verdicts (Table) and the verdicts over time
+  (State Transitions);
+- the diagnostics (Diagnostic summary).
+
+Message paths follow Foxglove's syntax (``/topic.array[:]{field==value}.field``; filters take
+integers, quoted strings and booleans). Each spectrum is read from its own topic: a Plot
+against an array reads the latest message of its topic, whatever a filter on the message
+says. docs/foxglove.md lists every panel and its paths.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from typing import Any
+
+from planetary_ros.gears.config import GearConfig
+from planetary_ros.gears.phasing import predicted
+from planetary_ros.msgs.topics import DIAGNOSTICS, TUNING_REPORT, spectrum_topic
+from planetary_ros.tuning_class import Direction
+
+#: The mark arrays of a Spectrum message, their colours and legend labels (error-excited in
+#: blue as the paper's Fig. 16b).
+MARK_STYLE = (
+    ("tuning", "#2ca02c", "excited, as the law predicts"),
+    ("error", "#1f77b4", "excited against the law (gear errors)"),
+    ("suppressed", "#7f7f7f", "suppressed, as predicted"),
+    ("missing", "#d62728", "predicted excited, missing"),
+    ("undecided", "#ff7f0e", "indeterminate"),
+)
+SPECTRUM_COLOUR = "#9e9e9e"
+#: dB re 1 unit: the units of each direction's spectrum.
+DB_UNIT = {Direction.TRANSLATIONAL: "dB re 1 m/s²", Direction.ROTATIONAL: "dB re 1 rad/s²"}
+TITLE_KEY = "foxglovePanelTitle"
+
+
+@dataclass(frozen=True)
+class LayoutPaths:
+    """Every message path of a layout, by panel id, for checking against real messages."""
+
+    x_axis: dict[str, str]
+    series: dict[str, list[str]]
+    tables: dict[str, str]
+    states: dict[str, list[str]]
+
+
+def _spectrum_topic(member: str, direction: Direction) -> str:
+    return spectrum_topic(member, direction).name
+
+
+def _plot(
+    title: str, paths: list[dict[str, Any]], x_path: str | None = None, **extra: Any
+) -> dict[str, Any]:
+    config: dict[str, Any] = {
+        TITLE_KEY: title,
+        "paths": paths,
+        "showLegend": True,
+        "legendDisplay": "floating",
+        "showPlotValuesInLegend": False,
+        "showXAxisLabels": True,
+        "showYAxisLabels": True,
+        "isSynced": x_path is None,
+        "xAxisVal": "timestamp" if x_path is None else "currentCustom",
+        "sidebarDimension": 240,
+    }
+    if x_path is not None:
+        config["xAxisPath"] = {"value": x_path, "enabled": True}
+    config.update(extra)
+    return config
+
+
+def _series(value: str, label: str, colour: str, line_size: float) -> dict[str, Any]:
+    return {
+        "value": value,
+        "enabled": True,
+        "timestampMethod": "receiveTime",
+        "label": label,
+        "color": colour,
+        "lineSize": line_size,
+        "showLine": True,
+    }
+
+
+def _spectrum_panel(member: str, direction: Direction) -> dict[str, Any]:
+    topic = _spectrum_topic(member, direction)
+    paths = [_series(f"{topic}.amplitudes_db[:]", "spectrum", SPECTRUM_COLOUR, 1.0)]
+    paths += [
+        _series(f"{topic}.{mark}_db[:]", label, colour, 4.0) for mark, colour, label in MARK_STYLE
+    ]
+    title = f"{member} {direction} spectrum [{DB_UNIT[direction]}] against frequency [Hz]"
+    return _plot(title, paths, f"{topic}.frequencies_hz[:]")
+
+
+def _trend_panel(cfg: GearConfig, harmonics: int, direction: Direction) -> dict[str, Any]:
+    """The law's excited harmonics of each stage in its own sun, level against time."""
+    law = predicted(cfg, harmonics)
+    colours = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2")
+    paths = []
+    for (stage, harmonic), p in sorted(law.items()):
+        cls = p.translational if direction is Direction.TRANSLATIONAL else p.rotational
+        if not cls.excited:
+            continue
+        member = f"sun{stage}"
+        value = (
+            f"{_spectrum_topic(member, direction)}.lines[:]"
+            f"{{stage=={stage}}}{{harmonic=={harmonic}}}.amplitude_db"
+        )
+        label = f"{member} {harmonic}f_m{stage}"
+        paths.append(_series(value, label, colours[len(paths) % len(colours)], 1.5))
+    title = f"Excited harmonics, {direction} [{DB_UNIT[direction]}] against time"
+    return _plot(title, paths)
+
+
+def _verdict_states(stages: int) -> dict[str, Any]:
+    paths = [
+        {"value": f"{TUNING_REPORT.name}.verdict", "label": "run", "timestampMethod": "receiveTime"}
+    ]
+    for stage in range(1, stages + 1):
+        for direction in Direction:
+            paths.append(
+                {
+                    "value": (
+                        f"{TUNING_REPORT.name}.verdicts[:]"
+                        f'{{stage=={stage}}}{{direction=="{direction}"}}.verdict'
+                    ),
+                    "label": f"stage {stage} {direction}",
+                    "timestampMethod": "receiveTime",
+                }
+            )
+    return {TITLE_KEY: "Verdict on the law over time", "paths": paths, "isSynced": True}
+
+
+def _split(first: Any, second: Any, direction: str, percent: float) -> dict[str, Any]:
+    return {"first": first, "second": second, "direction": direction, "splitPercentage": percent}
+
+
+def foxglove_layout(cfg: GearConfig, harmonics: int) -> dict[str, Any]:
+    """The layout of a live run of ``cfg`` judging harmonics 1..``harmonics``."""
+    panels: dict[str, dict[str, Any]] = {}
+    for member in ("sun1", "sun2"):
+        for direction in Direction:
+            panels[f"Plot!{member}-{direction}"] = _spectrum_panel(member, direction)
+    for direction in Direction:
+        panels[f"Plot!trend-{direction}"] = _trend_panel(cfg, harmonics, direction)
+    panels["Table!entries"] = {
+        TITLE_KEY: "Tuning report",
+        "topicPath": f"{TUNING_REPORT.name}.entries",
+    }
+    panels["Table!verdicts"] = {
+        TITLE_KEY: "Verdict per stage and direction",
+        "topicPath": f"{TUNING_REPORT.name}.verdicts",
+    }
+    panels["StateTransitions!verdicts"] = _verdict_states(len(cfg.stages))
+    panels["DiagnosticSummary!rig"] = {
+        "minLevel": 0,
+        "pinnedIds": [],
+        "hardwareIdFilter": "",
+        "topicToRender": DIAGNOSTICS.name,
+        "sortByLevel": True,
+    }
+    t, r = Direction.TRANSLATIONAL, Direction.ROTATIONAL
+    spectra = _split(
+        _split(f"Plot!sun1-{t}", f"Plot!sun2-{t}", "row", 50),
+        _split(f"Plot!sun1-{r}", f"Plot!sun2-{r}", "row", 50),
+        "column",
+        50,
+    )
+    left = _split(spectra, _split(f"Plot!trend-{t}", f"Plot!trend-{r}", "row", 50), "column", 70)
+    right = _split(
+        "Table!entries",
+        _split(
+            "StateTransitions!verdicts",
+            _split("Table!verdicts", "DiagnosticSummary!rig", "column", 50),
+            "column",
+            35,
+        ),
+        "column",
+        45,
+    )
+    return {
+        "configById": panels,
+        "globalVariables": {},
+        "userNodes": {},
+        "playbackConfig": {"speed": 1.0},
+        "layout": _split(left, right, "row", 62),
+    }
+
+
+def layout_paths(layout: dict[str, Any]) -> LayoutPaths:
+    """Every message path the layout's panels read."""
+    out = LayoutPaths({}, {}, {}, {})
+    for pid, config in layout["configById"].items():
+        kind = pid.split("!", 1)[0]
+        if kind == "Plot":
+            out.series[pid] = [p["value"] for p in config["paths"]]
+            if "xAxisPath" in config:
+                out.x_axis[pid] = config["xAxisPath"]["value"]
+        elif kind == "Table":
+            out.tables[pid] = config["topicPath"]
+        elif kind == "StateTransitions":
+            out.states[pid] = [p["value"] for p in config["paths"]]
+    return out
+
+
+def layout_json(cfg: GearConfig, harmonics: int) -> str:
+    """The layout as the file Foxglove imports (Layouts > Import from file)."""
+    return json.dumps(foxglove_layout(cfg, harmonics), indent=2) + "\n"
