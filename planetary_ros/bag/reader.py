@@ -34,6 +34,7 @@ from rosbags.typesys import Stores, get_typestore
 from zstandard import ZstdError
 
 from planetary_ros.bag.errors import BagError
+from planetary_ros.bag.lost import LOST_RECORD, TopicLoss, read_lost
 from planetary_ros.bag.metadata import (
     CONFIG_RECORD,
     METADATA_FILE,
@@ -248,6 +249,15 @@ class BagReader:
     def metadata_records(self, name: str) -> list[dict[str, str]]:
         """The MCAP Metadata records of that name, in file order."""
         return [dict(m.metadata) for f in self._files for m in f.metadata if m.name == name]
+
+    @property
+    def losses(self) -> list[TopicLoss]:
+        """What the recording lost, per numbered topic, as its recorder wrote it when it
+        closed the bag (:mod:`planetary_ros.bag.lost`); empty for other bags."""
+        out: dict[str, TopicLoss] = {}
+        for record in self.metadata_records(LOST_RECORD):  # a split bag: each file's, last wins
+            out.update({loss.topic: loss for loss in read_lost(record)})
+        return list(out.values())
 
     @property
     def config(self) -> tuple[str, str] | None:

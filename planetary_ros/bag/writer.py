@@ -133,6 +133,7 @@ class BagWriter:
         self._split_ns = split_duration_ns
         self._config = (config_name, config_yaml)
         self._records: list[tuple[str, dict[str, str]]] = []  # repeated in every file
+        self._custom: dict[str, str] = {}
         self._topics: dict[str, _Topic] = {}
         self._schemas: dict[str, int] = {}
         self._schema_text: dict[str, str] = {}  # schemas given with add_topic
@@ -346,6 +347,14 @@ class BagWriter:
         self._writer.add_metadata(name, dict(data))
         self._records.append((name, dict(data)))
 
+    def set_custom_data(self, key: str, value: str) -> None:
+        """A ``custom_data`` entry of ``metadata.yaml`` (and of the rosbag2 record), written
+        when the bag closes."""
+        self._check_open()
+        if not (isinstance(key, str) and isinstance(value, str)) or key == "chunk_compression":
+            raise BagError(f"custom_data {key!r}: string keys and values, not chunk_compression")
+        self._custom[key] = value
+
     def flush(self) -> None:
         """Finish the chunk in progress and hand it to the OS (survives a killed process)."""
         self._check_open()
@@ -366,7 +375,7 @@ class BagWriter:
             message_count=self._count,
             compression_format="",
             compression_mode="",
-            custom_data={"chunk_compression": self._compression or "none"},
+            custom_data={"chunk_compression": self._compression or "none", **self._custom},
         )
 
     def _write_rosbag2_record(self) -> None:

@@ -38,9 +38,11 @@ def run(args: argparse.Namespace) -> int:
             }
             for t in reader.topics.values()
         ],
+        "lost_messages": [loss.to_dict() for loss in reader.losses if loss.lost],
         "warnings": reader.warnings,
     }
     warn(reader.warnings)
+    warn([f"the recording lost messages: {loss.describe()}" for loss in reader.losses if loss.lost])
     if args.json:
         print(json.dumps(summary, indent=2))
         return 0
@@ -52,4 +54,7 @@ def run(args: argparse.Namespace) -> int:
     for t in summary["topics"]:
         rel = t["qos"][0]["reliability"] if t["qos"] else "?"
         print(f"  {t['name']:<28} {t['type']:<40} {t['message_count']:>8}  {rel}")
+    for loss in reader.losses:
+        if loss.lost:
+            print(f"lost:      {loss.describe()}")
     return 0

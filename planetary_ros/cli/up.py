@@ -61,4 +61,11 @@ def run(args: argparse.Namespace) -> int:
         print(f"planetary-rig: error: node {result.failed_node} failed:", file=sys.stderr)
         print(result.failure, file=sys.stderr)
     print_summary(result)
+    if result.lost:
+        lost = sum(loss.lost for loss in result.lost)
+        print(
+            f"planetary-rig: error: the bag misses {lost} blocks the rig published "
+            "(DATA LOST above; the recorder's log says when)",
+            file=sys.stderr,
+        )
     return result.exit_code

@@ -23,6 +23,30 @@ ENCODER_BLOCK = ENCODERS.msgtype
 ENCODER_EDGES = "planetary_rig_msgs/msg/EncoderEdges"
 
 _NS = 1_000_000_000
+#: The message types numbered by their publisher, ``sequence`` right after the header.
+SEQUENCED = (SIGNAL_BLOCK, ENCODER_BLOCK)
+
+
+def header_sequence(raw: bytes | memoryview) -> int:
+    """The ``sequence`` of a SignalBlock or EncoderBlock read from its CDR bytes without
+    decoding the block (a recorder checks every block for gaps).
+
+    CDR (XCDR1): a 4-byte encapsulation header (byte 1 gives the byte order), then the
+    body, aligned from its own start: the Header's stamp (int32 sec, uint32 nanosec), its
+    frame_id (uint32 length with the NUL, the bytes), then uint64 sequence at the next
+    multiple of 8.
+
+    Raises:
+        MessageError: the bytes are too short to hold a sequence.
+    """
+    order = "little" if len(raw) > 1 and raw[1] & 1 else "big"
+    if len(raw) < 16:
+        raise MessageError(f"block of {len(raw)} bytes: too short for a header and sequence")
+    n = int.from_bytes(raw[12:16], order)
+    pos = -(-(12 + n) // 8) * 8
+    if len(raw) < 4 + pos + 8:
+        raise MessageError(f"block of {len(raw)} bytes: too short for its sequence")
+    return int.from_bytes(raw[4 + pos : 12 + pos], order)
 
 
 def stamp_message(types: Any, stamp_ns: int) -> Any:

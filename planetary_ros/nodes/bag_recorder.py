@@ -7,23 +7,35 @@ publishers that start late are recorded too. The chunk in progress is flushed ev
 ``flush_period_s``: a recorder killed outright (SIGKILL) leaves a bag that reads back up to
 its last flushed chunk. SIGINT and SIGTERM close the bag (index, metadata.yaml).
 
+Every numbered topic (signal and encoder blocks) is checked as it arrives: a jump in its
+sequence is logged at once as the blocks missing, counted in the recorder's diagnostics, and
+written into the bag when it closes (:mod:`planetary_ros.bag.lost`), so ``info`` and ``up``
+report it. What the recorder can ride out is the publishers' history: the simulator keeps
+``history_s`` of blocks for a reader that has not acknowledged them (docs/interfaces.md).
+
 Parameters: :data:`PARAMETERS` (``ros2 param describe`` shows each; docs/interfaces.md).
 """
 
 from __future__ import annotations
 
+import json
 import time
+from dataclasses import replace
 
 import rclpy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.node import Node
 
+from planetary_ros.bag.lost import LOST_RECORD, SequenceTracker, lost_record
 from planetary_ros.bag.writer import BagWriter
 from planetary_ros.errors import InputError
 from planetary_ros.gears.config import load_config
 from planetary_ros.msgs import qos as msgqos
-from planetary_ros.msgs.topics import ENCODERS, RECORDED, RIG_INFO, SIGNALS
+from planetary_ros.msgs.blocks import SEQUENCED, header_sequence
+from planetary_ros.msgs.topics import DIAGNOSTICS, ENCODERS, RECORDED, RIG_INFO, SIGNALS
 from planetary_ros.nodes.graph_types import (
+    READER_DEPTH,
     message_class,
     new_publishers,
     offered_profile,
@@ -31,9 +43,10 @@ from planetary_ros.nodes.graph_types import (
 )
 from planetary_ros.nodes.parameters import Param, declare
 from planetary_ros.nodes.process import Stop, run_node
-from planetary_ros.nodes.qos import to_rclpy
+from planetary_ros.nodes.qos import RELIABLE, to_rclpy
 
 NAME = "bag_recorder"
+STATUS = "/bag_recorder"
 PARAMETERS = (
     Param("out", "", "the bag directory to create (required; must not exist)"),
     Param("topics", [t.name for t in RECORDED], "topics to record"),
@@ -71,10 +84,14 @@ class BagRecorder(Node):
             split_duration_ns=round(split_s * 1e9),
         )
         self.received: dict[str, int] = {}
+        self.trackers: dict[str, SequenceTracker] = {}
         self._topic_subs: dict[str, object] = {}
+        self._diag = self.create_publisher(DiagnosticArray, DIAGNOSTICS.name, RELIABLE)
+        self.create_timer(1.0, self._diagnose)
         for topic, (msgtype, profile) in KNOWN.items():
             if topic in self.wanted:
-                self._subscribe(topic, msgtype, [profile], to_rclpy(profile))
+                qos = to_rclpy(replace(profile, depth=READER_DEPTH))
+                self._subscribe(topic, msgtype, [profile], qos)
         self.create_timer(0.5, self._discover)
         self.create_timer(p["flush_period_s"], self.bag.flush)
         self._discover()
@@ -98,6 +115,8 @@ class BagRecorder(Node):
             self._topic_subs[topic] = None
             return
         self.received[topic] = 0
+        if msgtype in SEQUENCED:
+            self.trackers[topic] = SequenceTracker(topic)
         self._topic_subs[topic] = self.create_subscription(
             cls,
             topic,
@@ -115,11 +134,50 @@ class BagRecorder(Node):
     def _write(self, topic: str, raw: bytes) -> None:
         self.bag.write(topic, raw, time.time_ns())
         self.received[topic] += 1
+        tracker = self.trackers.get(topic)
+        if tracker is None:
+            return
+        try:
+            gap = tracker.add(header_sequence(raw))
+        except Exception as exc:  # a foreign publisher's malformed block: recorded as sent
+            self.get_logger().warning(f"{topic}: no sequence in a block ({exc})")
+            return
+        if gap is not None:
+            first, last = gap
+            self.get_logger().error(
+                f"{topic}: blocks {first}-{last} ({last - first + 1}) lost before the "
+                f"recorder got them; {tracker.loss.lost} lost so far"
+            )
+
+    def _diagnose(self) -> None:
+        lost = {t: tr.loss.lost for t, tr in self.trackers.items()}
+        values = [KeyValue(key=f"received {t}", value=str(n)) for t, n in self.received.items()]
+        values += [KeyValue(key=f"lost {t}", value=str(n)) for t, n in lost.items()]
+        total = sum(lost.values())
+        msg = DiagnosticArray()
+        msg.header.stamp = self.get_clock().now().to_msg()
+        msg.status = [
+            DiagnosticStatus(
+                level=DiagnosticStatus.ERROR if total else DiagnosticStatus.OK,
+                name=STATUS,
+                message=f"{total} blocks lost" if total else "recording",
+                hardware_id=str(self.bag.path),
+                values=values,
+            )
+        ]
+        self._diag.publish(msg)
 
     def close(self) -> None:
+        losses = [tr.loss for tr in self.trackers.values()]
+        self.bag.add_metadata(LOST_RECORD, lost_record(losses))
+        summary = {loss.topic: loss.lost for loss in losses}
+        self.bag.set_custom_data("lost_messages", json.dumps(summary))
         self.bag.close()
         counts = ", ".join(f"{t} {n}" for t, n in self.received.items())
         self.get_logger().info(f"closed {self.bag.path}: {counts}")
+        for loss in losses:
+            if loss.lost:
+                self.get_logger().error(f"lost: {loss.describe()}")
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -59,6 +59,12 @@ def offered_profile(qos: QoSProfile) -> msgqos.QosProfile:
     )
 
 
+#: A recording reader's queue [messages]: after a stall the publishers' history (30 s of
+#: 50 ms blocks, 600) arrives at once, faster than the callbacks take it; a shallower queue
+#: drops the oldest before they are written.
+READER_DEPTH = 2000
+
+
 def subscription_profile(offered: list[QoSProfile]) -> QoSProfile:
     """A QoS that matches every offered profile and loses nothing it can avoid: reliable
     and transient-local only when every publisher offers it (rosbag2's adaptive rule),
@@ -68,7 +74,7 @@ def subscription_profile(offered: list[QoSProfile]) -> QoSProfile:
         q.durability == DurabilityPolicy.TRANSIENT_LOCAL for q in offered
     )
     return QoSProfile(
-        depth=1000,
+        depth=READER_DEPTH,
         reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
         durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE,
     )

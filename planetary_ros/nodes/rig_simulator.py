@@ -18,12 +18,14 @@ Parameters: :data:`PARAMETERS` (``ros2 param describe`` shows each; docs/interfa
 from __future__ import annotations
 
 import dataclasses
+import math
 import time
 
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from planetary_rig_msgs.msg import EncoderBlock, RigInfo, SignalBlock
 from rclpy.node import Node
+from rclpy.qos import QoSProfile
 from rosgraph_msgs.msg import Clock
 
 from planetary_ros.dsp.settings import DEFAULT
@@ -46,6 +48,8 @@ NAME = "rig_simulator"
 _NS = 1_000_000_000
 #: Samples per message [s]: divides the analyser's hop, so every window ends with a block.
 BLOCK_DURATION_S = 0.05
+#: How long a reliable reader may stall without losing blocks [s] (the publishers' history).
+HISTORY_S = 20.0
 
 PARAMETERS = (
     Param("config", "rig", "bundled gear set (model1, model2, model3, rig) or a YAML path"),
@@ -67,6 +71,14 @@ PARAMETERS = (
     Param("harmonics", DEFAULT.harmonics, "analysed harmonics: the sample rate must cover them", 1),
     Param("wait_for_subscribers", 0, "hold the stream until this many subscribers matched", 0),
     Param("reference_channels", True, "also publish the model's own member motions"),
+    Param(
+        "history_s",
+        HISTORY_S,
+        "blocks kept for readers that have not acknowledged them [s]: a recorder stalled "
+        "this long loses nothing",
+        above=0.0,
+        at_most=600.0,
+    ),
 )
 
 
@@ -110,8 +122,16 @@ class RigSimulator(Node):
         self.block_s = self.block_samples / rate
         self.total = round(self.duration_s / self.block_s) if self.duration_s > 0 else None
         self.t0_ns = 0 if self.publish_clock else time.time_ns()
-        self._signals = self.create_publisher(SignalBlock, SIGNALS.relative, RECORDER)
-        self._encoders = self.create_publisher(EncoderBlock, ENCODERS.relative, RECORDER)
+        # Reliable keep-last: a reader that stalls gets every block back that is still in
+        # the history; an older one is gone (and the recorder reports the gap).
+        history = QoSProfile(
+            history=RECORDER.history,
+            depth=math.ceil(p["history_s"] / self.block_s),
+            reliability=RECORDER.reliability,
+            durability=RECORDER.durability,
+        )
+        self._signals = self.create_publisher(SignalBlock, SIGNALS.relative, history)
+        self._encoders = self.create_publisher(EncoderBlock, ENCODERS.relative, history)
         self._info = self.create_publisher(RigInfo, RIG_INFO.relative, LATCHED)
         publishers = [self._signals, self._encoders]
         self._gate = SubscriberGate(self, publishers, p["wait_for_subscribers"])
@@ -144,6 +164,7 @@ class RigSimulator(Node):
         self._start = time.monotonic()
         if not self.publish_clock:
             self.t0_ns = time.time_ns()
+        self.get_logger().info("stream started")
 
     def _tick(self) -> None:
         if self._gate.waiting:

@@ -23,12 +23,17 @@ from rclpy.signals import SignalHandlerOptions
 from rich.console import Console
 from rich.live import Live
 
+from planetary_ros.bag import BagReader
+from planetary_ros.bag.lost import TopicLoss
+from planetary_ros.errors import InputError
 from planetary_ros.gears.sensors import SensorConfig
 from planetary_ros.nodes.live_view import ANALYSER_STATUS, SIMULATOR_STATUS, LiveView
 from planetary_ros.nodes.supervisor import Graph, NodeSpec
 
 #: How long the analyser and recorder get for the last blocks once the simulator is done [s].
 LAST_REPORTS_S = 2.0
+#: `up`'s exit status when the run went through but the bag misses blocks.
+EXIT_DATA_LOST = 3
 
 
 @dataclass
@@ -45,6 +50,9 @@ class UpResult:
     failure: str = ""
     #: Each node's exit status (None: it did not stop).
     node_exit: dict[str, int | None] = field(default_factory=dict)
+    #: Messages per topic in the closed bag, and what the recorder found missing.
+    recorded: dict[str, int] = field(default_factory=dict)
+    lost: list[TopicLoss] = field(default_factory=list)
 
 
 def _interrupt(signum: int, frame: object) -> None:
@@ -140,7 +148,23 @@ def run_up(
         executor.shutdown()
         view.node.destroy_node()
         rclpy.try_shutdown(context=context)
+    if record is not None:
+        _read_back(record, result)
     return result
+
+
+def _read_back(bag: Path, result: UpResult) -> None:
+    """The closed bag's counts and losses: the summary states what the bag holds."""
+    try:
+        reader = BagReader(bag)
+    except InputError as exc:
+        result.failure = result.failure or f"the bag cannot be read back: {exc}"
+        result.exit_code = result.exit_code or 1
+        return
+    result.recorded = {t: info.message_count for t, info in reader.topics.items()}
+    result.lost = [loss for loss in reader.losses if loss.lost]
+    if result.lost and result.exit_code == 0:
+        result.exit_code = EXIT_DATA_LOST
 
 
 def _watch(
@@ -243,5 +267,8 @@ def print_summary(result: UpResult, file=sys.stdout) -> None:
         if r.verdict:
             print(f"verdict on the law: {r.verdict}", file=file)
     if result.bag is not None:
-        print(f"bag: {result.bag}", file=file)
+        counts = ", ".join(f"{t} {n}" for t, n in result.recorded.items())
+        print(f"bag: {result.bag} ({counts or 'nothing recorded'})", file=file)
+        for loss in result.lost:
+            print(f"DATA LOST: {loss.describe()}", file=file)
     print(f"node logs: {result.log_dir}", file=file)
