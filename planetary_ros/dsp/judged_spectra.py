@@ -175,16 +175,18 @@ def member_spectra(
             spec = result.spectra.get(channel)
             if spec is None:
                 continue
-            keep = int(max_hz / spec.frequency_step_hz) + 1
+            # From bin 1: the mean is removed, and a differentiated spectrum's 0 Hz is 0 (a
+            # plot's autoscale would follow its level down to the floor).
+            keep = int((max_hz - spec.frequency_start_hz) / spec.frequency_step_hz) + 1
             out.append(
                 MemberSpectrum(
                     member=member,
                     direction=direction,
                     channel=channel,
                     unit="m/s^2" if direction is Direction.TRANSLATIONAL else "rad/s^2",
-                    frequency_start_hz=spec.frequency_start_hz,
+                    frequency_start_hz=spec.frequency_start_hz + spec.frequency_step_hz,
                     frequency_step_hz=spec.frequency_step_hz,
-                    amplitude=np.asarray(spec.amplitude[:keep], dtype=np.float32),
+                    amplitude=np.asarray(spec.amplitude[1:keep], dtype=np.float32),
                     window=spec.window,
                     order_tracked=result.order_tracked,
                     speed_hz=result.measured_input_hz,

@@ -41,7 +41,9 @@ MARK_STYLE = (
 SPECTRUM_COLOUR = "#9e9e9e"
 #: dB re 1 unit: the units of each direction's spectrum.
 DB_UNIT = {Direction.TRANSLATIONAL: "dB re 1 m/s²", Direction.ROTATIONAL: "dB re 1 rad/s²"}
-TITLE_KEY = "foxglovePanelTitle"
+#: A panel's title: Foxglove reads the first key, Lichtblick (the open-source Foxglove
+#: Studio carried on) the second.
+TITLE_KEYS = ("foxglovePanelTitle", "lichtblickPanelTitle")
 
 
 @dataclass(frozen=True)
@@ -54,6 +56,10 @@ class LayoutPaths:
     states: dict[str, list[str]]
 
 
+def _title(title: str) -> dict[str, str]:
+    return dict.fromkeys(TITLE_KEYS, title)
+
+
 def _spectrum_topic(member: str, direction: Direction) -> str:
     return spectrum_topic(member, direction).name
 
@@ -62,7 +68,7 @@ def _plot(
     title: str, paths: list[dict[str, Any]], x_path: str | None = None, **extra: Any
 ) -> dict[str, Any]:
     config: dict[str, Any] = {
-        TITLE_KEY: title,
+        **_title(title),
         "paths": paths,
         "showLegend": True,
         "legendDisplay": "floating",
@@ -137,7 +143,7 @@ def _verdict_states(stages: int) -> dict[str, Any]:
                     "timestampMethod": "receiveTime",
                 }
             )
-    return {TITLE_KEY: "Verdict on the law over time", "paths": paths, "isSynced": True}
+    return {**_title("Verdict on the law over time"), "paths": paths, "isSynced": True}
 
 
 def _split(first: Any, second: Any, direction: str, percent: float) -> dict[str, Any]:
@@ -153,11 +159,11 @@ def foxglove_layout(cfg: GearConfig, harmonics: int) -> dict[str, Any]:
     for direction in Direction:
         panels[f"Plot!trend-{direction}"] = _trend_panel(cfg, harmonics, direction)
     panels["Table!entries"] = {
-        TITLE_KEY: "Tuning report",
+        **_title("Tuning report"),
         "topicPath": f"{TUNING_REPORT.name}.entries",
     }
     panels["Table!verdicts"] = {
-        TITLE_KEY: "Verdict per stage and direction",
+        **_title("Verdict per stage and direction"),
         "topicPath": f"{TUNING_REPORT.name}.verdicts",
     }
     panels["StateTransitions!verdicts"] = _verdict_states(len(cfg.stages))

@@ -47,6 +47,9 @@ def test_each_member_gets_a_translational_and_a_rotational_spectrum_to_the_band(
     ]
     for s in spectra:
         assert s.order_tracked  # the rig has an input encoder: the window is tracked
+        # From the first bin above 0 Hz: no empty DC bin for a plot to autoscale down to.
+        assert s.frequency_start_hz == pytest.approx(s.frequency_step_hz)
+        assert s.amplitude_db.min() > FLOOR_DB + 100
         assert s.frequency_hz[-1] <= 4000.0 < s.frequency_hz[-1] + s.frequency_step_hz
         # The tracked grid is uniform in orders: in Hz its step is the speed over revolutions.
         revolutions = s.speed_hz / s.frequency_step_hz

@@ -56,6 +56,8 @@ def test_the_layout_is_foxglove_s_layout_format():
     assert sorted(_leaves(layout["layout"])) == sorted(panels)  # every panel placed, once
     for pid, config in panels.items():
         assert pid.split("!")[0] in PANEL_TYPES, pid
+        if not pid.startswith("DiagnosticSummary!"):  # titled for Foxglove and Lichtblick
+            assert config["foxglovePanelTitle"] == config["lichtblickPanelTitle"] != ""
         if pid.startswith("Plot!"):
             assert set(config) >= PLOT_KEYS, pid
             assert config["xAxisVal"] in X_AXIS_VALUES
