@@ -4,6 +4,7 @@ the config argument, a new bag path, and running a node in this process."""
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from pathlib import Path
 from typing import Any, NoReturn
@@ -11,6 +12,18 @@ from typing import Any, NoReturn
 from planetary_ros.errors import EXIT_USAGE, InputError
 
 CONFIG_HELP = "bundled config (model1, model2, model3, rig) or a YAML path"
+
+
+def finite_float(text: str) -> float:
+    """An option's number, finite: NaN passes every range check (``--duration nan`` ran
+    forever) and no duration, rate or size is infinite."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: not a number") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"{text!r}: must be a finite number")
+    return value
 
 
 class CliParser(argparse.ArgumentParser):
@@ -26,7 +39,7 @@ def add_window_argument(p: argparse.ArgumentParser) -> None:
 
     p.add_argument(
         "--window",
-        type=float,
+        type=finite_float,
         default=DEFAULT.window_s,
         help=f"analysis window [s] ({DEFAULT.window_s:g})",
     )

@@ -6,7 +6,12 @@ from __future__ import annotations
 
 import argparse
 
-from planetary_ros.cli.common import add_foxglove_arguments, foxglove_address, run_node
+from planetary_ros.cli.common import (
+    add_foxglove_arguments,
+    finite_float,
+    foxglove_address,
+    run_node,
+)
 
 NAME = "play"
 HELP = "publish a bag's messages with their recorded timing"
@@ -14,10 +19,10 @@ HELP = "publish a bag's messages with their recorded timing"
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("bag", help="bag directory or .mcap file")
-    p.add_argument("--rate", type=float, default=1.0, help="speed factor (1)")
+    p.add_argument("--rate", type=finite_float, default=1.0, help="speed factor (1)")
     p.add_argument("--loop", action="store_true", help="start over at the end")
     p.add_argument("--clock", action="store_true", help="publish /clock from the bag's times")
-    p.add_argument("--start-offset", type=float, default=0.0, help="skip the first seconds")
+    p.add_argument("--start-offset", type=finite_float, default=0.0, help="skip the first seconds")
     p.add_argument("--topics", nargs="+", help="only these topics")
     p.add_argument("--remap", nargs="+", metavar="FROM:=TO", help="rename topics")
     p.add_argument(

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import argparse
 
-from planetary_ros.cli.common import new_bag_path, run_node
+from planetary_ros.cli.common import finite_float, new_bag_path, run_node
 
 NAME = "record"
 HELP = "record topics to a bag until Ctrl-C"
@@ -15,8 +15,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", required=True, help="bag directory to create (must not exist)")
     p.add_argument("topics", nargs="*", help="topics (default: the rig's and /diagnostics)")
     p.add_argument("--config", help="gear set to store in the bag")
-    p.add_argument("--split-size-mb", type=float, default=0.0, help="new file at this size")
-    p.add_argument("--split-duration", type=float, default=0.0, help="new file after S s")
+    p.add_argument("--split-size-mb", type=finite_float, default=0.0, help="new file at this size")
+    p.add_argument("--split-duration", type=finite_float, default=0.0, help="new file after S s")
 
 
 def run(args: argparse.Namespace) -> int:

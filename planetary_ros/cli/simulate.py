@@ -5,10 +5,12 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from planetary_ros.cli.common import CONFIG_HELP
+from planetary_ros.cli.common import CONFIG_HELP, finite_float
 from planetary_ros.errors import InputError
 
 NAME = "simulate"
+#: The longest simulated run one bag holds [s]: a day at 25.6 kHz is about 0.4 TB.
+MAX_DURATION_S = 86400.0
 HELP = "run the rig offline and write the run as a bag"
 
 
@@ -46,7 +48,7 @@ def add_error_arguments(p: argparse.ArgumentParser) -> None:
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("config", help=CONFIG_HELP)
-    p.add_argument("--duration", type=float, required=True, help="simulated seconds")
+    p.add_argument("--duration", type=finite_float, required=True, help="simulated seconds")
     p.add_argument("--out", required=True, help="bag directory to create (must not exist)")
     p.add_argument("--seed", type=int, default=0, help="seed of sensor noise and gear errors (0)")
     add_error_arguments(p)
@@ -57,8 +59,11 @@ def run(args: argparse.Namespace) -> int:
     from planetary_ros.gears.presets import run_settings
     from planetary_ros.runs.simulate import simulate_to_bag
 
-    if not args.duration > 0:
-        raise InputError(f"--duration {args.duration}: must be > 0 s")
+    if not 0 < args.duration <= MAX_DURATION_S:
+        raise InputError(
+            f"--duration {args.duration:g}: must be in (0, {MAX_DURATION_S:g}] s (a day; "
+            "longer runs: several bags)"
+        )
     cfg = load_config(args.config)
     settings = run_settings(
         cfg, measured=args.measured_like, grade=args.accuracy_grade or 0, seed=args.seed

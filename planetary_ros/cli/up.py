@@ -6,7 +6,12 @@ import argparse
 import os
 import sys
 
-from planetary_ros.cli.common import add_foxglove_arguments, foxglove_address, new_bag_path
+from planetary_ros.cli.common import (
+    add_foxglove_arguments,
+    finite_float,
+    foxglove_address,
+    new_bag_path,
+)
 from planetary_ros.cli.simulate import add_error_arguments
 from planetary_ros.errors import InputError
 from planetary_ros.gears.sensors import SensorConfig
@@ -18,9 +23,13 @@ HELP = "the live ROS 2 graph: rig simulator, spectrum analyser, recorder, live v
 def add_arguments(p: argparse.ArgumentParser) -> None:
     rate = SensorConfig.sample_rate_hz
     p.add_argument("config", nargs="?", default="rig", help="gear set (default: rig)")
-    p.add_argument("--duration", type=float, default=20.0, help="seconds (20; 0: until Ctrl-C)")
+    p.add_argument(
+        "--duration", type=finite_float, default=20.0, help="seconds (20; 0: until Ctrl-C)"
+    )
     p.add_argument("--record", metavar="BAG", help="record the run to this bag directory")
-    p.add_argument("--sample-rate", type=float, default=rate, help=f"DAQ rate [Hz] ({rate:g})")
+    p.add_argument(
+        "--sample-rate", type=finite_float, default=rate, help=f"DAQ rate [Hz] ({rate:g})"
+    )
     add_error_arguments(p)
     p.add_argument("--seed", type=int, default=0, help="seed of noise and errors (0)")
     add_foxglove_arguments(p)
@@ -28,9 +37,14 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from planetary_ros.gears.config import load_config
+    from planetary_ros.gears.sensors import MAX_SAMPLE_RATE_HZ
     from planetary_ros.nodes.up import print_summary, run_up
 
     cfg = load_config(args.config)
+    if not 0 < args.sample_rate <= MAX_SAMPLE_RATE_HZ:  # the node checks it too, in its log
+        raise InputError(
+            f"--sample-rate {args.sample_rate:g}: must be in (0, {MAX_SAMPLE_RATE_HZ:g}] Hz"
+        )
     if args.duration < 0:
         raise InputError(f"--duration {args.duration}: must be >= 0 s (0: until Ctrl-C)")
     bag = new_bag_path(args.record) if args.record else None

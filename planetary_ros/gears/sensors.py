@@ -26,6 +26,10 @@ import numpy as np
 
 from planetary_ros.errors import InputError
 
+#: The fastest DAQ the model stands in for [Hz]: vibration DAQs sample at up to 204.8 kHz; a
+#: rate above this is a typing error, not a test setup.
+MAX_SAMPLE_RATE_HZ = 1e6
+
 
 @dataclass(frozen=True)
 class SensorConfig:
@@ -60,8 +64,10 @@ class SensorConfig:
     noise_seed: int = 0
 
     def __post_init__(self) -> None:
-        if not self.sample_rate_hz > 0:
-            raise InputError(f"sample_rate_hz {self.sample_rate_hz}: must be > 0")
+        if not 0 < self.sample_rate_hz <= MAX_SAMPLE_RATE_HZ:
+            raise InputError(
+                f"sample_rate_hz {self.sample_rate_hz:g}: must be in (0, {MAX_SAMPLE_RATE_HZ:g}] Hz"
+            )
         if self.substeps < 1:
             raise InputError(f"substeps {self.substeps}: must be >= 1")
         if self.encoder_lines < 1:

@@ -107,6 +107,9 @@ def declare(node: Node, params: tuple[Param, ...]) -> dict[str, Any]:
             given = getattr(node, "_parameter_overrides", {}).get(p.name)
             value = given.value if given is not None else "?"
             raise InputError(f"parameter {p.name} {value}: {p.rule}") from exc
+        if isinstance(value, float) and not math.isfinite(value):
+            # NaN passes every range comparison, and no duration, rate or size is infinite.
+            raise InputError(f"parameter {p.name} {value}: must be a finite number")
         if p.above is not None and not value > p.above:
             raise InputError(f"parameter {p.name} {value}: {p.rule}")
         values[p.name] = value

@@ -33,7 +33,7 @@ from planetary_ros.errors import InputError
 from planetary_ros.gears.config import load_config
 from planetary_ros.gears.kinematics import highest_analysed_line_hz, kinematics
 from planetary_ros.gears.presets import run_settings
-from planetary_ros.gears.sensors import SensorConfig
+from planetary_ros.gears.sensors import MAX_SAMPLE_RATE_HZ, SensorConfig
 from planetary_ros.gears.simulator import Simulator
 from planetary_ros.msgs.definitions import installed
 from planetary_ros.msgs.riginfo import RIG_INFO_TYPE, rig_info_message
@@ -53,7 +53,13 @@ HISTORY_S = 20.0
 
 PARAMETERS = (
     Param("config", "rig", "bundled gear set (model1, model2, model3, rig) or a YAML path"),
-    Param("sample_rate_hz", SensorConfig.sample_rate_hz, "DAQ rate [Hz]", at_least=1.0),
+    Param(
+        "sample_rate_hz",
+        SensorConfig.sample_rate_hz,
+        "DAQ rate [Hz]",
+        at_least=1.0,
+        at_most=MAX_SAMPLE_RATE_HZ,
+    ),
     Param("block_duration_s", BLOCK_DURATION_S, "block length [s]", at_most=1.0, above=0.0),
     Param("real_time", True, "paced to the wall clock; false: as fast as possible"),
     Param("publish_clock", False, "publish /clock (sim time; data stamps then start at 0)"),

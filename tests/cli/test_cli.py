@@ -27,7 +27,16 @@ def test_info_json_summarises_a_bag(tmp_path):
         (("nosuchcommand",), "invalid choice: 'nosuchcommand'"),
         (("up", "--duration", "-3"), "--duration -3.0: must be >= 0 s"),
         (("up", "nosuch"), "config 'nosuch': not a bundled config"),
-        (("up", "--duration", "soon"), "invalid float value: 'soon'"),
+        (("up", "--duration", "soon"), "argument --duration: 'soon': not a number"),
+        # Issue 14: NaN passed the range checks (`up --duration nan` never stopped), and
+        # infinite or absurd rates and durations ended in tracebacks.
+        (("up", "--duration", "nan"), "argument --duration: 'nan': must be a finite number"),
+        (("up", "--sample-rate", "inf"), "argument --sample-rate: 'inf': must be a finite"),
+        (("up", "--sample-rate", "1e300"), "--sample-rate 1e+300: must be in (0, 1e+06] Hz"),
+        (("simulate", "rig", "--duration", "inf", "--out", "/tmp/never"), "'inf': must be a"),
+        (("simulate", "rig", "--duration", "1e300", "--out", "/tmp/never"), "(0, 86400] s"),
+        (("play", "bags/rig_clean", "--rate", "nan"), "argument --rate: 'nan': must be a"),
+        (("analyse", "bags/rig_clean", "--window", "inf"), "'inf': must be a finite number"),
         (("play", "/nonexistent/bag"), "/nonexistent/bag: no such bag"),
         (("record",), "the following arguments are required: --out"),
     ],

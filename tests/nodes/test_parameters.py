@@ -54,6 +54,9 @@ def test_every_parameter_is_documented_with_its_default_and_range(node):
             "parameter block_duration_s 2.0: must be in (0, 1]",
         ),
         ("bag_recorder", "flush_period_s:=10", "parameter flush_period_s: expected a float"),
+        # NaN passes every range comparison: refused by name.
+        ("rig_simulator", "duration_s:=.nan", "parameter duration_s nan: must be >= 0"),
+        ("bag_player", "rate:=.inf", "parameter rate inf: must be"),
     ],
 )
 def test_a_value_out_of_range_or_type_is_one_line_and_exit_2(processes, node, param, line):
