@@ -72,8 +72,10 @@ def run(args: argparse.Namespace) -> int:
         foxglove=foxglove_address(args),
     )
     if result.failed_node:
-        print(f"planetary-rig: error: node {result.failed_node} failed:", file=sys.stderr)
-        print(result.failure, file=sys.stderr)
+        how, _, tail = result.failure.partition("\n")
+        print(f"planetary-rig: error: node {result.failed_node} {how}", file=sys.stderr)
+        if tail:
+            print(tail, file=sys.stderr)
     print_summary(result)
     if result.lost:
         lost = sum(loss.lost for loss in result.lost)

@@ -5,8 +5,10 @@ of them to itself; separate processes run the simulator, the analyser and the re
 parallel (one process would serialise them on the GIL), a recorder killed outright leaves
 the others running (and its bag readable), and it is the model ``ros2 launch`` uses, so a
 colcon user running ``ros2 run`` gets the same nodes. Each child's output goes to a log
-file; a child that fails is reported with the last lines of its log, and the others are
-stopped: SIGINT, then SIGTERM, then SIGKILL, each to that child's PID only.
+file; a child that fails is reported with how it ended and the last lines of its log. A
+node marked ``respawn`` (a consumer: the analyser, the Foxglove bridge) may be started again
+by the caller (:meth:`Graph.restart`, as ``ros2 launch``'s ``respawn``), its log continued;
+the others are stopped: SIGINT, then SIGTERM, then SIGKILL, each to that child's PID only.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ import signal
 import subprocess
 import sys
 import time
+from collections.abc import Container
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -66,6 +69,8 @@ class NodeSpec:
 
     name: str
     params: dict[str, Any] = field(default_factory=dict)
+    #: Start it again when it dies: it only consumes, so the rest of the graph goes on.
+    respawn: bool = False
 
     def command(self) -> list[str]:
         cmd = [sys.executable, "-m", f"planetary_ros.nodes.{self.name}", "--ros-args"]
@@ -87,11 +92,16 @@ class Graph:
     def __init__(self, log_dir: Path) -> None:
         self.log_dir = log_dir
         self.children: dict[str, Child] = {}
+        #: Times each node was started again.
+        self.restarts: dict[str, int] = {}
 
-    def start(self, spec: NodeSpec) -> Child:
+    def start(self, spec: NodeSpec, *, append: bool = False) -> Child:
         self.log_dir.mkdir(parents=True, exist_ok=True)
         log = self.log_dir / f"{spec.name}.log"
-        with log.open("wb") as out:
+        with log.open("ab" if append else "wb") as out:
+            if append:
+                out.write(f"--- {spec.name} started again ---\n".encode())
+                out.flush()
             proc = subprocess.Popen(
                 spec.command(),
                 stdout=out,
@@ -103,10 +113,16 @@ class Graph:
         self.children[spec.name] = child
         return child
 
-    def failed(self) -> Child | None:
-        """A child that exited with a non-zero status, if any."""
-        for c in self.children.values():
-            if c.proc.poll() not in (None, 0):
+    def restart(self, name: str) -> Child:
+        """Start a node that ended again, with the same parameters; its log goes on."""
+        self.restarts[name] = self.restarts.get(name, 0) + 1
+        return self.start(self.children[name].spec, append=True)
+
+    def failed(self, skip: Container[str] = ()) -> Child | None:
+        """A child that exited with a non-zero status, if any (``skip``: names already
+        being dealt with)."""
+        for name, c in self.children.items():
+            if name not in skip and c.proc.poll() not in (None, 0):
                 return c
         return None
 
@@ -140,6 +156,19 @@ class Graph:
             names = [n for n in self.children if order.get(n, 3) == rank]
             if names:
                 self.stop(names)
+
+    @staticmethod
+    def describe_exit(code: int | None) -> str:
+        """How a child ended, in words: ``killed by SIGKILL (status 137)``."""
+        if code is None:
+            return "still running"
+        if code < 0:
+            try:
+                name = signal.Signals(-code).name
+            except ValueError:
+                name = f"signal {-code}"
+            return f"killed by {name} (status {128 - code})"
+        return f"exited with status {code}"
 
     @staticmethod
     def exit_status(code: int | None) -> int:

@@ -2,7 +2,10 @@
 terminal view of the tuning judgement (:mod:`.live_view`), then a summary.
 
 The nodes run as processes under :class:`planetary_ros.nodes.supervisor.Graph`; this
-process watches them and hosts the view node. The simulator holds its stream until the
+process watches them and hosts the view node. A consumer that dies (the analyser, the
+Foxglove bridge) is started again after a back-off (1, 2, 4, 8, 16 s, then the run fails),
+while the simulator and the recorder go on; a source or recorder that dies ends the run, the
+others stopped in order and the bag closed. The simulator holds its stream until the
 analyser (and the recorder) have matched its topics, so block 0 is analysed and recorded.
 When the simulator has streamed its duration, the others get a moment for the last
 reports, then SIGINT (the recorder closes its bag). Ctrl-C stops everything the same way.
@@ -34,6 +37,8 @@ from planetary_ros.nodes.supervisor import Graph, NodeSpec
 LAST_REPORTS_S = 2.0
 #: `up`'s exit status when the run went through but the bag misses blocks.
 EXIT_DATA_LOST = 3
+#: Waits before each restart of a consumer that died [s]; one more death fails the run.
+RESPAWN_DELAYS_S = (1.0, 2.0, 4.0, 8.0, 16.0)
 
 
 @dataclass
@@ -53,6 +58,8 @@ class UpResult:
     #: Messages per topic in the closed bag, and what the recorder found missing.
     recorded: dict[str, int] = field(default_factory=dict)
     lost: list[TopicLoss] = field(default_factory=list)
+    #: Consumers that died and were started again, one line each.
+    respawns: list[str] = field(default_factory=list)
 
 
 def _interrupt(signum: int, frame: object) -> None:
@@ -71,11 +78,12 @@ def node_specs(
 ) -> list[NodeSpec]:
     """The graph's nodes, in start order: the simulator last, once its audience is up.
     ``foxglove`` (host, port) adds the Foxglove bridge."""
-    specs = [NodeSpec("spectrum_analyser")]
+    specs = [NodeSpec("spectrum_analyser", respawn=True)]
     if record is not None:
         specs.append(NodeSpec("bag_recorder", {"out": str(record), "config": config}))
     if foxglove is not None:
-        specs.append(NodeSpec("foxglove_bridge", {"host": foxglove[0], "port": foxglove[1]}))
+        bridge = {"host": foxglove[0], "port": foxglove[1]}
+        specs.append(NodeSpec("foxglove_bridge", bridge, respawn=True))
     specs.append(
         NodeSpec(
             "rig_simulator",
@@ -177,22 +185,43 @@ def _watch(
     """Serve the view until the simulator is done, a node fails, or Ctrl-C; the table lives
     on ``console`` (None: a headline every 2 s, for a log)."""
     display = Live(view.render(), console=console, refresh_per_second=4) if console else None
-    last_print = time.monotonic()
+    last_print = start = time.monotonic()
+    pending: dict[str, float] = {}  # consumers to start again, and when
     if display is not None:
         display.start()
     try:
         while True:
+            now = time.monotonic()
+            for name, due in list(pending.items()):
+                if now >= due:
+                    graph.restart(name)
+                    del pending[name]
             executor.spin_once(timeout_sec=0.1)
             if display is not None:
                 display.update(view.render())
             elif time.monotonic() - last_print > 2.0:
                 print(view.headline(), flush=True)
                 last_print = time.monotonic()
-            bad = graph.failed()
+            bad = graph.failed(skip=pending)
             if bad is not None:
+                name, how = bad.spec.name, Graph.describe_exit(bad.proc.returncode)
+                n = graph.restarts.get(name, 0)
+                if bad.spec.respawn and n < len(RESPAWN_DELAYS_S):
+                    delay = RESPAWN_DELAYS_S[n]
+                    line = (
+                        f"node {name} {how} after {now - start:.1f} s; starting it again in "
+                        f"{delay:g} s ({n + 1} of {len(RESPAWN_DELAYS_S)})"
+                    )
+                    result.respawns.append(line)
+                    if console is not None:
+                        console.print(line)
+                    else:
+                        print(line, file=sys.stderr, flush=True)
+                    pending[name] = now + delay
+                    continue
                 result.exit_code = Graph.exit_status(bad.proc.returncode)
                 result.failed_node = bad.spec.name
-                result.failure = graph.tail(bad.spec.name)
+                result.failure = f"{how}\n{graph.tail(name)}"
                 return
             if graph.exited("rig_simulator"):
                 end = time.monotonic() + LAST_REPORTS_S
@@ -222,7 +251,7 @@ def _stop(graph: Graph, previous: dict, result: UpResult) -> None:
         result.node_exit[name] = code
         if code not in (0, None) and not result.failed_node and result.exit_code == 0:
             result.exit_code, result.failed_node = Graph.exit_status(code), name
-            result.failure = graph.tail(name)
+            result.failure = f"{Graph.describe_exit(code)}\n{graph.tail(name)}"
 
 
 def print_summary(result: UpResult, file=sys.stdout) -> None:
@@ -266,6 +295,8 @@ def print_summary(result: UpResult, file=sys.stdout) -> None:
             )
         if r.verdict:
             print(f"verdict on the law: {r.verdict}", file=file)
+    for line in result.respawns:
+        print(line, file=file)
     if result.bag is not None:
         counts = ", ".join(f"{t} {n}" for t, n in result.recorded.items())
         print(f"bag: {result.bag} ({counts or 'nothing recorded'})", file=file)

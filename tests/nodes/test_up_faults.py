@@ -1,0 +1,82 @@
+"""`up` when a node dies: a crashed analyser is started again while the simulator and the
+recorder go on (the bag whole, reports again after the restart); a crashed recorder ends
+the run, named with its signal, the others stopped and what was flushed readable."""
+
+import os
+import signal
+import time
+from pathlib import Path
+
+import pytest
+
+from planetary_ros.bag import BagReader
+from planetary_ros.msgs import topics
+
+pytestmark = [pytest.mark.ros, pytest.mark.timeout(240)]
+
+
+def _child(parent: int, module: str, timeout_s: float = 60.0) -> int:
+    """The PID of ``parent``'s child running ``planetary_ros.nodes.<module>``."""
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        for entry in Path("/proc").iterdir():
+            if not entry.name.isdigit():
+                continue
+            try:
+                stat = (entry / "stat").read_text()
+                cmd = (entry / "cmdline").read_bytes().split(b"\0")
+            except OSError:
+                continue
+            ppid = int(stat.rsplit(")", 1)[1].split()[1])
+            if ppid == parent and f"planetary_ros.nodes.{module}".encode() in cmd:
+                return int(entry.name)
+        time.sleep(0.2)
+    raise AssertionError(f"no {module} under {parent}")
+
+
+def _wait_for_blocks(log: Path, timeout_s: float = 60.0) -> None:
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if log.exists() and "stream started" in log.read_text(errors="replace"):
+            return
+        time.sleep(0.2)
+    raise AssertionError(f"the stream did not start ({log})")
+
+
+def test_a_killed_analyser_is_started_again_and_the_recording_goes_on(processes, tmp_path):
+    bag = tmp_path / "run"
+    up = processes.cli("up", "rig", "--duration", "16", "--record", str(bag))
+    _wait_for_blocks(tmp_path / "run.logs" / "rig_simulator.log")
+    time.sleep(5.0)
+    os.kill(_child(up.pid, "spectrum_analyser"), signal.SIGKILL)
+    killed_ns = time.time_ns()
+    out, err = up.communicate(timeout=120)
+    assert up.returncode == 0, err
+    assert "node spectrum_analyser killed by SIGKILL (status 137)" in err
+    assert "starting it again in 1 s (1 of 5)" in err
+    log = (tmp_path / "run.logs" / "spectrum_analyser.log").read_text()
+    assert "started again" in log
+    reader = BagReader(bag)
+    seqs = [reader.decode(m).sequence for m in reader.messages([topics.SIGNALS.name])]
+    assert seqs == list(range(320))  # 16 s of 50 ms blocks: the recording never stopped
+    stamps = [reader.decode(m).header.stamp for m in reader.messages([topics.TUNING_REPORT.name])]
+    after = [s for s in stamps if s.sec * 10**9 + s.nanosec > killed_ns + 3 * 10**9]
+    assert len(after) >= 8, len(after)  # the new analyser judges again (4 a second)
+    assert "DATA LOST" not in out
+
+
+def test_a_killed_recorder_ends_the_run_named_and_leaves_what_it_flushed(processes, tmp_path):
+    bag = tmp_path / "run"
+    up = processes.cli("up", "rig", "--duration", "30", "--record", str(bag))
+    _wait_for_blocks(tmp_path / "run.logs" / "rig_simulator.log")
+    time.sleep(4.0)
+    os.kill(_child(up.pid, "bag_recorder"), signal.SIGKILL)
+    t = time.monotonic()
+    _, err = up.communicate(timeout=60)
+    assert time.monotonic() - t < 20  # the run ends, it does not stream on for 26 s
+    assert up.returncode == 137, err
+    assert "planetary-rig: error: node bag_recorder killed by SIGKILL (status 137)" in err
+    reader = BagReader(bag)  # unfinished: read up to its last flushed chunk
+    assert reader.damaged
+    seqs = [reader.decode(m).sequence for m in reader.messages([topics.SIGNALS.name])]
+    assert len(seqs) >= 40 and seqs == list(range(len(seqs)))
