@@ -10,12 +10,17 @@ Messages are decoded with types built from the bag's own ``ros2msg`` schemas, so
 needs no installed packages to be read. Files are read chunk by chunk (memory does not grow
 with the bag). A file without a valid summary (truncated, a writer killed mid-run) is read
 sequentially up to the damage: every complete chunk is recovered, and :attr:`BagReader.warnings`
-says how much of the file could not be read.
+says how much of the file could not be read. In a file whose summary reads, every chunk is
+read by its index on its own: a corrupt chunk (a flipped bit fails its CRC or its
+decompression) is skipped, counted in :attr:`BagReader.skipped_chunks` and named in a
+warning, and every chunk after it is still read. :meth:`BagReader.verify` checks every chunk
+without decoding a message (``info`` does).
 """
 
 from __future__ import annotations
 
 import dataclasses
+import heapq
 import os
 import struct
 import zlib
@@ -88,22 +93,48 @@ class _File:
 _DAMAGE = (McapError, EOFError, ValueError, struct.error, OSError, MemoryError, ZstdError)
 
 
-def _decompressed_chunks(path: Path, indexes: list[ChunkIndex]) -> Iterator[Chunk]:
-    """The chunks at ``indexes``, read and zstd-decompressed, their CRCs checked: the part
-    of reading that releases the GIL, for a reader thread (:func:`read_ahead`). Chunks in
-    another compression come as they are (``breakup_chunk`` decompresses those)."""
+@dataclass(frozen=True)
+class _BadChunk:
+    """A chunk that could not be read, and why."""
+
+    index: ChunkIndex
+    error: Exception
+
+
+def _read_chunk(stream: Any, index: ChunkIndex) -> Chunk:
+    """The chunk at ``index``, zstd-decompressed and its CRC checked (another compression
+    comes as it is: ``breakup_chunk`` decompresses and checks those)."""
+    stream.seek(index.chunk_start_offset + 1 + 8)  # past opcode and length
+    chunk = Chunk.read(ReadDataStream(stream))
+    if chunk.compression != "zstd":
+        return chunk
+    data = zstandard.decompress(chunk.data, chunk.uncompressed_size)
+    if chunk.uncompressed_crc != 0 and zlib.crc32(data) != chunk.uncompressed_crc:
+        raise CRCValidationError(chunk.uncompressed_crc, zlib.crc32(data), chunk)
+    # Checked: a CRC of 0 means "not computed", so breakup_chunk does not redo it.
+    return dataclasses.replace(chunk, compression="", data=data, uncompressed_crc=0)
+
+
+def _decompressed_chunks(path: Path, indexes: list[ChunkIndex]) -> Iterator[Chunk | _BadChunk]:
+    """The chunks at ``indexes``, each read on its own (:func:`_read_chunk`), a corrupt one
+    as a :class:`_BadChunk`: the part of reading that releases the GIL, for a reader thread
+    (:func:`read_ahead`)."""
     with path.open("rb") as stream:
         for index in indexes:
-            stream.seek(index.chunk_start_offset + 1 + 8)  # past opcode and length
-            chunk = Chunk.read(ReadDataStream(stream))
-            if chunk.compression != "zstd":
-                yield chunk
-                continue
-            data = zstandard.decompress(chunk.data, chunk.uncompressed_size)
-            if chunk.uncompressed_crc != 0 and zlib.crc32(data) != chunk.uncompressed_crc:
-                raise CRCValidationError(chunk.uncompressed_crc, zlib.crc32(data), chunk)
-            # Checked: a CRC of 0 means "not computed", so breakup_chunk does not redo it.
-            yield dataclasses.replace(chunk, compression="", data=data, uncompressed_crc=0)
+            try:
+                yield _read_chunk(stream, index)
+            except _DAMAGE as exc:
+                yield _BadChunk(index, exc)
+
+
+def _chunk_messages(chunk: Chunk, channel_ids: set[int]) -> list[Message]:
+    """A chunk's messages of ``channel_ids``, all or none: a chunk that breaks part way is
+    a corrupt chunk (no message of it is handed out twice or half)."""
+    return [
+        r
+        for r in breakup_chunk(chunk, validate_crc=True)
+        if isinstance(r, Message) and r.channel_id in channel_ids
+    ]
 
 
 class BagReader:
@@ -141,6 +172,8 @@ class BagReader:
             files = [self.path]
         self._files = [self._open(f) for f in files]
         self.topics = self._collect_topics()
+        #: Corrupt chunks met while reading, by (file, byte offset): each skipped once.
+        self.skipped_chunks: dict[tuple[Path, int], str] = {}
         self._store = get_typestore(Stores.EMPTY)
         self._registered: set[str] = set()
 
@@ -235,8 +268,31 @@ class BagReader:
 
     @property
     def damaged(self) -> bool:
-        """True when some file could not be read to its end."""
-        return any(not f.healthy for f in self._files)
+        """True when some file could not be read to its end, or a chunk read so far was
+        corrupt (:meth:`verify` reads them all)."""
+        return any(not f.healthy for f in self._files) or bool(self.skipped_chunks)
+
+    def verify(self) -> int:
+        """Read and check every chunk of the files whose summary reads (CRC, compression,
+        records), decoding no message; a corrupt one is counted and warned of as reading
+        would. Returns the number of corrupt chunks found."""
+        for f in self._files:
+            if not f.healthy:
+                continue
+            indexes = self._chunk_indexes(f)
+            if indexes is None:
+                continue
+            chunks = read_ahead(lambda f=f, i=indexes: _decompressed_chunks(f.path, i), 4)
+            for index, item in zip(indexes, chunks, strict=True):
+                if isinstance(item, _BadChunk):
+                    self._skip(f, index, item.error)
+                    continue
+                try:
+                    for _ in breakup_chunk(item, validate_crc=True):
+                        pass
+                except _DAMAGE as exc:
+                    self._skip(f, index, exc)
+        return len(self.skipped_chunks)
 
     @property
     def message_count(self) -> int:
@@ -291,7 +347,7 @@ class BagReader:
         read and decompressed on a second thread, a few ahead (:mod:`read_ahead`).
 
         CRCs are checked: a corrupt chunk in a file whose summary reads must not pass as
-        data. Reading stops at it, with a warning.
+        data. It is skipped with a warning, and the chunks after it are read.
         """
         wanted = set(topics) if topics is not None else None
         for f in self._files:
@@ -312,36 +368,75 @@ class BagReader:
                 for msg in self._indexed_messages(f, set(names), log_time_order):
                     count += 1
                     yield self._raw(names[msg.channel_id], msg)
-            except _DAMAGE as exc:
+            except _DAMAGE as exc:  # an unchunked file's records: mcap's reader stops there
                 self._corrupt(f, count, exc)
 
     @staticmethod
-    def _indexed_messages(
-        f: _File, channel_ids: set[int], log_time_order: bool
-    ) -> Iterator[Message]:
-        """A healthy file's messages of ``channel_ids`` through its chunk index: by log time
-        (mcap's reader), or chunk by chunk in file order (mcap's own reading of a chunk,
-        without its queue)."""
+    def _chunk_indexes(f: _File) -> list[ChunkIndex] | None:
+        """A healthy file's chunk index in file order (None: not chunked)."""
         with f.path.open("rb") as stream:
-            reader = make_reader(stream, validate_crcs=True)
-            summary = reader.get_summary()
-            if log_time_order or summary is None or not summary.chunk_indexes:
+            summary = make_reader(stream).get_summary()
+        if summary is None or not summary.chunk_indexes:
+            return None
+        return sorted(summary.chunk_indexes, key=lambda c: c.chunk_start_offset)
+
+    def _indexed_messages(
+        self, f: _File, channel_ids: set[int], log_time_order: bool
+    ) -> Iterator[Message]:
+        """A healthy file's messages of ``channel_ids`` through its chunk index, each chunk
+        read on its own (a corrupt one skipped): chunk by chunk in file order, or merged by
+        log time over the chunks whose times overlap (as mcap's reader does, one chunk's
+        messages held per overlap). A file without chunks goes through mcap's reader."""
+        every = self._chunk_indexes(f)
+        if every is None:
+            with f.path.open("rb") as stream:
+                reader = make_reader(stream, validate_crcs=True)
                 topics = list({f.channels[c].topic for c in channel_ids})
                 for _, _, msg in reader.iter_messages(topics=topics):
                     if msg.channel_id in channel_ids:
                         yield msg
-                return
-            # A chunk that holds none of them is skipped (an empty index says nothing).
-            indexes = [
-                index
-                for index in sorted(summary.chunk_indexes, key=lambda c: c.chunk_start_offset)
-                if not index.message_index_offsets
-                or channel_ids & index.message_index_offsets.keys()
-            ]
-            for chunk in read_ahead(lambda: _decompressed_chunks(f.path, indexes), depth=4):
-                for record in breakup_chunk(chunk, validate_crc=True):
-                    if isinstance(record, Message) and record.channel_id in channel_ids:
-                        yield record
+            return
+        # A chunk that holds none of them is skipped (an empty index says nothing).
+        indexes = [
+            index
+            for index in every
+            if not index.message_index_offsets or channel_ids & index.message_index_offsets.keys()
+        ]
+        if log_time_order:
+            indexes.sort(key=lambda c: (c.message_start_time, c.chunk_start_offset))
+        heap: list[tuple[int, int, int, Message]] = []
+        for k, item in enumerate(read_ahead(lambda: _decompressed_chunks(f.path, indexes), 4)):
+            if isinstance(item, _BadChunk):
+                self._skip(f, item.index, item.error)
+                continue
+            try:
+                messages = _chunk_messages(item, channel_ids)
+            except _DAMAGE as exc:
+                self._skip(f, indexes[k], exc)
+                continue
+            if not log_time_order:
+                yield from messages
+                continue
+            # Every message before this chunk's first time is due: no later chunk has one.
+            start = indexes[k].message_start_time
+            while heap and heap[0][0] < start:
+                yield heapq.heappop(heap)[3]
+            for j, m in enumerate(messages):
+                heapq.heappush(heap, (m.log_time, k, j, m))
+        while heap:
+            yield heapq.heappop(heap)[3]
+
+    def _skip(self, f: _File, index: ChunkIndex, exc: Exception) -> None:
+        key = (f.path, index.chunk_start_offset)
+        if key in self.skipped_chunks:
+            return
+        span = (index.message_end_time - index.message_start_time) / 1e9
+        self.skipped_chunks[key] = str(exc)
+        self.warnings.append(
+            f"{f.path}: corrupt chunk at byte {index.chunk_start_offset} ({exc}); its "
+            f"{span:.2f} s of messages from log time {index.message_start_time} ns are "
+            "skipped, the file's other chunks read"
+        )
 
     def _corrupt(self, f: _File, count: int, exc: Exception) -> None:
         self.warnings.append(

@@ -20,6 +20,7 @@ def run(args: argparse.Namespace) -> int:
     from planetary_ros.bag import BagReader
 
     reader = BagReader(args.bag)
+    reader.verify()  # every chunk checked: a corrupt one is damage, summary or not
     meta = reader.metadata
     summary = {
         "path": str(reader.path),
@@ -50,6 +51,8 @@ def run(args: argparse.Namespace) -> int:
     if meta:
         print(f"duration:  {summary['duration_s']:.3f} s")
     print(f"messages:  {summary['message_count']}")
+    if reader.damaged:
+        print(f"damaged:   yes ({len(reader.skipped_chunks)} corrupt chunk(s); see the warnings)")
     print(f"config:    {summary['config_name'] or '-'}")
     for t in summary["topics"]:
         rel = t["qos"][0]["reliability"] if t["qos"] else "?"

@@ -72,8 +72,8 @@ class BagPlayer(Node):
         if not path:
             raise InputError("parameter bag: the bag to play is required")
         self.reader = BagReader(path)
-        for w in self.reader.warnings:
-            self.get_logger().warning(w)
+        self._warned = 0
+        self._warn()
         self._pubs = {}
         self._latched: set[str] = set()  # topics whose messages matter to late joiners
         for name, info in self.reader.topics.items():
@@ -99,6 +99,12 @@ class BagPlayer(Node):
         self._done_at: int | None = None
         self._begin()
         self.create_timer(0.001, self._tick)
+
+    def _warn(self) -> None:
+        """Log the reader's warnings not yet logged: a corrupt chunk is found as it is read."""
+        for w in self.reader.warnings[self._warned :]:
+            self.get_logger().warning(w)
+        self._warned = len(self.reader.warnings)
 
     def _begin(self) -> None:
         self._messages: Iterator[RawMessage] = iter(self.reader.messages(list(self._pubs)))
@@ -133,6 +139,7 @@ class BagPlayer(Node):
                 self._clock_pub.publish(msg)
             self.published += 1
             self._next = next(self._messages, None)
+            self._warn()
         if self.loop and self._played_this_pass:
             self.loops += 1
             self._begin()

@@ -162,9 +162,10 @@ def _first_window(reader: BagReader, topic: str, window_s: float) -> _SignalWind
     n_window = round(window_s * fs)
     data = np.concatenate([b.data for b in blocks], axis=1)[:, :n_window]
     if data.shape[1] < n_window:
+        why = f" ({reader.warnings[-1]})" if reader.warnings else ""
         raise BagError(
             f"{reader.path}: {data.shape[1] / fs:.2f} s of consecutive signals, the window "
-            f"needs {window_s:g} s"
+            f"needs {window_s:g} s{why}"
         )
     signals = {n: data[i].astype(np.float64) for i, n in enumerate(blocks[0].channel_names)}
     return _SignalWindow(blocks, restarts, fs, n_window, signals)

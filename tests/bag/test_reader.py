@@ -11,6 +11,7 @@ from hypothesis import strategies as st
 from planetary_ros.bag import BagError, BagReader, BagWriter
 from planetary_ros.msgs.blocks import EncoderBlockData, SignalBlockData
 from planetary_ros.msgs.definitions import installed
+from tests.helpers.cli import REPO
 from tests.helpers.sample_bag import (
     CHATTER,
     CONFIG_YAML,
@@ -220,23 +221,37 @@ def test_a_bag_cut_anywhere_reads_without_crashing(tmp_path, chunked, cut):
     assert len(got) >= int(complete * per_chunk) - 1
 
 
-def test_a_corrupt_chunk_is_not_read_as_data(tmp_path):
-    """A file whose summary reads but one of whose chunks is corrupt: the reader stops at
-    that chunk with a warning (CRCs checked), never returns the altered bytes."""
+@pytest.mark.parametrize("bits", [1, 64])
+def test_a_corrupt_chunk_is_skipped_and_every_chunk_after_it_read(tmp_path, bits):
+    """A file whose summary reads but one of whose chunks is corrupt (one flipped bit, or
+    eight bytes): that chunk is skipped with a warning (CRCs checked, the altered bytes never
+    returned as data), every other chunk is read, in either order; `verify` finds it without
+    reading a message, and the bag says it is damaged."""
     path = tmp_path / "c"
     with BagWriter(path, chunk_size=8 * 1024) as bag:
         bag.add_topic(SIGNALS, "planetary_rig_msgs/msg/SignalBlock")
         for seq in range(SAMPLE_BLOCKS):
             bag.write(SIGNALS, signal_block(seq).to_cdr(), T0 + seq)
     mcap = path / "c_0.mcap"
-    corrupt_middle_chunk(mcap)
-    for log_time_order in (True, False):  # mcap's reader, and ours on a reader thread
+    bad = corrupt_middle_chunk(mcap, bits=bits)
+    for log_time_order in (True, False):
         reader = BagReader(path)
+        assert not reader.damaged  # nothing read yet: the summary is intact
         got = [
             SignalBlockData.from_message(reader.decode(m))
             for m in reader.messages(None, log_time_order)
         ]
-        assert [b.sequence for b in got] == list(range(len(got))) and len(got) < SAMPLE_BLOCKS
+        seqs = [b.sequence for b in got]
+        missing = sorted(set(range(SAMPLE_BLOCKS)) - set(seqs))
+        assert seqs == sorted(seqs) and missing  # in order, and the bad chunk's are gone
+        assert missing == list(range(missing[0], missing[-1] + 1))  # one chunk's worth
+        assert seqs[-1] == SAMPLE_BLOCKS - 1  # the chunks after it are read
+        assert len(missing) <= SAMPLE_BLOCKS // 4
         for b in got:
             np.testing.assert_array_equal(b.data, signal_block(b.sequence).data)
-        assert any("corrupt data" in w for w in reader.warnings)
+        (warning,) = [w for w in reader.warnings if "corrupt chunk" in w]
+        assert f"at byte {bad.chunk_start_offset}" in warning
+        assert reader.damaged and len(reader.skipped_chunks) == 1
+    fresh = BagReader(path)
+    assert fresh.verify() == 1 and fresh.damaged
+    assert BagReader(REPO / "bags" / "rig_clean").verify() == 0

@@ -87,3 +87,33 @@ def test_tuning_bad_input_is_one_line(args, needle):
     assert result.returncode == 2
     (line,) = result.stderr.strip().splitlines()
     assert line.startswith(f"planetary-rig: error: {needle}")
+
+
+def test_every_command_keeps_the_chunks_after_a_corrupt_one_and_says_so(tmp_path):
+    """Issue 14: one flipped bit in a chunk threw away every chunk after it, `info` said
+    `damaged: false` and `analyse` lost the warning. Now the chunk is skipped and named."""
+    from planetary_ros.bag import BagReader
+    from planetary_ros.gears.config import load_config
+    from planetary_ros.runs.simulate import simulate_to_bag
+    from tests.helpers.sample_bag import corrupt_middle_chunk
+
+    intact_bag, bag = tmp_path / "intact", tmp_path / "bag"
+    simulate_to_bag(load_config("rig"), 4.0, intact_bag)
+    simulate_to_bag(load_config("rig"), 4.0, bag)
+    bad = corrupt_middle_chunk(next(bag.glob("*.mcap")), bits=1)
+    needle = f"corrupt chunk at byte {bad.chunk_start_offset}"
+    info = run_cli("info", str(bag), "--json")
+    assert info.returncode == 0 and needle in info.stderr
+    assert json.loads(info.stdout)["damaged"] is True
+    analyse = run_cli("analyse", str(bag))  # judged after the lost chunk, or refused: said why
+    assert needle in analyse.stderr
+    assert analyse.returncode == 0 or len(analyse.stderr.strip().splitlines()) == 1
+    fixed = tmp_path / "fixed"
+    out = run_cli("recover", str(bag), "--out", str(fixed))
+    assert out.returncode == 0 and needle in out.stderr
+    intact = BagReader(intact_bag)
+    kept = BagReader(fixed)
+    signals = "/rig/signals"
+    got = [kept.decode(m).sequence for m in kept.messages([signals])]
+    assert got[-1] == intact.topics[signals].message_count - 1  # the chunks after it too
+    assert 0 < intact.topics[signals].message_count - len(got) <= 10

@@ -112,8 +112,9 @@ def write_sample(path: Path, blocks: int = 20) -> None:
                 bag.write(CHATTER, chatter(seq // 4), t + 3000)
 
 
-def corrupt_middle_chunk(mcap):
-    """Flip 8 bytes in the middle of the file's middle chunk (its summary still reads)."""
+def corrupt_middle_chunk(mcap, bits: int = 64):
+    """Flip ``bits`` bits (one, or the 8 bytes) in the middle of the file's middle chunk (its
+    summary still reads); returns that chunk's index entry."""
     data = bytearray(mcap.read_bytes())
     with mcap.open("rb") as f:
         chunks = sorted(
@@ -121,5 +122,9 @@ def corrupt_middle_chunk(mcap):
         )
     bad = chunks[len(chunks) // 2]
     middle = bad.chunk_start_offset + bad.chunk_length // 2
-    data[middle : middle + 8] = bytes(8 ^ b for b in data[middle : middle + 8])
+    if bits == 1:
+        data[middle] ^= 0x10
+    else:
+        data[middle : middle + 8] = bytes(0xFF ^ b for b in data[middle : middle + 8])
     mcap.write_bytes(bytes(data))
+    return bad
