@@ -20,3 +20,10 @@ class InputError(ValueError):
     def at(cls, where: str, value: object, why: str) -> InputError:
         """The error ``where: value: why`` (the value as Python writes it: strings quoted)."""
         return cls(f"{where}: {value!r}: {why}")
+
+
+def not_text(where: object, exc: UnicodeDecodeError) -> str:
+    """The line for bytes that should be UTF-8 text and are not: where, and the first byte
+    that is not (a binary file given as a config, a flipped bit in a bag's schema)."""
+    bad = exc.object[exc.start : exc.start + 1]
+    return f"{where}: not UTF-8 text (byte {exc.start} is 0x{bad.hex() or '??'})"

@@ -15,7 +15,7 @@ from typing import Any
 import yaml
 
 from planetary_ros.bag.errors import BagError
-from planetary_ros.errors import InputError
+from planetary_ros.errors import InputError, not_text
 from planetary_ros.msgs.qos import QosProfile, load_profiles
 
 VERSION = 9
@@ -172,8 +172,10 @@ class BagMetadata:
         path = directory / METADATA_FILE
         try:
             data = yaml.safe_load(path.read_text(encoding="utf-8"))
+        except UnicodeDecodeError as exc:
+            raise BagError(not_text(path, exc)) from exc
         except (OSError, yaml.YAMLError) as exc:
-            raise BagError(f"{path}: cannot read: {exc}") from exc
+            raise BagError(f"{path}: cannot read: {' '.join(str(exc).split())}") from exc
         if not isinstance(data, dict) or "rosbag2_bagfile_information" not in data:
             raise BagError(f"{path}: key 'rosbag2_bagfile_information' missing")
         return cls.from_dict(data["rosbag2_bagfile_information"], str(path))

@@ -48,6 +48,7 @@ from planetary_ros.bag.metadata import (
     BagMetadata,
 )
 from planetary_ros.bag.read_ahead import read_ahead
+from planetary_ros.errors import not_text
 from planetary_ros.msgs.definitions import normalize_type, types_from_schema
 from planetary_ros.msgs.qos import QosProfile, load_profiles
 
@@ -154,20 +155,28 @@ class BagReader:
         if not self.path.exists():
             raise BagError(f"{self.path}: no such bag")
         if self.path.is_dir():
+            files = []
             if (self.path / METADATA_FILE).is_file():
-                self.metadata = BagMetadata.read(self.path)
-                files = [self.path / f.path for f in self.metadata.files]
-                missing = [str(f) for f in files if not f.is_file()]
-                if missing:
-                    raise BagError(f"{self.path}: {METADATA_FILE} lists missing files {missing}")
-            else:
+                try:
+                    self.metadata = BagMetadata.read(self.path)
+                except BagError as exc:  # the data are in the storage files: read those
+                    self.warnings.append(f"{exc}; reading the storage files directly")
+                else:
+                    files = [self.path / f.path for f in self.metadata.files]
+                    missing = [str(f) for f in files if not f.is_file()]
+                    if missing:
+                        raise BagError(
+                            f"{self.path}: {METADATA_FILE} lists missing files {missing}"
+                        )
+            if self.metadata is None:
                 files = sorted(self.path.glob("*.mcap"), key=_split_index)
                 if not files:
-                    raise BagError(f"{self.path}: no metadata.yaml and no .mcap file")
-                self.warnings.append(
-                    f"{self.path}: no {METADATA_FILE} (the recorder did not close the bag); "
-                    f"reading {len(files)} storage file(s) directly"
-                )
+                    raise BagError(f"{self.path}: no readable metadata.yaml and no .mcap file")
+                if not (self.path / METADATA_FILE).is_file():
+                    self.warnings.append(
+                        f"{self.path}: no {METADATA_FILE} (the recorder did not close the "
+                        f"bag); reading {len(files)} storage file(s) directly"
+                    )
         else:
             files = [self.path]
         self._files = [self._open(f) for f in files]
@@ -252,12 +261,20 @@ class BagReader:
                         f"{ch.message_encoding} is not ros2msg/cdr"
                     )
                     continue
+                try:
+                    text = schema.data.decode()
+                except UnicodeDecodeError as exc:
+                    self.warnings.append(
+                        f"topic {ch.topic!r} skipped: its schema is corrupt "
+                        f"({not_text(f.path, exc)})"
+                    )
+                    continue
                 info = topics.get(ch.topic)
                 if info is None:
                     info = topics[ch.topic] = TopicInfo(
                         name=ch.topic,
                         msgtype=normalize_type(schema.name),
-                        schema=schema.data.decode(),
+                        schema=text,
                         offered_qos_profiles=load_profiles(ch.metadata.get("offered_qos_profiles")),
                         type_hash=ch.metadata.get("topic_type_hash", ""),
                     )

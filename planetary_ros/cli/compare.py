@@ -6,7 +6,7 @@ import argparse
 import json
 import sys
 
-from planetary_ros.cli.common import add_window_argument
+from planetary_ros.cli.common import add_window_argument, warn
 from planetary_ros.dsp.settings import AnalysisSettings
 
 NAME = "compare"
@@ -29,6 +29,7 @@ def run(args: argparse.Namespace) -> int:
     from planetary_ros.runs.compare import compare_bags
 
     cmp = compare_bags(args.a, args.b, AnalysisSettings(window_s=args.window))
+    warn([f"{side}: {w}" for side, r in (("A", cmp.a), ("B", cmp.b)) for w in r.warnings])
     out = cmp.to_json()
     if args.plots:
         from planetary_ros.report.plots import overlay_figure, write_figures

@@ -25,7 +25,7 @@ from typing import Any
 
 import yaml
 
-from planetary_ros.errors import InputError
+from planetary_ros.errors import InputError, not_text
 from planetary_ros.paths import config_dir
 
 CONFIG_DIR = config_dir()
@@ -283,6 +283,8 @@ def _load_raw(path: Path, chain: tuple[Path, ...] = ()) -> dict[str, Any]:
         raise InputError(f"{path}: base: inheritance loops back to itself")
     try:
         data = yaml.load(path.read_text(encoding="utf-8"), Loader=_Loader)
+    except UnicodeDecodeError as exc:
+        raise InputError(not_text(path, exc)) from exc
     except yaml.YAMLError as exc:
         raise InputError(f"{path}: not valid YAML: {str(exc).splitlines()[0]}") from exc
     except OSError as exc:

@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from planetary_ros.errors import not_text
 from planetary_ros.runs.errors import RunError
 from planetary_ros.runs.foreign_topics import read_topics
 from planetary_ros.runs.import_map import ImportMap, map_error
@@ -167,7 +168,9 @@ def read_csv(path: Path, m: ImportMap) -> Samples:
             table = np.genfromtxt(
                 path, delimiter=",", skip_header=1, dtype=np.float64, encoding="utf-8-sig", ndmin=2
             )
-    except (OSError, ValueError, UnicodeDecodeError) as exc:
+    except UnicodeDecodeError as exc:
+        raise RunError(not_text(path, exc)) from exc
+    except (OSError, ValueError) as exc:
         raise RunError(f"{path}: not a CSV file with a header row ({exc})") from exc
     names = [h.strip() for h in header or []]
     if not names or table.shape[0] < 2:
@@ -195,8 +198,10 @@ def read_wav(path: Path, m: ImportMap) -> Samples:
             rate, data = wavfile.read(path, mmap=True)
         except ValueError:  # 24-bit PCM cannot be memory-mapped
             rate, data = wavfile.read(path)
-    except (OSError, ValueError) as exc:
-        raise RunError(f"{path}: not a readable WAV file ({exc})") from exc
+    except (OSError, ValueError, ZeroDivisionError) as exc:  # 0 channels: a division by 0
+        raise RunError(f"{path}: not a readable WAV file ({exc or type(exc).__name__})") from exc
+    if not rate > 0:
+        raise RunError(f"{path}: sample rate {rate} Hz in its header: must be > 0")
     # Integer PCM as a fraction of full scale (+-1), whatever its width: the map's scale is
     # then the sensor's full scale in its unit. (scipy returns 24-bit PCM left-justified in
     # int32 and 8-bit unsigned.)

@@ -14,6 +14,7 @@ from typing import Any
 
 import yaml
 
+from planetary_ros.errors import not_text
 from planetary_ros.runs.errors import RunError
 from planetary_ros.runs.foreign_topics import FieldChannel, TopicMap
 
@@ -86,7 +87,9 @@ def load_map(path: str | Path) -> ImportMap:
     """
     p = str(path)
     try:
-        raw = yaml.safe_load(Path(path).read_text())
+        raw = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
+    except UnicodeDecodeError as exc:
+        raise RunError(not_text(p, exc)) from exc
     except OSError as exc:
         raise RunError(f"{p}: cannot read the map ({exc.strerror})") from exc
     except yaml.YAMLError as exc:

@@ -4,7 +4,7 @@ import json
 
 import pytest
 
-from tests.helpers.cli import run_cli
+from tests.helpers.cli import REPO, run_cli
 from tests.helpers.sample_bag import SIGNALS, write_sample
 
 
@@ -117,3 +117,40 @@ def test_every_command_keeps_the_chunks_after_a_corrupt_one_and_says_so(tmp_path
     got = [kept.decode(m).sequence for m in kept.messages([signals])]
     assert got[-1] == intact.topics[signals].message_count - 1  # the chunks after it too
     assert 0 < intact.topics[signals].message_count - len(got) <= 10
+
+
+def test_bytes_that_are_not_utf8_are_one_line_or_a_warning_never_a_traceback(tmp_path):
+    """Issue 14: a flipped byte in a schema, a binary metadata.yaml and a binary config all
+    ended in UnicodeDecodeError tracebacks. A config is refused in one line; a bag is read
+    as far as it can be: a topic whose schema is corrupt is skipped with a warning, and
+    an unreadable metadata.yaml gives way to the storage files."""
+    import shutil
+
+    config = tmp_path / "cfg.yaml"
+    config.write_bytes(b"\xff\xfe\x00\x81name: x\n")
+    out = run_cli("tuning", str(config))
+    assert out.returncode == 2
+    assert out.stderr.strip() == f"planetary-rig: error: {config}: not UTF-8 text (byte 0 is 0xff)"
+
+    schema = tmp_path / "schema"
+    shutil.copytree(REPO / "bags" / "rig_clean", schema)
+    mcap = next(schema.glob("*.mcap"))
+    data = bytearray(mcap.read_bytes())
+    data[data.find(b"# One block of uniformly sampled") + 2] = 0xFF  # SignalBlock's schema
+    mcap.write_bytes(bytes(data))
+    for args in (["info", str(schema)], ["recover", str(schema), "--out", str(tmp_path / "r")]):
+        out = run_cli(*args)
+        assert out.returncode == 0, out.stderr
+        assert "topic '/rig/signals' skipped: its schema is corrupt" in out.stderr
+        assert "Traceback" not in out.stderr
+    out = run_cli("analyse", str(schema))  # no signals left to judge: one line that says why
+    assert out.returncode == 2 and "no SignalBlock topic" in out.stderr
+    assert "Traceback" not in out.stderr
+
+    meta = tmp_path / "meta"
+    shutil.copytree(REPO / "bags" / "rig_clean", meta)
+    (meta / "metadata.yaml").write_bytes(b"\xff\xfe\x00binary\x80")
+    out = run_cli("analyse", str(meta), "--json")
+    assert out.returncode == 0, out.stderr
+    assert "metadata.yaml: not UTF-8 text (byte 0 is 0xff); reading the storage files" in out.stderr
+    assert json.loads(out.stdout)["run_verdict"] == "confirmed"

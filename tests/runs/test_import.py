@@ -447,3 +447,37 @@ def test_csv_edge_cases_a_byte_order_mark_one_column_and_an_empty_wav(tmp_path):
     with pytest.raises(RunError, match="0 samples"):
         import_file(empty, CFG, _map(tmp_path, [0, 1]), tmp_path / "b3")
     assert not (tmp_path / "b2").exists() and not (tmp_path / "b3").exists()
+
+
+def _wav_header(channels: int, rate: int, frames: int = 4) -> bytes:
+    """A PCM-16 WAV whose fmt chunk says ``channels`` and ``rate`` (a writer would refuse
+    0): what a damaged or hand-made file can hold."""
+    import struct
+
+    block = max(channels, 1) * 2
+    data = b"\x00" * (frames * block)
+    fmt = struct.pack("<HHIIHH", 1, channels, rate, rate * block, block, 16)
+    body = b"WAVE" + b"fmt " + struct.pack("<I", len(fmt)) + fmt
+    body += b"data" + struct.pack("<I", len(data)) + data
+    return b"RIFF" + struct.pack("<I", len(body)) + body
+
+
+@pytest.mark.parametrize(("channels", "rate"), [(0, 25600), (2, 0)])
+def test_a_wav_with_no_channels_or_no_rate_is_one_line(tmp_path, channels, rate):
+    """Issue 14: both ended in ZeroDivisionError."""
+    bad = tmp_path / "bad.wav"
+    bad.write_bytes(_wav_header(channels, rate))
+    with pytest.raises(RunError, match=r"bad\.wav: "):
+        import_file(bad, CFG, _map(tmp_path, [0, 1]), tmp_path / "b")
+    assert not (tmp_path / "b").exists()
+
+
+def test_bytes_that_are_not_utf8_are_named_in_a_csv_and_a_map(tmp_path):
+    csv = tmp_path / "latin1.csv"
+    csv.write_bytes(b"a1,a2\n1,2\n3,4\n5,6\n" + b"\xe9\n")
+    with pytest.raises(RunError, match=r"latin1\.csv: not UTF-8 text \(byte 18 is 0xe9\)"):
+        import_file(csv, CFG, _map(tmp_path, ["a1", "a2"], sample_rate_hz=FS), tmp_path / "b")
+    binary = tmp_path / "map.yaml"
+    binary.write_bytes(b"\x89PNG\r\n\x1a\n")
+    with pytest.raises(RunError, match=r"map\.yaml: not UTF-8 text \(byte 0 is 0x89\)"):
+        load_map(binary)
