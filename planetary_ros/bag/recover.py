@@ -9,6 +9,7 @@ metadata records: the job of ``mcap recover``, in the rosbag2 layout.
 
 from __future__ import annotations
 
+import shutil
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -39,25 +40,30 @@ def recover_bag(src: str | Path, out: str | Path) -> RecoverResult:
     reader = BagReader(src)
     config = reader.config
     counts: dict[str, int] = {}
-    with BagWriter(
+    bag = BagWriter(
         out,
         config_yaml=config[1] if config else None,
         config_name=config[0] if config else "",
-    ) as bag:
-        for name in reader.record_names():
-            if name not in _OWN_RECORDS:
-                for record in reader.metadata_records(name):
-                    bag.add_metadata(name, record)
-        for topic in reader.topics.values():
-            bag.add_topic(
-                topic.name,
-                topic.msgtype,
-                topic.offered_qos_profiles,
-                schema=topic.schema,
-                type_hash=topic.type_hash,
-            )
-            counts[topic.name] = 0
-        for m in reader.messages():
-            bag.write(m.topic, m.data, m.log_time_ns, m.publish_time_ns)
-            counts[m.topic] += 1
+    )
+    try:
+        with bag:
+            for name in reader.record_names():
+                if name not in _OWN_RECORDS:
+                    for record in reader.metadata_records(name):
+                        bag.add_metadata(name, record)
+            for topic in reader.topics.values():
+                bag.add_topic(
+                    topic.name,
+                    topic.msgtype,
+                    topic.offered_qos_profiles,
+                    schema=topic.schema,
+                    type_hash=topic.type_hash,
+                )
+                counts[topic.name] = 0
+            for m in reader.messages():
+                bag.write(m.topic, m.data, m.log_time_ns, m.publish_time_ns)
+                counts[m.topic] += 1
+    except BaseException:  # a full disk, Ctrl-C: no half copy that looks whole
+        shutil.rmtree(bag.path, ignore_errors=True)
+        raise
     return RecoverResult(Path(out), sum(counts.values()), counts, list(reader.warnings))

@@ -141,6 +141,8 @@ class BagWriter:
         self._end_ns = 0
         self._count = 0
         self._closed = False
+        #: Why the storage stopped taking data (a full disk): the bag is left as it is.
+        self._failed: str | None = None
         self._done_files: list[FileMetadata] = []
 
         parent = self.path.parent
@@ -303,14 +305,17 @@ class BagWriter:
             data = self.serialize(entry.meta.type, message)
         if log_time_ns < 0:
             raise BagError(f"topic {topic!r}: log time {log_time_ns} ns is negative")
-        self._maybe_split(log_time_ns)
-        self._writer.add_message(
-            channel_id=entry.channel_id,
-            log_time=int(log_time_ns),
-            data=data,
-            publish_time=int(log_time_ns if publish_time_ns is None else publish_time_ns),
-            sequence=0,
-        )
+        try:
+            self._maybe_split(log_time_ns)
+            self._writer.add_message(
+                channel_id=entry.channel_id,
+                log_time=int(log_time_ns),
+                data=data,
+                publish_time=int(log_time_ns if publish_time_ns is None else publish_time_ns),
+                sequence=0,
+            )
+        except OSError as exc:
+            raise self._fail(exc) from exc
         entry.meta.message_count += 1
         self._count += 1
         self._file_count += 1
@@ -344,7 +349,10 @@ class BagWriter:
             raise BagError(f"metadata record {name!r} is written by the bag layer itself")
         if not all(isinstance(k, str) and isinstance(v, str) for k, v in data.items()):
             raise BagError(f"metadata record {name!r}: keys and values must be strings")
-        self._writer.add_metadata(name, dict(data))
+        try:
+            self._writer.add_metadata(name, dict(data))
+        except OSError as exc:
+            raise self._fail(exc) from exc
         self._records.append((name, dict(data)))
 
     def set_custom_data(self, key: str, value: str) -> None:
@@ -358,7 +366,19 @@ class BagWriter:
     def flush(self) -> None:
         """Finish the chunk in progress and hand it to the OS (survives a killed process)."""
         self._check_open()
-        self._writer.flush()
+        try:
+            self._writer.flush()
+        except OSError as exc:
+            raise self._fail(exc) from exc
+
+    def _fail(self, exc: OSError) -> BagError:
+        """The storage refused data (ENOSPC, EFBIG, EIO): the bag stays as written so far
+        (every chunk before this one reads back); nothing more is written to it."""
+        self._failed = exc.strerror or str(exc)
+        return BagError(
+            f"{self.path}: cannot write the bag ({self._failed}) after {self._count} messages; "
+            "what was written before the last chunk reads back (`planetary-rig recover`)"
+        )
 
     # -- closing ------------------------------------------------------------------------
 
@@ -385,15 +405,24 @@ class BagWriter:
         """Finish the MCAP file (summary and index) and write ``metadata.yaml``. Idempotent."""
         if self._closed:
             return
+        if self._failed is not None:  # finishing would write again: leave it as it is
+            self._closed = True
+            self._stream.close()
+            return
         try:
             self._finish_file()
+            self.metadata.write(self.path)
+        except OSError as exc:
+            self._stream.close()
+            raise self._fail(exc) from exc
         finally:
             self._closed = True
-        self.metadata.write(self.path)
 
     def _check_open(self) -> None:
         if self._closed:
             raise BagError(f"{self.path}: bag is closed")
+        if self._failed is not None:
+            raise BagError(f"{self.path}: cannot write the bag ({self._failed})")
 
     def __enter__(self) -> BagWriter:
         return self

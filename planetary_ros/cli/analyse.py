@@ -7,12 +7,12 @@ import argparse
 import json
 import sys
 import textwrap
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 from planetary_ros.cli.common import add_window_argument, warn
 from planetary_ros.dsp.causes import count
 from planetary_ros.dsp.settings import AnalysisSettings
-from planetary_ros.errors import InputError
 
 if TYPE_CHECKING:
     from planetary_ros.dsp.analysis import WindowResult
@@ -31,6 +31,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--plots", metavar="DIR", help="write spectra and time views (PNG) here")
     p.add_argument("--report", metavar="FILE", help="write a self-contained HTML report")
+    p.add_argument(
+        "--force", action="store_true", help="let --report and --plots replace existing files"
+    )
     p.add_argument("--config", help="gear set, where the bag has no rig info (or to override)")
 
 
@@ -112,18 +115,18 @@ def _db(x: float | None) -> str:
 
 def _write_figures(args: argparse.Namespace, analysis: BagAnalysis) -> None:
     from planetary_ros.report.html_report import write_report
+    from planetary_ros.report.output_files import check_new
     from planetary_ros.report.plots import figures, write_figures
 
+    if args.report:  # refused before any figure is drawn or written
+        check_new(Path(args.report), "--report", args.force)
     figs = figures(analysis)
-    try:
-        if args.plots:
-            for path in write_figures(figs, args.plots):
-                print(f"plot: {path}", file=sys.stderr)
-        if args.report:
-            report = write_report(analysis, figs, args.bag, args.report)
-            print(f"report: {report}", file=sys.stderr)
-    except OSError as exc:
-        raise InputError(f"{exc.filename}: cannot write ({exc.strerror})") from exc
+    if args.plots:
+        for path in write_figures(figs, args.plots, args.force):
+            print(f"plot: {path}", file=sys.stderr)
+    if args.report:
+        report = write_report(analysis, figs, args.bag, args.report, args.force)
+        print(f"report: {report}", file=sys.stderr)
 
 
 def _whole_run(args: argparse.Namespace, settings: AnalysisSettings) -> int:

@@ -19,6 +19,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="print JSON")
     add_window_argument(p)
     p.add_argument("--plots", metavar="DIR", help="write the spectral overlay (PNG) here")
+    p.add_argument("--force", action="store_true", help="let --plots replace an existing file")
 
 
 def _db(x: float | None) -> str:
@@ -35,7 +36,7 @@ def run(args: argparse.Namespace) -> int:
         from planetary_ros.report.plots import overlay_figure, write_figures
 
         fig = overlay_figure(cmp.a, cmp.b, f"A: {cmp.a.config_name}", f"B: {cmp.b.config_name}")
-        for path in write_figures([fig], args.plots):
+        for path in write_figures([fig], args.plots, args.force):
             print(f"plot: {path}", file=sys.stderr)
     if args.json:
         print(json.dumps(out, indent=2))

@@ -27,6 +27,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.node import Node
 
+from planetary_ros.bag.errors import BagError
 from planetary_ros.bag.lost import LOST_RECORD, SequenceTracker, lost_record
 from planetary_ros.bag.writer import BagWriter
 from planetary_ros.errors import InputError
@@ -84,6 +85,7 @@ class BagRecorder(Node):
             split_duration_ns=round(split_s * 1e9),
         )
         self.received: dict[str, int] = {}
+        self.failed = ""
         self.trackers: dict[str, SequenceTracker] = {}
         self._topic_subs: dict[str, object] = {}
         self._diag = self.create_publisher(DiagnosticArray, DIAGNOSTICS.name, RELIABLE)
@@ -93,7 +95,7 @@ class BagRecorder(Node):
                 qos = to_rclpy(replace(profile, depth=READER_DEPTH))
                 self._subscribe(topic, msgtype, [profile], qos)
         self.create_timer(0.5, self._discover)
-        self.create_timer(p["flush_period_s"], self.bag.flush)
+        self.create_timer(p["flush_period_s"], self._flush)
         self._discover()
         self.get_logger().info(f"recording {', '.join(self.wanted)} to {out}")
 
@@ -132,7 +134,16 @@ class BagRecorder(Node):
         )
 
     def _write(self, topic: str, raw: bytes) -> None:
-        self.bag.write(topic, raw, time.time_ns())
+        if self.failed:
+            return
+        try:
+            self.bag.write(topic, raw, time.time_ns())
+        except BagError as exc:  # a full disk: stop, leaving what reads back
+            self.failed = str(exc)
+            self.get_logger().error(str(exc))
+            self.stop.exit_code = 1
+            self.stop()
+            return
         self.received[topic] += 1
         tracker = self.trackers.get(topic)
         if tracker is None:
@@ -148,6 +159,17 @@ class BagRecorder(Node):
                 f"{topic}: blocks {first}-{last} ({last - first + 1}) lost before the "
                 f"recorder got them; {tracker.loss.lost} lost so far"
             )
+
+    def _flush(self) -> None:
+        if self.failed:
+            return
+        try:
+            self.bag.flush()
+        except BagError as exc:
+            self.failed = str(exc)
+            self.get_logger().error(str(exc))
+            self.stop.exit_code = 1
+            self.stop()
 
     def _diagnose(self) -> None:
         lost = {t: tr.loss.lost for t, tr in self.trackers.items()}
@@ -169,12 +191,20 @@ class BagRecorder(Node):
 
     def close(self) -> None:
         losses = [tr.loss for tr in self.trackers.values()]
-        self.bag.add_metadata(LOST_RECORD, lost_record(losses))
-        summary = {loss.topic: loss.lost for loss in losses}
-        self.bag.set_custom_data("lost_messages", json.dumps(summary))
-        self.bag.close()
+        try:
+            if not self.failed:
+                self.bag.add_metadata(LOST_RECORD, lost_record(losses))
+                summary = {loss.topic: loss.lost for loss in losses}
+                self.bag.set_custom_data("lost_messages", json.dumps(summary))
+            self.bag.close()
+        except BagError as exc:
+            self.get_logger().error(f"the bag is left unfinished: {exc}")
+            self.stop.exit_code = 1
         counts = ", ".join(f"{t} {n}" for t, n in self.received.items())
-        self.get_logger().info(f"closed {self.bag.path}: {counts}")
+        if self.failed:
+            self.get_logger().error(f"stopped, {self.bag.path} left unfinished: {counts}")
+        else:
+            self.get_logger().info(f"closed {self.bag.path}: {counts}")
         for loss in losses:
             if loss.lost:
                 self.get_logger().error(f"lost: {loss.describe()}")

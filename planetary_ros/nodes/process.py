@@ -91,10 +91,10 @@ def run_node(
             return EXIT_USAGE
         finally:
             executor.shutdown(timeout_sec=1.0)
-        return stop.exit_code
     finally:
         if node is not None and finish is not None:
-            finish(node)
+            finish(node)  # may set the status (a bag that could not be finished)
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown(context=context)
+    return stop.exit_code

@@ -10,6 +10,7 @@ from pathlib import Path
 
 from planetary_ros.dsp.analysis import rotational_unit
 from planetary_ros.dsp.causes import count
+from planetary_ros.report.output_files import check_new, write_file
 from planetary_ros.report.plots import Figure
 from planetary_ros.runs.analyse import BagAnalysis
 
@@ -124,7 +125,14 @@ predicted. Depth: dB under the family's strongest tuning-excited line in the sam
 """
 
 
-def write_report(analysis: BagAnalysis, figs: list[Figure], source: str, path: str | Path) -> Path:
+def write_report(
+    analysis: BagAnalysis, figs: list[Figure], source: str, path: str | Path, force: bool = False
+) -> Path:
+    """The report as one HTML file at ``path`` (its folders made), whole or not at all.
+
+    Raises:
+        InputError: ``path`` exists (without ``force``) or cannot be written.
+    """
     out = Path(path)
-    out.write_text(render(analysis, figs, source), encoding="utf-8")
-    return out
+    check_new(out, "--report", force)
+    return write_file(out, render(analysis, figs, source).encode("utf-8"), "--report")

@@ -25,6 +25,7 @@ import numpy as np
 
 from planetary_ros.dsp.spectrum import amplitude_spectrum
 from planetary_ros.dsp.torsional import torsional_spectra, torsional_vibration
+from planetary_ros.report.output_files import check_new, write_file
 from planetary_ros.runs.analyse import BagAnalysis
 from planetary_ros.tuning_class import TuningClass
 
@@ -238,11 +239,15 @@ def overlay_figure(a: BagAnalysis, b: BagAnalysis, label_a: str, label_b: str) -
     return Figure("overlay.png", buf.getvalue(), panels)
 
 
-def write_figures(figs: list[Figure], directory: str | Path) -> list[Path]:
+def write_figures(figs: list[Figure], directory: str | Path, force: bool = False) -> list[Path]:
+    """Each figure as a PNG in ``directory`` (made if missing), none written if one would
+    replace a file and not ``force``.
+
+    Raises:
+        InputError: an existing file (without ``force``), or one that cannot be written.
+    """
     out = Path(directory)
-    out.mkdir(parents=True, exist_ok=True)
-    paths = []
-    for f in figs:
-        (out / f.name).write_bytes(f.png)
-        paths.append(out / f.name)
-    return paths
+    paths = [out / f.name for f in figs]
+    for path in paths:
+        check_new(path, "--plots", force)
+    return [write_file(p, f.png, "--plots") for p, f in zip(paths, figs, strict=True)]

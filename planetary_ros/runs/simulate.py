@@ -6,6 +6,7 @@ topics (:mod:`planetary_ros.msgs.sim_blocks` converts both).
 from __future__ import annotations
 
 import dataclasses
+import shutil
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -68,29 +69,36 @@ def simulate_to_bag(
         raise InputError(f"block duration {block_s} s: must be in (0, 1]")
     started = time.monotonic()
     t0_ns = time.time_ns() if start_ns is None else start_ns
-    with BagWriter(out, config_yaml=cfg.to_yaml(), config_name=cfg.name) as bag:
-        sim = Simulator(cfg, sensors, imperfections=imperfections)
-        bag.add_metadata(RUN_RECORD, _run_record(sim))
-        bag.add_topic(RIG_INFO.name, RIG_INFO.msgtype, LATCHED)
-        bag.add_topic(SIGNALS.name, SIGNALS.msgtype, SENSOR_DATA)
-        bag.add_topic(ENCODERS.name, ENCODERS.msgtype, SENSOR_DATA)
-        bag.write(RIG_INFO.name, rig_info_message(cfg, t0_ns), t0_ns)
-        rows = _kept_rows(sim, channels)
-        samples = max(1, round(block_s * sim.sensors.sample_rate_hz))
-        total = round(duration_s * sim.sensors.sample_rate_hz)
-        seq = 0
-        done = 0
-        block = None
-        while done < total:
-            n = min(samples, total - done)
-            block = _keep(sim.next_block(n), rows)
-            stamp = t0_ns + round((block.start_s + n / block.sample_rate_hz) * _NS)
-            bag.write(SIGNALS.name, signal_block(block, seq, t0_ns).to_cdr(), stamp)
-            bag.write(ENCODERS.name, encoder_block(block, seq, t0_ns, sim).to_cdr(), stamp)
-            seq += 1
-            done += n
-        per_mesh = block.contact_losses if block is not None else sim.contact_losses
-        bag.add_metadata(RUN_RESULT, _run_result(per_mesh, done / sim.sensors.sample_rate_hz))
+    # The writer refuses an existing path: what it creates is this call's own, and a run
+    # that fails (bad settings, a full disk, Ctrl-C) leaves no bag that looks whole.
+    bag = BagWriter(out, config_yaml=cfg.to_yaml(), config_name=cfg.name)
+    try:
+        with bag:
+            sim = Simulator(cfg, sensors, imperfections=imperfections)
+            bag.add_metadata(RUN_RECORD, _run_record(sim))
+            bag.add_topic(RIG_INFO.name, RIG_INFO.msgtype, LATCHED)
+            bag.add_topic(SIGNALS.name, SIGNALS.msgtype, SENSOR_DATA)
+            bag.add_topic(ENCODERS.name, ENCODERS.msgtype, SENSOR_DATA)
+            bag.write(RIG_INFO.name, rig_info_message(cfg, t0_ns), t0_ns)
+            rows = _kept_rows(sim, channels)
+            samples = max(1, round(block_s * sim.sensors.sample_rate_hz))
+            total = round(duration_s * sim.sensors.sample_rate_hz)
+            seq = 0
+            done = 0
+            block = None
+            while done < total:
+                n = min(samples, total - done)
+                block = _keep(sim.next_block(n), rows)
+                stamp = t0_ns + round((block.start_s + n / block.sample_rate_hz) * _NS)
+                bag.write(SIGNALS.name, signal_block(block, seq, t0_ns).to_cdr(), stamp)
+                bag.write(ENCODERS.name, encoder_block(block, seq, t0_ns, sim).to_cdr(), stamp)
+                seq += 1
+                done += n
+            per_mesh = block.contact_losses if block is not None else sim.contact_losses
+            bag.add_metadata(RUN_RESULT, _run_result(per_mesh, done / sim.sensors.sample_rate_hz))
+    except BaseException:
+        shutil.rmtree(bag.path, ignore_errors=True)
+        raise
     losses = int(per_mesh.sum())
     return SimulationResult(out, seq, duration_s, time.monotonic() - started, losses)
 

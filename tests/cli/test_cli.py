@@ -154,3 +154,32 @@ def test_bytes_that_are_not_utf8_are_one_line_or_a_warning_never_a_traceback(tmp
     assert out.returncode == 0, out.stderr
     assert "metadata.yaml: not UTF-8 text (byte 0 is 0xff); reading the storage files" in out.stderr
     assert json.loads(out.stdout)["run_verdict"] == "confirmed"
+
+
+def test_a_report_or_plot_never_replaces_a_file_unasked(tmp_path):
+    """Issue 14: `analyse BAG --report BAG/metadata.yaml` overwrote the bag's metadata with
+    HTML; --report and --plots replaced any file. Issue 15: --report into a folder that did
+    not exist failed."""
+    import shutil
+
+    bag = tmp_path / "bag"
+    shutil.copytree(REPO / "bags" / "rig_clean", bag)
+    meta = (bag / "metadata.yaml").read_bytes()
+    out = run_cli("analyse", str(bag), "--report", str(bag / "metadata.yaml"))
+    assert (
+        out.returncode == 2 and "already exists; refusing to overwrite it (--force)" in out.stderr
+    )
+    assert (bag / "metadata.yaml").read_bytes() == meta
+    report = tmp_path / "new" / "sub" / "r.html"
+    assert run_cli("analyse", str(bag), "--report", str(report)).returncode == 0
+    first = report.read_bytes()
+    assert first.startswith(b"<!DOCTYPE html>") or b"<html" in first[:200]
+    assert run_cli("analyse", str(bag), "--report", str(report)).returncode == 2
+    assert run_cli("analyse", str(bag), "--report", str(report), "--force").returncode == 0
+    plots = tmp_path / "plots"
+    assert run_cli("analyse", str(bag), "--plots", str(plots)).returncode == 0
+    pngs = sorted(plots.glob("*.png"))
+    assert pngs
+    out = run_cli("analyse", str(bag), "--plots", str(plots))
+    assert out.returncode == 2 and "--plots" in out.stderr and "already exists" in out.stderr
+    assert run_cli("analyse", str(bag), "--plots", str(plots), "--force").returncode == 0

@@ -79,4 +79,4 @@ def test_a_killed_recorder_ends_the_run_named_and_leaves_what_it_flushed(process
     reader = BagReader(bag)  # unfinished: read up to its last flushed chunk
     assert reader.damaged
     seqs = [reader.decode(m).sequence for m in reader.messages([topics.SIGNALS.name])]
-    assert len(seqs) >= 40 and seqs == list(range(len(seqs)))
+    assert len(seqs) >= 20 and seqs == list(range(len(seqs)))  # 1 s flushed at least

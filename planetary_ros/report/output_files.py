@@ -1,0 +1,51 @@
+"""Writing the figures and reports a user asked for: never over a file they did not mean to
+replace, and never a half file.
+
+A report or figure is written to a temporary file beside its target and renamed onto it, so a
+full disk or a killed process leaves the target as it was (absent, or the old file) rather
+than a 0-byte or truncated one; an existing target is refused unless ``force`` (``--force``),
+so ``--report BAG/metadata.yaml`` cannot replace a bag's metadata with HTML.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import tempfile
+from pathlib import Path
+
+from planetary_ros.errors import InputError
+
+
+def check_new(path: Path, option: str, force: bool) -> None:
+    """Refuse an existing ``path`` (unless ``force``) and a directory in its place.
+
+    Raises:
+        InputError: naming the option and the path.
+    """
+    if path.is_dir():
+        raise InputError(f"{option} {path}: is a directory")
+    if path.exists() and not force:
+        raise InputError(f"{option} {path}: already exists; refusing to overwrite it (--force)")
+
+
+def write_file(path: Path, data: bytes, option: str) -> Path:
+    """Write ``data`` to ``path`` whole or not at all, its folders made.
+
+    Raises:
+        InputError: the folder or the file cannot be written (a full disk: ENOSPC).
+    """
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+    except OSError as exc:
+        raise InputError(f"{option} {path}: cannot write ({exc.strerror or exc})") from exc
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+        os.replace(tmp, path)
+    except OSError as exc:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise InputError(f"{option} {path}: cannot write ({exc.strerror or exc})") from exc
+    return path
