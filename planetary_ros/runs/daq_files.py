@@ -58,19 +58,30 @@ class MappedChannels:
         pairs = zip(self.sources, self.scales, strict=True)
         return np.stack([self.convert(src[cols]) * scale for src, scale in pairs])
 
-    def first_bad(self, chunk: int = 1 << 20) -> tuple[int, int, int] | None:
-        """(channel, how many, first sample) of the first channel with values that are not
-        finite, read a chunk at a time; None when all are."""
-        for c, src in enumerate(self.sources):
-            count, first = 0, -1
+    def first_bad(self, chunk: int = 1 << 20) -> tuple[int, int, int, bool] | None:
+        """(channel, how many, first sample, whether the first is a number) of the first
+        channel with values that are not finite, or that scaled leave float32's range (the
+        blocks carry float32: 1e308 would be stored as inf), read a chunk at a time; None
+        when all are good."""
+        for c, (src, scale) in enumerate(zip(self.sources, self.scales, strict=True)):
+            count, first, numeric = 0, -1, False
             for start in range(0, src.shape[0], chunk):
-                bad = np.flatnonzero(~np.isfinite(self.convert(src[start : start + chunk])))
+                raw = self.convert(src[start : start + chunk])
+                with np.errstate(over="ignore", invalid="ignore"):
+                    ok = np.isfinite(raw) & (np.abs(raw * scale) <= FLOAT32_MAX)
+                bad = np.flatnonzero(~ok)
                 if bad.size:
-                    first = start + int(bad[0]) if first < 0 else first
+                    if first < 0:
+                        first = start + int(bad[0])
+                        numeric = bool(np.isfinite(raw[bad[0]]))
                     count += bad.size
             if count:
-                return c, count, first
+                return c, count, first, numeric
         return None
+
+
+#: The largest value a float32 sample holds.
+FLOAT32_MAX = float(np.finfo(np.float32).max)
 
 
 @dataclass
@@ -141,11 +152,17 @@ def _pick(
     mapped = MappedChannels(sources, [c.scale for c in m.channels], convert)
     bad = mapped.first_bad()
     if bad is not None:
-        c, count, first = bad
+        c, count, first, numeric = bad
         ch = m.channels[c]
+        what = (
+            f"values beyond float32 (|x| > {FLOAT32_MAX:.3g} {ch.unit} after the scale "
+            f"{ch.scale:g})"
+            if numeric
+            else "empty or non-numeric values"
+        )
         raise RunError(
-            f"{path}: {ch.source!r} (channel {ch.name}): {count} empty or non-numeric "
-            f"values, the first at sample {first}"
+            f"{path}: {ch.source!r} (channel {ch.name}): {count} {what}, the first at "
+            f"sample {first}"
         )
     return mapped
 

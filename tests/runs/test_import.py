@@ -481,3 +481,17 @@ def test_bytes_that_are_not_utf8_are_named_in_a_csv_and_a_map(tmp_path):
     binary.write_bytes(b"\x89PNG\r\n\x1a\n")
     with pytest.raises(RunError, match=r"map\.yaml: not UTF-8 text \(byte 0 is 0x89\)"):
         load_map(binary)
+
+
+def test_a_value_beyond_float32_after_its_scale_is_refused_with_its_place(tmp_path):
+    """Issue 14: 1e308 (or 1e38 times g) was stored as inf and import said nothing."""
+    csv = tmp_path / "big.csv"
+    csv.write_text("a1,a2\n1,2\n3,4\n1e38,5\n6,7\n")
+    with pytest.raises(
+        RunError, match=r"'a1' \(channel sun1_acc_x\): 1 values beyond float32 .* sample 2"
+    ):
+        import_file(csv, CFG, _map(tmp_path, ["a1", "a2"], sample_rate_hz=FS), tmp_path / "b")
+    assert not (tmp_path / "b").exists()
+    csv.write_text("a1,a2\n1,2\n3,1e308\n4,5\n")
+    with pytest.raises(RunError, match=r"'a2' \(channel sun2_acc_x\).*sample 1"):
+        import_file(csv, CFG, _map(tmp_path, ["a1", "a2"], sample_rate_hz=FS), tmp_path / "b")
