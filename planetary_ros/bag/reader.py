@@ -170,9 +170,11 @@ class BagReader:
                         )
             if self.metadata is None:
                 files = sorted(self.path.glob("*.mcap"), key=_split_index)
+                had = (self.path / METADATA_FILE).is_file()
                 if not files:
-                    raise BagError(f"{self.path}: no readable metadata.yaml and no .mcap file")
-                if not (self.path / METADATA_FILE).is_file():
+                    what = "an unreadable" if had else "no"
+                    raise BagError(f"{self.path}: {what} metadata.yaml and no .mcap file")
+                if not had:
                     self.warnings.append(
                         f"{self.path}: no {METADATA_FILE} (the recorder did not close the "
                         f"bag); reading {len(files)} storage file(s) directly"

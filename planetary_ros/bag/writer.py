@@ -410,13 +410,14 @@ class BagWriter:
             self._stream.close()
             return
         try:
-            self._finish_file()
+            try:
+                self._finish_file()
+            finally:
+                self._closed = True  # the finished file is listed once, not as the current one
             self.metadata.write(self.path)
         except OSError as exc:
             self._stream.close()
             raise self._fail(exc) from exc
-        finally:
-            self._closed = True
 
     def _check_open(self) -> None:
         if self._closed:

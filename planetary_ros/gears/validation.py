@@ -25,14 +25,50 @@ def _fail(cfg: GearConfig, key: str, value: Any, why: str) -> InputError:
     return InputError.at(f"{cfg.source}: {key}", value, why)
 
 
+#: Plausible ranges [low, high] of each kind of value, in its SI unit: wide enough for a
+#: bench gearbox and a wind-turbine stage alike, narrow enough that a typing error (a mass of
+#: 1e-300 kg, a drive stiffness of 1e300 N m/rad, modes near 1e100 Hz) is refused by name
+#: rather than met as a failed integration. Zero is allowed where the key says ">= 0".
+RANGES: dict[str, tuple[float, float, str]] = {
+    "mass_kg": (1e-3, 1e5, "kg"),
+    "inertia_kg_m2": (1e-7, 1e5, "kg m^2"),
+    "bearing_stiffness_n_per_m": (1e3, 1e12, "N/m"),
+    "torsional_stiffness_nm_per_rad": (1e1, 1e12, "N m/rad"),
+    "bending_stiffness_n_per_m": (1e3, 1e12, "N/m"),
+    "stiffness_mean_n_per_m": (1e5, 1e11, "N/m"),
+    "stiffness_peak_to_peak_n_per_m": (0.0, 1e11, "N/m"),
+    "half_backlash_m": (0.0, 1e-3, "m"),
+    "module_m": (1e-4, 0.1, "m"),
+    "face_width_m": (1e-3, 2.0, "m"),
+    "torsional_damping_nms_per_rad": (0.0, 1e8, "N m s/rad"),
+    "bending_damping_ns_per_m": (0.0, 1e9, "N s/m"),
+    "damping_nms_per_rad": (0.0, 1e8, "N m s/rad"),
+    "shaft_damping_nms_per_rad": (0.0, 1e8, "N m s/rad"),
+    "stiffness_nm_per_rad": (1e1, 1e12, "N m/rad"),
+    "shaft_stiffness_nm_per_rad": (1e1, 1e12, "N m/rad"),
+}
+
+
+def _in_range(cfg: GearConfig, key: str, value: float, zero: bool = False) -> None:
+    """``value`` in the plausible range of its kind (the last part of ``key``); with
+    ``zero``, 0 too (a support that is absent). NaN fails every comparison: refused."""
+    low, high, unit = RANGES[key.rsplit(".", 1)[-1]]
+    if zero and value == 0:
+        return
+    if not low <= value <= high:
+        if low == 0:
+            why = f"must be in [0, {high:g}] {unit}"
+        else:
+            why = f"must be in [{low:g}, {high:g}] {unit}" + (" or 0" if zero else "")
+        raise _fail(cfg, key, value, why)
+
+
 def _positive(cfg: GearConfig, key: str, value: float) -> None:
-    if not value > 0:
-        raise _fail(cfg, key, value, "must be > 0")
+    _in_range(cfg, key, value)
 
 
 def _non_negative(cfg: GearConfig, key: str, value: float) -> None:
-    if value < 0:
-        raise _fail(cfg, key, value, "must be >= 0")
+    _in_range(cfg, key, value, zero=True)
 
 
 def _ratio(cfg: GearConfig, key: str, value: float) -> None:

@@ -103,18 +103,21 @@ def _bad(tmp_path, override: str) -> str:
             "stages:\n  - {sun: {teeth: 8}, ring: {teeth: 58}, planet: {teeth: 25}, planets: 6}\n",
             "neighbouring planets collide",
         ),
-        ("stages:\n  - sun: {mass_kg: 0.0}\n", "stages[0].sun.mass_kg: 0.0: must be > 0"),
+        (
+            "stages:\n  - sun: {mass_kg: 0.0}\n",
+            "stages[0].sun.mass_kg: 0.0: must be in [0.001, 100000] kg",
+        ),
         (
             "stages:\n  - {}\n  - planet: {inertia_kg_m2: -1.0}\n",
-            "stages[1].planet.inertia_kg_m2: -1.0: must be > 0",
+            "stages[1].planet.inertia_kg_m2: -1.0: must be in [1e-07, 100000] kg m^2",
         ),
         (
             "stages:\n  - carrier: {bearing_stiffness_n_per_m: 0}\n",
-            "stages[0].carrier.bearing_stiffness_n_per_m: 0.0: must be > 0",
+            "stages[0].carrier.bearing_stiffness_n_per_m: 0.0: must be in [1000, 1e+12] N/m",
         ),
         (
             "stages:\n  - sun_mesh: {half_backlash_m: -1.0e-4}\n",
-            "stages[0].sun_mesh.half_backlash_m: -0.0001: must be >= 0",
+            "stages[0].sun_mesh.half_backlash_m: -0.0001: must be in [0, 0.001] m",
         ),
         (
             "stages:\n  - ring_mesh: {contact_ratio: 2.3}\n",
@@ -122,7 +125,7 @@ def _bad(tmp_path, override: str) -> str:
         ),
         (
             "stages:\n  - sun_mesh: {stiffness_mean_n_per_m: 0}\n",
-            "stages[0].sun_mesh.stiffness_mean_n_per_m: 0.0: must be > 0",
+            "stages[0].sun_mesh.stiffness_mean_n_per_m: 0.0: must be in [100000, 1e+11] N/m",
         ),
         (
             "stages:\n  - sun_mesh: {stiffness_peak_to_peak_n_per_m: 9.0e+8}\n",
@@ -152,12 +155,12 @@ def _bad(tmp_path, override: str) -> str:
             "stages[0].carrier.teeth: 3: a carrier has no teeth",
         ),
         (
-            "stages:\n  - {}\n  - ring: {torsional_stiffness_nm_per_rad: 1.0}\n",
-            "stages[1].ring.torsional_stiffness_nm_per_rad: 1.0: only the held ring",
+            "stages:\n  - {}\n  - ring: {torsional_stiffness_nm_per_rad: 100.0}\n",
+            "stages[1].ring.torsional_stiffness_nm_per_rad: 100.0: only the held ring",
         ),
         (
             "stages:\n  - ring: {torsional_stiffness_nm_per_rad: 0}\n",
-            "stages[0].ring.torsional_stiffness_nm_per_rad: 0.0: must be > 0",
+            "stages[0].ring.torsional_stiffness_nm_per_rad: 0.0: must be in [10, 1e+12] N m/rad",
         ),
         (
             "stages:\n  - pressure_angle_deg: 50\n",
@@ -165,9 +168,16 @@ def _bad(tmp_path, override: str) -> str:
         ),
         (
             "shafts:\n  sun1_sun2: {torsional_stiffness_nm_per_rad: 0}\n",
-            "shafts.sun1_sun2.torsional_stiffness_nm_per_rad: 0.0: must be > 0",
+            "shafts.sun1_sun2.torsional_stiffness_nm_per_rad: 0.0: must be in [10, 1e+12] N m/rad",
         ),
-        ("drive: {stiffness_nm_per_rad: -1}\n", "drive.stiffness_nm_per_rad: -1.0: must be > 0"),
+        (
+            "drive: {stiffness_nm_per_rad: -1}\n",
+            "drive.stiffness_nm_per_rad: -1.0: must be in [10, 1e+12] N m/rad",
+        ),
+        # Issue 14: absurd values passed and failed later as tracebacks.
+        ("stages:\n  - sun: {mass_kg: 1.0e-300}\n", "sun.mass_kg: 1e-300: must be in [0.001,"),
+        ("stages:\n  - {module_m: 1.0e-300}\n", "stages[0].module_m: 1e-300: must be in"),
+        ("drive: {stiffness_nm_per_rad: 1.0e+300}\n", "stiffness_nm_per_rad: 1e+300: must be in"),
         ("base2: x\n", "base2: 'x': unknown key"),
     ],
 )
