@@ -16,7 +16,6 @@ from __future__ import annotations
 import copy
 import dataclasses
 import math
-import re
 import types
 import typing
 from dataclasses import dataclass, field
@@ -27,6 +26,7 @@ import yaml
 
 from planetary_ros.errors import InputError, not_text
 from planetary_ros.paths import config_dir
+from planetary_ros.yaml_files import load_yaml
 
 CONFIG_DIR = config_dir()
 BUNDLED = ("model1", "model2", "model3", "rig")
@@ -243,25 +243,6 @@ class GearConfig:
 # -- loading ------------------------------------------------------------------------------
 
 
-class _Loader(yaml.SafeLoader):
-    """SafeLoader with YAML 1.2 floats: PyYAML (YAML 1.1) reads ``1.0e8`` (no exponent
-    sign) as a string, and engineers write stiffnesses exactly like that."""
-
-
-_Loader.add_implicit_resolver(
-    "tag:yaml.org,2002:float",
-    re.compile(
-        r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
-        |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
-        |\.[0-9_]+(?:[eE][-+]?[0-9]+)?
-        |[-+]?\.(?:inf|Inf|INF)
-        |\.(?:nan|NaN|NAN))$""",
-        re.X,
-    ),
-    list("-+0123456789."),
-)
-
-
 def resolve_path(name_or_path: str | Path) -> Path:
     """A bundled name ("rig") or a YAML path -> the file.
 
@@ -282,13 +263,12 @@ def _load_raw(path: Path, chain: tuple[Path, ...] = ()) -> dict[str, Any]:
     if path in chain:
         raise InputError(f"{path}: base: inheritance loops back to itself")
     try:
-        data = yaml.load(path.read_text(encoding="utf-8"), Loader=_Loader)
+        text = path.read_text(encoding="utf-8")
     except UnicodeDecodeError as exc:
         raise InputError(not_text(path, exc)) from exc
-    except yaml.YAMLError as exc:
-        raise InputError(f"{path}: not valid YAML: {str(exc).splitlines()[0]}") from exc
     except OSError as exc:
         raise InputError(f"{path}: cannot read: {exc.strerror}") from exc
+    data = load_yaml(text, path)
     if data is None:
         data = {}
     if not isinstance(data, dict):

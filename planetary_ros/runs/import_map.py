@@ -12,11 +12,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import yaml
-
-from planetary_ros.errors import not_text
+from planetary_ros.errors import InputError, not_text
 from planetary_ros.runs.errors import RunError
 from planetary_ros.runs.foreign_topics import FieldChannel, TopicMap
+from planetary_ros.yaml_files import load_yaml
 
 _NS = 1_000_000_000
 QUANTITIES = ("acceleration", "torque", "displacement", "angle", "velocity", "other")
@@ -87,13 +86,13 @@ def load_map(path: str | Path) -> ImportMap:
     """
     p = str(path)
     try:
-        raw = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
+        raw = load_yaml(Path(path).read_text(encoding="utf-8"), p)
     except UnicodeDecodeError as exc:
         raise RunError(not_text(p, exc)) from exc
     except OSError as exc:
         raise RunError(f"{p}: cannot read the map ({exc.strerror})") from exc
-    except yaml.YAMLError as exc:
-        raise RunError(f"{p}: not YAML ({exc})") from exc
+    except InputError as exc:
+        raise RunError(str(exc)) from exc
     if not isinstance(raw, dict):
         raise map_error(p, "(top level)", raw, "expected a mapping")
     for key in raw:

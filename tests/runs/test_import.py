@@ -495,3 +495,14 @@ def test_a_value_beyond_float32_after_its_scale_is_refused_with_its_place(tmp_pa
     csv.write_text("a1,a2\n1,2\n3,1e308\n4,5\n")
     with pytest.raises(RunError, match=r"'a2' \(channel sun2_acc_x\).*sample 1"):
         import_file(csv, CFG, _map(tmp_path, ["a1", "a2"], sample_rate_hz=FS), tmp_path / "b")
+
+
+def test_a_map_with_a_repeated_key_or_broken_yaml_is_one_line(tmp_path):
+    path = tmp_path / "map.yaml"
+    path.write_text("sample_rate_hz: 100.0\nsample_rate_hz: 200.0\nchannels: []\n")
+    with pytest.raises(RunError, match=r"key 'sample_rate_hz' appears twice \(lines 1 and 2\)"):
+        load_map(path)
+    path.write_text("channels: [\n  {source: a\n")
+    with pytest.raises(RunError) as info:
+        load_map(path)
+    assert "\n" not in str(info.value) and "not valid YAML: line" in str(info.value)
