@@ -192,6 +192,8 @@ class BagReader:
 
     def _open(self, path: Path) -> _File:
         size = path.stat().st_size
+        if size == 0:
+            raise BagError(f"{path}: an empty file (0 bytes), not an MCAP file")
         with path.open("rb") as stream:
             try:
                 reader = make_reader(stream)

@@ -52,7 +52,12 @@ def run(args: argparse.Namespace) -> int:
         print(f"duration:  {summary['duration_s']:.3f} s")
     print(f"messages:  {summary['message_count']}")
     if reader.damaged:
-        print(f"damaged:   yes ({len(reader.skipped_chunks)} corrupt chunk(s); see the warnings)")
+        why = (
+            f"{len(reader.skipped_chunks)} corrupt chunk(s)"
+            if reader.skipped_chunks
+            else "a file ends before its summary"
+        )
+        print(f"damaged:   yes ({why}; see the warnings)")
     print(f"config:    {summary['config_name'] or '-'}")
     for t in summary["topics"]:
         rel = t["qos"][0]["reliability"] if t["qos"] else "?"

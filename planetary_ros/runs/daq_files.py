@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import csv
 import math
+import re
+import warnings
 import zipfile
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -95,10 +97,19 @@ class Samples:
     start_ns: int | None = None  # absolute time of sample 0, where the file says it
 
 
-def _rate_from_times(path: str, key: str, t: np.ndarray) -> float:
+def _rate_from_times(path: str, key: str, t: np.ndarray, data: Path, column: str) -> float:
+    """The sample rate of a time column: map ``path``'s ``key`` names it, file ``data``
+    holds it (a time that does not increase is named by the file and its sample)."""
     d = np.diff(t)
-    if t.size < 2 or np.any(d <= 0):
-        raise map_error(path, key, "...", "time values must increase")
+    if t.size < 2:
+        raise map_error(path, key, column, f"{data} has fewer than 2 times")
+    back = np.flatnonzero(~(d > 0))
+    if back.size:
+        i = int(back[0]) + 1
+        raise RunError(
+            f"{data}: time column {column!r} does not increase at sample {i}: {t[i]:g} s "
+            f"after {t[i - 1]:g} s"
+        )
     # The span over the count: printed times carry rounding (a CSV's 9 digits are 1e-8 s
     # at 5 s, 3e-4 of a 25.6 kHz step), which one interval would pass on to the rate.
     rate = (t.size - 1) / float(t[-1] - t[0])
@@ -120,7 +131,7 @@ def _timing(
         if m.time_column not in columns:
             raise map_error(m.path, "time_column", m.time_column, f"not in {path}")
         t = np.asarray(columns[m.time_column], dtype=np.float64).reshape(-1)
-        return _rate_from_times(m.path, "time_column", t), float(t[0])
+        return _rate_from_times(m.path, "time_column", t, path, m.time_column), float(t[0])
     rate = m.sample_rate_hz if m.sample_rate_hz is not None else own_rate_hz
     if rate is None:
         raise map_error(m.path, "sample_rate_hz", None, f"neither the map nor {path} gives it")
@@ -167,6 +178,33 @@ def _pick(
     return mapped
 
 
+def _check_rows(path: Path, header: list[str]) -> None:
+    """A CSV that numpy refused: name its first row with another number of fields than the
+    header (a ragged row, or decimal commas that quoting kept: ``"1,5"``).
+
+    Raises:
+        RunError: naming the file, the line and what it holds.
+    """
+    if len(header) == 1 and ";" in header[0]:
+        raise RunError(
+            f"{path}: the header {header[0]!r} is separated by ';': columns are separated by ','"
+        )
+    with path.open(newline="", encoding="utf-8-sig") as f:
+        rows = csv.reader(f, skipinitialspace=True)
+        next(rows, None)
+        for line, row in enumerate(rows, start=2):
+            if row and len(row) != len(header):
+                raise RunError(
+                    f"{path}: line {line} has {len(row)} fields, the header {len(header)}"
+                )
+            decimal = next((v for v in row if re.fullmatch(r"\s*-?\d+,\d+\s*", v)), None)
+            if decimal is not None:
+                raise RunError(
+                    f"{path}: line {line}: {decimal!r} has a decimal comma; numbers are read "
+                    "with a decimal point (save the file with '.' as the decimal separator)"
+                )
+
+
 def read_csv(path: Path, m: ImportMap) -> Samples:
     """A header row of column names (taken as written, surrounding spaces dropped), then one
     row of numbers per sample. ``np.loadtxt`` reads the numbers (its C parser is several
@@ -178,20 +216,27 @@ def read_csv(path: Path, m: ImportMap) -> Samples:
         with path.open(newline="", encoding="utf-8-sig") as f:
             header = next(csv.reader(f, skipinitialspace=True), None)
             try:
-                table = np.loadtxt(f, delimiter=",", dtype=np.float64, ndmin=2)
+                with warnings.catch_warnings():  # a header alone: said below, not warned
+                    warnings.simplefilter("ignore", UserWarning)
+                    table = np.loadtxt(f, delimiter=",", dtype=np.float64, ndmin=2)
             except ValueError:
                 table = None
         if table is None:
+            _check_rows(path, header or [])
             table = np.genfromtxt(
                 path, delimiter=",", skip_header=1, dtype=np.float64, encoding="utf-8-sig", ndmin=2
             )
     except UnicodeDecodeError as exc:
         raise RunError(not_text(path, exc)) from exc
+    except RunError:
+        raise
     except (OSError, ValueError) as exc:
         raise RunError(f"{path}: not a CSV file with a header row ({exc})") from exc
     names = [h.strip() for h in header or []]
-    if not names or table.shape[0] < 2:
-        raise RunError(f"{path}: no header row of column names, or fewer than 2 rows")
+    if not names or table.size == 0:
+        raise RunError(f"{path}: no header row of column names, or no rows of data under it")
+    if table.shape[0] < 2:
+        raise RunError(f"{path}: {table.shape[0]} row of data: nothing to import")
     if table.shape[1] != len(names):
         raise RunError(
             f"{path}: {len(names)} column names in the header, {table.shape[1]} columns of data"
@@ -203,6 +248,36 @@ def read_csv(path: Path, m: ImportMap) -> Samples:
     return Samples(rate, first, _pick(str(path), m, columns))
 
 
+def _check_wav_length(path: Path) -> None:
+    """Refuse a WAV whose ``data`` chunk claims more bytes than the file holds (a recording
+    cut short): scipy would read what is there and say nothing.
+
+    Raises:
+        RunError: naming the file, what the header claims and what it holds.
+    """
+    try:
+        size = path.stat().st_size
+        with path.open("rb") as f:
+            if f.read(12)[8:12] != b"WAVE":
+                return  # scipy names what it is not
+            while True:
+                head = f.read(8)
+                if len(head) < 8:
+                    return
+                cid, n = head[:4], int.from_bytes(head[4:], "little")
+                if cid == b"data":
+                    held = size - f.tell()
+                    if n > held and n != 0xFFFFFFFF:  # 0xFFFFFFFF: a streamed, unsized file
+                        raise RunError(
+                            f"{path}: its header claims {n} bytes of samples, the file holds "
+                            f"{held}: a recording cut short (import a complete file)"
+                        )
+                    return
+                f.seek(n + (n & 1), 1)
+    except OSError as exc:
+        raise RunError(f"{path}: cannot read ({exc.strerror})") from exc
+
+
 def read_wav(path: Path, m: ImportMap) -> Samples:
     """Multi-channel WAV, memory-mapped where scipy can (PCM 8, 16 and 32 bit and float;
     24-bit PCM is read whole), converted a block at a time. (A file that shrinks while it
@@ -210,6 +285,7 @@ def read_wav(path: Path, m: ImportMap) -> Samples:
     of a file that is still being written; docs/import.md.)"""
     from scipy.io import wavfile
 
+    _check_wav_length(path)
     try:
         try:
             rate, data = wavfile.read(path, mmap=True)

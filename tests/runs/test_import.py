@@ -506,3 +506,46 @@ def test_a_map_with_a_repeated_key_or_broken_yaml_is_one_line(tmp_path):
     with pytest.raises(RunError) as info:
         load_map(path)
     assert "\n" not in str(info.value) and "not valid YAML: line" in str(info.value)
+
+
+@pytest.mark.parametrize(
+    ("text", "needle"),
+    [
+        ("a1,a2\n1,2\n3\n4,5\n", r"line 3 has 1 fields, the header 2"),
+        ('a1,a2\n"1,5","2,5"\n3,4\n', r"line 2: '1,5' has a decimal comma"),
+        ("a1;a2\n1;2\n3;4\n", r"the header 'a1;a2' is separated by ';'"),
+        ("a1,a2\n", r"no rows of data under it"),
+    ],
+)
+def test_csv_shapes_a_person_saves_by_mistake_are_named_in_one_line(tmp_path, text, needle):
+    """Issue 14: these were multi-line numpy errors or a leaked numpy warning."""
+    import warnings
+
+    csv = tmp_path / "x.csv"
+    csv.write_text(text)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # nothing leaks as a warning
+        with pytest.raises(RunError, match=needle) as info:
+            import_file(csv, CFG, _map(tmp_path, ["a1", "a2"], sample_rate_hz=FS), tmp_path / "b")
+    assert "\n" not in str(info.value)
+
+
+def test_a_time_column_going_back_names_the_csv_and_the_sample(tmp_path):
+    csv = tmp_path / "t.csv"
+    csv.write_text("t,a1,a2\n0,1,2\n0.01,1,2\n0.005,1,2\n0.03,1,2\n")
+    with pytest.raises(RunError, match=r"t\.csv: time column 't' does not increase at sample 2"):
+        import_file(csv, CFG, _map(tmp_path, ["a1", "a2"], time_column="t"), tmp_path / "b")
+
+
+def test_a_wav_cut_short_is_refused_not_read_in_part(tmp_path):
+    import struct
+
+    full = tmp_path / "full.wav"
+    wavfile.write(full, int(FS), np.zeros((100, 2), np.int16))
+    data = bytearray(full.read_bytes())
+    i = data.find(b"data")
+    struct.pack_into("<I", data, i + 4, 200 * 4)  # the header claims 200 frames, holds 100
+    short = tmp_path / "short.wav"
+    short.write_bytes(bytes(data))
+    with pytest.raises(RunError, match=r"claims 800 bytes of samples, the file holds 400"):
+        import_file(short, CFG, _map(tmp_path, [0, 1]), tmp_path / "b")
