@@ -71,6 +71,12 @@ PARAMETERS = (
     Param("harmonics", DEFAULT.harmonics, "harmonics 1..L of each mesh frequency", 1),
     Param("spectrum_max_hz", 5000.0, "band of the published spectra [Hz]", 0.0),
     Param(
+        "name_check",
+        True,
+        "stop if another node of this name is on the graph (off for a node started again: "
+        "its dead predecessor stays listed for the DDS lease, 20 s)",
+    ),
+    Param(
         "spectrum_interval_s",
         1.0,
         "least time between published spectra [s] of the data's time (0: every report)",
@@ -84,6 +90,10 @@ REQUIRED_UNIT = {"acceleration": "m/s^2"}
 HELD_BLOCKS = 160
 #: Stamps after 2001 are wall-clock time; sim time starts at 0.
 WALL_CLOCK_NS = 1_000_000_000 * 1_000_000_000
+#: A report later than this after its window is not live data (a replayed bag) [ns].
+LIVE_NS = 60 * _NS
+#: When the analyser looks for another node of its own name on the graph [s].
+NAME_CHECK_S = 2.0
 
 
 def _nan(x: float | None) -> float:
@@ -134,6 +144,8 @@ class SpectrumAnalyser(Node):
             for t in (spectrum_topic(m, d) for m in self.settings.members for d in Direction)
         }
         self._diag = self.create_publisher(DiagnosticArray, DIAGNOSTICS.name, RELIABLE)
+        if p["name_check"]:
+            self._name_check = self.create_timer(NAME_CHECK_S, self._check_name)
         self.create_timer(1.0, self._diagnose)
 
     def _start(self, rig: RigDescription, source: str) -> None:
@@ -242,9 +254,11 @@ class SpectrumAnalyser(Node):
             self._report.publish(self._report_msg(report))
             self._publish_spectra(report)
             self.reports += 1
-            # Meaningful when the data are stamped in wall time (not sim time from 0).
-            if report.window_end_ns > WALL_CLOCK_NS:
-                self.last_latency_ms = (time.time_ns() - report.window_end_ns) / 1e6
+            # Meaningful when the data are stamped in wall time as they are made (not sim
+            # time from 0, not a replayed bag's old stamps: 397 s was reported for those).
+            latency_ns = time.time_ns() - report.window_end_ns
+            live = report.window_end_ns > WALL_CLOCK_NS and 0 <= latency_ns < LIVE_NS
+            self.last_latency_ms = latency_ns / 1e6 if live else float("nan")
 
     def _report_msg(self, report: StreamReport) -> TuningReport:
         msg = TuningReport()
@@ -311,6 +325,20 @@ class SpectrumAnalyser(Node):
         for spec in member_spectra(report.result, members, self.spectrum_max_hz):
             topic = spectrum_topic(spec.member, spec.direction)
             self._spectra[topic].publish(_spectrum_msg(spec, report.window_end_ns))
+
+    def _check_name(self) -> None:
+        """A second analyser of the same name doubles every report in a bag and in `up`'s
+        count: the one that finds the other on the graph stops, saying how to name it."""
+        self._name_check.cancel()
+        me = (self.get_name(), self.get_namespace())
+        if self.get_node_names_and_namespaces().count(me) > 1:
+            self.get_logger().error(
+                f"another node {self.get_fully_qualified_name()} is on the graph (ROS domain "
+                f"{self.context.get_domain_id()}): stopping; give a second analyser its own "
+                "name (--ros-args -r __node:=spectrum_analyser_2)"
+            )
+            self.stop.exit_code = 2
+            self.stop()
 
     def _diagnose(self) -> None:
         a = self.analyser

@@ -113,10 +113,13 @@ class Graph:
         self.children[spec.name] = child
         return child
 
-    def restart(self, name: str) -> Child:
-        """Start a node that ended again, with the same parameters; its log goes on."""
+    def restart(self, name: str, **params: Any) -> Child:
+        """Start a node that ended again, with the same parameters and ``params`` on top;
+        its log goes on."""
         self.restarts[name] = self.restarts.get(name, 0) + 1
-        return self.start(self.children[name].spec, append=True)
+        spec = self.children[name].spec
+        spec = NodeSpec(spec.name, {**spec.params, **params}, spec.respawn)
+        return self.start(spec, append=True)
 
     def failed(self, skip: Container[str] = ()) -> Child | None:
         """A child that exited with a non-zero status, if any (``skip``: names already

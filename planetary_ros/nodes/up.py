@@ -194,7 +194,9 @@ def _watch(
             now = time.monotonic()
             for name, due in list(pending.items()):
                 if now >= due:
-                    graph.restart(name)
+                    # The dead one stays on the graph for the DDS lease: not a namesake.
+                    extra = {"name_check": False} if name == "spectrum_analyser" else {}
+                    graph.restart(name, **extra)
                     del pending[name]
             executor.spin_once(timeout_sec=0.1)
             if display is not None:

@@ -80,3 +80,15 @@ def test_a_killed_recorder_ends_the_run_named_and_leaves_what_it_flushed(process
     assert reader.damaged
     seqs = [reader.decode(m).sequence for m in reader.messages([topics.SIGNALS.name])]
     assert len(seqs) >= 20 and seqs == list(range(len(seqs)))  # 1 s flushed at least
+
+
+def test_a_second_analyser_of_the_same_name_stops_and_says_how_to_name_it(processes, tmp_path):
+    """Issue 14: it joined silently and doubled every report in the bag and in `up`."""
+    first = processes.node("spectrum_analyser", "config:=rig", log=tmp_path / "a1.log")
+    time.sleep(3.0)
+    second = processes.node("spectrum_analyser", "config:=rig", log=tmp_path / "a2.log")
+    assert second.wait(60) == 2
+    log = (tmp_path / "a2.log").read_text()
+    assert "another node /rig/spectrum_analyser is on the graph" in log
+    assert "__node:=spectrum_analyser_2" in log
+    assert first.poll() is None  # the first goes on
