@@ -12,6 +12,7 @@ from __future__ import annotations
 import csv
 import math
 import re
+import struct
 import warnings
 import zipfile
 from collections.abc import Callable
@@ -287,11 +288,15 @@ def read_wav(path: Path, m: ImportMap) -> Samples:
 
     _check_wav_length(path)
     try:
-        try:
-            rate, data = wavfile.read(path, mmap=True)
-        except ValueError:  # 24-bit PCM cannot be memory-mapped
-            rate, data = wavfile.read(path)
-    except (OSError, ValueError, ZeroDivisionError) as exc:  # 0 channels: a division by 0
+        # scipy warns of chunks it skips (LIST, odd padding): the samples are what count.
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", wavfile.WavFileWarning)
+            try:
+                rate, data = wavfile.read(path, mmap=True)
+            except ValueError:  # 24-bit PCM cannot be memory-mapped
+                rate, data = wavfile.read(path)
+    # 0 channels: a division by 0; a chunk cut short: struct's error.
+    except (OSError, ValueError, ZeroDivisionError, struct.error) as exc:
         raise RunError(f"{path}: not a readable WAV file ({exc or type(exc).__name__})") from exc
     if not rate > 0:
         raise RunError(f"{path}: sample rate {rate} Hz in its header: must be > 0")
@@ -326,7 +331,18 @@ def read_npz(path: Path, m: ImportMap) -> Samples:
         arrays = dict(np.load(path, allow_pickle=False))
     except (OSError, ValueError, zipfile.BadZipFile, EOFError) as exc:
         raise RunError(f"{path}: not a readable .npz file ({exc})") from exc
-    own = float(arrays["sample_rate_hz"]) if "sample_rate_hz" in arrays else None
+    used = [c.source for c in m.channels] + [e.source for e in m.encoders]
+    used += [k for k in ("sample_rate_hz", m.time_column) if k is not None]
+    for name in used:
+        a = arrays.get(name)
+        if a is not None and not (np.issubdtype(a.dtype, np.number) and a.dtype.kind != "c"):
+            raise RunError(f"{path}: array {name!r} holds {a.dtype} values, not real numbers")
+    if "sample_rate_hz" in arrays and arrays["sample_rate_hz"].size != 1:
+        raise RunError(
+            f"{path}: array 'sample_rate_hz' holds {arrays['sample_rate_hz'].size} values, "
+            "not one rate"
+        )
+    own = float(arrays["sample_rate_hz"].reshape(-1)[0]) if "sample_rate_hz" in arrays else None
     rate, first = _timing(path, m, arrays, own)
     edges = {}
     for i, e in enumerate(m.encoders):

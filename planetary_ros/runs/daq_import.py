@@ -23,6 +23,7 @@ import numpy as np
 
 from planetary_ros.bag.writer import BagWriter
 from planetary_ros.gears.config import GearConfig
+from planetary_ros.gears.sensors import MAX_SAMPLE_RATE_HZ
 from planetary_ros.msgs.blocks import EncoderBlockData, EncoderEdgesData, SignalBlockData
 from planetary_ros.msgs.qos import LATCHED, SENSOR_DATA
 from planetary_ros.msgs.riginfo import rig_info_message
@@ -122,6 +123,10 @@ def import_file(path: str | Path, cfg: GearConfig, m: ImportMap, out: str | Path
     if not path.exists():
         raise RunError(f"{path}: no such file")
     s = reader(path, m)
+    if not 0 < s.rate_hz <= MAX_SAMPLE_RATE_HZ:
+        raise RunError(
+            f"{path}: sample rate {s.rate_hz:g} Hz: must be in (0, {MAX_SAMPLE_RATE_HZ:g}] Hz"
+        )
     counter = _Counter(path, m, s)
     # The writer refuses an existing path: what it creates is this call's own.
     bag = BagWriter(out, config_yaml=cfg.to_yaml(), config_name=cfg.name)
