@@ -154,6 +154,7 @@ class RigSimulator(Node):
         self.lag_s = 0.0
         self._begin_stream()
         self._finished_at: float | None = None
+        self._behind_since: float | None = None
         self._next_block = None
         period = min(self.block_s / 4, 0.005) if self.real_time else 0.0
         self.create_timer(period, self._tick)
@@ -190,6 +191,7 @@ class RigSimulator(Node):
         for _ in range(min(due - self.published, 4)):
             self._publish_one()
         self.lag_s = max(0.0, elapsed - self.published * self.block_s) if self.real_time else 0.0
+        self._note_lag()
         if (
             self.real_time
             and self._next_block is None
@@ -199,6 +201,23 @@ class RigSimulator(Node):
         if self.total is not None and self.published >= self.total:
             self._diagnose()
             self._finished_at = time.monotonic()
+
+    def _note_lag(self) -> None:
+        """Log falling behind real time (a stalled or starved process) and catching up: the
+        blocks are all sent, late, none skipped."""
+        behind = self.real_time and self.lag_s > 2 * self.block_s
+        if behind and self._behind_since is None:
+            self._behind_since = time.monotonic()
+            self.get_logger().warning(
+                f"cannot keep up: {self.lag_s:.2f} s behind real time at block "
+                f"{self.published}; catching up (no block is skipped)"
+            )
+        elif not behind and self._behind_since is not None:
+            self.get_logger().info(
+                f"caught up after {time.monotonic() - self._behind_since:.2f} s at block "
+                f"{self.published}"
+            )
+            self._behind_since = None
 
     def _prepare(self) -> None:
         """Simulate the next block ahead of its time: like a DAQ, it is then sent the moment

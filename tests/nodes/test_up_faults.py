@@ -92,3 +92,28 @@ def test_a_second_analyser_of_the_same_name_stops_and_says_how_to_name_it(proces
     assert "another node /rig/spectrum_analyser is on the graph" in log
     assert "__node:=spectrum_analyser_2" in log
     assert first.poll() is None  # the first goes on
+
+
+def test_a_stalled_simulator_catches_up_without_skipping_a_block(processes, tmp_path):
+    """The fault matrix's simulator stall: SIGSTOP for 2 s, then it says it cannot keep up,
+    sends the late blocks, says it caught up, and the bag has every block in order."""
+    bag = tmp_path / "run"
+    up = processes.cli("up", "rig", "--duration", "10", "--record", str(bag))
+    log = tmp_path / "run.logs" / "rig_simulator.log"
+    _wait_for_blocks(log)
+    time.sleep(3.0)
+    sim = _child(up.pid, "rig_simulator")
+    os.kill(sim, signal.SIGSTOP)
+    try:
+        time.sleep(2.0)
+    finally:
+        os.kill(sim, signal.SIGCONT)
+    _, err = up.communicate(timeout=120)
+    assert up.returncode == 0, err
+    text = log.read_text()
+    assert "cannot keep up:" in text and "catching up (no block is skipped)" in text
+    assert "caught up after" in text
+    reader = BagReader(bag)
+    for topic in (topics.SIGNALS.name, topics.ENCODERS.name):
+        seqs = [reader.decode(m).sequence for m in reader.messages([topic])]
+        assert seqs == list(range(200)), topic
