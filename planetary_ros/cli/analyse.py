@@ -10,7 +10,7 @@ import textwrap
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from planetary_ros.cli.common import add_window_argument, warn
+from planetary_ros.cli.common import add_window_argument, finite_float, warn
 from planetary_ros.dsp.causes import count
 from planetary_ros.dsp.settings import AnalysisSettings
 
@@ -35,6 +35,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "--force", action="store_true", help="let --report and --plots replace existing files"
     )
     p.add_argument("--config", help="gear set, where the bag has no rig info (or to override)")
+    p.add_argument(
+        "--speed-rpm",
+        type=finite_float,
+        help="input speed of data without an input encoder [rpm] (default: the config's)",
+    )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -43,7 +48,7 @@ def run(args: argparse.Namespace) -> int:
         return _whole_run(args, settings)
     from planetary_ros.runs.analyse import analyse_bag
 
-    analysis = analyse_bag(args.bag, settings, config=args.config)
+    analysis = analyse_bag(args.bag, settings, config=args.config, speed_rpm=args.speed_rpm)
     warn(analysis.warnings)
     if args.plots or args.report:
         _write_figures(args, analysis)

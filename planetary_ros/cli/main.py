@@ -44,12 +44,23 @@ COMMANDS = (
 )
 
 
+def _version() -> str:
+    """The installed distribution's version (the source tree's own when not installed)."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("planetary_ros")
+    except PackageNotFoundError:
+        return "(not installed)"
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = CliParser(
         prog="planetary-rig",
         description="The emulated two-stage planetary gearbox test rig (also: python -m "
         "planetary_ros).",
     )
+    parser.add_argument("--version", action="version", version=f"planetary-rig {_version()}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=CliParser)
     for command in COMMANDS:
         p = sub.add_parser(command.NAME, help=command.HELP)

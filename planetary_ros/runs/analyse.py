@@ -8,7 +8,7 @@ the rig info and is only compared against.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -16,10 +16,18 @@ import numpy as np
 
 from planetary_ros.bag.errors import BagError
 from planetary_ros.bag.reader import BagReader
-from planetary_ros.dsp.analysis import Encoder, WindowResult, analyse_window, compare
+from planetary_ros.dsp.analysis import (
+    Encoder,
+    RigLines,
+    StageLines,
+    WindowResult,
+    analyse_window,
+    compare,
+)
 from planetary_ros.dsp.settings import DEFAULT, AnalysisSettings
 from planetary_ros.dsp.streaming import EdgeBuffer, add_edges, last_sample_ns, window_edges
 from planetary_ros.dsp.verdict import VerdictSettings
+from planetary_ros.gears.validation import MAX_INPUT_SPEED_RPM
 from planetary_ros.msgs.blocks import ENCODER_BLOCK, SIGNAL_BLOCK, EncoderBlockData, SignalBlockData
 from planetary_ros.runs.bag_rig import bag_rig, topics_by_type
 
@@ -77,17 +85,23 @@ class _SignalWindow:
 
 
 def analyse_bag(
-    path: str | Path, settings: AnalysisSettings = DEFAULT, config: str | None = None
+    path: str | Path,
+    settings: AnalysisSettings = DEFAULT,
+    config: str | None = None,
+    speed_rpm: float | None = None,
 ) -> BagAnalysis:
     """Analyse the first ``settings.window_s`` seconds of a bag's signals. ``config`` (a
     bundled name or a YAML path) gives the gear set where the bag carries neither rig info
-    nor a config record, and overrides them where it does.
+    nor a config record, and overrides them where it does. ``speed_rpm`` is the input speed
+    of data without an input encoder (else the gear set's nominal speed is assumed).
 
     Raises:
         BagError: no signal blocks, no rig description, or too short a run.
     """
     if not settings.window_s > 0:
         raise BagError(f"--window {settings.window_s}: must be > 0 s")
+    if speed_rpm is not None and not 0 < speed_rpm <= MAX_INPUT_SPEED_RPM:
+        raise BagError(f"--speed-rpm {speed_rpm:g}: must be in (0, {MAX_INPUT_SPEED_RPM:g}] rpm")
     reader = BagReader(path)
     by_type = topics_by_type(reader)
     rig = bag_rig(reader, by_type, config, settings.harmonics)
@@ -105,10 +119,19 @@ def analyse_bag(
     }
     # The signals' first sample in the input encoder's counter time base: order tracking.
     signal_start_s = (window.start_ns - buffers["input"].epoch_ns) / 1e9 if buffers else None
-    if not buffers:
+    if buffers and speed_rpm is not None:
+        warnings.append("--speed-rpm ignored: the bag's input encoder measures the speed")
+    elif speed_rpm is not None:
+        rig = replace(rig, lines=_at_speed(rig.lines, speed_rpm))
         warnings.append(
-            f"{reader.path}: no encoder blocks: lines read at the nominal speed "
-            f"({rig.lines.input_hz * 60:g} rpm), rotation not judged"
+            f"{reader.path}: no encoder blocks: lines read at --speed-rpm {speed_rpm:g}, "
+            "rotation not judged"
+        )
+    else:
+        warnings.append(
+            f"{reader.path}: no encoder blocks: lines read at the config's nominal speed "
+            f"({rig.lines.input_hz * 60:g} rpm; give the test's with --speed-rpm), rotation "
+            "not judged"
         )
     result = analyse_window(
         window.signals, fs, encoders, rig.lines, settings, signal_start_s=signal_start_s
@@ -130,6 +153,13 @@ def analyse_bag(
         window.signals,
         encoders,
     )
+
+
+def _at_speed(lines: RigLines, speed_rpm: float) -> RigLines:
+    """The rig's lines at another input speed: every line scales with it (fixed ratios)."""
+    f = speed_rpm / 60.0 / lines.input_hz
+    stages = tuple(StageLines(s.mesh_hz * f, s.carrier_hz * f) for s in lines.stages)
+    return RigLines(stages, speed_rpm / 60.0)
 
 
 def _first_window(reader: BagReader, topic: str, window_s: float) -> _SignalWindow:
@@ -163,9 +193,15 @@ def _first_window(reader: BagReader, topic: str, window_s: float) -> _SignalWind
     data = np.concatenate([b.data for b in blocks], axis=1)[:, :n_window]
     if data.shape[1] < n_window:
         why = f" ({reader.warnings[-1]})" if reader.warnings else ""
+        have = data.shape[1] / fs
+        hint = (
+            "; a shorter --window fits (at least 1 s)"
+            if have >= 1.0
+            else "; a window is at least 1 s (1 Hz lines): record or simulate a longer run"
+        )
         raise BagError(
-            f"{reader.path}: {data.shape[1] / fs:.2f} s of consecutive signals, the window "
-            f"needs {window_s:g} s{why}"
+            f"{reader.path}: {have:.2f} s of consecutive signals, the window needs "
+            f"{window_s:g} s{hint}{why}"
         )
     signals = {n: data[i].astype(np.float64) for i, n in enumerate(blocks[0].channel_names)}
     return _SignalWindow(blocks, restarts, fs, n_window, signals)

@@ -183,3 +183,13 @@ def test_a_report_or_plot_never_replaces_a_file_unasked(tmp_path):
     out = run_cli("analyse", str(bag), "--plots", str(plots))
     assert out.returncode == 2 and "--plots" in out.stderr and "already exists" in out.stderr
     assert run_cli("analyse", str(bag), "--plots", str(plots), "--force").returncode == 0
+
+
+def test_version_and_a_run_too_short_for_the_window_are_said(tmp_path):
+    out = run_cli("--version")
+    assert out.returncode == 0 and out.stdout.startswith("planetary-rig ")
+    short = tmp_path / "short"
+    assert run_cli("simulate", "rig", "--duration", "1.5", "--out", str(short)).returncode == 0
+    out = run_cli("analyse", str(short))  # 1.5 s against the default 2 s window
+    assert out.returncode == 2 and "a shorter --window fits (at least 1 s)" in out.stderr
+    assert run_cli("analyse", str(short), "--window", "1.2").returncode == 0

@@ -549,3 +549,30 @@ def test_a_wav_cut_short_is_refused_not_read_in_part(tmp_path):
     short.write_bytes(bytes(data))
     with pytest.raises(RunError, match=r"claims 800 bytes of samples, the file holds 400"):
         import_file(short, CFG, _map(tmp_path, [0, 1]), tmp_path / "b")
+
+
+def test_data_without_encoders_is_read_at_the_speed_given(tmp_path):
+    """Issue 15: data without an encoder were always read at the config's speed. The same
+    lines recorded at 1500 rpm are found at --speed-rpm 1500 (within 0.1 dB), missed at the
+    nominal 2000 rpm, whose warning names --speed-rpm."""
+    f = 1500.0 / (KIN.input_hz * 60)
+    t = np.arange(round(SECONDS * FS)) / FS
+    x = {m: np.zeros_like(t) for m in ("sun1", "sun2")}
+    for (m, stage, harmonic), a in TRUTH.items():
+        x[m] += a * np.cos(2 * math.pi * _line(stage, harmonic) * f * t)
+    csv = tmp_path / "slow.csv"
+    rows = "\n".join(f"{a:.9g},{b:.9g}" for a, b in zip(x["sun1"] / G, x["sun2"] / G, strict=True))
+    csv.write_text("a1,a2\n" + rows + "\n")
+    import_file(csv, CFG, _map(tmp_path, ["a1", "a2"], sample_rate_hz=FS), tmp_path / "b")
+    at = analyse_bag(tmp_path / "b", speed_rpm=1500.0)
+    assert any("read at --speed-rpm 1500" in w for w in at.warnings)
+    nominal = analyse_bag(tmp_path / "b")
+    assert any("give the test's with --speed-rpm" in w for w in nominal.warnings)
+    for e_at, e_nom in zip(at.result.entries, nominal.result.entries, strict=True):
+        truth = TRUTH.get((e_at.member, e_at.stage, e_at.harmonic))
+        if truth is not None:
+            db = 20 * math.log10(e_at.translational_line.amplitude / truth)
+            assert abs(db) < 0.1, (e_at.member, e_at.stage, e_at.harmonic, db)
+            assert e_nom.translational_line.amplitude < 0.1 * truth  # missed at 2000 rpm
+    with pytest.raises(BagError, match=r"--speed-rpm 0: must be in \(0, 10000\] rpm"):
+        analyse_bag(tmp_path / "b", speed_rpm=0.0)
