@@ -119,8 +119,9 @@ def analyse_bag(
     }
     # The signals' first sample in the input encoder's counter time base: order tracking.
     signal_start_s = (window.start_ns - buffers["input"].epoch_ns) / 1e9 if buffers else None
-    if buffers and speed_rpm is not None:
-        warnings.append("--speed-rpm ignored: the bag's input encoder measures the speed")
+    if buffers:
+        if speed_rpm is not None:
+            warnings.append("--speed-rpm ignored: the bag's input encoder measures the speed")
     elif speed_rpm is not None:
         rig = replace(rig, lines=_at_speed(rig.lines, speed_rpm))
         warnings.append(

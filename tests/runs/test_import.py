@@ -576,3 +576,13 @@ def test_data_without_encoders_is_read_at_the_speed_given(tmp_path):
             assert e_nom.translational_line.amplitude < 0.1 * truth  # missed at 2000 rpm
     with pytest.raises(BagError, match=r"--speed-rpm 0: must be in \(0, 10000\] rpm"):
         analyse_bag(tmp_path / "b", speed_rpm=0.0)
+
+
+def test_speed_rpm_is_ignored_with_a_warning_where_an_encoder_measures_it():
+    from tests.helpers.cli import REPO
+
+    plain = analyse_bag(REPO / "bags" / "rig_clean")
+    assert not plain.warnings  # an encoder: no word about the speed
+    given = analyse_bag(REPO / "bags" / "rig_clean", speed_rpm=1500.0)
+    assert given.warnings == ["--speed-rpm ignored: the bag's input encoder measures the speed"]
+    assert given.result.measured_input_hz == plain.result.measured_input_hz
