@@ -22,21 +22,22 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         help=f"harmonics 1..L the analyser judges ({DEFAULT.harmonics})",
     )
     p.add_argument("--out", type=Path, help="write the layout to this file instead of printing it")
+    p.add_argument("--force", action="store_true", help="let --out replace an existing file")
 
 
 def run(args: argparse.Namespace) -> int:
     from planetary_ros.gears.config import load_config
     from planetary_ros.report.foxglove_layout import layout_json
+    from planetary_ros.report.output_files import check_new, write_file
 
     if args.harmonics < 1:
         raise InputError(f"--harmonics {args.harmonics}: must be >= 1")
+    if args.out is not None:  # refused before anything is built
+        check_new(args.out, "--out", args.force)
     text = layout_json(load_config(args.config), args.harmonics)
     if args.out is None:
         print(text, end="")
         return 0
-    try:
-        args.out.write_text(text)
-    except OSError as exc:
-        raise InputError(f"{args.out}: cannot write the layout: {exc.strerror}") from None
+    write_file(args.out, text.encode(), "--out")
     print(f"layout: {args.out} (Foxglove: Layouts > Import from file)")
     return 0

@@ -47,6 +47,9 @@ def test_the_shipped_layout_is_what_the_command_prints(tmp_path):
     written = tmp_path / "layout.json"
     assert run_cli("foxglove-layout", "rig", "--out", str(written)).returncode == 0
     assert written.read_text() == SHIPPED.read_text()
+    again = run_cli("foxglove-layout", "rig", "--out", str(written))  # never over a file unasked
+    assert again.returncode == 2 and "already exists" in again.stderr
+    assert run_cli("foxglove-layout", "rig", "--out", str(written), "--force").returncode == 0
 
 
 def test_the_layout_is_foxglove_s_layout_format():
