@@ -41,9 +41,9 @@ def run(args: argparse.Namespace) -> int:
     from planetary_ros.nodes.up import print_summary, run_up
 
     cfg = load_config(args.config)
-    if not 0 < args.sample_rate <= MAX_SAMPLE_RATE_HZ:  # the node checks it too, in its log
+    if not 1 <= args.sample_rate <= MAX_SAMPLE_RATE_HZ:  # the node checks it too, in its log
         raise InputError(
-            f"--sample-rate {args.sample_rate:g}: must be in (0, {MAX_SAMPLE_RATE_HZ:g}] Hz"
+            f"--sample-rate {args.sample_rate:g}: must be in [1, {MAX_SAMPLE_RATE_HZ:g}] Hz"
         )
     if args.duration < 0:
         raise InputError(f"--duration {args.duration}: must be >= 0 s (0: until Ctrl-C)")
@@ -76,6 +76,8 @@ def run(args: argparse.Namespace) -> int:
         print(f"planetary-rig: error: node {result.failed_node} {how}", file=sys.stderr)
         if tail:
             print(tail, file=sys.stderr)
+    elif result.failure:  # the bag could not be read back
+        print(f"planetary-rig: error: {result.failure}", file=sys.stderr)
     print_summary(result)
     if result.lost:
         lost = sum(loss.lost for loss in result.lost)

@@ -28,7 +28,7 @@ from rich.live import Live
 
 from planetary_ros.bag import BagReader
 from planetary_ros.bag.lost import TopicLoss
-from planetary_ros.errors import InputError
+from planetary_ros.errors import EXIT_USAGE, InputError
 from planetary_ros.gears.sensors import SensorConfig
 from planetary_ros.nodes.live_view import ANALYSER_STATUS, SIMULATOR_STATUS, LiveView
 from planetary_ros.nodes.supervisor import Graph, NodeSpec
@@ -134,6 +134,7 @@ def run_up(
     view = LiveView(context)
     executor.add_node(view.node)
     graph = Graph(log_dir)
+    pending: dict[str, float] = {}  # consumers to start again, and when
     try:
         specs = node_specs(
             config,
@@ -147,9 +148,9 @@ def run_up(
         )
         for spec in specs:
             graph.start(spec)
-        _watch(graph, executor, view, console if live else None, result)
+        _watch(graph, executor, view, console if live else None, result, pending)
     finally:
-        _stop(graph, previous, result)
+        _stop(graph, previous, result, pending)
         result.reports = view.reports
         result.last_report = view.last
         result.diagnostics = view.diag
@@ -181,12 +182,13 @@ def _watch(
     view: LiveView,
     console: Console | None,
     result: UpResult,
+    pending: dict[str, float],
 ) -> None:
     """Serve the view until the simulator is done, a node fails, or Ctrl-C; the table lives
-    on ``console`` (None: a headline every 2 s, for a log)."""
+    on ``console`` (None: a headline every 2 s, for a log). ``pending``: the consumers that
+    died, to be started again, and when."""
     display = Live(view.render(), console=console, refresh_per_second=4) if console else None
     last_print = start = time.monotonic()
-    pending: dict[str, float] = {}  # consumers to start again, and when
     if display is not None:
         display.start()
     try:
@@ -208,7 +210,9 @@ def _watch(
             if bad is not None:
                 name, how = bad.spec.name, Graph.describe_exit(bad.proc.returncode)
                 n = graph.restarts.get(name, 0)
-                if bad.spec.respawn and n < len(RESPAWN_DELAYS_S):
+                # Status 2 is bad input (a parameter, a namesake on the graph): the same again.
+                usage = bad.proc.returncode == EXIT_USAGE
+                if bad.spec.respawn and not usage and n < len(RESPAWN_DELAYS_S):
                     delay = RESPAWN_DELAYS_S[n]
                     line = (
                         f"node {name} {how} after {now - start:.1f} s; starting it again in "
@@ -238,8 +242,9 @@ def _watch(
             display.stop()
 
 
-def _stop(graph: Graph, previous: dict, result: UpResult) -> None:
-    """Stop every node in order, put the signal handlers back, and record how each ended."""
+def _stop(graph: Graph, previous: dict, result: UpResult, pending: dict[str, float]) -> None:
+    """Stop every node in order, put the signal handlers back, and record how each ended
+    (a consumer still waiting to be started again is not a failure of the run)."""
     # A second Ctrl-C must not cut the stop short (the recorder is closing its bag).
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     try:
@@ -251,6 +256,8 @@ def _stop(graph: Graph, previous: dict, result: UpResult) -> None:
     for name, child in graph.children.items():
         code = child.proc.returncode
         result.node_exit[name] = code
+        if name in pending:
+            continue
         if code not in (0, None) and not result.failed_node and result.exit_code == 0:
             result.exit_code, result.failed_node = Graph.exit_status(code), name
             result.failure = f"{Graph.describe_exit(code)}\n{graph.tail(name)}"

@@ -32,7 +32,7 @@ def test_info_json_summarises_a_bag(tmp_path):
         # infinite or absurd rates and durations ended in tracebacks.
         (("up", "--duration", "nan"), "argument --duration: 'nan': must be a finite number"),
         (("up", "--sample-rate", "inf"), "argument --sample-rate: 'inf': must be a finite"),
-        (("up", "--sample-rate", "1e300"), "--sample-rate 1e+300: must be in (0, 1e+06] Hz"),
+        (("up", "--sample-rate", "1e300"), "--sample-rate 1e+300: must be in [1, 1e+06] Hz"),
         (("simulate", "rig", "--duration", "inf", "--out", "/tmp/never"), "'inf': must be a"),
         (("simulate", "rig", "--duration", "1e300", "--out", "/tmp/never"), "(0, 86400] s"),
         (("play", "bags/rig_clean", "--rate", "nan"), "argument --rate: 'nan': must be a"),

@@ -117,3 +117,16 @@ def test_a_stalled_simulator_catches_up_without_skipping_a_block(processes, tmp_
     for topic in (topics.SIGNALS.name, topics.ENCODERS.name):
         seqs = [reader.decode(m).sequence for m in reader.messages([topic])]
         assert seqs == list(range(200)), topic
+
+
+def test_an_analyser_that_stops_on_bad_input_is_not_started_again(processes, tmp_path):
+    """The review of issue 14: `up` restarted an analyser that exited with status 2 (here
+    a namesake already on the graph) without its name check, doubling the reports."""
+    other = processes.node("spectrum_analyser", "config:=rig", log=tmp_path / "other.log")
+    time.sleep(3.0)
+    up = processes.cli("up", "rig", "--duration", "20")
+    _, err = up.communicate(timeout=120)
+    assert up.returncode == 2, err
+    assert "node spectrum_analyser exited with status 2" in err
+    assert "starting it again" not in err
+    assert other.poll() is None
