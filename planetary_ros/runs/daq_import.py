@@ -28,7 +28,7 @@ from planetary_ros.msgs.blocks import EncoderBlockData, EncoderEdgesData, Signal
 from planetary_ros.msgs.qos import LATCHED, SENSOR_DATA
 from planetary_ros.msgs.riginfo import rig_info_message
 from planetary_ros.msgs.topics import ENCODERS, RIG_INFO, SIGNALS
-from planetary_ros.runs.daq_files import READERS, Samples, read_bag
+from planetary_ros.runs.daq_files import FLOAT32_MAX, READERS, MappedChannels, Samples, read_bag
 from planetary_ros.runs.errors import RunError
 from planetary_ros.runs.import_map import ImportMap, map_error
 
@@ -110,6 +110,21 @@ class _Counter:
         )
 
 
+def _check_values(path: Path, m: ImportMap, data: np.ndarray) -> None:
+    """Every sample finite and within float32 (the blocks' type), else the channel and the
+    first sample named."""
+    with np.errstate(invalid="ignore"):
+        bad = ~(np.isfinite(data) & (np.abs(data) <= FLOAT32_MAX))
+    for c, row in enumerate(bad):
+        if row.any():
+            first = int(np.flatnonzero(row)[0])
+            raise RunError(
+                f"{path}: channel {m.channels[c].name if c < len(m.channels) else c}: "
+                f"{int(row.sum())} samples not finite or beyond float32, the first at sample "
+                f"{first}"
+            )
+
+
 def import_file(path: str | Path, cfg: GearConfig, m: ImportMap, out: str | Path) -> ImportResult:
     """Read ``path`` with map ``m`` and write it as a bag ``out`` with ``cfg``'s rig info.
 
@@ -123,6 +138,8 @@ def import_file(path: str | Path, cfg: GearConfig, m: ImportMap, out: str | Path
     if not path.exists():
         raise RunError(f"{path}: no such file")
     s = reader(path, m)
+    if not isinstance(s.data, MappedChannels):  # a foreign bag's samples: checked here
+        _check_values(path, m, s.data)
     if not 0 < s.rate_hz <= MAX_SAMPLE_RATE_HZ:
         raise RunError(
             f"{path}: sample rate {s.rate_hz:g} Hz: must be in (0, {MAX_SAMPLE_RATE_HZ:g}] Hz"

@@ -129,6 +129,10 @@ def load_map(path: str | Path) -> ImportMap:
     )
 
 
+#: The latest start a bag's uint64 nanosecond times hold [s since 1970].
+MAX_START_S = (2**63 - 1) / 1e9
+
+
 def _start_time_ns(p: str, start: Any) -> int:
     """``start_time``: an ISO 8601 time (UTC unless it says), a date, or seconds since 1970."""
     if isinstance(start, str):
@@ -140,10 +144,15 @@ def _start_time_ns(p: str, start: Any) -> int:
         start = dt.datetime(start.year, start.month, start.day, tzinfo=dt.UTC)
     if isinstance(start, dt.datetime):
         start = start if start.tzinfo else start.replace(tzinfo=dt.UTC)
-        return round(start.timestamp() * _NS)
-    if isinstance(start, (int, float)) and start >= 0:
-        return round(start * _NS)
-    raise map_error(p, "start_time", start, "expected an ISO 8601 time or seconds since 1970")
+        seconds = start.timestamp()
+    elif isinstance(start, (int, float)) and not isinstance(start, bool):
+        seconds = float(start)
+    else:
+        raise map_error(p, "start_time", start, "expected an ISO 8601 time or seconds since 1970")
+    # A bag's times are uint64 ns from 1970: up to the year 2262.
+    if not 0 <= seconds < MAX_START_S:
+        raise map_error(p, "start_time", start, "must be between 1970 and 2262 (uint64 ns)")
+    return round(seconds * _NS)
 
 
 def _file_channels(p: str, entries: Any, has_topics: bool) -> list[ChannelMap]:
@@ -186,10 +195,14 @@ def _encoders(p: str, entries: Any) -> tuple[EncoderMap, ...]:
         except (TypeError, ValueError) as exc:
             raise map_error(p, key, e, f"bad value ({exc})") from exc
         enc = EncoderMap(str(e["source"]), str(e["shaft"]), **given)
-        if enc.lines_per_revolution < 1 or enc.edges_per_line not in (1, 2, 4):
-            raise map_error(p, key, e, "lines_per_revolution >= 1, edges_per_line 1, 2 or 4")
-        if not enc.counter_clock_hz > 0:
-            raise map_error(p, f"{key}.counter_clock_hz", enc.counter_clock_hz, "must be > 0")
+        if not 1 <= enc.lines_per_revolution <= 2**24 or enc.edges_per_line not in (1, 2, 4):
+            raise map_error(
+                p, key, e, "lines_per_revolution in [1, 2^24], edges_per_line 1, 2 or 4"
+            )
+        if not 0 < enc.counter_clock_hz <= 1e12:
+            raise map_error(
+                p, f"{key}.counter_clock_hz", enc.counter_clock_hz, "must be in (0, 1e12] Hz"
+            )
         encoders.append(enc)
     return tuple(encoders)
 

@@ -586,3 +586,53 @@ def test_speed_rpm_is_ignored_with_a_warning_where_an_encoder_measures_it():
     given = analyse_bag(REPO / "bags" / "rig_clean", speed_rpm=1500.0)
     assert given.warnings == ["--speed-rpm ignored: the bag's input encoder measures the speed"]
     assert given.result.measured_input_hz == plain.result.measured_input_hz
+
+
+def test_a_foreign_bag_with_a_nan_or_a_value_beyond_float32_is_refused(tmp_path):
+    """The review of issue 14: the float32 check covered files but not foreign bags."""
+    from rosbags.rosbag2 import StoragePlugin, Writer
+    from rosbags.typesys import Stores, get_typestore
+
+    store = get_typestore(Stores.ROS2_JAZZY)
+    T = store.types
+    src = tmp_path / "lab_bag"
+    with Writer(src, version=9, storage_plugin=StoragePlugin.MCAP) as writer:
+        block = writer.add_connection(
+            "/daq/block", "std_msgs/msg/Float64MultiArray", typestore=store
+        )
+        for k in range(3):
+            data = np.ones(2 * 2560)
+            if k == 1:
+                data[7] = 1e308  # row 0, sample 2560 + 7
+            dims = [
+                T["std_msgs/msg/MultiArrayDimension"](label="channel", size=2, stride=data.size),
+                T["std_msgs/msg/MultiArrayDimension"](label="sample", size=2560, stride=2560),
+            ]
+            msg = T["std_msgs/msg/Float64MultiArray"](
+                layout=T["std_msgs/msg/MultiArrayLayout"](dim=dims, data_offset=0), data=data
+            )
+            ns = 1_777_888_800_000_000_000 + k * 100_000_000
+            writer.write(block, ns, store.serialize_cdr(msg, "std_msgs/msg/Float64MultiArray"))
+    m_path = tmp_path / "lab.yaml"
+    rows = [{"row": r, "name": f"sun{r + 1}_acc_x", "unit": "m/s^2"} for r in (0, 1)]
+    m_path.write_text(
+        yaml.safe_dump({"topics": [{"topic": "/daq/block", "sample_rate_hz": FS, "rows": rows}]})
+    )
+    with pytest.raises(RunError, match=r"not finite or beyond float32, the first at sample 2567"):
+        import_file(src, CFG, load_map(m_path), tmp_path / "bag")
+    assert not (tmp_path / "bag").exists()
+
+
+@pytest.mark.parametrize(
+    ("key", "value", "needle"),
+    [
+        ("start_time", float("inf"), "must be between 1970 and 2262"),
+        ("start_time", 1e20, "must be between 1970 and 2262"),
+        ("start_time", "9999-01-01", "must be between 1970 and 2262"),
+        ("start_time", -1.0, "must be between 1970 and 2262"),
+    ],
+)
+def test_map_numbers_beyond_a_bag_s_range_are_one_line(tmp_path, key, value, needle):
+    """The review of issue 14: these ended in OverflowError or struct.error."""
+    with pytest.raises(RunError, match=needle):
+        _map(tmp_path, ["a1", "a2"], sample_rate_hz=FS, **{key: value})
