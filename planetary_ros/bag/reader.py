@@ -48,7 +48,7 @@ from planetary_ros.bag.metadata import (
     BagMetadata,
 )
 from planetary_ros.bag.read_ahead import read_ahead
-from planetary_ros.errors import not_text
+from planetary_ros.errors import InputError, not_text
 from planetary_ros.msgs.definitions import normalize_type, types_from_schema
 from planetary_ros.msgs.qos import QosProfile, load_profiles
 
@@ -181,6 +181,13 @@ class BagReader:
                     )
         else:
             files = [self.path]
+        if self.path.is_dir():  # a disk that filled at a split leaves a file with nothing in it
+            empty = [f for f in files if f.is_file() and f.stat().st_size == 0]
+            for f in empty:
+                self.warnings.append(f"{f}: an empty storage file (0 bytes), skipped")
+            files = [f for f in files if f not in empty]
+            if not files:
+                raise BagError(f"{self.path}: its storage files are all empty")
         self._files = [self._open(f) for f in files]
         self.topics = self._collect_topics()
         #: Corrupt chunks met while reading, by (file, byte offset): each skipped once.
@@ -279,11 +286,19 @@ class BagReader:
                         name=ch.topic,
                         msgtype=normalize_type(schema.name),
                         schema=text,
-                        offered_qos_profiles=load_profiles(ch.metadata.get("offered_qos_profiles")),
+                        offered_qos_profiles=self._profiles(f, ch),
                         type_hash=ch.metadata.get("topic_type_hash", ""),
                     )
                 info.message_count += f.counts.get(cid, 0)
         return topics
+
+    def _profiles(self, f: _File, ch: Channel) -> list[QosProfile]:
+        """A channel's offered QoS; a record that does not parse is warned of, not fatal."""
+        try:
+            return load_profiles(ch.metadata.get("offered_qos_profiles"))
+        except InputError as exc:
+            self.warnings.append(f"{f.path}: topic {ch.topic!r}: {exc}; QoS taken as default")
+            return []
 
     # -- what the bag holds -------------------------------------------------------------
 

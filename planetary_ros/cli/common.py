@@ -55,7 +55,10 @@ def new_bag_path(path: str) -> Path:
     if bag.exists():
         raise InputError(f"{bag}: already exists; refusing to overwrite a bag")
     if not bag.parent.is_dir():
-        bag.parent.mkdir(parents=True, exist_ok=True)
+        try:
+            bag.parent.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise InputError(f"{bag}: cannot make its folder ({exc.strerror or exc})") from exc
     return bag
 
 

@@ -111,7 +111,12 @@ def load_profiles(text: str | list | None) -> list[QosProfile]:
     """
     if text in (None, ""):
         return []
-    data = yaml.safe_load(text) if isinstance(text, str) else text
+    try:
+        data = yaml.safe_load(text) if isinstance(text, str) else text
+    except yaml.YAMLError as exc:
+        raise MessageError(
+            f"offered_qos_profiles: not valid YAML ({exc.__class__.__name__})"
+        ) from exc
     if not isinstance(data, list):
         raise MessageError(f"offered_qos_profiles {text!r}: expected a list of profiles")
     return [QosProfile.from_dict(d) for d in data if isinstance(d, dict)]

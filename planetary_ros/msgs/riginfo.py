@@ -10,10 +10,10 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-import yaml
 
 from planetary_ros.dsp.analysis import RigLines, StageLines
 from planetary_ros.dsp.settings import DEFAULT
+from planetary_ros.errors import InputError
 from planetary_ros.gears.config import GearConfig, from_dict
 from planetary_ros.gears.kinematics import kinematics
 from planetary_ros.gears.phasing import law, predicted, stage_phasing
@@ -22,6 +22,7 @@ from planetary_ros.msgs.definitions import installed
 from planetary_ros.msgs.errors import MessageError
 from planetary_ros.msgs.topics import RIG_INFO
 from planetary_ros.tuning_class import PredictedLaw, Prediction, TuningClass
+from planetary_ros.yaml_files import load_yaml
 
 RIG_INFO_TYPE = RIG_INFO.msgtype
 
@@ -136,7 +137,10 @@ def rig_from_config(
     Raises:
         InputError: the text is not a valid config; the message names ``source``.
     """
-    cfg = from_dict(yaml.safe_load(text), source)
+    data = load_yaml(text, f"{source}: the stored config")
+    if not isinstance(data, dict):
+        raise InputError(f"{source}: the stored config is not a mapping of keys")
+    cfg = from_dict(data, source)
     return rig_description(cfg, harmonics, name or cfg.name)
 
 

@@ -159,6 +159,16 @@ class BagRecorder(Node):
                 f"{topic}: blocks {first}-{last} ({last - first + 1}) lost before the "
                 f"recorder got them; {tracker.loss.lost} lost so far"
             )
+            # Into the bag now, not only at close: a recorder killed later still says it.
+            try:
+                self.bag.add_metadata(
+                    LOST_RECORD, lost_record([t.loss for t in self.trackers.values()])
+                )
+            except BagError as exc:
+                self.failed = str(exc)
+                self.get_logger().error(str(exc))
+                self.stop.exit_code = 1
+                self.stop()
 
     def _flush(self) -> None:
         if self.failed:

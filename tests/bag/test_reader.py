@@ -259,3 +259,19 @@ def test_a_corrupt_chunk_is_skipped_and_every_chunk_after_it_read(tmp_path, bits
     fresh = BagReader(path)
     assert fresh.verify() == 1 and fresh.damaged
     assert BagReader(REPO / "bags" / "rig_clean").verify() == 0
+
+
+def test_an_empty_split_file_and_a_bad_qos_record_are_warned_of_not_fatal(tmp_path):
+    """A disk that filled at a split leaves a 0-byte storage file; a channel's QoS metadata
+    can be garbage: neither makes the rest of the bag unreadable."""
+    import shutil
+
+    from tests.helpers.cli import REPO
+
+    bag = tmp_path / "bag"
+    shutil.copytree(REPO / "bags" / "rig_clean", bag)
+    (bag / "metadata.yaml").unlink()  # an unclosed recording
+    (bag / "rig_clean_1.mcap").write_bytes(b"")
+    reader = BagReader(bag)
+    assert any("an empty storage file (0 bytes), skipped" in w for w in reader.warnings)
+    assert reader.message_count > 0

@@ -270,3 +270,13 @@ def test_the_docs_example_variant_loads(tmp_path):
     assert cfg.stages[0] == rig.stages[0]
     assert cfg.stages[1].sun_mesh.damping_ratio == 0.05
     assert cfg.stages[1].ring_mesh == rig.stages[1].ring_mesh
+
+
+def test_yaml_merge_keys_are_not_taken_for_repeated_keys(tmp_path):
+    path = tmp_path / "merged.yaml"
+    path.write_text(
+        "base: rig\nx-speed: &op {input_speed_rpm: 1500.0}\noperating:\n  <<: *op\n"
+        "  load_torque_nm: 100.0\n"
+    )
+    with pytest.raises(InputError, match="x-speed"):  # the anchor's key is unknown, not twice
+        load_config(path)
