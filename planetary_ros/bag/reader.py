@@ -86,6 +86,8 @@ class _File:
     schemas: dict[int, Schema] = field(default_factory=dict)
     metadata: list[Metadata] = field(default_factory=list)
     counts: dict[int, int] = field(default_factory=dict)
+    #: The summary's chunk index in file order (empty: not chunked, or no summary).
+    chunk_indexes: list[ChunkIndex] = field(default_factory=list)
 
 
 # A damaged file ends in the middle of a record: these are what the MCAP library raises
@@ -214,6 +216,7 @@ class BagReader:
                 f.channels = dict(summary.channels)
                 f.schemas = dict(summary.schemas)
                 f.counts = dict(summary.statistics.channel_message_counts)
+                f.chunk_indexes = sorted(summary.chunk_indexes, key=lambda c: c.chunk_start_offset)
                 try:
                     f.metadata = list(reader.iter_metadata())
                 except _DAMAGE:
@@ -315,8 +318,8 @@ class BagReader:
         for f in self._files:
             if not f.healthy:
                 continue
-            indexes = self._chunk_indexes(f)
-            if indexes is None:
+            indexes = f.chunk_indexes
+            if not indexes:
                 continue
             chunks = read_ahead(lambda f=f, i=indexes: _decompressed_chunks(f.path, i), 4)
             for index, item in zip(indexes, chunks, strict=True):
@@ -407,15 +410,6 @@ class BagReader:
             except _DAMAGE as exc:  # an unchunked file's records: mcap's reader stops there
                 self._corrupt(f, count, exc)
 
-    @staticmethod
-    def _chunk_indexes(f: _File) -> list[ChunkIndex] | None:
-        """A healthy file's chunk index in file order (None: not chunked)."""
-        with f.path.open("rb") as stream:
-            summary = make_reader(stream).get_summary()
-        if summary is None or not summary.chunk_indexes:
-            return None
-        return sorted(summary.chunk_indexes, key=lambda c: c.chunk_start_offset)
-
     def _indexed_messages(
         self, f: _File, channel_ids: set[int], log_time_order: bool
     ) -> Iterator[Message]:
@@ -423,8 +417,8 @@ class BagReader:
         read on its own (a corrupt one skipped): chunk by chunk in file order, or merged by
         log time over the chunks whose times overlap (as mcap's reader does, one chunk's
         messages held per overlap). A file without chunks goes through mcap's reader."""
-        every = self._chunk_indexes(f)
-        if every is None:
+        every = f.chunk_indexes
+        if not every:
             with f.path.open("rb") as stream:
                 reader = make_reader(stream, validate_crcs=True)
                 topics = list({f.channels[c].topic for c in channel_ids})
