@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import json
 import time
+from collections.abc import Callable
 from dataclasses import replace
 
 import rclpy
@@ -95,7 +96,7 @@ class BagRecorder(Node):
                 qos = to_rclpy(replace(profile, depth=READER_DEPTH))
                 self._subscribe(topic, msgtype, [profile], qos)
         self.create_timer(0.5, self._discover)
-        self.create_timer(p["flush_period_s"], self._flush)
+        self.create_timer(p["flush_period_s"], lambda: self._store(self.bag.flush))
         self._discover()
         self.get_logger().info(f"recording {', '.join(self.wanted)} to {out}")
 
@@ -133,16 +134,23 @@ class BagRecorder(Node):
             ),
         )
 
-    def _write(self, topic: str, raw: bytes) -> None:
+    def _store(self, action: Callable[[], None]) -> bool:
+        """Run one call on the bag; a storage that refuses data (a full disk) stops the
+        recorder with status 1, leaving what reads back. Whether it went through."""
         if self.failed:
-            return
+            return False
         try:
-            self.bag.write(topic, raw, time.time_ns())
-        except BagError as exc:  # a full disk: stop, leaving what reads back
+            action()
+        except BagError as exc:
             self.failed = str(exc)
-            self.get_logger().error(str(exc))
+            self.get_logger().error(self.failed)
             self.stop.exit_code = 1
             self.stop()
+            return False
+        return True
+
+    def _write(self, topic: str, raw: bytes) -> None:
+        if not self._store(lambda: self.bag.write(topic, raw, time.time_ns())):
             return
         self.received[topic] += 1
         tracker = self.trackers.get(topic)
@@ -160,26 +168,8 @@ class BagRecorder(Node):
                 f"recorder got them; {tracker.loss.lost} lost so far"
             )
             # Into the bag now, not only at close: a recorder killed later still says it.
-            try:
-                self.bag.add_metadata(
-                    LOST_RECORD, lost_record([t.loss for t in self.trackers.values()])
-                )
-            except BagError as exc:
-                self.failed = str(exc)
-                self.get_logger().error(str(exc))
-                self.stop.exit_code = 1
-                self.stop()
-
-    def _flush(self) -> None:
-        if self.failed:
-            return
-        try:
-            self.bag.flush()
-        except BagError as exc:
-            self.failed = str(exc)
-            self.get_logger().error(str(exc))
-            self.stop.exit_code = 1
-            self.stop()
+            record = lost_record([t.loss for t in self.trackers.values()])
+            self._store(lambda: self.bag.add_metadata(LOST_RECORD, record))
 
     def _diagnose(self) -> None:
         lost = {t: tr.loss.lost for t, tr in self.trackers.items()}
