@@ -24,7 +24,7 @@ from collections.abc import Callable
 from dataclasses import replace
 
 import rclpy
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.node import Node
 
@@ -36,6 +36,7 @@ from planetary_ros.gears.config import load_config
 from planetary_ros.msgs import qos as msgqos
 from planetary_ros.msgs.blocks import SEQUENCED, header_sequence
 from planetary_ros.msgs.topics import DIAGNOSTICS, ENCODERS, RECORDED, RIG_INFO, SIGNALS
+from planetary_ros.nodes.diagnostics import ERROR, OK, publish_status
 from planetary_ros.nodes.graph_types import (
     READER_DEPTH,
     message_class,
@@ -173,21 +174,18 @@ class BagRecorder(Node):
 
     def _diagnose(self) -> None:
         lost = {t: tr.loss.lost for t, tr in self.trackers.items()}
-        values = [KeyValue(key=f"received {t}", value=str(n)) for t, n in self.received.items()]
-        values += [KeyValue(key=f"lost {t}", value=str(n)) for t, n in lost.items()]
+        values = {f"received {t}": str(n) for t, n in self.received.items()}
+        values |= {f"lost {t}": str(n) for t, n in lost.items()}
         total = sum(lost.values())
-        msg = DiagnosticArray()
-        msg.header.stamp = self.get_clock().now().to_msg()
-        msg.status = [
-            DiagnosticStatus(
-                level=DiagnosticStatus.ERROR if total else DiagnosticStatus.OK,
-                name=STATUS,
-                message=f"{total} blocks lost" if total else "recording",
-                hardware_id=str(self.bag.path),
-                values=values,
-            )
-        ]
-        self._diag.publish(msg)
+        publish_status(
+            self,
+            self._diag,
+            level=ERROR if total else OK,
+            name=STATUS,
+            message=f"{total} blocks lost" if total else "recording",
+            hardware_id=str(self.bag.path),
+            values=values,
+        )
 
     def close(self) -> None:
         losses = [tr.loss for tr in self.trackers.values()]

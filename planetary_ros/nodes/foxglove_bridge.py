@@ -26,7 +26,7 @@ import time
 
 import foxglove
 import rclpy
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray
 from foxglove.websocket import Capability, Client, ServerListener
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile
@@ -44,6 +44,7 @@ from planetary_ros.msgs.topics import (
     SPECTRA,
     TUNING_REPORT,
 )
+from planetary_ros.nodes.diagnostics import OK, WARN, publish_status
 from planetary_ros.nodes.graph_types import message_class, new_publishers, subscription_profile
 from planetary_ros.nodes.parameters import Param, declare
 from planetary_ros.nodes.process import Stop, run_node
@@ -169,23 +170,20 @@ class FoxgloveBridge(Node):
         self.server.broadcast_time(msg.clock.sec * 1_000_000_000 + msg.clock.nanosec)
 
     def _diagnose(self) -> None:
-        values = [KeyValue(key="port", value=str(self.port))]
+        values = {"port": str(self.port)}
         for topic in self.forwarded:
-            values.append(KeyValue(key=f"forwarded {topic}", value=str(self.forwarded[topic])))
-            values.append(KeyValue(key=f"dropped {topic}", value=str(self.dropped[topic])))
+            values[f"forwarded {topic}"] = str(self.forwarded[topic])
+            values[f"dropped {topic}"] = str(self.dropped[topic])
         dropped = sum(self.dropped.values())
-        msg = DiagnosticArray()
-        msg.header.stamp = self.get_clock().now().to_msg()
-        msg.status = [
-            DiagnosticStatus(
-                level=DiagnosticStatus.WARN if dropped else DiagnosticStatus.OK,
-                name=STATUS,
-                message=f"{dropped} messages dropped" if dropped else "forwarding",
-                hardware_id="foxglove",
-                values=values,
-            )
-        ]
-        self._diag.publish(msg)
+        publish_status(
+            self,
+            self._diag,
+            level=WARN if dropped else OK,
+            name=STATUS,
+            message=f"{dropped} messages dropped" if dropped else "forwarding",
+            hardware_id="foxglove",
+            values=values,
+        )
 
     def close(self) -> None:
         self._running = False

@@ -22,7 +22,7 @@ import math
 import time
 
 import rclpy
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray
 from planetary_rig_msgs.msg import EncoderBlock, RigInfo, SignalBlock
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
@@ -39,6 +39,7 @@ from planetary_ros.msgs.definitions import installed
 from planetary_ros.msgs.riginfo import RIG_INFO_TYPE, rig_info_message
 from planetary_ros.msgs.sim_blocks import encoder_block, signal_block
 from planetary_ros.msgs.topics import CLOCK, DIAGNOSTICS, ENCODERS, RIG_INFO, SIGNALS
+from planetary_ros.nodes.diagnostics import OK, WARN, publish_status
 from planetary_ros.nodes.gate import SubscriberGate, stop_when_acked
 from planetary_ros.nodes.parameters import Param, declare
 from planetary_ros.nodes.process import Stop, run_node
@@ -252,8 +253,10 @@ class RigSimulator(Node):
         wall = (self._finished_at or time.monotonic()) - self._start
         simulated = self.published * self.block_s
         behind = self.real_time and self.lag_s > 2 * self.block_s
-        status = DiagnosticStatus(
-            level=DiagnosticStatus.WARN if behind else DiagnosticStatus.OK,
+        publish_status(
+            self,
+            self._diag,
+            level=WARN if behind else OK,
             name=self.get_fully_qualified_name(),
             message=(
                 f"cannot keep up: {self.lag_s:.2f} s behind real time"
@@ -263,25 +266,18 @@ class RigSimulator(Node):
                 else "streaming"
             ),
             hardware_id=self.sim.cfg.name,
-            values=[
-                KeyValue(key=k, value=v)
-                for k, v in (
-                    ("blocks_published", str(self.published)),
-                    ("simulated_s", f"{simulated:.3f}"),
-                    ("real_time_factor", f"{simulated / wall:.3f}" if wall > 0 else "0"),
-                    (
-                        "model_speed_factor",
-                        f"{simulated / self.compute_s:.2f}" if self.compute_s else "0",
-                    ),
-                    ("lag_s", f"{self.lag_s:.3f}"),
-                    ("late_ticks", str(self.late)),
-                    ("contact_losses", str(int(self.sim.contact_losses.sum()))),
-                )
-            ],
+            values={
+                "blocks_published": str(self.published),
+                "simulated_s": f"{simulated:.3f}",
+                "real_time_factor": f"{simulated / wall:.3f}" if wall > 0 else "0",
+                "model_speed_factor": (
+                    f"{simulated / self.compute_s:.2f}" if self.compute_s else "0"
+                ),
+                "lag_s": f"{self.lag_s:.3f}",
+                "late_ticks": str(self.late),
+                "contact_losses": str(int(self.sim.contact_losses.sum())),
+            },
         )
-        msg = DiagnosticArray(status=[status])
-        msg.header.stamp = self.get_clock().now().to_msg()
-        self._diag.publish(msg)
 
 
 def main(argv: list[str] | None = None) -> int:

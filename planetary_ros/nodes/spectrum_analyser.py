@@ -23,7 +23,7 @@ from collections import deque
 
 import numpy as np
 import rclpy
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray
 from planetary_rig_msgs.msg import (
     EncoderBlock,
     HarmonicEntry,
@@ -58,6 +58,7 @@ from planetary_ros.msgs.topics import (
     TUNING_REPORT,
     spectrum_topic,
 )
+from planetary_ros.nodes.diagnostics import OK, WARN, publish_status
 from planetary_ros.nodes.parameters import Param, declare
 from planetary_ros.nodes.process import Stop, run_node
 from planetary_ros.nodes.qos import LATCHED, RECORDER, RELIABLE
@@ -351,28 +352,27 @@ class SpectrumAnalyser(Node):
             "encoder_restarts": a.encoder_restarts if a else 0,
             "blocks_dropped_waiting_for_rig_info": self.waiting_blocks,
         }
-        level = DiagnosticStatus.OK
+        level = OK
         message = "analysing"
         if a is None:
-            level, message = DiagnosticStatus.WARN, "waiting for rig info (or a config parameter)"
+            level, message = WARN, "waiting for rig info (or a config parameter)"
         elif self.bad_blocks or (a.failed_windows if a else 0):
-            level = DiagnosticStatus.WARN
+            level = WARN
             message = self.last_error or (a.last_error if a else "")
-        values = [KeyValue(key=k, value=str(v)) for k, v in counters.items()]
-        values.append(KeyValue(key="report_latency_ms", value=f"{self.last_latency_ms:.1f}"))
-        values.append(KeyValue(key="analysis_ms", value=f"{self.last_analysis_ms:.1f}"))
-        values.append(KeyValue(key="analysis_s", value=f"{self.busy_s:.2f}"))
-        values.append(KeyValue(key="process_cpu_s", value=f"{time.process_time():.2f}"))
-        status = DiagnosticStatus(
+        values = {k: str(v) for k, v in counters.items()}
+        values["report_latency_ms"] = f"{self.last_latency_ms:.1f}"
+        values["analysis_ms"] = f"{self.last_analysis_ms:.1f}"
+        values["analysis_s"] = f"{self.busy_s:.2f}"
+        values["process_cpu_s"] = f"{time.process_time():.2f}"
+        publish_status(
+            self,
+            self._diag,
             level=level,
             name=self.get_fully_qualified_name(),
             message=message,
             hardware_id=self.config_name,
             values=values,
         )
-        msg = DiagnosticArray(status=[status])
-        msg.header.stamp = self.get_clock().now().to_msg()
-        self._diag.publish(msg)
 
 
 def _spectrum_msg(spec: MemberSpectrum, stamp_ns: int) -> Spectrum:
