@@ -48,7 +48,8 @@ FLOOR_DB = -300.0
 
 @dataclass(frozen=True)
 class JudgedLine:
-    """One judged line of a member in one direction.
+    """One judged line of a member in one direction (a ``SpectrumLine`` message holds
+    these fields under these names).
 
     Attributes:
         stage, harmonic: the mesh family (1-based) and harmonic order l.
@@ -112,10 +113,11 @@ class MemberSpectrum:
     def amplitude_db(self) -> np.ndarray:
         return level_db(self.amplitude)
 
-    def marks_db(self) -> dict[str, np.ndarray]:
+    def marks_db(self, db: np.ndarray | None = None) -> dict[str, np.ndarray]:
         """Per mark class: the spectrum's level at each such line's bin and its neighbours
-        (a short cap on the peak), NaN elsewhere; lines beyond the band leave no mark."""
-        db = self.amplitude_db
+        (a short cap on the peak), NaN elsewhere; lines beyond the band leave no mark.
+        ``db``: :attr:`amplitude_db` where the caller has it already."""
+        db = self.amplitude_db if db is None else db
         out = {m: np.full(db.shape, np.nan, dtype=np.float32) for m in MARKS}
         for line in self.lines:
             i = round((line.frequency_hz - self.frequency_start_hz) / self.frequency_step_hz)

@@ -17,6 +17,7 @@ Parameters: :data:`PARAMETERS` (``ros2 param describe`` shows each; docs/interfa
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections import deque
@@ -387,26 +388,11 @@ def _spectrum_msg(spec: MemberSpectrum, stamp_ns: int) -> Spectrum:
     # numpy arrays go into the float32[] fields as they are (no per-element conversion).
     msg.amplitudes = spec.amplitude
     msg.frequencies_hz = spec.frequency_hz.astype(np.float32)
-    msg.amplitudes_db = spec.amplitude_db
-    for name, marks in spec.marks_db().items():
+    msg.amplitudes_db = db = spec.amplitude_db
+    for name, marks in spec.marks_db(db).items():
         setattr(msg, f"{name}_db", marks)
-    msg.lines = [
-        SpectrumLine(
-            stage=ln.stage,
-            harmonic=ln.harmonic,
-            frequency_hz=ln.frequency_hz,
-            amplitude=ln.amplitude,
-            amplitude_db=ln.amplitude_db,
-            unit=ln.unit,
-            channel=ln.channel,
-            snr_db=ln.snr_db,
-            measured=ln.measured,
-            predicted=ln.predicted,
-            cause=ln.cause,
-            mark=ln.mark,
-        )
-        for ln in spec.lines
-    ]
+    # JudgedLine has SpectrumLine's fields, named alike (docs/interfaces.md).
+    msg.lines = [SpectrumLine(**dataclasses.asdict(ln)) for ln in spec.lines]
     return msg
 
 
