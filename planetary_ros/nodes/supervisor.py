@@ -21,7 +21,7 @@ import subprocess
 import sys
 import time
 from collections.abc import Container
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -71,6 +71,8 @@ class NodeSpec:
     params: dict[str, Any] = field(default_factory=dict)
     #: Start it again when it dies: it only consumes, so the rest of the graph goes on.
     respawn: bool = False
+    #: Parameters a node started again gets on top of ``params``.
+    restart_params: dict[str, Any] = field(default_factory=dict)
 
     def command(self) -> list[str]:
         cmd = [sys.executable, "-m", f"planetary_ros.nodes.{self.name}", "--ros-args"]
@@ -113,13 +115,13 @@ class Graph:
         self.children[spec.name] = child
         return child
 
-    def restart(self, name: str, **params: Any) -> Child:
-        """Start a node that ended again, with the same parameters and ``params`` on top;
-        its log goes on."""
+    def restart(self, name: str) -> Child:
+        """Start a node that ended again, with its ``restart_params`` on top of its
+        parameters; its log goes on."""
         self.restarts[name] = self.restarts.get(name, 0) + 1
         spec = self.children[name].spec
-        spec = NodeSpec(spec.name, {**spec.params, **params}, spec.respawn)
-        return self.start(spec, append=True)
+        params = {**spec.params, **spec.restart_params}
+        return self.start(replace(spec, params=params), append=True)
 
     def failed(self, skip: Container[str] = ()) -> Child | None:
         """A child that exited with a non-zero status, if any (``skip``: names already

@@ -78,7 +78,9 @@ def node_specs(
 ) -> list[NodeSpec]:
     """The graph's nodes, in start order: the simulator last, once its audience is up.
     ``foxglove`` (host, port) adds the Foxglove bridge."""
-    specs = [NodeSpec("spectrum_analyser", respawn=True)]
+    # Started again, the analyser skips its namesake check: its dead predecessor stays on
+    # the graph for the DDS lease.
+    specs = [NodeSpec("spectrum_analyser", respawn=True, restart_params={"name_check": False})]
     if record is not None:
         specs.append(NodeSpec("bag_recorder", {"out": str(record), "config": config}))
     if foxglove is not None:
@@ -196,9 +198,7 @@ def _watch(
             now = time.monotonic()
             for name, due in list(pending.items()):
                 if now >= due:
-                    # The dead one stays on the graph for the DDS lease: not a namesake.
-                    extra = {"name_check": False} if name == "spectrum_analyser" else {}
-                    graph.restart(name, **extra)
+                    graph.restart(name)
                     del pending[name]
             executor.spin_once(timeout_sec=0.1)
             if display is not None:
