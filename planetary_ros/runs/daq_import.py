@@ -28,7 +28,7 @@ from planetary_ros.msgs.blocks import EncoderBlockData, EncoderEdgesData, Signal
 from planetary_ros.msgs.qos import LATCHED, SENSOR_DATA
 from planetary_ros.msgs.riginfo import rig_info_message
 from planetary_ros.msgs.topics import ENCODERS, RIG_INFO, SIGNALS
-from planetary_ros.runs.daq_files import FLOAT32_MAX, READERS, MappedChannels, Samples, read_bag
+from planetary_ros.runs.daq_files import READERS, MappedChannels, Samples, read_bag
 from planetary_ros.runs.errors import RunError
 from planetary_ros.runs.import_map import ImportMap, map_error
 
@@ -112,17 +112,14 @@ class _Counter:
 
 def _check_values(path: Path, m: ImportMap, data: np.ndarray) -> None:
     """Every sample finite and within float32 (the blocks' type), else the channel and the
-    first sample named."""
-    with np.errstate(invalid="ignore"):
-        bad = ~(np.isfinite(data) & (np.abs(data) <= FLOAT32_MAX))
-    for c, row in enumerate(bad):
-        if row.any():
-            first = int(np.flatnonzero(row)[0])
-            raise RunError(
-                f"{path}: channel {m.channels[c].name if c < len(m.channels) else c}: "
-                f"{int(row.sum())} samples not finite or beyond float32, the first at sample "
-                f"{first}"
-            )
+    first sample named: the check a file's mapped channels get (``first_bad``)."""
+    bad = MappedChannels(list(data), [1.0] * data.shape[0]).first_bad()
+    if bad is not None:
+        c, count, first, _ = bad
+        raise RunError(
+            f"{path}: channel {m.channels[c].name if c < len(m.channels) else c}: "
+            f"{count} samples not finite or beyond float32, the first at sample {first}"
+        )
 
 
 def import_file(path: str | Path, cfg: GearConfig, m: ImportMap, out: str | Path) -> ImportResult:
