@@ -33,12 +33,22 @@ def node_binary() -> str:
     return node
 
 
-def foxglove_decode(bag: Path, all_of: str | None = None) -> dict[str, Any]:
-    args = [node_binary(), str(DECODER), str(bag)] + (["--all", all_of] if all_of else [])
-    out = subprocess.run(args, capture_output=True, text=True, timeout=120, check=False)
+def run_client(script: Path, *args: str, timeout: float = 120) -> tuple[int, dict[str, Any]]:
+    """Run one of tools/foxglove's Node scripts: its exit status and the JSON it printed."""
+    out = subprocess.run(
+        [node_binary(), str(script), *args],
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        check=False,
+    )
     assert out.stdout, out.stderr
-    got = json.loads(out.stdout)
-    assert out.returncode == 0 and not got["errors"], got["errors"][:5]
+    return out.returncode, json.loads(out.stdout)
+
+
+def foxglove_decode(bag: Path, all_of: str | None = None) -> dict[str, Any]:
+    code, got = run_client(DECODER, str(bag), *(["--all", all_of] if all_of else []))
+    assert code == 0 and not got["errors"], got["errors"][:5]
     return got
 
 

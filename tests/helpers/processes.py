@@ -11,6 +11,7 @@ from __future__ import annotations
 import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 from tests.helpers.cli import REPO
@@ -65,8 +66,6 @@ class Processes:
 def wait_for_subscribers(topic: str, count: int, timeout_s: float = 60.0) -> bool:
     """Whether ``topic`` had ``count`` subscribers within ``timeout_s`` (a probe node in a
     context of its own watches the graph)."""
-    import time
-
     import rclpy
     from rclpy.signals import SignalHandlerOptions
 
@@ -82,3 +81,31 @@ def wait_for_subscribers(topic: str, count: int, timeout_s: float = 60.0) -> boo
         return False
     finally:
         rclpy.try_shutdown(context=context)
+
+
+def child_pid(parent: int, module: str, timeout_s: float = 60.0) -> int:
+    """The PID of ``parent``'s child running ``planetary_ros.nodes.<module>``."""
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        for entry in Path("/proc").iterdir():
+            if not entry.name.isdigit():
+                continue
+            try:
+                stat = (entry / "stat").read_text()
+                cmd = (entry / "cmdline").read_bytes().split(b"\0")
+            except OSError:
+                continue
+            ppid = int(stat.rsplit(")", 1)[1].split()[1])
+            if ppid == parent and f"planetary_ros.nodes.{module}".encode() in cmd:
+                return int(entry.name)
+        time.sleep(0.2)
+    raise AssertionError(f"no {module} under {parent}")
+
+
+def wait_for_stream(log: Path, timeout_s: float = 60.0) -> None:
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if log.exists() and "stream started" in log.read_text(errors="replace"):
+            return
+        time.sleep(0.2)
+    raise AssertionError(f"the stream did not start ({log})")

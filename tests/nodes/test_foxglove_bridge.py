@@ -4,16 +4,14 @@ are published, and a client that stalls and drops away costs the rig and its bag
 The client is tools/foxglove/ws_client.mjs (@foxglove/ws-protocol, @foxglove/rosmsg2-
 serialization); these tests never skip."""
 
-import json
 import socket
-import subprocess
 
 import pytest
 
 from planetary_ros.bag import BagReader
 from planetary_ros.msgs import topics
 from tests.helpers.cli import REPO
-from tests.helpers.foxglove import assert_foxglove_reads, node_binary
+from tests.helpers.foxglove import assert_foxglove_reads, run_client
 
 pytestmark = [pytest.mark.ros, pytest.mark.timeout(240)]
 
@@ -27,15 +25,7 @@ def _free_port() -> int:
 
 
 def _client(port: int, *args: str) -> dict:
-    out = subprocess.run(
-        [node_binary(), str(CLIENT), f"ws://127.0.0.1:{port}", *args],
-        capture_output=True,
-        text=True,
-        timeout=120,
-        check=False,
-    )
-    assert out.stdout, out.stderr
-    return json.loads(out.stdout)
+    return run_client(CLIENT, f"ws://127.0.0.1:{port}", *args)[1]
 
 
 def test_a_foxglove_client_decodes_every_rig_topic_at_its_rate(processes, tmp_path):

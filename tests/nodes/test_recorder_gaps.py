@@ -14,6 +14,7 @@ from planetary_ros.bag.lost import LOST_RECORD
 from planetary_ros.msgs import topics
 from planetary_ros.nodes.up import EXIT_DATA_LOST, UpResult, _read_back, print_summary
 from tests.helpers.cli import run_cli
+from tests.helpers.processes import wait_for_stream
 
 pytestmark = [pytest.mark.ros, pytest.mark.timeout(240)]
 
@@ -30,11 +31,7 @@ def _stalled_recording(processes, tmp_path, seconds, history_s, stall_at_s, stal
         log=tmp_path / "sim.log",
     )
     # The simulator holds its stream until the recorder matched, and logs when it starts.
-    deadline = time.monotonic() + 60
-    while (
-        "stream started" not in (tmp_path / "sim.log").read_text() and time.monotonic() < deadline
-    ):
-        time.sleep(0.1)
+    wait_for_stream(tmp_path / "sim.log")
     time.sleep(stall_at_s)
     os.kill(rec.pid, signal.SIGSTOP)
     try:

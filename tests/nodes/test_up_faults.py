@@ -5,50 +5,22 @@ the run, named with its signal, the others stopped and what was flushed readable
 import os
 import signal
 import time
-from pathlib import Path
 
 import pytest
 
 from planetary_ros.bag import BagReader
 from planetary_ros.msgs import topics
+from tests.helpers.processes import child_pid, wait_for_stream
 
 pytestmark = [pytest.mark.ros, pytest.mark.timeout(240)]
-
-
-def _child(parent: int, module: str, timeout_s: float = 60.0) -> int:
-    """The PID of ``parent``'s child running ``planetary_ros.nodes.<module>``."""
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        for entry in Path("/proc").iterdir():
-            if not entry.name.isdigit():
-                continue
-            try:
-                stat = (entry / "stat").read_text()
-                cmd = (entry / "cmdline").read_bytes().split(b"\0")
-            except OSError:
-                continue
-            ppid = int(stat.rsplit(")", 1)[1].split()[1])
-            if ppid == parent and f"planetary_ros.nodes.{module}".encode() in cmd:
-                return int(entry.name)
-        time.sleep(0.2)
-    raise AssertionError(f"no {module} under {parent}")
-
-
-def _wait_for_blocks(log: Path, timeout_s: float = 60.0) -> None:
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        if log.exists() and "stream started" in log.read_text(errors="replace"):
-            return
-        time.sleep(0.2)
-    raise AssertionError(f"the stream did not start ({log})")
 
 
 def test_a_killed_analyser_is_started_again_and_the_recording_goes_on(processes, tmp_path):
     bag = tmp_path / "run"
     up = processes.cli("up", "rig", "--duration", "16", "--record", str(bag))
-    _wait_for_blocks(tmp_path / "run.logs" / "rig_simulator.log")
+    wait_for_stream(tmp_path / "run.logs" / "rig_simulator.log")
     time.sleep(5.0)
-    os.kill(_child(up.pid, "spectrum_analyser"), signal.SIGKILL)
+    os.kill(child_pid(up.pid, "spectrum_analyser"), signal.SIGKILL)
     killed_ns = time.time_ns()
     out, err = up.communicate(timeout=120)
     assert up.returncode == 0, err
@@ -68,9 +40,9 @@ def test_a_killed_analyser_is_started_again_and_the_recording_goes_on(processes,
 def test_a_killed_recorder_ends_the_run_named_and_leaves_what_it_flushed(processes, tmp_path):
     bag = tmp_path / "run"
     up = processes.cli("up", "rig", "--duration", "30", "--record", str(bag))
-    _wait_for_blocks(tmp_path / "run.logs" / "rig_simulator.log")
+    wait_for_stream(tmp_path / "run.logs" / "rig_simulator.log")
     time.sleep(4.0)
-    os.kill(_child(up.pid, "bag_recorder"), signal.SIGKILL)
+    os.kill(child_pid(up.pid, "bag_recorder"), signal.SIGKILL)
     t = time.monotonic()
     _, err = up.communicate(timeout=60)
     assert time.monotonic() - t < 20  # the run ends, it does not stream on for 26 s
@@ -100,9 +72,9 @@ def test_a_stalled_simulator_catches_up_without_skipping_a_block(processes, tmp_
     bag = tmp_path / "run"
     up = processes.cli("up", "rig", "--duration", "10", "--record", str(bag))
     log = tmp_path / "run.logs" / "rig_simulator.log"
-    _wait_for_blocks(log)
+    wait_for_stream(log)
     time.sleep(3.0)
-    sim = _child(up.pid, "rig_simulator")
+    sim = child_pid(up.pid, "rig_simulator")
     os.kill(sim, signal.SIGSTOP)
     try:
         time.sleep(2.0)

@@ -4,7 +4,6 @@ Foxglove's own decoder and Foxglove's path grammar (tools/foxglove/layout_check.
 tests never skip: without Node they fail."""
 
 import json
-import subprocess
 
 import pytest
 
@@ -12,7 +11,7 @@ from planetary_ros.gears.config import load_config
 from planetary_ros.msgs import topics
 from planetary_ros.report.foxglove_layout import foxglove_layout, layout_paths
 from tests.helpers.cli import REPO, run_cli
-from tests.helpers.foxglove import node_binary
+from tests.helpers.foxglove import run_client
 
 SHIPPED = REPO / "config" / "foxglove" / "rig.json"
 CHECKER = REPO / "tools" / "foxglove" / "layout_check.mjs"
@@ -23,15 +22,7 @@ X_AXIS_VALUES = {"timestamp", "index", "custom", "currentCustom"}
 
 
 def _check(layout_file, bag) -> dict:
-    out = subprocess.run(
-        [node_binary(), str(CHECKER), str(layout_file), str(bag)],
-        capture_output=True,
-        text=True,
-        timeout=180,
-        check=False,
-    )
-    assert out.stdout, out.stderr
-    return json.loads(out.stdout)
+    return run_client(CHECKER, str(layout_file), str(bag), timeout=180)[1]
 
 
 def _leaves(node) -> list[str]:
