@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import shutil
 import sys
 import textwrap
 from pathlib import Path
@@ -65,33 +66,20 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-#: What the table's abbreviations mean, printed under it.
-LEGEND = (
-    "TE/TS: translation excited/suppressed, RE/RS: rotation; ?: the signals cannot tell. "
-    "cause: tuning (predicted and measured excited), error (predicted suppressed, present: "
-    "gear errors), missing (predicted excited, absent), suppressed (as predicted). depth: dB "
-    "under the family's tuning-excited lines in the channel. SNR: dB over the noise floor."
-)
+#: What the wide table's last columns mean (the rest: harmonic_table.LEGEND).
+DEPTH_LEGEND = "depth: dB under the family's tuning-excited lines in the same channel."
 
 
-def print_table(r: WindowResult) -> None:
-    """The judged lines, their causes and the verdict per stage and direction."""
-    print(
-        "stage  l  member  measured  predicted  cause T/R              agree  T amp [m/s^2]"
-        "  T SNR  T depth  R SNR  R depth  channels"
-    )
-    for e in r.entries:
-        agree = "yes" if e.agree else "NO"
-        predicted = f"{e.predicted_translational or ''} {e.predicted_rotational or ''}"
-        cause = f"{e.translational_cause or '-'}/{e.rotational_cause or '-'}"
-        print(
-            f"{e.stage:>5} {e.harmonic:>2}  {e.member:<6}  {e.translational} {e.rotational}     "
-            f"{predicted:<9}  {cause:<23} {agree:<5}"
-            f"  {e.translational_line.amplitude:13.3e}  {e.translational_line.snr_db:5.1f}"
-            f"  {_db(e.translational_depth_db)}  {e.rotational_line.snr_db:5.1f}"
-            f"  {_db(e.rotational_depth_db)}  {e.translational_channel}, {e.rotational_channel}"
-        )
-    print(textwrap.fill(LEGEND, 100))
+def print_table(r: WindowResult, width: int | None = None) -> None:
+    """The judged lines (one table layout: report.harmonic_table), their causes and the
+    verdict per stage and direction; the depths and channels where the terminal is wide."""
+    from planetary_ros.report.harmonic_table import LEGEND, Row, text_lines
+
+    width = shutil.get_terminal_size().columns if width is None else width
+    wide = width >= 120
+    for line in text_lines([Row.from_entry(e) for e in r.entries], wide=wide):
+        print(line)
+    print(textwrap.fill(LEGEND + (" " + DEPTH_LEGEND if wide else ""), min(width, 100)))
     causes = count(r.causes)
     print(
         f"classes as predicted: {r.all_agree} ({r.disagreements} entries differ; classes: "
@@ -112,10 +100,6 @@ def print_table(r: WindowResult) -> None:
             f"best other law {other:<16} margin {v.margin:+.2f}"
         )
     print(f"verdict: {r.verdict}")
-
-
-def _db(x: float | None) -> str:
-    return "      -" if x is None else f"{x:7.1f}"
 
 
 def _write_figures(args: argparse.Namespace, analysis: BagAnalysis) -> None:

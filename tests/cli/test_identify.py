@@ -33,7 +33,7 @@ def test_identify_refuses_a_planet_count_out_of_range_in_one_line():
 def test_analyse_prints_causes_and_the_verdict():
     out = run_cli("analyse", "bags/rig_measured_like", timeout=180)
     assert out.returncode == 0, out.stderr
-    assert "error/tuning" in out.stdout  # the stage 2 l = 1 translation, error-excited
+    assert "err/tun" in out.stdout  # the stage 2 l = 1 translation, error-excited
     assert "4 entries differ; classes: 4 error-excited, 0 missing" in out.stdout
     assert out.stdout.count(" confirmed ") == 4
     assert out.stdout.rstrip().endswith("verdict: confirmed")
