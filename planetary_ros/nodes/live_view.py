@@ -1,105 +1,320 @@
 """The live terminal view of ``planetary-rig up``: a small node that listens to the tuning
-reports and /diagnostics, and renders them as a headline and a table (rich).
+reports and /diagnostics, and a screen (:class:`LiveScreen`, no ROS) that renders them to
+whatever terminal it is given.
+
+The screen is built for 80x24 first: a headline (run time and time left, the analysed
+window, the sources' health), the harmonic table of ``analyse`` (report.harmonic_table, one
+layout everywhere), the verdict per stage and direction, the trend of every excited line's
+level over the last reports as a sparkline, and a one-line legend. A wider terminal gets the
+table's depth and channel columns and the trend as a column of the table.
 """
 
 from __future__ import annotations
 
+import math
+from collections import deque
+
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from planetary_rig_msgs.msg import TuningReport
-from rich.console import Group
+from rich.console import Console, ConsoleOptions, Group, RenderResult
 from rich.table import Table
 from rich.text import Text
 
 from planetary_ros.msgs.topics import DIAGNOSTICS, NAMESPACE, TUNING_REPORT
 from planetary_ros.nodes.qos import RELIABLE
+from planetary_ros.report.harmonic_table import (
+    LEGEND,
+    LEGEND_SHORT,
+    Row,
+    cells,
+    columns,
+    r_unit,
+)
 
 #: The diagnostics status names of the rig's two sources of figures (their nodes' names).
 SIMULATOR_STATUS = f"{NAMESPACE}/rig_simulator"
 ANALYSER_STATUS = f"{NAMESPACE}/spectrum_analyser"
-
-
-class LiveView:
-    """Collects reports and diagnostics; renders them."""
-
-    def __init__(self, context: rclpy.Context) -> None:
-        self.node = rclpy.create_node("live_view", context=context)
-        self.reports = 0
-        self.last: TuningReport | None = None
-        self.diag: dict[str, dict[str, str]] = {}
-        sub = self.node.create_subscription
-        sub(TuningReport, TUNING_REPORT.name, self._on_report, RELIABLE)
-        sub(DiagnosticArray, DIAGNOSTICS.name, self._on_diag, RELIABLE)
-
-    def _on_report(self, msg: TuningReport) -> None:
-        self.reports += 1
-        self.last = msg
-
-    def _on_diag(self, msg: DiagnosticArray) -> None:
-        for s in msg.status:
-            self.diag[s.name] = {kv.key: kv.value for kv in s.values} | {"_message": s.message}
-
-    def headline(self) -> str:
-        sim = self.diag.get(SIMULATOR_STATUS, {})
-        ana = self.diag.get(ANALYSER_STATUS, {})
-        return (
-            f"blocks {sim.get('blocks_published', '-')}  "
-            f"real-time factor {sim.get('real_time_factor', '-')}  "
-            f"model speed {sim.get('model_speed_factor', '-')}x  "
-            f"lag {sim.get('lag_s', '-')} s  |  reports {self.reports}  "
-            f"gaps {ana.get('gaps', '-')}  bad blocks {ana.get('bad_blocks', '-')}  "
-            f"latency {ana.get('report_latency_ms', '-')} ms "
-            f"(analysis {ana.get('analysis_ms', '-')} ms)"
-        )
-
-    def table(self) -> Table:
-        t = Table(title="mesh harmonics: predicted against measured", expand=False)
-        for col in ("stage", "l", "member", "pred", "meas", "cause T/R", "T amp m/s^2", "T SNR",
-                    "R amp", "R SNR", "agree"):  # fmt: skip
-            t.add_column(col, justify="right")
-        if self.last is None:
-            return t
-        for e in self.last.entries:
-            t.add_row(
-                str(e.stage),
-                str(e.harmonic),
-                e.member,
-                f"{e.predicted_translational} {e.predicted_rotational}",
-                f"{e.translational} {e.rotational}",
-                _causes(e.translational_cause, e.rotational_cause),
-                f"{e.translational_amplitude:.3g}",
-                f"{e.translational_snr_db:.0f}",
-                f"{e.rotational_amplitude:.3g} {e.rotational_unit}",
-                f"{e.rotational_snr_db:.0f}",
-                Text("yes", "green") if e.agree else Text("NO", "bold red"),
-            )
-        return t
-
-    def verdicts(self) -> Text:
-        """The verdict per stage and direction, one line."""
-        if self.last is None or not self.last.verdicts:
-            return Text("verdict: -")
-        out = Text("verdict: ")
-        for v in self.last.verdicts:
-            out.append(f"stage {v.stage} {v.direction[0].upper()} ")
-            out.append(v.verdict, VERDICT_STYLE.get(v.verdict, ""))
-            out.append(f" ({v.margin:+.2f})  ")
-        return out
-
-    def render(self) -> Group:
-        return Group(Text(self.headline()), self.table(), self.verdicts())
-
-
+#: Reports a trend remembers (one a second by default: the last minute).
+TREND_REPORTS = 60
+#: A trend spans at least this many dB, so a steady line draws flat, not as noise.
+TREND_MIN_SPAN_DB = 6.0
+SPARK = "▁▂▃▄▅▆▇█"
+#: A trend's characters at most, and the fewest worth showing.
+TREND_WIDTH = 16
+MIN_TREND = 4
+#: From this width on, the legend explains every code in full (three lines at 160).
+FULL_LEGEND = 160
+#: Where the cause and agreement sit among a row's cells (report.harmonic_table.cells).
+CAUSE_CELL, OK_CELL = 6, 11
 #: How a verdict is shown: green where the law holds, red where another law explains more.
 VERDICT_STYLE = {"confirmed": "green", "contradicted": "bold red", "inconclusive": "yellow"}
 #: A cause in the table: error-excited lines stand apart (blue, as the paper's Fig. 16b).
-CAUSE_STYLE = {"error": "blue", "missing": "bold red"}
+CAUSE_STYLE = {"err": "blue", "mis": "bold red"}
 
 
-def _causes(translational: str, rotational: str) -> Text:
-    out = Text()
-    for i, c in enumerate((translational, rotational)):
-        if i:
-            out.append("/")
-        out.append(c or "-", CAUSE_STYLE.get(c, ""))
-    return out
+def sparkline(levels_db: list[float], width: int) -> str:
+    """The last ``width`` levels as block characters over their own range (at least
+    :data:`TREND_MIN_SPAN_DB`); a level not measured is a space."""
+    tail = levels_db[-width:]
+    finite = [x for x in tail if math.isfinite(x)]
+    if not finite:
+        return " " * len(tail)
+    low, top = min(finite), max(finite)
+    if top - low < TREND_MIN_SPAN_DB:
+        mid = (top + low) / 2
+        low, top = mid - TREND_MIN_SPAN_DB / 2, mid + TREND_MIN_SPAN_DB / 2
+    span = top - low
+    return "".join(
+        SPARK[min(len(SPARK) - 1, int((x - low) / span * len(SPARK)))] if math.isfinite(x) else " "
+        for x in tail
+    )
+
+
+def _excited_level_db(row: Row) -> tuple[str, float] | None:
+    """The direction a row's line is excited in (measured, else predicted) and its level."""
+    t, r = row.measured.split()
+    pt, pr = row.predicted.split()
+    for excited, amplitude, tag in ((t == "TE" or pt == "TE", row.t_amplitude, "T"),
+                                    (r == "RE" or pr == "RE", row.r_amplitude, "R")):  # fmt: skip
+        if excited:
+            db = 20 * math.log10(amplitude) if amplitude > 0 else math.nan
+            return tag, db
+    return None
+
+
+class LiveScreen:
+    """What the live view shows, from the reports and diagnostics it is given; a rich
+    renderable that lays itself out for the console's width and height.
+
+    Args:
+        config: gear set name, for the headline.
+        duration_s: the run's length (0: until Ctrl-C).
+        window_s: the analysis window, for the message before the first report.
+    """
+
+    def __init__(
+        self,
+        config: str = "",
+        duration_s: float = 0.0,
+        window_s: float = 2.0,
+    ) -> None:
+        self.config = config
+        self.duration_s = duration_s
+        self.window_s = window_s
+        self.reports = 0
+        self.last: TuningReport | None = None
+        self.diag: dict[str, dict[str, str]] = {}
+        self.trends: dict[tuple[int, int, str], tuple[str, deque[float]]] = {}
+
+    def on_report(self, msg: TuningReport) -> None:
+        self.reports += 1
+        self.last = msg
+        for row in (Row.from_message(e) for e in msg.entries):
+            level = _excited_level_db(row)
+            if level is None:
+                continue
+            key = (row.stage, row.harmonic, row.member)
+            self.trends.setdefault(key, (level[0], deque(maxlen=TREND_REPORTS)))[1].append(level[1])
+
+    def on_diag(self, msg: DiagnosticArray) -> None:
+        for s in msg.status:
+            self.diag[s.name] = {kv.key: kv.value for kv in s.values} | {"_message": s.message}
+
+    # -- text --------------------------------------------------------------------------
+
+    def _simulated_s(self) -> float | None:
+        try:
+            return float(self.diag[SIMULATOR_STATUS]["simulated_s"])
+        except (KeyError, ValueError):
+            return None
+
+    def timeline(self) -> str:
+        """Run time, time left and the analysed window, in the data's time."""
+        sim = self._simulated_s()
+        parts = [self.config or "rig"]
+        if sim is None:
+            parts.append("starting")
+        elif self.duration_s > 0:
+            left = max(self.duration_s - sim, 0.0)
+            parts.append(f"{sim:.1f} of {self.duration_s:g} s, {left:.1f} s left")
+        else:
+            parts.append(f"{sim:.1f} s (until Ctrl-C)")
+        window = self._window()
+        if window is not None:
+            parts.append(f"window {window[0]:.1f}-{window[1]:.1f} s")
+        parts.append(f"reports {self.reports}")
+        return "  ".join(parts)
+
+    def _window(self) -> tuple[float, float] | None:
+        if self.last is None:
+            return None
+        try:
+            t0 = int(self.diag[SIMULATOR_STATUS]["stream_start_ns"])
+        except (KeyError, ValueError):
+            return None
+
+        def s(t: object) -> float:
+            return (t.sec * 1_000_000_000 + t.nanosec - t0) / 1e9
+
+        return s(self.last.window_start), s(self.last.window_end)
+
+    def headline(self) -> str:
+        """The sources' health, one line (also what ``up`` prints every 2 s to a log)."""
+        sim = self.diag.get(SIMULATOR_STATUS, {})
+        ana = self.diag.get(ANALYSER_STATUS, {})
+        return (
+            f"sim x{sim.get('real_time_factor', '-')} real time (model "
+            f"{sim.get('model_speed_factor', '-')}x) lag {sim.get('lag_s', '-')} s "
+            f"blocks {sim.get('blocks_published', '-')} | analyser "
+            f"{ana.get('report_latency_ms', '-')} ms gaps {ana.get('gaps', '-')} "
+            f"bad {ana.get('bad_blocks', '-')}"
+        )
+
+    def waiting(self) -> str:
+        """What the view waits for, before the first report."""
+        sim = self._simulated_s()
+        if sim is None:
+            return "waiting for the rig simulator (its first diagnostics)"
+        return (
+            f"waiting for the first {self.window_s:g} s analysis window: "
+            f"{min(sim, self.window_s):.1f} s of signal so far"
+        )
+
+    def verdicts(self) -> Text:
+        """The verdict per stage and direction."""
+        if self.last is None or not self.last.verdicts:
+            return Text("verdict: -")
+        out = Text("verdict ")
+        out.append(self.last.verdict or "-", VERDICT_STYLE.get(self.last.verdict, "bold"))
+        out.append(":")
+        for v in self.last.verdicts:
+            out.append(f"  {v.stage}{v.direction[0].upper()} ")
+            out.append(v.verdict, VERDICT_STYLE.get(v.verdict, ""))
+            out.append(f" {v.margin:+.2f}")
+        return out
+
+    # -- layout ------------------------------------------------------------------------
+
+    def rows(self) -> list[Row]:
+        return [] if self.last is None else [Row.from_message(e) for e in self.last.entries]
+
+    def table(self, rows: list[Row], width: int) -> Table:
+        """The harmonic table for ``width`` columns: the wide columns where they fit, and
+        each excited line's trend in what is left (at least :data:`MIN_TREND` characters)."""
+        unit = r_unit(rows)
+        wide = _table_width(rows, True, unit) + 3 + TREND_WIDTH <= width
+        room = width - _table_width(rows, wide, unit) - 3  # a space, "T ", the sparkline
+        trend = min(room, TREND_WIDTH) if room >= MIN_TREND else 0
+        t = Table(box=None, padding=(0, 1, 0, 0), pad_edge=False, header_style="bold")
+        for c in columns(rows, wide):
+            t.add_column(Text(c.header), justify="right" if c.right else "left", no_wrap=True)
+        if trend:
+            t.add_column(Text("trend"), no_wrap=True)
+        for row in rows:
+            values: list[Text] = [Text(v) for v in cells(row, wide, unit)]
+            cause = values[CAUSE_CELL]
+            values[CAUSE_CELL] = Text()
+            for i, code in enumerate(str(cause).split("/")):
+                values[CAUSE_CELL].append(("/" if i else "") + code, CAUSE_STYLE.get(code, ""))
+            values[OK_CELL].stylize("green" if row.agree else "bold red")
+            if trend:
+                values.append(Text(self._trend(row, trend)))
+            t.add_row(*values)
+        return t
+
+    def _trend(self, row: Row, width: int) -> str:
+        found = self.trends.get((row.stage, row.harmonic, row.member))
+        if found is None:
+            return ""
+        return f"{found[0]} {sparkline(list(found[1]), width)}"
+
+    def renderable(self, console: Console, width: int, height: int) -> Group:
+        parts: list[object] = [Text(self.timeline(), overflow="fold"),
+                               Text(self.headline(), style="dim", overflow="fold")]  # fmt: skip
+        if self.last is None:
+            parts += [Text(""), Text(self.waiting(), style="bold yellow", overflow="fold")]
+            return Group(*parts)
+        verdicts = self.verdicts()
+        legend = Text(LEGEND if width >= FULL_LEGEND else LEGEND_SHORT, style="dim")
+        # What the table leaves: its header takes a line.
+        fixed = sum(_lines(console, x, width) for x in (*parts, verdicts, legend)) + 1
+        rows = self.rows()
+        shown, hidden = _fit(rows, max(height - fixed, 1))
+        parts.append(self.table(shown, width))
+        if hidden:
+            names = ", ".join(f"{r.member} {r.stage}.{r.harmonic}" for r in hidden)
+            parts.append(Text(f"+{len(hidden)} rows as predicted not shown ({names})",
+                              style="dim", overflow="ellipsis", no_wrap=True))  # fmt: skip
+        parts += [verdicts, legend]
+        return Group(*parts)
+
+    def __rich_console__(self, console: Console, options: ConsoleOptions) -> RenderResult:
+        yield self.renderable(console, options.max_width, options.height or console.size.height)
+
+
+def _table_width(rows: list[Row], wide: bool, unit: str) -> int:
+    cols = columns(rows, wide)
+    body = [cells(r, wide, unit) for r in rows]
+    return sum(max([len(c.header)] + [len(b[i]) for b in body]) for i, c in enumerate(cols)) + (
+        len(cols) - 1
+    )
+
+
+def _lines(console: Console, text: Text, width: int) -> int:
+    """Lines ``text`` takes on ``console`` wrapped at ``width``."""
+    return len(text.wrap(console, max(width, 1)))
+
+
+def _relevance(row: Row) -> int:
+    """Which rows a short terminal keeps: disagreements, then excited lines, then the rest."""
+    if not row.agree:
+        return 0
+    return 1 if "E" in (row.measured + row.predicted) else 2
+
+
+def _fit(rows: list[Row], room: int) -> tuple[list[Row], list[Row]]:
+    """The rows that fit in ``room`` lines (one kept for the line naming the others), in
+    table order, the least relevant left out first."""
+    if len(rows) <= room:
+        return rows, []
+    keep = sorted(range(len(rows)), key=lambda i: (_relevance(rows[i]), rows[i].harmonic))
+    kept = set(keep[: max(room - 1, 0)])
+    return [r for i, r in enumerate(rows) if i in kept], [
+        r for i, r in enumerate(rows) if i not in kept
+    ]
+
+
+class LiveView:
+    """The node: collects reports and diagnostics into its :class:`LiveScreen`."""
+
+    def __init__(
+        self,
+        context: rclpy.Context,
+        config: str = "",
+        duration_s: float = 0.0,
+        window_s: float = 2.0,
+    ) -> None:
+        self.node = rclpy.create_node("live_view", context=context)
+        self.screen = LiveScreen(config, duration_s, window_s)
+        sub = self.node.create_subscription
+        sub(TuningReport, TUNING_REPORT.name, self.screen.on_report, RELIABLE)
+        sub(DiagnosticArray, DIAGNOSTICS.name, self.screen.on_diag, RELIABLE)
+
+    @property
+    def reports(self) -> int:
+        return self.screen.reports
+
+    @property
+    def last(self) -> TuningReport | None:
+        return self.screen.last
+
+    @property
+    def diag(self) -> dict[str, dict[str, str]]:
+        return self.screen.diag
+
+    def headline(self) -> str:
+        return f"{self.screen.timeline()} | {self.screen.headline()}"
+
+    def render(self) -> LiveScreen:
+        return self.screen

@@ -276,6 +276,8 @@ class RigSimulator(Node):
                 "lag_s": f"{self.lag_s:.3f}",
                 "late_ticks": str(self.late),
                 "contact_losses": str(int(self.sim.contact_losses.sum())),
+                # Sample 0's stamp: a viewer places a report's window in the run with it.
+                "stream_start_ns": str(self.t0_ns),
             },
         )
 

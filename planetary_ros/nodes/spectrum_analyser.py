@@ -253,7 +253,7 @@ class SpectrumAnalyser(Node):
         if reports:
             self.last_analysis_ms = 1e3 * analysis_s / len(reports)
         for report in reports:
-            self._report.publish(self._report_msg(report))
+            self._report.publish(report_message(report, self.config_name))
             self._publish_spectra(report)
             self.reports += 1
             # Meaningful when the data are stamped in wall time as they are made (not sim
@@ -261,61 +261,6 @@ class SpectrumAnalyser(Node):
             latency_ns = time.time_ns() - report.window_end_ns
             live = report.window_end_ns > WALL_CLOCK_NS and 0 <= latency_ns < LIVE_NS
             self.last_latency_ms = latency_ns / 1e6 if live else float("nan")
-
-    def _report_msg(self, report: StreamReport) -> TuningReport:
-        msg = TuningReport()
-        msg.header.stamp.sec, msg.header.stamp.nanosec = _time(report.window_end_ns)
-        msg.window_start.sec, msg.window_start.nanosec = _time(report.window_start_ns)
-        msg.window_end.sec, msg.window_end.nanosec = _time(report.window_end_ns)
-        msg.resolution_hz = 1e9 / (report.window_end_ns - report.window_start_ns)
-        msg.config_name = self.config_name
-        result = report.result
-        for e in result.entries:
-            msg.entries.append(
-                HarmonicEntry(
-                    stage=e.stage,
-                    harmonic=e.harmonic,
-                    member=e.member,
-                    frequency_hz=e.rotational_line.frequency_hz,
-                    translational_channel=e.translational_channel,
-                    rotational_channel=e.rotational_channel,
-                    translational=str(e.translational),
-                    rotational=str(e.rotational),
-                    predicted_translational=str(e.predicted_translational or ""),
-                    predicted_rotational=str(e.predicted_rotational or ""),
-                    translational_amplitude=e.translational_line.amplitude,
-                    translational_unit="m/s^2",
-                    rotational_amplitude=e.rotational_line.amplitude,
-                    rotational_unit=rotational_unit(e.rotational_channel),
-                    translational_snr_db=e.translational_line.snr_db,
-                    rotational_snr_db=e.rotational_line.snr_db,
-                    agree=e.agree,
-                    translational_cause=str(e.translational_cause or ""),
-                    rotational_cause=str(e.rotational_cause or ""),
-                    translational_depth_db=_nan(e.translational_depth_db),
-                    rotational_depth_db=_nan(e.rotational_depth_db),
-                )
-            )
-        msg.indeterminate_count = result.indeterminate
-        msg.gaps_detected = report.gaps
-        msg.all_agree = result.all_agree
-        for v in result.verdicts:
-            alt = v.best_alternative
-            msg.verdicts.append(
-                StageVerdict(
-                    stage=v.stage,
-                    direction=str(v.direction),
-                    verdict=str(v.verdict),
-                    score=v.score,
-                    direction_score=v.direction_score,
-                    alternative_planets=alt.planets if alt else 0,
-                    alternative_residue=alt.residue if alt else 0,
-                    alternative_score=alt.score if alt else math.nan,
-                    margin=v.margin if math.isfinite(v.margin) else math.nan,
-                )
-            )
-        msg.verdict = str(result.verdict or "")
-        return msg
 
     def _publish_spectra(self, report: StreamReport) -> None:
         last = self._last_spectrum_ns
@@ -374,6 +319,63 @@ class SpectrumAnalyser(Node):
             hardware_id=self.config_name,
             values=values,
         )
+
+
+def report_message(report: StreamReport, config_name: str) -> TuningReport:
+    """The TuningReport of one hop (also what the live view's tests feed it)."""
+    msg = TuningReport()
+    msg.header.stamp.sec, msg.header.stamp.nanosec = _time(report.window_end_ns)
+    msg.window_start.sec, msg.window_start.nanosec = _time(report.window_start_ns)
+    msg.window_end.sec, msg.window_end.nanosec = _time(report.window_end_ns)
+    msg.resolution_hz = 1e9 / (report.window_end_ns - report.window_start_ns)
+    msg.config_name = config_name
+    result = report.result
+    for e in result.entries:
+        msg.entries.append(
+            HarmonicEntry(
+                stage=e.stage,
+                harmonic=e.harmonic,
+                member=e.member,
+                frequency_hz=e.rotational_line.frequency_hz,
+                translational_channel=e.translational_channel,
+                rotational_channel=e.rotational_channel,
+                translational=str(e.translational),
+                rotational=str(e.rotational),
+                predicted_translational=str(e.predicted_translational or ""),
+                predicted_rotational=str(e.predicted_rotational or ""),
+                translational_amplitude=e.translational_line.amplitude,
+                translational_unit="m/s^2",
+                rotational_amplitude=e.rotational_line.amplitude,
+                rotational_unit=rotational_unit(e.rotational_channel),
+                translational_snr_db=e.translational_line.snr_db,
+                rotational_snr_db=e.rotational_line.snr_db,
+                agree=e.agree,
+                translational_cause=str(e.translational_cause or ""),
+                rotational_cause=str(e.rotational_cause or ""),
+                translational_depth_db=_nan(e.translational_depth_db),
+                rotational_depth_db=_nan(e.rotational_depth_db),
+            )
+        )
+    msg.indeterminate_count = result.indeterminate
+    msg.gaps_detected = report.gaps
+    msg.all_agree = result.all_agree
+    for v in result.verdicts:
+        alt = v.best_alternative
+        msg.verdicts.append(
+            StageVerdict(
+                stage=v.stage,
+                direction=str(v.direction),
+                verdict=str(v.verdict),
+                score=v.score,
+                direction_score=v.direction_score,
+                alternative_planets=alt.planets if alt else 0,
+                alternative_residue=alt.residue if alt else 0,
+                alternative_score=alt.score if alt else math.nan,
+                margin=v.margin if math.isfinite(v.margin) else math.nan,
+            )
+        )
+    msg.verdict = str(result.verdict or "")
+    return msg
 
 
 def _spectrum_msg(spec: MemberSpectrum, stamp_ns: int) -> Spectrum:

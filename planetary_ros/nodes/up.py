@@ -28,6 +28,7 @@ from rich.live import Live
 
 from planetary_ros.bag import BagReader
 from planetary_ros.bag.lost import TopicLoss
+from planetary_ros.dsp.settings import DEFAULT
 from planetary_ros.errors import EXIT_USAGE, InputError
 from planetary_ros.gears.sensors import SensorConfig
 from planetary_ros.nodes.live_view import ANALYSER_STATUS, SIMULATOR_STATUS, LiveView
@@ -133,7 +134,7 @@ def run_up(
     context = rclpy.Context()
     rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
     executor = SingleThreadedExecutor(context=context)
-    view = LiveView(context)
+    view = LiveView(context, Path(config).stem, duration_s, DEFAULT.window_s)
     executor.add_node(view.node)
     graph = Graph(log_dir)
     pending: dict[str, float] = {}  # consumers to start again, and when

@@ -1,0 +1,140 @@
+"""The live view as a terminal shows it: rendered by rich into consoles of fixed sizes (80x24,
+the smallest terminal a user has, and 200x50), fed the reports a real analysis of the sample
+bags makes. Issue 15: at 80x30 amplitudes were cut to `0.000...` and headers to `rad/s...`;
+the first seconds showed a table of dashes with no word of what it waited for."""
+
+import io
+import re
+
+import pytest
+
+from planetary_ros.dsp.streaming import StreamReport
+from planetary_ros.report.harmonic_table import Row, cells, r_unit
+from planetary_ros.runs.analyse import analyse_bag
+from tests.helpers.cli import REPO
+
+pytestmark = pytest.mark.ros
+
+SECOND_NS = 1_000_000_000
+
+
+def _screen(bag: str, reports: int = 8, simulated_s: float = 9.0):
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+
+    from planetary_ros.nodes.live_view import SIMULATOR_STATUS, LiveScreen
+    from planetary_ros.nodes.spectrum_analyser import report_message
+
+    analysis = analyse_bag(REPO / "bags" / bag)
+    screen = LiveScreen("rig", 60.0, 2.0)
+    t0 = 1_700_000_000 * SECOND_NS
+    values = {"simulated_s": f"{simulated_s:.3f}", "stream_start_ns": str(t0)}
+    status = DiagnosticStatus(
+        name=SIMULATOR_STATUS, values=[KeyValue(key=k, value=v) for k, v in values.items()]
+    )
+    screen.on_diag(DiagnosticArray(status=[status]))
+    for k in range(reports):
+        start = t0 + k * SECOND_NS
+        report = StreamReport(start, start + 2 * SECOND_NS, analysis.result, 0)
+        screen.on_report(report_message(report, "rig"))
+    return screen, analysis
+
+
+def _render(screen, width: int, height: int) -> list[str]:
+    from rich.console import Console
+
+    console = Console(
+        width=width, height=height, file=io.StringIO(), record=True, color_system=None
+    )
+    console.print(screen)
+    return console.export_text().rstrip("\n").split("\n")
+
+
+def _row_lines(lines: list[str]) -> dict[tuple[str, str, str], str]:
+    """Table lines by (stage, l, member)."""
+    out = {}
+    for line in lines:
+        m = re.match(r"\s*(\d+)\s+(\d+)\s+[\d.]+\s+(\S+)\s", line)
+        if m:
+            out[m.groups()] = line
+    return out
+
+
+@pytest.mark.parametrize("bag", ["rig_clean", "rig_measured_like"])
+@pytest.mark.parametrize(("width", "height"), [(80, 24), (200, 50)])
+def test_the_view_fits_the_terminal_and_cuts_no_number(bag, width, height):
+    screen, analysis = _screen(bag)
+    lines = _render(screen, width, height)
+    assert len(lines) <= height, "\n".join(lines)
+    assert max(len(line) for line in lines) <= width
+    text = "\n".join(lines)
+    assert "…" not in text and "..." not in text, text  # rich's ellipsis: a cut cell
+    rows = [Row.from_entry(e) for e in analysis.result.entries]
+    shown = _row_lines(lines)
+    unit = r_unit(rows)
+    for row in rows:
+        key = (str(row.stage), str(row.harmonic), row.member)
+        if key not in shown:
+            continue
+        # Every cell whole, in the table's order, on its row's line.
+        pattern = r"\s+".join(re.escape(c) for c in cells(row, width >= 160, unit))
+        assert re.search(pattern, shown[key]), (cells(row, width >= 160, unit), shown[key])
+    header = next(line for line in lines if line.lstrip().startswith("st "))
+    for name in ("f [Hz]", "member", "pred", "meas", "cause", "T m/s^2", "R rad/s^2", "ok"):
+        assert name in header
+    # The run's time, the window's time and the verdict are there.
+    assert "9.0 of 60 s, 51.0 s left" in lines[0]
+    assert "window 7.0-9.0 s" in lines[0]
+    assert any(line.startswith("verdict confirmed") for line in lines)
+    legend = "\n".join(lines[-3:])
+    assert all(code in legend for code in ("TE/TS", "tun", "err", "mis", "sup", "SNR"))
+    if width == 200:
+        assert len(shown) == len(rows)  # a big terminal shows every row
+    hidden = len(rows) - len(shown)
+    if hidden:
+        note = next(line for line in lines if line.startswith(f"+{hidden} rows"))
+        disagreeing = [r for r in rows if not r.agree]
+        # A short terminal keeps every disagreement: the rows it leaves out agree.
+        for r in disagreeing:
+            assert (str(r.stage), str(r.harmonic), r.member) in shown
+        assert "as predicted not shown" in note
+
+
+def test_every_excited_line_has_a_trend():
+    screen, analysis = _screen("rig_measured_like", reports=10)
+    lines = _render(screen, 120, 40)
+    shown = _row_lines(lines)
+    for e in analysis.result.entries:
+        excited = "E" in f"{e.translational}{e.rotational}{e.predicted_translational}" + str(
+            e.predicted_rotational
+        )
+        line = shown[(str(e.stage), str(e.harmonic), e.member)]
+        spark = re.search(r"[TR] ([▁▂▃▄▅▆▇█]+)\s*$", line)
+        assert bool(spark) == excited, line
+        if spark:  # a steady level: the same block throughout, one per report
+            assert len(spark.group(1)) == 10 and len(set(spark.group(1))) == 1
+
+
+def test_the_trend_follows_a_rising_level():
+    from planetary_ros.nodes.live_view import sparkline
+
+    assert sparkline([-40.0, -30.0, -20.0, -10.0], 8) == "▁▃▆█"
+    assert sparkline([-20.0] * 5, 3) == "▅▅▅"
+    assert sparkline([float("nan"), -20.0], 8) == " ▅"
+
+
+def test_before_the_first_report_the_view_says_what_it_waits_for():
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+
+    from planetary_ros.nodes.live_view import SIMULATOR_STATUS, LiveScreen
+
+    screen = LiveScreen("rig", 30.0, 2.0)
+    assert "waiting for the rig simulator" in "\n".join(_render(screen, 80, 24))
+    status = DiagnosticStatus(
+        name=SIMULATOR_STATUS, values=[KeyValue(key="simulated_s", value="1.300")]
+    )
+    screen.on_diag(DiagnosticArray(status=[status]))
+    lines = _render(screen, 80, 24)
+    assert "1.3 of 30 s, 28.7 s left" in lines[0]
+    assert any(
+        "waiting for the first 2 s analysis window: 1.3 s of signal so far" in x for x in lines
+    )
