@@ -94,8 +94,15 @@ def test_a_stalled_simulator_catches_up_without_skipping_a_block(processes, tmp_
 def test_an_analyser_that_stops_on_bad_input_is_not_started_again(processes, tmp_path):
     """The review of issue 14: `up` restarted an analyser that exited with status 2 (here
     a namesake already on the graph) without its name check, doubling the reports."""
-    other = processes.node("spectrum_analyser", "config:=rig", log=tmp_path / "other.log")
-    time.sleep(3.0)
+    log = tmp_path / "other.log"
+    other = processes.node("spectrum_analyser", "config:=rig", log=log)
+    # Up before `up` starts (a fixed 3 s was too short on a loaded machine: rclpy's import
+    # alone can take that), then a second for discovery.
+    deadline = time.monotonic() + 60
+    while "analysing 'rig'" not in (log.read_text() if log.exists() else ""):
+        assert time.monotonic() < deadline and other.poll() is None, "the first analyser"
+        time.sleep(0.2)
+    time.sleep(1.0)
     up = processes.cli("up", "rig", "--duration", "20")
     _, err = up.communicate(timeout=120)
     assert up.returncode == 2, err
