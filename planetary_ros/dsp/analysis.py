@@ -354,6 +354,7 @@ def analyse_window(
     signal_start_s: float | None = None,
     level_channels: tuple[str, ...] = (),
     keep_spectra: bool = False,
+    angle_channels: tuple[str, ...] = (),
 ) -> WindowResult:
     """Judge harmonics 1..``settings.harmonics`` of every stage's mesh frequency in every
     member of ``settings.members``.
@@ -365,6 +366,9 @@ def analyse_window(
     ``level_channels`` (further accelerometers) are read at the same translational lines
     into :attr:`WindowResult.channel_levels`, for display; they do not enter the entries.
     ``keep_spectra`` keeps the spectra the lines were judged on (:attr:`WindowResult.spectra`).
+    ``angle_channels`` (angles in rad, e.g. a model's own ``sun1_theta``) are resampled with
+    the rest and kept, with ``keep_spectra``, as angular-acceleration spectra beside the
+    encoder's; they are shown, never judged.
 
     Without an input encoder (accelerometers alone, as many measured files are), lines are
     read at the rig's nominal speed, unsmeared only if the speed held steady, and every
@@ -397,7 +401,8 @@ def analyse_window(
     torques = [TORQUE_OF[s] for s in shafts if TORQUE_OF.get(s) in signals]
     # float64 once here (the blocks are float32): the resampling takes it as it is. The
     # torque rows ride along (one resampling), to be read at the rotational lines.
-    x = np.stack([signals[c] for c in accel + torques], dtype=np.float64)
+    angles = [c for c in angle_channels if c in signals] if keep_spectra else []
+    x = np.stack([signals[c] for c in accel + torques + angles], dtype=np.float64)
     if signal_start_s is not None:
         translation, rotation, speed_hz = _order_tracked(
             x, sample_rate_hz, enc_in, rig, signal_start_s, t_orders, r_orders
@@ -406,6 +411,9 @@ def analyse_window(
         translation, rotation, speed_hz = _fixed_frequency(
             x, sample_rate_hz, enc_in, t_orders, r_orders
         )
+    if angles:
+        shown = translation.x[len(translation.x) - len(angles) :]
+        translation = replace(translation, x=translation.x[: len(translation.x) - len(angles)])
     translation, torque = _split_torque(translation, len(accel), r_orders, speed_hz)
     for shaft in shafts:
         if shaft not in rotation:
@@ -418,6 +426,9 @@ def analyse_window(
             rotation[shaft] = _Channels(sig.angle_rad, sig.sample_rate_hz, r_hz, 1.0, floor)
     result = WindowResult(measured_input_hz=speed_hz, order_tracked=signal_start_s is not None)
     spectra = result.spectra if keep_spectra else None
+    if angles:
+        spec = amplitude_spectrum(shown, translation.rate)
+        _keep_spectra(spec, translation.hz_per_unit, 2, result.spectra, angles)
 
     def keep(names: list[str]) -> tuple[dict[str, AmplitudeSpectrum], list[str]] | None:
         return None if spectra is None else (spectra, names)

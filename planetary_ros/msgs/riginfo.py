@@ -6,7 +6,7 @@ analyser takes (:class:`RigDescription`).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -35,11 +35,16 @@ class RigDescription:
         config_name: the gear set's name ("rig", a path, ...).
         lines: nominal mesh and carrier frequencies and the input speed.
         law: the predicted law, to compare the analysis against.
+        config: the gear set itself where the source carries it (for its natural modes in
+            reports), None where not.
     """
 
     config_name: str
     lines: RigLines
     law: PredictedLaw
+    # Carried along, not part of what the description is (two sources of one gear set
+    # describe it alike).
+    config: GearConfig | None = field(default=None, compare=False, repr=False)
 
 
 def rig_info_message(cfg: GearConfig, stamp_ns: int, harmonics: int = DEFAULT.harmonics) -> Any:
@@ -111,7 +116,20 @@ def rig_from_info(info: Any) -> RigDescription:
         for e in info.law
         if e.translational
     }
-    return RigDescription(info.config_name, lines, law_)
+    return RigDescription(info.config_name, lines, law_, _stored_config(info))
+
+
+def _stored_config(info: Any) -> GearConfig | None:
+    """The gear set of a RigInfo's ``config_yaml``; None where it has none that loads (the
+    description stands on the message's own fields)."""
+    text = getattr(info, "config_yaml", "")
+    if not text:
+        return None
+    try:
+        data = load_yaml(text, "RigInfo config_yaml")
+        return from_dict(data, "RigInfo config_yaml") if isinstance(data, dict) else None
+    except InputError:
+        return None
 
 
 _TRANSLATIONAL = (TuningClass.TE, TuningClass.TS)
@@ -150,4 +168,4 @@ def rig_description(
     """The description of a loaded gear set (named ``name``, default its own name)."""
     kin = kinematics(cfg)
     lines = RigLines(tuple(StageLines(s.mesh_hz, s.carrier_hz) for s in kin.stages), kin.input_hz)
-    return RigDescription(name or cfg.name, lines, predicted(cfg, harmonics))
+    return RigDescription(name or cfg.name, lines, predicted(cfg, harmonics), cfg)

@@ -26,7 +26,10 @@ from planetary_ros.dsp.analysis import (
 )
 from planetary_ros.dsp.settings import DEFAULT, AnalysisSettings
 from planetary_ros.dsp.streaming import EdgeBuffer, add_edges, last_sample_ns, window_edges
+from planetary_ros.dsp.unjudged import NaturalFrequency
 from planetary_ros.dsp.verdict import VerdictSettings
+from planetary_ros.gears.config import GearConfig
+from planetary_ros.gears.modes import natural_modes
 from planetary_ros.gears.validation import MAX_INPUT_SPEED_RPM
 from planetary_ros.msgs.blocks import ENCODER_BLOCK, SIGNAL_BLOCK, EncoderBlockData, SignalBlockData
 from planetary_ros.runs.bag_rig import bag_rig, topics_by_type
@@ -46,6 +49,12 @@ class BagAnalysis:
     #: The analysed window: samples per channel, and the encoders' edges (for plots).
     signals: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
     encoders: dict[str, Encoder] = field(default_factory=dict, repr=False)
+    #: The window's start after the bag's first signal block [s].
+    window_start_s: float = 0.0
+    #: The lines the window was read at, and the gear set's natural modes (empty where the
+    #: bag does not carry the gear set): to name what the judged lines leave out.
+    lines: RigLines | None = None
+    modes: list[NaturalFrequency] = field(default_factory=list, repr=False)
 
     def to_json(self) -> dict[str, Any]:
         return {
@@ -73,6 +82,8 @@ class _SignalWindow:
     sample_rate_hz: float
     samples: int
     signals: dict[str, np.ndarray]
+    #: The stamp of the bag's first signal block (before any restart) [ns].
+    first_ns: int
 
     @property
     def start_ns(self) -> int:
@@ -135,7 +146,14 @@ def analyse_bag(
             "not judged"
         )
     result = analyse_window(
-        window.signals, fs, encoders, rig.lines, settings, signal_start_s=signal_start_s
+        window.signals,
+        fs,
+        encoders,
+        rig.lines,
+        settings,
+        signal_start_s=signal_start_s,
+        keep_spectra=True,
+        angle_channels=tuple(f"{m}_theta" for m in settings.members),
     )
     compare(result, rig.law, VerdictSettings.from_thresholds(settings.thresholds))
     if window.restarts:
@@ -153,7 +171,21 @@ def analyse_bag(
         warnings,
         window.signals,
         encoders,
+        (window.start_ns - window.first_ns) / 1e9,
+        rig.lines,
+        _natural_frequencies(rig.config),
     )
+
+
+def _natural_frequencies(cfg: GearConfig | None) -> list[NaturalFrequency]:
+    """The gear set's natural modes, described as ``planetary-rig modes`` prints them."""
+    if cfg is None:
+        return []
+    out = []
+    for m in natural_modes(cfg):
+        where = f", stage {m.stage}" if m.stage else ""
+        out.append(NaturalFrequency(m.frequency_hz, f"{m.type}{where}"))
+    return out
 
 
 def _at_speed(lines: RigLines, speed_rpm: float) -> RigLines:
@@ -173,8 +205,10 @@ def _first_window(reader: BagReader, topic: str, window_s: float) -> _SignalWind
     blocks: list[SignalBlockData] = []
     collected = 0
     restarts = 0
+    first_ns: int | None = None
     for raw in reader.messages([topic]):
         block = SignalBlockData.from_message(reader.decode(raw))
+        first_ns = block.stamp_ns if first_ns is None else first_ns
         if blocks and (
             block.sequence != blocks[-1].sequence + 1
             or block.channel_names != blocks[0].channel_names
@@ -205,7 +239,7 @@ def _first_window(reader: BagReader, topic: str, window_s: float) -> _SignalWind
             f"{window_s:g} s{hint}{why}"
         )
     signals = {n: data[i].astype(np.float64) for i, n in enumerate(blocks[0].channel_names)}
-    return _SignalWindow(blocks, restarts, fs, n_window, signals)
+    return _SignalWindow(blocks, restarts, fs, n_window, signals, first_ns or blocks[0].stamp_ns)
 
 
 def _edges_until(reader: BagReader, topics: list[str], last_ns: int) -> dict[str, EdgeBuffer]:
