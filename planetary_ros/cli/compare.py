@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import textwrap
 
 from planetary_ros.cli.common import add_window_argument, warn
 from planetary_ros.dsp.settings import AnalysisSettings
@@ -18,7 +19,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("b", help="bag B")
     p.add_argument("--json", action="store_true", help="print JSON")
     add_window_argument(p)
-    p.add_argument("--plots", metavar="DIR", help="write the spectral overlay (PNG) here")
+    p.add_argument("--plots", metavar="DIR", help="write both runs' spectra (compare.png) here")
+    p.add_argument(
+        "--db", action="store_true", help="plot spectra in dB re 1 unit (default: linear)"
+    )
     p.add_argument("--force", action="store_true", help="let --plots replace an existing file")
 
 
@@ -33,9 +37,15 @@ def run(args: argparse.Namespace) -> int:
     warn([f"{side}: {w}" for side, r in (("A", cmp.a), ("B", cmp.b)) for w in r.warnings])
     out = cmp.to_json()
     if args.plots:
-        from planetary_ros.report.plots import overlay_figure, write_figures
+        from planetary_ros.report.plots import compare_figure, write_figures
 
-        fig = overlay_figure(cmp.a, cmp.b, f"A: {cmp.a.config_name}", f"B: {cmp.b.config_name}")
+        fig = compare_figure(
+            cmp.a,
+            cmp.b,
+            f"{cmp.a_path} ({cmp.a.config_name})",
+            f"{cmp.b_path} ({cmp.b.config_name})",
+            db=args.db,
+        )
         for path in write_figures([fig], args.plots, args.force):
             print(f"plot: {path}", file=sys.stderr)
     if args.json:
@@ -52,14 +62,23 @@ def run(args: argparse.Namespace) -> int:
             f"stage {v['stage']} {v['direction'][0].upper()} {v['verdict']}" for v in r["verdict"]
         )
         print(f"   verdict {r['run_verdict'] or '-'}: {verdicts}")
-    print(f"{'family':>6} {'l':>2} {'member':<6} {'A':>6} {'B':>6}  {'dT dB':>7} {'dR dB':>7}  law")
+    print(f"{'st':>2} {'l':>2} {'member':<6} {'A':>6} {'B':>6}  {'dT dB':>7} {'dR dB':>7}  law")
     for e in out["entries"]:
         law = "same" if e["predicted_equal"] else "differs"
         print(
-            f"{e['stage']:>6} {e['harmonic']:>2} {e['member']:<6} "
+            f"{e['stage']:>2} {e['harmonic']:>2} {e['member']:<6} "
             f"{e['a_translational']} {e['a_rotational']} {e['b_translational']} {e['b_rotational']}"
             f"  {_db(e['translational_db_difference'])} {_db(e['rotational_db_difference'])}  {law}"
         )
+    print(
+        textwrap.fill(
+            "A, B: measured classes (TE/TS translation, RE/RS rotation excited/suppressed). "
+            "dT dB, dR dB: level of B minus A at each run's own line frequency, translation "
+            "and rotation (same channel only); > 0: louder in B. law: whether the two laws "
+            "predict the same.",
+            100,
+        )
+    )
     s = out["summary"]
     print(
         f"{s['classes_differ']} of {s['entries']} entries differ in class, the laws differ in "

@@ -27,18 +27,9 @@ from typing import Any
 from planetary_ros.gears.config import GearConfig
 from planetary_ros.gears.phasing import predicted
 from planetary_ros.msgs.topics import DIAGNOSTICS, TUNING_REPORT, spectrum_topic
+from planetary_ros.report.mark_style import MARK_STYLE, SPECTRUM_COLOUR
 from planetary_ros.tuning_class import Direction
 
-#: The mark arrays of a Spectrum message, their colours and legend labels (error-excited in
-#: blue as the paper's Fig. 16b).
-MARK_STYLE = (
-    ("tuning", "#2ca02c", "excited, as the law predicts"),
-    ("error", "#1f77b4", "excited against the law (gear errors)"),
-    ("suppressed", "#7f7f7f", "suppressed, as predicted"),
-    ("missing", "#d62728", "predicted excited, missing"),
-    ("undecided", "#ff7f0e", "indeterminate"),
-)
-SPECTRUM_COLOUR = "#9e9e9e"
 #: dB re 1 unit: the units of each direction's spectrum.
 DB_UNIT = {Direction.TRANSLATIONAL: "dB re 1 m/s²", Direction.ROTATIONAL: "dB re 1 rad/s²"}
 #: A panel's title: Foxglove reads the first key, Lichtblick (the open-source Foxglove

@@ -1,20 +1,31 @@
-"""Pictures of an analysed run: spectra like the paper's Figs. 10-12 and time views.
+"""Pictures of an analysed run, in the manner of the paper's Figs. 10-12 and 16-17.
 
-For each sun, two panels: the translational spectrum (its housing accelerometer, x, in
-the fixed frame) and the rotational one (the torsion of its shaft from the encoder, as
-angular acceleration), each with a marker at every judged line, labelled with the measured
-class (TE/TS/T?, RE/RS/R?) and coloured by its cause: tuning-excited black, error-excited
-blue (the paper's Fig. 16b), missing red, suppressed grey. A time view
-shows the first mesh periods of each accelerometer. Every figure comes with the data it
-drew (:class:`Panel`), so tests check what a picture shows, not only that it exists.
-The Agg backend renders without a display.
+- ``spectra.png``: per sun, the spectrum its lines were judged on (order-tracked when the
+  analyser tracked: the same bins, the same levels as the table), translation from its
+  housing accelerometer and rotation from the input encoder, and beside that the rotation
+  of the sun from its own signal where the bag has the model's ``sun1_theta``. Amplitude is
+  linear by default (dB on request) over the band that holds the signal's energy: to the
+  highest judged line and to where 99 % of the power lies. Each judged line carries a short
+  marker on its peak, coloured by its class and cause (report.mark_style), and a label
+  with its name and frequency (``3f_m1-f_c1 1991 Hz``) in rows above the spectrum that
+  never collide; the strongest lines the analysis did not judge are named too (order and
+  nearby natural mode), so the dominant content is never hidden.
+- ``harmonics.png``: per stage and direction, harmonics 1..L as bars of their measured level,
+  coloured by measured cause, hatched where the law predicts suppression.
+- ``time.png``: the first mesh periods of each judged accelerometer.
+- ``compare.png`` (``compare``): both runs' spectra in panels of their own with their own
+  markers, translation and rotation, and the level differences B - A per harmonic.
+
+Every figure comes with the data it drew (:class:`Panel`: traces, markers, the label boxes
+and marker positions in the PNG's pixels), so tests check what a picture shows.
 """
 
 from __future__ import annotations
 
 import base64
 import io
-from dataclasses import dataclass, field
+import math
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import matplotlib
@@ -22,118 +33,221 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.lines import Line2D
+from matplotlib.patches import Patch
+from matplotlib.transforms import blended_transform_factory, offset_copy
 
-from planetary_ros.dsp.spectrum import amplitude_spectrum
-from planetary_ros.dsp.torsional import torsional_spectra, torsional_vibration
+from planetary_ros.dsp.judged_spectra import JudgedLine, MemberSpectrum, member_spectra
+from planetary_ros.dsp.settings import DEFAULT
+from planetary_ros.dsp.unjudged import UnjudgedLine
+from planetary_ros.report.energy import judged_spectra, plotted_band_hz, unjudged_in
+from planetary_ros.report.mark_style import (
+    MARK_COLOUR,
+    MARK_LABEL,
+    MARK_STYLE,
+    SPECTRUM_COLOUR,
+    UNJUDGED_COLOUR,
+    UNJUDGED_LABEL,
+)
 from planetary_ros.report.output_files import check_new, write_file
 from planetary_ros.runs.analyse import BagAnalysis
-from planetary_ros.tuning_class import TuningClass
+from planetary_ros.tuning_class import Direction
 
-#: Upper end of the plotted band: harmonic 5 of the fastest mesh and its sidebands.
-BAND_MARGIN = 1.15
-#: Marker colours by cause: tuning-excited lines black and error-excited ones blue, as the
-#: paper's Fig. 16b marks them; a missing line (a real disagreement) red.
-CAUSE_COLOUR = {
-    "tuning": "black",
-    "error": "tab:blue",
-    "missing": "tab:red",
-    "suppressed": "0.6",
-    "indeterminate": "tab:orange",
-}
-CAUSE_LABEL = {
-    "tuning": "tuning-excited",
-    "error": "error-excited",
-    "missing": "missing (predicted excited)",
-    "suppressed": "suppressed as predicted",
-    "indeterminate": "indeterminate",
-}
+DPI = 100
+FIG_WIDTH_IN = 12.0
+PANEL_HEIGHT_IN = 3.3
+LABEL_FONT_PT = 7
+#: Label rows above a spectrum at most (more labels than fit share the last row's end).
+MAX_LABEL_ROWS = 8
+#: Gap kept between two labels of one row [px].
+LABEL_GAP_PX = 6
 
 
 @dataclass
 class Marker:
-    """A judged line: where, what was measured there, and whether it agrees with the law."""
+    """A marked line on a panel.
+
+    Attributes:
+        frequency_hz: where it sits [Hz].
+        level: the height it is drawn at, in the panel's unit: the table's amplitude where
+            the panel's channel judged the line (``from_table``), else the spectrum's peak.
+        name: "3f_m1-f_c1"; label: what the figure prints ("3f_m1-f_c1 1991 Hz").
+        mark: its mark class (report.mark_style), or "unjudged".
+        stage, harmonic: the judged line's family and order (0 for an unjudged line).
+        measured, predicted: classes ("TE", ...; "" where none).
+        pixel: the marker's centre in the PNG's pixels (x right, y down), once drawn.
+    """
 
     frequency_hz: float
-    label: TuningClass  # the measured class
-    stage: int
-    harmonic: int
-    agree: bool
-    cause: str = ""  # dsp.causes.Cause value; "" where the law does not cover the line
+    level: float
+    name: str
+    label: str
+    mark: str
+    stage: int = 0
+    harmonic: int = 0
+    measured: str = ""
+    predicted: str = ""
+    from_table: bool = False
+    pixel: tuple[float, float] | None = None
 
 
 @dataclass
 class Panel:
-    """What one axis shows: a spectrum (or a time trace) and its markers."""
+    """What one axis shows: a trace, its markers, and where its labels landed."""
 
     title: str
     x: np.ndarray
     y: np.ndarray
     unit: str
+    member: str = ""
+    direction: str = ""
+    channel: str = ""
     markers: list[Marker] = field(default_factory=list)
+    #: Label boxes in the PNG's pixels (x0, y0, x1, y1; y down), once drawn.
+    label_boxes: list[tuple[float, float, float, float]] = field(default_factory=list)
+    #: The panel's x range as drawn [Hz or ms].
+    xlim: tuple[float, float] = (0.0, 0.0)
 
 
-def _agrees(measured: TuningClass, predicted: TuningClass | None) -> bool:
-    """A marker's colour: this channel's class against its own prediction (not the
-    entry's, which a disagreement on the other channel would turn red)."""
-    return not measured.determinate or predicted is None or measured == predicted
+@dataclass
+class Figure:
+    """One PNG and the panels it drew."""
+
+    name: str
+    png: bytes
+    panels: list[Panel]
+    #: The figure's size in pixels (width, height).
+    size_px: tuple[int, int] = (0, 0)
+
+    def data_uri(self) -> str:
+        return "data:image/png;base64," + base64.b64encode(self.png).decode()
 
 
-def _markers(entries: list, side: str) -> list[Marker]:
-    """A marker per entry at its ``side`` ("translational" or "rotational") line."""
+# -- what the panels hold ---------------------------------------------------------------
+
+
+def line_name(line: JudgedLine, rotational_hz: float, direction: Direction) -> str:
+    """A judged line's name in the paper's terms: ``l f_m`` for rotation, the sideband
+    ``l f_m +/- f_c`` the translation was read at."""
+    base = f"{line.harmonic}f_m{line.stage}"
+    if direction is Direction.ROTATIONAL or abs(line.frequency_hz - rotational_hz) < 1e-6:
+        return base
+    sign = "+" if line.frequency_hz > rotational_hz else "-"
+    return f"{base}{sign}f_c{line.stage}"
+
+
+def _judged_markers(spec: MemberSpectrum, analysis: BagAnalysis) -> list[Marker]:
+    """A marker per judged line, at the table's amplitude where this spectrum's channel
+    judged it, else (a rotational line judged from the torque sensor) on the spectrum."""
+    rot_hz = {
+        (e.stage, e.harmonic): e.rotational_line.frequency_hz
+        for e in analysis.result.entries
+        if e.member == spec.member
+    }
+    f = spec.frequency_hz
     out = []
-    for e in entries:
-        measured = getattr(e, side)
+    for line in spec.lines:
+        name = line_name(line, rot_hz[(line.stage, line.harmonic)], spec.direction)
+        own = line.channel == spec.channel and math.isfinite(line.amplitude)
+        level = line.amplitude if own else _peak_near(f, spec.amplitude, line.frequency_hz)
         out.append(
             Marker(
-                getattr(e, f"{side}_line").frequency_hz,
-                measured,
-                e.stage,
-                e.harmonic,
-                _agrees(measured, getattr(e, f"predicted_{side}")),
-                str(getattr(e, f"{side}_cause") or ""),
+                line.frequency_hz,
+                float(level),
+                name,
+                f"{name} {line.frequency_hz:.0f} Hz",
+                line.mark,
+                line.stage,
+                line.harmonic,
+                line.measured,
+                line.predicted,
+                own,
             )
         )
     return out
 
 
-def spectrum_panels(analysis: BagAnalysis) -> list[Panel]:
-    """The translational and rotational spectra of every judged member, with markers."""
-    panels = []
-    entries = analysis.result.entries
-    top = BAND_MARGIN * max(
-        max(e.translational_line.frequency_hz, e.rotational_line.frequency_hz) for e in entries
+def _peak_near(f: np.ndarray, a: np.ndarray, frequency_hz: float) -> float:
+    i = int(np.argmin(np.abs(f - frequency_hz)))
+    return float(np.max(a[max(i - 1, 0) : i + 2]))
+
+
+def _unjudged_markers(
+    f: np.ndarray, a: np.ndarray, judged: list[float], analysis: BagAnalysis, top_hz: float
+) -> list[Marker]:
+    return [
+        Marker(u.frequency_hz, u.amplitude, u.order, _unjudged_label(u), "unjudged")
+        for u in unjudged_in(f, a, judged, analysis, top_hz)
+    ]
+
+
+def _unjudged_label(u: UnjudgedLine) -> str:
+    mode = f" ({u.mode.split(' Hz')[0]} Hz mode)" if u.mode else ""
+    return f"{u.order or '?'} {u.frequency_hz:.0f} Hz{mode}"
+
+
+def _title(analysis: BagAnalysis, what: str, step_hz: float, window: str, tracked: bool) -> str:
+    r = analysis.result
+    t0 = analysis.window_start_s
+    return (
+        f"{what} | window {t0:.2f}-{t0 + analysis.window_s:.2f} s, resolution "
+        f"{step_hz:.2f} Hz, {window}, peak amplitude, {r.measured_input_hz * 60:.1f} rpm"
+        + (", order-tracked" if tracked else "")
     )
-    fs = analysis.sample_rate_hz
-    torsion = None
-    enc = analysis.encoders.get("input")
-    if enc is not None:
-        sig = torsional_vibration(
-            enc.first_edge_index, enc.ticks, enc.counter_clock_hz, enc.edges_per_revolution, fs
+
+
+def spectrum_panels(analysis: BagAnalysis) -> list[Panel]:
+    """Per judged member: translation, rotation from the input encoder, and rotation from
+    the member's own angle where the bag has it; each with its markers."""
+    wide = judged_spectra(analysis)
+    top = plotted_band_hz(analysis, wide)
+    panels = []
+    for spec in wide:
+        f, a = spec.frequency_hz, spec.amplitude.astype(np.float64)
+        keep = f <= top
+        t = spec.direction is Direction.TRANSLATIONAL
+        source = (
+            f"housing accelerometer {spec.channel}" if t else "input encoder (angular acceleration)"
         )
-        torsion = torsional_spectra(sig).acceleration
-    for member in dict.fromkeys(e.member for e in entries):
-        mine = [e for e in entries if e.member == member]
-        channel = mine[0].translational_channel
-        spec = amplitude_spectrum(analysis.signals[channel], fs)
-        keep = spec.frequency_hz <= top
+        what = f"{spec.member} {'translation' if t else 'rotation'}: {source}"
+        markers = _judged_markers(spec, analysis)
+        judged = [m.frequency_hz for m in markers]
+        unjudged = _unjudged_markers(f, a, judged, analysis, top)
         panels.append(
             Panel(
-                f"{member}: translation ({channel})",
-                spec.frequency_hz[keep],
-                spec.amplitude[keep],
-                "m/s^2",
-                _markers(mine, "translational"),
+                _title(analysis, what, spec.frequency_step_hz, spec.window, spec.order_tracked),
+                f[keep],
+                a[keep],
+                spec.unit,
+                spec.member,
+                str(spec.direction),
+                spec.channel,
+                markers + unjudged,
+                xlim=(0.0, top),
             )
         )
-        if torsion is not None:
-            keep = torsion.frequency_hz <= top
+        own = analysis.result.spectra.get(f"{spec.member}_theta")
+        if not t and own is not None:
+            f2 = own.frequency_start_hz + own.frequency_step_hz * np.arange(own.amplitude.size)
+            f2, a2 = f2[1:], np.asarray(own.amplitude[1:], dtype=np.float64)
+            keep2 = f2 <= top
+            marks = [
+                replace(m, level=_peak_near(f2, a2, m.frequency_hz), from_table=False)
+                for m in markers
+            ]
+            unjudged2 = _unjudged_markers(f2, a2, judged, analysis, top)
+            what2 = f"{spec.member} rotation: its own angle {spec.member}_theta (model)"
             panels.append(
                 Panel(
-                    f"{member}: rotation (input encoder, angular acceleration)",
-                    torsion.frequency_hz[keep],
-                    torsion.amplitude[keep],
+                    _title(analysis, what2, own.frequency_step_hz, own.window, spec.order_tracked),
+                    f2[keep2],
+                    a2[keep2],
                     "rad/s^2",
-                    _markers(mine, "rotational"),
+                    spec.member,
+                    "rotational",
+                    f"{spec.member}_theta",
+                    marks + unjudged2,
+                    xlim=(0.0, top),
                 )
             )
     return panels
@@ -146,97 +260,336 @@ def time_panels(analysis: BagAnalysis, periods: int = 6) -> list[Panel]:
     n = int(periods / f_mesh * analysis.sample_rate_hz)
     panels = []
     for channel in dict.fromkeys(e.translational_channel for e in entries):
-        x = analysis.signals[channel][:n]
+        whole = analysis.signals[channel]
+        x = whole[:n]
         t_ms = 1e3 * np.arange(x.size) / analysis.sample_rate_hz
-        panels.append(Panel(f"{channel}: first {periods} mesh periods", t_ms, x, "m/s^2"))
+        rms = float(np.sqrt(np.mean((whole - whole.mean()) ** 2)))
+        title = (
+            f"{channel}: first {periods} periods of the slowest mesh ({f_mesh:.1f} Hz) from "
+            f"{analysis.window_start_s:.2f} s | window peak {np.max(np.abs(whole)):.3g}, "
+            f"RMS {rms:.3g} m/s^2"
+        )
+        panels.append(Panel(title, t_ms, x, "m/s^2", channel=channel))
     return panels
 
 
-def _draw(panels: list[Panel], log: bool, xlabel: str, title: str) -> bytes:
-    fig, axes = plt.subplots(len(panels), 1, figsize=(10, 2.6 * len(panels)), squeeze=False)
-    for ax, p in zip(axes[:, 0], panels, strict=True):
-        ax.plot(p.x, p.y, lw=0.6, color="0.2")
-        if log:
-            ax.set_yscale("log")
-        for m in p.markers:
-            colour = CAUSE_COLOUR.get(m.cause) or ("tab:green" if m.agree else "tab:red")
-            ax.axvline(m.frequency_hz, color=colour, lw=0.6, alpha=0.5)
-            ax.annotate(
-                f"{m.label} {m.stage}/{m.harmonic}",
-                (m.frequency_hz, 1.0),
-                xycoords=("data", "axes fraction"),
-                rotation=90,
-                fontsize=6,
-                va="top",
-                ha="right",
-                color=colour,
-            )
-        ax.set_title(p.title, fontsize=9)
-        ax.set_ylabel(p.unit)
-        ax.grid(alpha=0.3)
-    causes = sorted({m.cause for p in panels for m in p.markers if m.cause in CAUSE_COLOUR})
-    if causes:
-        handles = [
-            matplotlib.lines.Line2D([], [], color=CAUSE_COLOUR[c], label=CAUSE_LABEL[c])
-            for c in causes
-        ]
-        axes[0, 0].legend(handles=handles, fontsize=7, loc="upper right", ncol=len(handles))
-    axes[-1, 0].set_xlabel(xlabel)
-    fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
+# -- drawing ------------------------------------------------------------------------------
+
+
+def _to_png_px(fig: matplotlib.figure.Figure, xy: tuple[float, float]) -> tuple[float, float]:
+    """Display coordinates (origin bottom left) as PNG pixels (origin top left)."""
+    return float(xy[0]), float(fig.bbox.height - xy[1])
+
+
+def _label_rows(
+    ax: plt.Axes, renderer: object, markers: list[Marker]
+) -> tuple[list[int], list[tuple[float, float]], float]:
+    """Rows for the markers' labels so that none overlaps another: greedily, each label in
+    the lowest row (nearest the spectrum) where it clears its neighbours by LABEL_GAP_PX.
+    Returns each label's row, its (left, right) in display px and a row's height in px."""
+    probe = ax.text(0, 0, "Hg", fontsize=LABEL_FONT_PT)
+    height = probe.get_window_extent(renderer).height + 2
+    probe.remove()
+    x0, x1 = ax.get_window_extent(renderer).x0, ax.get_window_extent(renderer).x1
+    ends: list[float] = []  # per row, the right end of its last label
+    rows, spans = [0] * len(markers), [(0.0, 0.0)] * len(markers)
+    order = sorted(range(len(markers)), key=lambda i: markers[i].frequency_hz)
+    for i in order:
+        m = markers[i]
+        t = ax.text(0, 0, m.label, fontsize=LABEL_FONT_PT)
+        w = t.get_window_extent(renderer).width
+        t.remove()
+        cx = ax.transData.transform((m.frequency_hz, 0))[0]
+        left = min(max(cx - w / 2, x0), x1 - w)
+        row = next((r for r, end in enumerate(ends) if end + LABEL_GAP_PX <= left), None)
+        if row is None:
+            if len(ends) < MAX_LABEL_ROWS:
+                ends.append(-math.inf)
+                row = len(ends) - 1
+            else:  # no row free: after the last label of the emptiest row
+                row = int(np.argmin(ends))
+                left = min(ends[row] + LABEL_GAP_PX, x1 - w)
+        ends[row] = left + w
+        rows[i], spans[i] = row, (left, left + w)
+    return rows, spans, height
+
+
+def _draw_spectrum(
+    fig: matplotlib.figure.Figure, ax: plt.Axes, p: Panel, db: bool, colour: str = SPECTRUM_COLOUR
+) -> None:
+    """A spectrum with its markers and labels (the label rows above it)."""
+    renderer = fig.canvas.get_renderer()
+    y = 20 * np.log10(np.maximum(p.y, 1e-300)) if db else p.y
+    ax.plot(p.x, y, lw=0.7, color=colour, zorder=1)
+    if p.xlim[1] <= p.xlim[0]:
+        p.xlim = (0.0, float(p.x[-1]) if p.x.size else 1.0)
+    ax.set_xlim(*p.xlim)
+    ax.set_title(p.title, fontsize=8, loc="left")
+    ax.set_ylabel(f"dB re 1 {p.unit}" if db else p.unit, fontsize=8)
+    ax.tick_params(labelsize=7)
+    ax.grid(alpha=0.25)
+
+    def level(v: float) -> float:
+        return 20 * math.log10(max(v, 1e-300)) if db else v
+
+    finite = y[np.isfinite(y)]
+    low = float(np.percentile(finite, 1)) - 6 if db else 0.0
+    top = max([float(finite.max())] + [level(m.level) for m in p.markers])
+    rows, spans, row_px = _label_rows(ax, renderer, p.markers)
+    n_rows = (max(rows) + 1) if rows else 0
+    ax_px = ax.get_window_extent(renderer).height
+    zone = min((n_rows * row_px + 14) / ax_px, 0.75)  # labels' share of the axes' height
+    ax.set_ylim(low, low + (top - low) / (1 - zone) * 1.02)
+    to_axes = blended_transform_factory(ax.transData, ax.transAxes)
+    above = offset_copy(ax.transData, fig=fig, y=5, units="points")
+    for m, row, (left, right) in zip(p.markers, rows, spans, strict=True):
+        colour = UNJUDGED_COLOUR if m.mark == "unjudged" else MARK_COLOUR[m.mark]
+        shape = "x" if m.mark == "unjudged" else "v"
+        ax.plot([m.frequency_hz], [level(m.level)], shape, ms=6, color=colour,
+                transform=above, zorder=4, mew=1.5)  # fmt: skip
+        m.pixel = _to_png_px(fig, above.transform((m.frequency_hz, level(m.level))))
+        y_frac = 1 - (row + 1) * row_px / ax_px
+        cx = (left + right) / 2
+        x_data = ax.transData.inverted().transform((cx, 0))[0]
+        text = ax.text(x_data, y_frac, m.label, transform=to_axes, fontsize=LABEL_FONT_PT,
+                       color=colour, ha="center", va="bottom", zorder=5)  # fmt: skip
+        # A leader from the label down to its marker.
+        ax.annotate("", xy=(m.frequency_hz, level(m.level)), xycoords=above,
+                    xytext=(x_data, y_frac), textcoords=to_axes,
+                    arrowprops={"arrowstyle": "-", "color": colour, "lw": 0.4, "alpha": 0.6,
+                                "shrinkA": 0, "shrinkB": 4})  # fmt: skip
+        box = text.get_window_extent(renderer)
+        x0, y0 = _to_png_px(fig, (box.x0, box.y1))
+        x1, y1 = _to_png_px(fig, (box.x1, box.y0))
+        p.label_boxes.append((x0, y0, x1, y1))
+
+
+def _legend(fig: matplotlib.figure.Figure, panels: list[Panel]) -> None:
+    marks = {m.mark for p in panels for m in p.markers}
+    handles = [Line2D([], [], color=SPECTRUM_COLOUR, lw=1, label="spectrum")]
+    handles += [
+        Line2D([], [], color=c, marker="v", lw=0, label=label)
+        for mark, c, label in MARK_STYLE
+        if mark in marks
+    ]
+    if "unjudged" in marks:
+        handles.append(
+            Line2D([], [], color=UNJUDGED_COLOUR, marker="x", lw=0, label=UNJUDGED_LABEL)
+        )
+    fig.legend(handles=handles, loc="upper center", ncol=len(handles), fontsize=8,
+               bbox_to_anchor=(0.5, 1 - 0.35 / fig.get_figheight()), frameon=False)  # fmt: skip
+
+
+def _png(fig: matplotlib.figure.Figure) -> bytes:
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110)
+    fig.savefig(buf, format="png", dpi=DPI)
     plt.close(fig)
     return buf.getvalue()
 
 
-@dataclass
-class Figure:
-    """One PNG and the panels it drew."""
-
-    name: str
-    png: bytes
-    panels: list[Panel]
-
-    def data_uri(self) -> str:
-        return "data:image/png;base64," + base64.b64encode(self.png).decode()
-
-
-def figures(analysis: BagAnalysis) -> list[Figure]:
-    """The run's figures: spectra (markers: measured class, stage/harmonic; green where
-    that channel's class agrees with the law, red where not) and time views."""
-    head = f"{analysis.config_name}: {analysis.window_s:g} s window"
-    spectra = spectrum_panels(analysis)
-    times = time_panels(analysis)
-    return [
-        Figure("spectra.png", _draw(spectra, True, "frequency [Hz]", head), spectra),
-        Figure("time.png", _draw(times, False, "time [ms]", head), times),
-    ]
+def _stack(n: int, head_in: float = 0.9) -> tuple[matplotlib.figure.Figure, list[plt.Axes]]:
+    """A figure of ``n`` panels under a head of ``head_in`` inches (title and legend), laid
+    out before anything is drawn, so label rows are measured on the final axes."""
+    height = head_in + PANEL_HEIGHT_IN * n
+    fig = plt.figure(figsize=(FIG_WIDTH_IN, height), dpi=DPI)
+    top = 1 - head_in / height
+    axes = fig.subplots(n, 1, squeeze=False)[:, 0]
+    fig.subplots_adjust(left=0.07, right=0.985, top=top, bottom=0.5 / height, hspace=0.55)
+    return fig, list(axes)
 
 
-def overlay_figure(a: BagAnalysis, b: BagAnalysis, label_a: str, label_b: str) -> Figure:
-    """Translational spectra of two runs over each other, per member both judged (panels
-    paired by member, never by position: a run without encoders has no rotation panels)."""
-    pa = {p.title.split(":")[0]: p for p in spectrum_panels(a) if "translation" in p.title}
-    pb = {p.title.split(":")[0]: p for p in spectrum_panels(b) if "translation" in p.title}
-    pairs = [(pa[m], pb[m]) for m in pa if m in pb]
-    fig, axes = plt.subplots(len(pairs), 1, figsize=(10, 2.6 * len(pairs)), squeeze=False)
-    panels = []
-    for ax, (x, y) in zip(axes[:, 0], pairs, strict=True):
-        ax.plot(x.x, x.y, lw=0.6, label=label_a)
-        ax.plot(y.x, y.y, lw=0.6, label=label_b, alpha=0.8)
-        ax.set_yscale("log")
-        ax.set_title(x.title, fontsize=9)
-        ax.set_ylabel(x.unit)
-        ax.legend(fontsize=7)
+def spectra_figure(analysis: BagAnalysis, db: bool = False) -> Figure:
+    panels = spectrum_panels(analysis)
+    fig, axes = _stack(len(panels))
+    for ax, p in zip(axes, panels, strict=True):
+        _draw_spectrum(fig, ax, p, db)
+    axes[-1].set_xlabel("frequency [Hz]", fontsize=8)
+    fig.suptitle(
+        f"{analysis.config_name}: spectra the analyser judged, judged lines marked by class "
+        "and cause",
+        fontsize=10,
+        y=1 - 0.12 / fig.get_figheight(),
+    )
+    _legend(fig, panels)
+    size = (round(fig.bbox.width), round(fig.bbox.height))
+    return Figure("spectra.png", _png(fig), panels, size)
+
+
+def harmonics_figure(analysis: BagAnalysis) -> Figure:
+    """Per stage and direction, harmonics 1..L as bars of each line's level over its local
+    floor (SNR: one scale for accelerometers, encoders and torque sensors alike), one bar per
+    member where the members have signals of their own (translation) and one where they
+    share the shaft (rotation); colour = the measured line's cause, hatched = predicted
+    suppressed, the measured class written on the bar, the detection threshold dashed."""
+    entries = analysis.result.entries
+    stages = sorted({e.stage for e in entries})
+    fig, grid = plt.subplots(len(stages), 2, figsize=(FIG_WIDTH_IN, 3.2 * len(stages) + 1.0),
+                             dpi=DPI, squeeze=False)  # fmt: skip
+    panels: list[Panel] = []
+    members = tuple(dict.fromkeys(e.member for e in entries))
+    specs = member_spectra(analysis.result, members, analysis.sample_rate_hz / 2)
+    threshold = DEFAULT.thresholds.snr_db
+    for row, stage in enumerate(stages):
+        for col, direction in enumerate((Direction.TRANSLATIONAL, Direction.ROTATIONAL)):
+            series: dict[str, dict[int, JudgedLine]] = {}
+            for spec in specs:
+                if spec.direction is not direction:
+                    continue
+                key = spec.channel if direction is Direction.TRANSLATIONAL else "shaft"
+                for line in spec.lines:
+                    if line.stage == stage:
+                        series.setdefault(key, {})[line.harmonic] = line
+            ordered = {k: [v[h] for h in sorted(v)] for k, v in series.items()}
+            _bars(grid[row, col], ordered, stage, direction, threshold, panels)
+    fig.suptitle(
+        f"{analysis.config_name}: mesh harmonics per stage and direction, level over the local "
+        "floor; colour: measured cause, hatched: predicted suppressed",
+        fontsize=10,
+    )
+    handles = [Patch(color=c, label=MARK_LABEL[m]) for m, c, _ in MARK_STYLE]
+    handles.append(Patch(facecolor="white", edgecolor="black", hatch="///",
+                         label="predicted suppressed"))  # fmt: skip
+    handles.append(Line2D([], [], color="black", ls="--", lw=0.8,
+                          label=f"detection threshold {threshold:g} dB"))  # fmt: skip
+    fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=7, frameon=False)
+    fig.tight_layout(rect=(0, 0.06, 1, 0.96))
+    size = (round(fig.bbox.width), round(fig.bbox.height))
+    return Figure("harmonics.png", _png(fig), panels, size)
+
+
+def _bars(
+    ax: plt.Axes,
+    series: dict[str, list[JudgedLine]],
+    stage: int,
+    direction: Direction,
+    threshold_db: float,
+    panels: list[Panel],
+) -> None:
+    width = 0.8 / max(len(series), 1)
+    levels_all = [ln.snr_db for ls in series.values() for ln in ls if math.isfinite(ln.snr_db)]
+    bottom = min(-10.0, 10 * math.floor((min(levels_all, default=0.0) - 5) / 10))
+    top = max(levels_all, default=threshold_db) + 12
+    for k, ls in enumerate(series.values()):
+        x = np.array([ln.harmonic for ln in ls]) + (k - (len(series) - 1) / 2) * width
+        levels = np.array([ln.snr_db if math.isfinite(ln.snr_db) else bottom for ln in ls])
+        for xi, lv, ln in zip(x, levels, ls, strict=True):
+            ax.bar(xi, lv - bottom, width * 0.9, bottom=bottom, color=MARK_COLOUR[ln.mark],
+                   hatch="///" if ln.predicted.endswith("S") else "", edgecolor="black",
+                   lw=0.4)  # fmt: skip
+            ax.text(xi, lv + 1, ln.measured, ha="center", va="bottom", fontsize=6)
+        channels = ", ".join(dict.fromkeys(ln.channel for ln in ls))
+        panels.append(
+            Panel(
+                f"stage {stage} {direction}: {channels}",
+                np.array([ln.harmonic for ln in ls], dtype=float),
+                levels,
+                "dB",
+                direction=str(direction),
+                channel=channels,
+                markers=[_bar_marker(ln) for ln in ls],
+            )
+        )
+    ax.axhline(threshold_db, color="black", ls="--", lw=0.8)
+    ax.set_ylim(bottom, top)
+    names = "; ".join(", ".join(dict.fromkeys(ln.channel for ln in ls)) for ls in series.values())
+    ax.set_title(f"stage {stage}, {direction} ({names})", fontsize=8)
+    ax.set_xlabel(f"harmonic l of f_m{stage}", fontsize=8)
+    ax.set_ylabel("SNR [dB over the local floor]", fontsize=8)
+    ax.set_xticks(sorted({ln.harmonic for ls in series.values() for ln in ls}))
+    ax.tick_params(labelsize=7)
+    ax.grid(axis="y", alpha=0.25)
+
+
+def _bar_marker(ln: JudgedLine) -> Marker:
+    name = f"{ln.harmonic}f_m{ln.stage}"
+    return Marker(ln.frequency_hz, ln.snr_db, name, name, ln.mark, ln.stage, ln.harmonic,
+                  ln.measured, ln.predicted, True)  # fmt: skip
+
+
+def time_figure(analysis: BagAnalysis) -> Figure:
+    panels = time_panels(analysis)
+    fig, axes = _stack(len(panels), head_in=0.6)
+    for ax, p in zip(axes, panels, strict=True):
+        ax.plot(p.x, p.y, lw=0.6, color="0.2")
+        p.xlim = (float(p.x[0]), float(p.x[-1]))
+        ax.set_xlim(*p.xlim)
+        ax.set_title(p.title, fontsize=8, loc="left")
+        ax.set_ylabel(p.unit, fontsize=8)
+        ax.tick_params(labelsize=7)
         ax.grid(alpha=0.3)
-        panels += [x, y]
-    axes[-1, 0].set_xlabel("frequency [Hz]")
-    fig.tight_layout()
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110)
-    plt.close(fig)
-    return Figure("overlay.png", buf.getvalue(), panels)
+    axes[-1].set_xlabel("time [ms]", fontsize=8)
+    fig.suptitle(f"{analysis.config_name}: accelerometers in time", fontsize=10)
+    size = (round(fig.bbox.width), round(fig.bbox.height))
+    return Figure("time.png", _png(fig), panels, size)
+
+
+def figures(analysis: BagAnalysis, db: bool = False) -> list[Figure]:
+    """The run's figures: spectra, harmonic bars, time views."""
+    return [spectra_figure(analysis, db), harmonics_figure(analysis), time_figure(analysis)]
+
+
+def compare_figure(
+    a: BagAnalysis, b: BagAnalysis, label_a: str, label_b: str, db: bool = False
+) -> Figure:
+    """Both runs' spectra, each in a panel of its own with its markers, per member and
+    direction both judged (paired by member and direction, never by position: a run
+    without encoders has no rotation), and the level differences B - A per harmonic."""
+    pa = {(p.member, p.direction, p.channel): p for p in spectrum_panels(a)}
+    pb = {(p.member, p.direction, p.channel): p for p in spectrum_panels(b)}
+    keys = [k for k in pa if k in pb]
+    fig, axes = _stack(2 * len(keys) + 1, head_in=1.1)
+    panels = []
+    for i, key in enumerate(keys):
+        for ax, p, tag, colour in (
+            (axes[2 * i], pa[key], f"A: {label_a}", "#4c72b0"),
+            (axes[2 * i + 1], pb[key], f"B: {label_b}", "#dd8452"),
+        ):
+            p.title = f"{tag} | {p.title}"
+            _draw_spectrum(fig, ax, p, db, colour)
+            panels.append(p)
+        axes[2 * i + 1].sharex(axes[2 * i])
+    diff = _differences(a, b)
+    ax = axes[-1]
+    x = np.arange(len(diff))
+    for k, (name, colour) in enumerate((("dT dB", "#4c72b0"), ("dR dB", "#dd8452"))):
+        values = np.array([d[1 + k] if d[1 + k] is not None else np.nan for d in diff])
+        ax.bar(x + (k - 0.5) * 0.4, values, 0.4, color=colour, label=name)
+    ax.axhline(0, color="black", lw=0.6)
+    ax.set_xticks(x, [d[0] for d in diff], rotation=90, fontsize=6)
+    ax.set_ylabel("B - A [dB]", fontsize=8)
+    ax.set_title(
+        "level difference per line, B minus A at each run's own line frequency (dT: "
+        "translation, dR: rotation, same channel only); > 0: louder in B",
+        fontsize=8,
+        loc="left",
+    )
+    ax.legend(fontsize=7)
+    ax.grid(axis="y", alpha=0.25)
+    panels.append(Panel("differences", x.astype(float), np.zeros(len(diff)), "dB"))
+    fig.suptitle(f"compare  A: {label_a}   B: {label_b}", fontsize=10,
+                 y=1 - 0.12 / fig.get_figheight())  # fmt: skip
+    _legend(fig, panels)
+    size = (round(fig.bbox.width), round(fig.bbox.height))
+    return Figure("compare.png", _png(fig), panels, size)
+
+
+def _differences(a: BagAnalysis, b: BagAnalysis) -> list[tuple[str, float | None, float | None]]:
+    """(``member stage.l``, dT dB, dR dB) per line both runs judged: B minus A."""
+
+    def db(x: float, y: float) -> float | None:
+        return 20 * math.log10(y / x) if x > 0 and y > 0 else None
+
+    by_key = {(e.stage, e.harmonic, e.member): e for e in b.result.entries}
+    out = []
+    for ea in a.result.entries:
+        eb = by_key.get((ea.stage, ea.harmonic, ea.member))
+        if eb is None:
+            continue
+        dt = db(ea.translational_line.amplitude, eb.translational_line.amplitude)
+        same = ea.rotational_channel and ea.rotational_channel == eb.rotational_channel
+        dr = db(ea.rotational_line.amplitude, eb.rotational_line.amplitude) if same else None
+        out.append((f"{ea.member} {ea.stage}.{ea.harmonic}", dt, dr))
+    return out
 
 
 def write_figures(figs: list[Figure], directory: str | Path, force: bool = False) -> list[Path]:

@@ -1,6 +1,12 @@
-"""Plots and the HTML report are checked for what they show: files exist and are not
-blank, and the data behind them put the markers at the judged lines, on spectral peaks
-where a line is excited."""
+"""Plots are checked for what they show, in the PNG's own pixels and in the data they drew:
+the markers' colours are the class colours, the band holds the signal's energy, no two
+labels overlap, and every marked level is the table's (issue 15: a fixed-frequency FFT beside
+an order-tracking analyser read the 3323 Hz line 4.6 dB low; the dominant 6 kHz content was
+cut off; labels collided near 603-658 Hz)."""
+
+import itertools
+import math
+import re
 
 import matplotlib.image as mpimg
 import numpy as np
@@ -8,10 +14,14 @@ import pytest
 
 from planetary_ros.gears.config import load_config
 from planetary_ros.report.html_report import render
-from planetary_ros.report.plots import figures, spectrum_panels
+from planetary_ros.report.mark_style import MARK_COLOUR, UNJUDGED_COLOUR
+from planetary_ros.report.plots import compare_figure, figures, spectrum_panels
 from planetary_ros.runs.analyse import analyse_bag
 from planetary_ros.runs.simulate import simulate_to_bag
 from tests.helpers.cli import REPO, run_cli
+
+MEASURED_LIKE = REPO / "bags" / "rig_measured_like"
+LABEL = re.compile(r"^\d+f_m\d([+-]f_c\d)? \d+ Hz$")
 
 
 @pytest.fixture(scope="module")
@@ -21,29 +31,156 @@ def run(tmp_path_factory):
     return path
 
 
-def test_spectra_put_a_marker_on_every_judged_line_and_excited_ones_on_peaks(run):
-    analysis = analyse_bag(run)
-    panels = spectrum_panels(analysis)
-    assert [p.title.split(":")[0] for p in panels] == ["sun1", "sun1", "sun2", "sun2"]
-    by_member = {}
-    for e in analysis.result.entries:
-        by_member.setdefault(e.member, []).append(e)
-    for p in panels:
-        member = p.title.split(":")[0]
-        rotation = "rotation" in p.title
-        lines = [
-            (e.rotational_line if rotation else e.translational_line).frequency_hz
-            for e in by_member[member]
-        ]
-        assert [m.frequency_hz for m in p.markers] == lines
-        assert p.x[-1] >= max(lines)  # every marker inside the plotted band
+@pytest.fixture(scope="module")
+def analysed(run):
+    return analyse_bag(run)
+
+
+@pytest.fixture(scope="module")
+def measured_like():
+    return analyse_bag(MEASURED_LIKE)
+
+
+def _rgb(hex_colour: str) -> np.ndarray:
+    return np.array([int(hex_colour[i : i + 2], 16) / 255 for i in (1, 3, 5)])
+
+
+def _entry_level(analysis, member, direction, stage, harmonic):
+    e = next(
+        e
+        for e in analysis.result.entries
+        if (e.member, e.stage, e.harmonic) == (member, stage, harmonic)
+    )
+    return e.translational_line if direction == "translational" else e.rotational_line
+
+
+@pytest.mark.parametrize("which", ["analysed", "measured_like"])
+def test_markers_have_the_class_colours_in_the_png(which, request):
+    analysis = request.getfixturevalue(which)
+    spectra = figures(analysis)[0]
+    img = mpimg.imread(__import__("io").BytesIO(spectra.png), format="png")[..., :3]
+    assert img.shape[1], img.shape[0] == spectra.size_px
+    seen = set()
+    for p in spectra.panels:
         for m in p.markers:
-            if m.label.endswith("E"):  # an excited line stands out of its neighbourhood
+            x, y = (round(v) for v in m.pixel)
+            colour = UNJUDGED_COLOUR if m.mark == "unjudged" else MARK_COLOUR[m.mark]
+            # The unjudged 'x' is thin: its centre pixel; the triangles: the centre's 3x3.
+            patch = img[y - 1 : y + 2, x - 1 : x + 2].reshape(-1, 3)
+            dist = np.min(np.linalg.norm(patch - _rgb(colour), axis=1))
+            assert dist < 0.12, (p.title, m.label, colour, patch)
+            seen.add(m.mark)
+    expected = {"tuning", "suppressed", "unjudged"} | ({"error"} if which != "analysed" else set())
+    assert expected <= seen
+
+
+def test_each_label_names_its_line_and_no_two_labels_overlap(analysed, measured_like):
+    for analysis in (analysed, measured_like):
+        spectra = figures(analysis)[0]
+        w, h = spectra.size_px
+        for p in spectra.panels:
+            judged = [m for m in p.markers if m.mark != "unjudged"]
+            assert len(judged) == 10 and all(LABEL.match(m.label) for m in judged), p.title
+            assert len(p.label_boxes) == len(p.markers)
+            for (ax0, ay0, ax1, ay1), (bx0, by0, bx1, by1) in itertools.combinations(
+                p.label_boxes, 2
+            ):
+                apart = ax1 <= bx0 or bx1 <= ax0 or ay1 <= by0 or by1 <= ay0
+                assert apart, (p.title, (ax0, ay0, ax1, ay1), (bx0, by0, bx1, by1))
+            for x0, y0, x1, y1 in p.label_boxes:
+                assert 0 <= x0 < x1 <= w and 0 <= y0 < y1 <= h
+
+
+def test_the_band_holds_the_signals_energy_and_the_dominant_line_is_named(analysed):
+    """The clean rig at 25.6 kHz: most of sun1_acc_x's power is at 9 f_m1 - f_c1 near the
+    5992 Hz mode, far above the judged harmonics; the plot reaches it and names it."""
+    panels = spectrum_panels(analysed)
+    for p in panels:
+        spec = analysed.result.spectra[p.channel]
+        f = spec.frequency_start_hz + spec.frequency_step_hz * np.arange(spec.amplitude.size)
+        power = np.cumsum(spec.amplitude[1:] ** 2)
+        judged_top = max(m.frequency_hz for m in p.markers if m.mark != "unjudged")
+        assert p.xlim[0] == 0 and p.xlim[1] >= judged_top
+        if not p.channel.endswith("encoder"):  # its f^2 quantisation floor runs to Nyquist
+            f99 = f[1:][np.searchsorted(power, 0.99 * power[-1])]
+            assert p.xlim[1] >= f99, p.title
+            assert p.xlim[1] >= f[np.argmax(spec.amplitude)]
+    sun1 = next(p for p in panels if p.channel == "sun1_acc_x")
+    top = max((m for m in sun1.markers if m.mark == "unjudged"), key=lambda m: m.level)
+    assert top.frequency_hz == pytest.approx(5988.5, abs=1.0)
+    assert top.label.startswith("9f_m1-f_c1 5988 Hz") and "5992 Hz mode" in top.label
+
+
+@pytest.mark.parametrize("which", ["analysed", "measured_like"])
+def test_the_plotted_level_of_each_judged_line_is_the_tables(which, request):
+    """Every marker drawn from its own channel sits at the table's amplitude (0.1 dB), and
+    the spectrum under it is the one the analyser judged: its peak at every clear line is
+    within the Hann window's scalloping (1.45 dB) of the fitted amplitude."""
+    analysis = request.getfixturevalue(which)
+    checked = 0
+    for p in figures(analysis, db=True)[0].panels:
+        for m in p.markers:
+            if not m.from_table:
+                continue
+            line = _entry_level(analysis, p.member, p.direction, m.stage, m.harmonic)
+            assert abs(20 * math.log10(m.level / line.amplitude)) < 0.1
+            if line.snr_db >= 20:
                 i = int(np.argmin(np.abs(p.x - m.frequency_hz)))
-                near = p.y[max(0, i - 40) : i + 40]
-                assert p.y[i - 1 : i + 2].max() >= 0.5 * near.max(), (p.title, m)
-                # At least the analyser's detection SNR (10 dB) over the local median.
-                assert p.y[i - 1 : i + 2].max() > 3 * np.median(near), (p.title, m)
+                peak = p.y[i - 1 : i + 2].max()
+                assert abs(20 * math.log10(peak / line.amplitude)) < 1.45, (p.title, m.label)
+                checked += 1
+    assert checked >= 12
+
+
+def test_rotation_from_each_suns_own_angle_beside_the_encoders(analysed):
+    panels = spectrum_panels(analysed)
+    titles = [p.title.split(" |")[0] for p in panels]
+    assert titles == [
+        "sun1 translation: housing accelerometer sun1_acc_x",
+        "sun1 rotation: input encoder (angular acceleration)",
+        "sun1 rotation: its own angle sun1_theta (model)",
+        "sun2 translation: housing accelerometer sun2_acc_x",
+        "sun2 rotation: input encoder (angular acceleration)",
+        "sun2 rotation: its own angle sun2_theta (model)",
+    ]
+    own = {p.member: p for p in panels if p.channel.endswith("_theta")}
+    assert not np.allclose(own["sun1"].y[: own["sun2"].y.size], own["sun2"].y)
+    for p in panels:
+        assert "resolution 0.50 Hz, hann, peak amplitude, 2000.0 rpm, order-tracked" in p.title
+        assert "window 0.00-2.00 s" in p.title
+
+
+def test_the_harmonic_bars_show_every_stage_direction_and_harmonic(measured_like):
+    bars = figures(measured_like)[1]
+    keys = [(p.title.split(":")[0], len(p.markers)) for p in bars.panels]
+    # Translation: a bar per sun accelerometer; rotation: one per shaft line.
+    assert keys == [
+        ("stage 1 translational", 5), ("stage 1 translational", 5),
+        ("stage 1 rotational", 5),
+        ("stage 2 translational", 5), ("stage 2 translational", 5),
+        ("stage 2 rotational", 5),
+    ]  # fmt: skip
+    error = {(m.stage, m.harmonic, p.direction) for p in bars.panels for m in p.markers
+             if m.mark == "error"}  # fmt: skip
+    assert error == {(1, 1, "rotational"), (2, 1, "translational")}
+
+
+def test_db_spectra_are_written_on_request(measured_like, tmp_path):
+    out = run_cli("analyse", str(MEASURED_LIKE), "--plots", str(tmp_path), "--db", timeout=180)
+    assert out.returncode == 0, out.stderr
+    assert {p.name for p in tmp_path.glob("*.png")} == {"spectra.png", "harmonics.png", "time.png"}
+    img = mpimg.imread(tmp_path / "spectra.png")
+    assert img[..., :3].std() > 0.05
+
+
+def test_compare_shows_both_runs_named_with_their_markers(analysed, measured_like):
+    fig = compare_figure(analysed, measured_like, "runs/a (rig)", "bags/b (rig)")
+    spectra = fig.panels[:-1]
+    assert [p.title.split(" |")[0] for p in spectra[:2]] == ["A: runs/a (rig)", "B: bags/b (rig)"]
+    assert {p.direction for p in spectra} == {"translational", "rotational"}
+    assert all(len([m for m in p.markers if m.mark != "unjudged"]) == 10 for p in spectra)
+    assert fig.panels[-1].title == "differences"
+    assert len(fig.panels[-1].x) == 20  # every (stage, l, member) both judged
 
 
 def test_plot_files_and_the_report_are_written_and_not_blank(run, tmp_path):
@@ -57,38 +194,40 @@ def test_plot_files_and_the_report_are_written_and_not_blank(run, tmp_path):
         timeout=180,
     )
     assert out.returncode == 0, out.stderr
-    for name in ("spectra.png", "time.png"):
+    for name in ("spectra.png", "harmonics.png", "time.png"):
         img = mpimg.imread(tmp_path / "plots" / name)
         assert img.shape[0] > 500 and img.shape[1] > 800
         assert img[..., :3].std() > 0.05  # not a blank canvas
     html = (tmp_path / "report.html").read_text()
-    assert html.count("data:image/png;base64,") == 2  # self-contained
+    assert html.count("data:image/png;base64,") == 3  # self-contained
     assert html.count("<tr class='ok'>") == 20  # every entry agrees, one row each
     assert "Verdict on the law: <b>confirmed</b>" in html
     assert html.count("<td class='confirmed'>confirmed</td>") == 4  # 2 stages x 2 directions
+    assert "9f_m1-f_c1, near the 5992 Hz" in html  # the dominant unjudged line, named
+    # The CLI names it too.
+    text = run_cli("analyse", str(run), timeout=180).stdout
+    assert re.search(r"sun1_acc_x: the judged lines hold \d+ % of its power", text)
+    assert re.search(r"5988\.\d Hz .* 9f_m1-f_c1, near the 5992 Hz", text)
 
 
-def test_report_sets_error_excited_lines_apart_as_the_paper_does():
+def test_report_sets_error_excited_lines_apart_as_the_paper_does(measured_like):
     """bags/rig_measured_like: the l = 1 lines that gear errors excite are marked as such
     (their own colour, as the paper's Fig. 16b), and the law is still confirmed."""
-    analysis = analyse_bag(REPO / "bags" / "rig_measured_like")
-    page = render(analysis, [], "rig_measured_like")
-    assert page.count("<td class='error'>error</td>") == 4
+    page = render(measured_like, [], "rig_measured_like")
+    assert page.count(f"<b style='color:{MARK_COLOUR['error']}'>err</b>") == 4
     assert "Verdict on the law: <b>confirmed</b>" in page
-    spectra = figures(analysis)[0]
-    colours = {m.cause for p in spectra.panels for m in p.markers}
-    assert {"tuning", "error", "suppressed"} <= colours
 
 
-def test_compare_plots_an_overlay(run, tmp_path):
-    out = run_cli("compare", str(run), str(run), "--plots", str(tmp_path), timeout=180)
+def test_compare_plots_a_figure(run, tmp_path):
+    out = run_cli("compare", str(run), str(MEASURED_LIKE), "--plots", str(tmp_path), timeout=180)
     assert out.returncode == 0, out.stderr
-    assert mpimg.imread(tmp_path / "overlay.png")[..., :3].std() > 0.05
+    assert mpimg.imread(tmp_path / "compare.png")[..., :3].std() > 0.05
+    assert "dT dB, dR dB: level of B minus A" in out.stdout.replace("\n", " ")
 
 
-def test_time_view_shows_the_accelerometers_first_mesh_periods(run):
-    analysis = analyse_bag(run)
-    time_fig = figures(analysis)[1]
+def test_time_view_shows_the_accelerometers_first_mesh_periods(analysed):
+    time_fig = figures(analysed)[2]
     for p in time_fig.panels:
         assert p.x[-1] == pytest.approx(6 / 602.88 * 1e3, rel=0.01)  # 6 periods of mesh 2
         assert np.ptp(p.y) > 0
+        assert "RMS" in p.title and "peak" in p.title

@@ -297,7 +297,7 @@ def test_an_empty_cell_is_refused_with_its_place(tmp_path):
 
 
 def test_a_run_without_encoders_against_one_with_compares_translation_only(tmp_path):
-    from planetary_ros.report.plots import overlay_figure
+    from planetary_ros.report.plots import compare_figure
     from planetary_ros.runs.compare import compare_bags
     from planetary_ros.runs.simulate import simulate_to_bag
 
@@ -319,12 +319,14 @@ def test_a_run_without_encoders_against_one_with_compares_translation_only(tmp_p
     # The same accelerometer signals: no class differs where both runs judged it (the
     # rotation of the encoder-less run is indeterminate, not a difference).
     assert cmp.classes_differ == 0
-    fig = overlay_figure(cmp.a, cmp.b, "sim", "acc")
-    titles = [p.title for p in fig.panels]
+    fig = compare_figure(cmp.a, cmp.b, "sim", "acc")
+    titles = [p.title.split(" |")[:2] for p in fig.panels[:-1]]
     assert titles == [
-        "sun1: translation (sun1_acc_x)", "sun1: translation (sun1_acc_x)",
-        "sun2: translation (sun2_acc_x)", "sun2: translation (sun2_acc_x)",
-    ]  # fmt: skip
+        ["A: sim", " sun1 translation: housing accelerometer sun1_acc_x"],
+        ["B: acc", " sun1 translation: housing accelerometer sun1_acc_x"],
+        ["A: sim", " sun2 translation: housing accelerometer sun2_acc_x"],
+        ["B: acc", " sun2 translation: housing accelerometer sun2_acc_x"],
+    ]
 
 
 def test_an_import_stopped_half_way_leaves_no_bag(tmp_path, monkeypatch):
