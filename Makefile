@@ -12,6 +12,7 @@ STAMP_ROS := $(VENV)/.stamp-ros
 STAMP_MSGS := $(VENV)/.stamp-msgs
 STAMP_PROJECT := $(VENV)/.stamp-project
 STAMP_NODE := $(VENV)/.stamp-node
+STAMP_BROWSER := $(VENV)/.stamp-browser
 
 DURATION ?= 20
 CONFIG ?= rig
@@ -19,7 +20,7 @@ RUN_OUT ?= bags/runs
 
 .PHONY: setup test run lint bench clean lock
 
-setup: $(STAMP_PROJECT) $(STAMP_MSGS) $(STAMP_NODE)
+setup: $(STAMP_PROJECT) $(STAMP_MSGS) $(STAMP_NODE) $(STAMP_BROWSER)
 
 $(STAMP_CHECK): tools/setup.sh
 	@tools/setup.sh check
@@ -35,6 +36,10 @@ $(STAMP_MSGS): $(STAMP_ROS) $(MSG_SRCS)
 
 $(STAMP_NODE): $(STAMP_CHECK) tools/foxglove/package.json tools/foxglove/package-lock.json
 	tools/setup.sh node
+	@touch $@
+
+$(STAMP_BROWSER): $(STAMP_CHECK)
+	tools/setup.sh browser
 	@touch $@
 
 $(STAMP_PROJECT): $(STAMP_ROS) pyproject.toml setup.py requirements/constraints.txt

@@ -7,6 +7,7 @@
 #   tools/setup.sh msgs VENV          build and install planetary_rig_msgs into the venv
 #   tools/setup.sh project VENV       install this project editable with its dev extras
 #   tools/setup.sh node               Foxglove's decoders for the tests (tools/foxglove, npm ci)
+#   tools/setup.sh browser            headless Chromium for the report's test (Debian's chromium)
 set -euo pipefail
 
 here=$(cd "$(dirname "$0")/.." && pwd)
@@ -119,6 +120,20 @@ node_client() {
     logged node npm ci --prefix "$here/tools/foxglove" --no-audit --no-fund
 }
 
+# The report's test renders it in a real browser (headless Chromium, Debian's chromium
+# package): what a user opens, not a parser's idea of it.
+browser() {
+    if command -v chromium >/dev/null; then
+        return
+    fi
+    if [[ $(id -u) -eq 0 ]] && command -v apt-get >/dev/null; then
+        echo "planetary_ros setup: installing headless Chromium (Debian's chromium)"
+        logged browser-apt bash -c "apt-get update && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends chromium"
+    else
+        die "chromium not found; install it (apt-get install chromium)"
+    fi
+}
+
 cmd=${1:-}; shift || true
 case "$cmd" in
     check) check ;;
@@ -126,5 +141,6 @@ case "$cmd" in
     msgs) msgs "$@" ;;
     project) project "$@" ;;
     node) node_client ;;
-    *) die "unknown step '$cmd' (check | ros VENV | msgs VENV | project VENV | node)" ;;
+    browser) browser ;;
+    *) die "unknown step '$cmd' (check | ros VENV | msgs VENV | project VENV | node | browser)" ;;
 esac

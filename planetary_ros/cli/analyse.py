@@ -33,6 +33,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--plots", metavar="DIR", help="write spectra and time views (PNG) here")
     p.add_argument("--report", metavar="FILE", help="write a self-contained HTML report")
     p.add_argument(
+        "--db", action="store_true", help="plot spectra in dB re 1 unit (default: linear)"
+    )
+    p.add_argument(
         "--force", action="store_true", help="let --report and --plots replace existing files"
     )
     p.add_argument("--config", help="gear set, where the bag has no rig info (or to override)")
@@ -63,7 +66,28 @@ def run(args: argparse.Namespace) -> int:
         + ("(encoder)" if analysis.encoders else "(nominal: no encoder)")
     )
     print_table(r)
+    print_content(analysis)
+    print_verdicts(r)
     return 0
+
+
+def print_content(analysis: BagAnalysis) -> None:
+    """What the judged lines leave out, per judged spectrum: their share of its power and
+    the strongest lines not judged, named (order, nearby natural mode)."""
+    from planetary_ros.report.energy import channel_contents
+
+    print("not judged (strongest lines of each judged spectrum, in the plotted band):")
+    for c in channel_contents(analysis):
+        head = f"  {c.channel}: the judged lines hold {100 * c.judged_share:.0f} % of its power"
+        if not c.unjudged:
+            print(head + "; no other line holds 1 %")
+            continue
+        print(head + "; strongest others:")
+        for u in c.unjudged:
+            print(
+                f"    {u.frequency_hz:8.1f} Hz  {u.amplitude:9.3g} {c.unit:<7} "
+                f"{100 * u.power_share:3.0f} %  {u.name}"
+            )
 
 
 #: What the wide table's last columns mean (the rest: harmonic_table.LEGEND).
@@ -71,8 +95,8 @@ DEPTH_LEGEND = "depth: dB under the family's tuning-excited lines in the same ch
 
 
 def print_table(r: WindowResult, width: int | None = None) -> None:
-    """The judged lines (one table layout: report.harmonic_table), their causes and the
-    verdict per stage and direction; the depths and channels where the terminal is wide."""
+    """The judged lines (one table layout: report.harmonic_table) and their legend; the
+    depths and channels where the terminal is wide."""
     from planetary_ros.report.harmonic_table import LEGEND, Row, text_lines
 
     width = shutil.get_terminal_size().columns if width is None else width
@@ -80,6 +104,10 @@ def print_table(r: WindowResult, width: int | None = None) -> None:
     for line in text_lines([Row.from_entry(e) for e in r.entries], wide=wide):
         print(line)
     print(textwrap.fill(LEGEND + (" " + DEPTH_LEGEND if wide else ""), min(width, 100)))
+
+
+def print_verdicts(r: WindowResult) -> None:
+    """The classes' summary and the verdict per stage and direction, last."""
     causes = count(r.causes)
     print(
         f"classes as predicted: {r.all_agree} ({r.disagreements} entries differ; classes: "
@@ -109,7 +137,7 @@ def _write_figures(args: argparse.Namespace, analysis: BagAnalysis) -> None:
 
     if args.report:  # refused before any figure is drawn or written
         check_new(Path(args.report), "--report", args.force)
-    figs = figures(analysis)
+    figs = figures(analysis, db=args.db)
     if args.plots:
         for path in write_figures(figs, args.plots, args.force):
             print(f"plot: {path}", file=sys.stderr)

@@ -1,31 +1,41 @@
 """A self-contained HTML report of an analysed run: its figures embedded (data URIs), the
-verdict on the law per stage and direction, the harmonic table (measured against
-predicted, causes, amplitudes, SNR, depths, channels) and the warnings.
-One file to mail or archive; nothing it shows lives elsewhere."""
+verdict on the law per stage and direction, the harmonic table in the layout ``analyse`` and
+the live view share (report.harmonic_table), what the judged lines leave out (the strongest
+other lines, named), and the warnings. One file to mail or archive; nothing it shows lives
+elsewhere. It fits a 1280 px browser window without scrolling sideways."""
 
 from __future__ import annotations
 
 import html
 from pathlib import Path
 
-from planetary_ros.dsp.analysis import rotational_unit
 from planetary_ros.dsp.causes import count
+from planetary_ros.report.energy import channel_contents
+from planetary_ros.report.harmonic_table import LEGEND, Row, cells, columns, r_unit
+from planetary_ros.report.mark_style import MARK_COLOUR
 from planetary_ros.report.output_files import check_new, write_file
 from planetary_ros.report.plots import Figure
 from planetary_ros.runs.analyse import BagAnalysis
 
-#: Row classes by cause: error-excited lines stand apart from the tuning-excited ones, as
-#: the paper's Fig. 16b marks them (blue against black); a missing line is a disagreement.
-CAUSE_CLASS = {"error": "error", "missing": "missing"}
-
-
-def _cause_cell(cause: object) -> str:
-    c = str(cause or "")
-    return f"<td class='{CAUSE_CLASS.get(c, '')}'>{html.escape(c or '-')}</td>"
-
-
-def _db(x: float | None) -> str:
-    return "-" if x is None else f"{x:.1f}"
+#: A cause code's cell colour: the marks' colours of the figures, so a cell and a marker
+#: of one line look alike.
+CODE_MARK = {
+    "tun": "tuning",
+    "err": "error",
+    "mis": "missing",
+    "sup": "suppressed",
+    "?": "undecided",
+}
+#: What each figure shows, under it.
+CAPTIONS = {
+    "spectra.png": "The spectra the analyser judged (order-tracked where it tracked), each "
+    "judged line marked on its peak by class and cause, and the strongest lines it did not "
+    "judge named by order and nearby natural mode.",
+    "harmonics.png": "Harmonics 1..L per stage and direction: each line's level over its "
+    "local floor, coloured by measured cause, hatched where the law predicts suppression.",
+    "time.png": "The first mesh periods of each judged accelerometer.",
+}
+DEPTH_LEGEND = "depth: dB under the family's tuning-excited lines in the same channel."
 
 
 def _verdict_rows(analysis: BagAnalysis) -> str:
@@ -42,82 +52,118 @@ def _verdict_rows(analysis: BagAnalysis) -> str:
     return "\n".join(rows)
 
 
+def _cause_cell(text: str) -> str:
+    parts = []
+    for code in text.split("/"):
+        mark = CODE_MARK.get(code)
+        style = f" style='color:{MARK_COLOUR[mark]}'" if mark and mark != "suppressed" else ""
+        parts.append(f"<b{style}>{html.escape(code)}</b>" if style else html.escape(code))
+    return "/".join(parts)
+
+
+def harmonic_table(analysis: BagAnalysis) -> str:
+    """The harmonic table, in the shared layout (wide form)."""
+    rows = [Row.from_entry(e) for e in analysis.result.entries]
+    cols = columns(rows, wide=True)
+    unit = r_unit(rows)
+    head = "".join(f"<th>{html.escape(c.header)}</th>" for c in cols)
+    body = []
+    for row in rows:
+        values = cells(row, wide=True, unit=unit)
+        tds = []
+        for i, (c, v) in enumerate(zip(cols, values, strict=True)):
+            cls = "" if c.right else " class='l'"
+            text = _cause_cell(v) if c.header == "cause" else html.escape(v.strip())
+            tds.append(f"<td{cls}>{text}</td>" if i else f"<td>{text}</td>")
+        body.append(f"<tr class='{'ok' if row.agree else 'bad'}'>{''.join(tds)}</tr>")
+    return f"<table class='harmonics'><tr>{head}</tr>\n" + "\n".join(body) + "\n</table>"
+
+
+def content_table(analysis: BagAnalysis) -> str:
+    """Per judged spectrum: the judged lines' share of its power and the strongest others."""
+    out = []
+    for c in channel_contents(analysis):
+        first = True
+        lines = c.unjudged or (None,)
+        for u in lines:
+            lead = (
+                f"<td class='l' rowspan='{len(lines)}'>{html.escape(c.channel)}</td>"
+                f"<td rowspan='{len(lines)}'>{100 * c.judged_share:.0f} %</td>"
+                if first
+                else ""
+            )
+            first = False
+            if u is None:
+                out.append(f"<tr>{lead}<td colspan='4' class='l'>no other line holds 1 %</td></tr>")
+                continue
+            out.append(
+                f"<tr>{lead}<td>{u.frequency_hz:.1f}</td><td>{u.amplitude:.3g} "
+                f"{html.escape(c.unit)}</td><td>{100 * u.power_share:.0f} %</td>"
+                f"<td class='l'>{html.escape(u.name)}</td></tr>"
+            )
+    return (
+        "<table><tr><th>spectrum</th><th>judged lines' share of its power</th>"
+        "<th>f [Hz]</th><th>amplitude</th><th>share</th><th>what it is</th></tr>\n"
+        + "\n".join(out)
+        + "\n</table>"
+    )
+
+
 def render(analysis: BagAnalysis, figs: list[Figure], source: str) -> str:
     r = analysis.result
-    rows = "\n".join(
-        "<tr class='{cls}'><td>{stage}</td><td>{h}</td><td>{m}</td><td>{mt} {mr}</td>"
-        "<td>{pt} {pr}</td>{tc}{rc}<td>{ta:.3e}</td><td>{ts:.1f}</td><td>{td}</td>"
-        "<td>{ra:.3e} {ru}</td><td>{rs:.1f}</td><td>{rd}</td>"
-        "<td>{agree}</td><td>{ch}</td></tr>".format(
-            cls="ok" if e.agree else "bad",
-            stage=e.stage,
-            h=e.harmonic,
-            m=html.escape(e.member),
-            mt=e.translational,
-            mr=e.rotational,
-            pt=e.predicted_translational or "",
-            pr=e.predicted_rotational or "",
-            tc=_cause_cell(e.translational_cause),
-            rc=_cause_cell(e.rotational_cause),
-            ta=e.translational_line.amplitude,
-            ts=e.translational_line.snr_db,
-            td=_db(e.translational_depth_db),
-            ra=e.rotational_line.amplitude,
-            ru=html.escape(rotational_unit(e.rotational_channel)),
-            rs=e.rotational_line.snr_db,
-            rd=_db(e.rotational_depth_db),
-            agree="yes" if e.agree else "NO",
-            ch=html.escape(f"{e.translational_channel}, {e.rotational_channel}"),
-        )
-        for e in r.entries
-    )
     images = "\n".join(
-        f"<figure><img alt='{html.escape(f.name)}' src='{f.data_uri()}'>"
-        f"<figcaption>{html.escape(f.name)}</figcaption></figure>"
+        f"<figure><img alt='{html.escape(f.name)}' src='{f.data_uri()}' width='{f.size_px[0]}' "
+        f"height='{f.size_px[1]}'><figcaption>{html.escape(f.name)}: "
+        f"{html.escape(CAPTIONS.get(f.name, ''))}</figcaption></figure>"
         for f in figs
     )
     warnings = "".join(f"<li>{html.escape(w)}</li>" for w in analysis.warnings) or "<li>none</li>"
     causes = count(r.causes)
     verdict = str(r.verdict or "no law compared")
+    t0 = analysis.window_start_s
+    t1 = t0 + analysis.window_s
+    resolution = 1 / analysis.window_s
     return f"""<!doctype html>
 <html lang="en"><head><meta charset="utf-8">
+<meta name="viewport" content="width=device-width, initial-scale=1">
 <title>planetary_ros analysis: {html.escape(source)}</title>
 <style>
-body {{ font-family: sans-serif; max-width: 1100px; margin: 2em auto; }}
-table {{ border-collapse: collapse; font-size: 13px; }}
-td, th {{ border: 1px solid #ccc; padding: 2px 6px; text-align: right; }}
-tr.bad {{ background: #fdd; }} img {{ max-width: 100%; }}
-td.error {{ color: #fff; background: #1f5fbf; }} td.missing {{ color: #fff; background: #b00; }}
+body {{ font-family: sans-serif; max-width: 1200px; margin: 1.5em auto; padding: 0 1em; }}
+table {{ border-collapse: collapse; font-size: 12px; margin-bottom: 0.6em; }}
+td, th {{ border: 1px solid #ccc; padding: 1px 5px; text-align: right; white-space: nowrap; }}
+td.l {{ text-align: left; }} th {{ background: #f3f3f3; }}
+table.harmonics td {{ font-family: monospace; }}
+tr.bad {{ background: #fdd; }}
+img {{ max-width: 100%; height: auto; display: block; }}
+figure {{ margin: 1em 0; }} figcaption {{ font-size: 13px; color: #444; }}
 td.confirmed {{ background: #cfc; }} td.contradicted {{ background: #f99; }}
 td.inconclusive {{ background: #ffc; }}
-b.err {{ color: #1f5fbf; }} b.missing {{ color: #b00; }}
+p.legend {{ font-size: 13px; color: #333; max-width: 70em; }}
 </style></head><body>
 <h1>Tuning analysis of {html.escape(source)}</h1>
-<p>Gear set <b>{html.escape(analysis.config_name)}</b>, {analysis.window_s:g} s window at
-{analysis.sample_rate_hz:g} Hz, input speed {r.measured_input_hz * 60:.1f} rpm.
+<p>Gear set <b>{html.escape(analysis.config_name)}</b>; window {t0:.2f}-{t1:.2f} s
+({analysis.window_s:g} s, resolution {resolution:.2f} Hz) at {analysis.sample_rate_hz:g} Hz;
+input speed {r.measured_input_hz * 60:.1f} rpm{", order-tracked" if r.order_tracked else ""}.
 Verdict on the law: <b>{html.escape(verdict)}</b>. {r.disagreements} entries differ from
 the predicted classes; of the classes, {causes["error"]} error-excited, {causes["missing"]}
 missing, {r.indeterminate} indeterminate.</p>
 <h2>Verdict per stage and direction</h2>
-<p>Score: how well the stage's measured levels separate as the law says (rank separation of
-its predicted-excited over its predicted-suppressed lines; 1 perfect, 0.5 no evidence),
-against the best law k = mod(l r, N) with other classes in that direction.</p>
+<p class="legend">Score: how well the stage's measured levels separate as the law says (rank
+separation of its predicted-excited over its predicted-suppressed lines; 1 perfect, 0.5 no
+evidence), against the best law k = mod(l r, N) with other classes in that direction.</p>
 <table><tr><th>stage</th><th>direction</th><th>verdict</th><th>score</th>
 <th>direction score</th><th>best alternative</th><th>margin</th></tr>
 {_verdict_rows(analysis)}
 </table>
 <h2>Harmonics</h2>
-<p>Cause: <b>tuning</b> excited as the law predicts; <b class="err">error</b> (blue) present
-though the tuning suppresses it: excited by gear errors, as the paper's Fig. 16b marks them;
-<b class="missing">missing</b> (red) predicted excited but absent; <b>suppressed</b> as
-predicted. Depth: dB under the family's strongest tuning-excited line in the same channel.</p>
-<table><tr><th>family</th><th>l</th><th>member</th><th>measured</th><th>predicted</th>
-<th>T cause</th><th>R cause</th>
-<th>T amplitude [m/s^2]</th><th>T SNR [dB]</th><th>T depth [dB]</th>
-<th>R amplitude</th><th>R SNR [dB]</th><th>R depth [dB]</th><th>agree</th>
-<th>channels</th></tr>
-{rows}
-</table>
+{harmonic_table(analysis)}
+<p class="legend">{html.escape(LEGEND)} {html.escape(DEPTH_LEGEND)}</p>
+<h2>What the judged lines leave out</h2>
+<p class="legend">The strongest lines of each judged spectrum that are none of the judged
+ones, within the plotted band, named by the mesh order they fit (l f_m &plusmn; k f_c) and
+the natural mode they sit near (the gear set's modes, as <code>planetary-rig modes</code>
+lists them).</p>
+{content_table(analysis)}
 <h2>Figures</h2>
 {images}
 <h2>Warnings</h2><ul>{warnings}</ul>
