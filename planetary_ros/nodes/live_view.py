@@ -164,10 +164,9 @@ class LiveScreen:
         sim = self.diag.get(SIMULATOR_STATUS, {})
         ana = self.diag.get(ANALYSER_STATUS, {})
         return (
-            f"sim x{sim.get('real_time_factor', '-')} real time (model "
-            f"{sim.get('model_speed_factor', '-')}x) lag {sim.get('lag_s', '-')} s "
-            f"blocks {sim.get('blocks_published', '-')} | analyser "
-            f"{ana.get('report_latency_ms', '-')} ms gaps {ana.get('gaps', '-')} "
+            f"sim {_num(sim, 'real_time_factor', '.2f')}x real time, lag "
+            f"{_num(sim, 'lag_s', '.2f')} s, {sim.get('blocks_published', '-')} blocks | "
+            f"analyser {_num(ana, 'report_latency_ms', '.0f')} ms, gaps {ana.get('gaps', '-')}, "
             f"bad {ana.get('bad_blocks', '-')}"
         )
 
@@ -251,6 +250,14 @@ class LiveScreen:
 
     def __rich_console__(self, console: Console, options: ConsoleOptions) -> RenderResult:
         yield self.renderable(console, options.max_width, options.height or console.size.height)
+
+
+def _num(values: dict[str, str], key: str, fmt: str) -> str:
+    """A diagnostics value as a number in ``fmt``, "-" where missing."""
+    try:
+        return format(float(values[key]), fmt)
+    except (KeyError, ValueError):
+        return "-"
 
 
 def _table_width(rows: list[Row], wide: bool, unit: str) -> int:

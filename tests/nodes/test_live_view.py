@@ -21,17 +21,21 @@ SECOND_NS = 1_000_000_000
 def _screen(bag: str, reports: int = 8, simulated_s: float = 9.0):
     from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 
-    from planetary_ros.nodes.live_view import SIMULATOR_STATUS, LiveScreen
+    from planetary_ros.nodes.live_view import ANALYSER_STATUS, SIMULATOR_STATUS, LiveScreen
     from planetary_ros.nodes.spectrum_analyser import report_message
 
     analysis = analyse_bag(REPO / "bags" / bag)
     screen = LiveScreen("rig", 60.0, 2.0)
     t0 = 1_700_000_000 * SECOND_NS
-    values = {"simulated_s": f"{simulated_s:.3f}", "stream_start_ns": str(t0)}
-    status = DiagnosticStatus(
-        name=SIMULATOR_STATUS, values=[KeyValue(key=k, value=v) for k, v in values.items()]
-    )
-    screen.on_diag(DiagnosticArray(status=[status]))
+    # Values as wide as a long run makes them.
+    sim = {"simulated_s": f"{simulated_s:.3f}", "stream_start_ns": str(t0),
+           "real_time_factor": "0.999", "lag_s": "0.004", "blocks_published": "172800"}  # fmt: skip
+    ana = {"report_latency_ms": "151.3", "gaps": "12", "bad_blocks": "3"}
+    status = [
+        DiagnosticStatus(name=name, values=[KeyValue(key=k, value=v) for k, v in d.items()])
+        for name, d in ((SIMULATOR_STATUS, sim), (ANALYSER_STATUS, ana))
+    ]
+    screen.on_diag(DiagnosticArray(status=status))
     for k in range(reports):
         start = t0 + k * SECOND_NS
         report = StreamReport(start, start + 2 * SECOND_NS, analysis.result, 0)
@@ -81,7 +85,12 @@ def test_the_view_fits_the_terminal_and_cuts_no_number(bag, width, height):
     header = next(line for line in lines if line.lstrip().startswith("st "))
     for name in ("f [Hz]", "member", "pred", "meas", "cause", "T m/s^2", "R rad/s^2", "ok"):
         assert name in header
-    # The run's time, the window's time and the verdict are there.
+    # The run's time, the window's time, the sources' health (one line each) and the verdict.
+    assert (
+        lines[1]
+        == "sim 1.00x real time, lag 0.00 s, 172800 blocks | analyser 151 ms, gaps 12, bad 3"
+    )
+    assert lines[2].startswith("st l f [Hz] member")
     assert "9.0 of 60 s, 51.0 s left" in lines[0]
     assert "window 7.0-9.0 s" in lines[0]
     assert any(line.startswith("verdict confirmed") for line in lines)
