@@ -285,7 +285,7 @@ def _label_rows(
     ax: plt.Axes, renderer: object, markers: list[Marker]
 ) -> tuple[list[int], list[tuple[float, float]], float]:
     """Rows for the markers' labels so that none overlaps another: greedily, each label in
-    the lowest row (nearest the spectrum) where it clears its neighbours by LABEL_GAP_PX.
+    the first row (from the top) where it clears its neighbours by LABEL_GAP_PX.
     Returns each label's row, its (left, right) in display px and a row's height in px."""
     probe = ax.text(0, 0, "Hg", fontsize=LABEL_FONT_PT)
     height = probe.get_window_extent(renderer).height + 2
@@ -351,8 +351,10 @@ def _draw_spectrum(
         y_frac = 1 - (row + 1) * row_px / ax_px
         cx = (left + right) / 2
         x_data = ax.transData.inverted().transform((cx, 0))[0]
+        # On white: a leader that passes behind another row's label does not cross its text.
         text = ax.text(x_data, y_frac, m.label, transform=to_axes, fontsize=LABEL_FONT_PT,
-                       color=colour, ha="center", va="bottom", zorder=5)  # fmt: skip
+                       color=colour, ha="center", va="bottom", zorder=5,
+                       bbox={"facecolor": "white", "edgecolor": "none", "pad": 0.3})  # fmt: skip
         # A leader from the label down to its marker.
         ax.annotate("", xy=(m.frequency_hz, level(m.level)), xycoords=above,
                     xytext=(x_data, y_frac), textcoords=to_axes,
