@@ -63,6 +63,8 @@ class System(NamedTuple):
         inertial: J Omega per dof, for the pseudo-force of a varying nominal speed.
         mesh_errors: (M, E, 3) transmission-error terms per mesh.
         ripple: (eps, w) of the drive's speed ripple.
+        profile: (K, 4) knots of the set speed and load in model time, rows (t, s, tau, l)
+            (gears.profile.Profile.clock_table); one row (0, 1, 0, 1) at constant speed.
     """
 
     inv_mass: np.ndarray
@@ -74,6 +76,11 @@ class System(NamedTuple):
     inertial: np.ndarray
     mesh_errors: np.ndarray
     ripple: np.ndarray
+    profile: np.ndarray
+
+
+#: The profile of a constant run: tau = t, full load.
+CONSTANT_PROFILE = np.array([[0.0, 1.0, 0.0, 1.0]])
 
 
 class ProbeTable(NamedTuple):
@@ -112,12 +119,42 @@ def mesh_stiffness(
 
 
 @njit(cache=True, inline="always")
-def nominal_clock(t: float, eps: float, w: float) -> tuple[float, float, float]:
-    """Nominal time tau(t) and its two derivatives, for a drive speed ripple of relative
-    amplitude eps at angular frequency w: tau' = 1 + eps cos(w t), tau(0) = 0."""
-    if eps == 0.0:
-        return t, 1.0, 0.0
-    return t + eps / w * math.sin(w * t), 1.0 + eps * math.cos(w * t), -eps * w * math.sin(w * t)
+def profile_clock(
+    t: float, profile: np.ndarray, eps: float, w: float
+) -> tuple[float, float, float, float]:
+    """The nominal clock under a speed and load profile: tau(t), tau', tau'' and the load
+    scale l(t). The set speed over the nominal one, s = tau', is linear between knots (tau
+    quadratic), held before the first and after the last; the drive's ripple adds
+    eps cos(w t) to it. ``profile`` rows: (t, s, tau, l) (gears.profile)."""
+    k = np.searchsorted(profile[:, 0], t, side="right") - 1
+    if k < 0:
+        t0, s0, tau0, l0 = profile[0, 0], profile[0, 1], profile[0, 2], profile[0, 3]
+        tau, sd, sdd, load = tau0 + s0 * (t - t0), s0, 0.0, l0
+    elif k >= profile.shape[0] - 1:
+        tk, sk, tauk, lk = profile[k, 0], profile[k, 1], profile[k, 2], profile[k, 3]
+        tau, sd, sdd, load = tauk + sk * (t - tk), sk, 0.0, lk
+    else:
+        tk, sk, tauk, lk = profile[k, 0], profile[k, 1], profile[k, 2], profile[k, 3]
+        span = profile[k + 1, 0] - tk
+        a = (profile[k + 1, 1] - sk) / span
+        dt = t - tk
+        tau = tauk + sk * dt + 0.5 * a * dt * dt
+        sd, sdd = sk + a * dt, a
+        load = lk + (profile[k + 1, 3] - lk) * dt / span
+    if eps != 0.0:
+        tau += eps / w * math.sin(w * t)
+        sd += eps * math.cos(w * t)
+        sdd -= eps * w * math.sin(w * t)
+    return tau, sd, sdd, load
+
+
+@njit(cache=True)
+def clock_at(t: np.ndarray, profile: np.ndarray, eps: float, w: float) -> np.ndarray:
+    """tau at every time of ``t`` (:func:`profile_clock`; the encoders' nominal angles)."""
+    out = np.empty(t.size)
+    for i in range(t.size):
+        out[i] = profile_clock(t[i], profile, eps, w)[0]
+    return out
 
 
 @njit(cache=True)
@@ -430,7 +467,7 @@ def rk4_block(
         system.springs,
     )
     force_dof, force_value, inertial = system.force_dof, system.force_value, system.inertial
-    mesh_errors, ripple = system.mesh_errors, system.ripple
+    mesh_errors, ripple, profile = system.mesh_errors, system.ripple, system.profile
     probe_idx, probe_dof, probe_cq, probe_cv, probe_const = table
     in_contact, contact_losses = contact
     n = q.size
@@ -459,15 +496,23 @@ def rk4_block(
     wr = ripple[1]
     ia = index_table(springs, bearings, meshes)
     mc = mesh_constants(meshes)
-    tau, td, tdd = nominal_clock(step0 * h, eps, wr)
+    # The constant forces (static input torque, load) scale with the profile's load.
+    fv0 = np.empty(force_value.size)
+    fvm = np.empty(force_value.size)
+    fve = np.empty(force_value.size)
+    tau, td, tdd, l0 = profile_clock(step0 * h, profile, eps, wr)
+    fv0[:] = force_value * l0
     time_terms(tau, td, meshes, bearings, mesh_errors, False, g0m, g0b)
     for s in range(steps):
-        tau_m, td_m, tdd_m = nominal_clock((step0 + s + 0.5) * h, eps, wr)
-        tau_e, td_e, tdd_e = nominal_clock((step0 + s + 1) * h, eps, wr)
+        tau_m, td_m, tdd_m, lm = profile_clock((step0 + s + 0.5) * h, profile, eps, wr)
+        tau_e, td_e, tdd_e, le = profile_clock((step0 + s + 1) * h, profile, eps, wr)
+        for j in range(force_value.size):
+            fvm[j] = force_value[j] * lm
+            fve[j] = force_value[j] * le
         time_terms(tau_m, td_m, meshes, bearings, mesh_errors, False, gmm, gmb)
         time_terms(tau_e, td_e, meshes, bearings, mesh_errors, False, g1m, g1b)
         state_forces(
-            tdd, q, v, mc, bearings, springs, force_dof, force_value, inertial, False,
+            tdd, q, v, mc, bearings, springs, force_dof, fv0, inertial, False,
             g0m, g0b, f, load, defl, ia,
         )  # fmt: skip
         for j in range(nm):
@@ -481,7 +526,7 @@ def rk4_block(
             qt[i] = q[i] + 0.5 * h * k1q[i]
             vt[i] = v[i] + 0.5 * h * k1v[i]
         state_forces(
-            tdd_m, qt, vt, mc, bearings, springs, force_dof, force_value, inertial, False,
+            tdd_m, qt, vt, mc, bearings, springs, force_dof, fvm, inertial, False,
             gmm, gmb, f, load, defl, ia,
         )  # fmt: skip
         for i in range(n):
@@ -490,7 +535,7 @@ def rk4_block(
             qt[i] = q[i] + 0.5 * h * k2q[i]
             vt[i] = v[i] + 0.5 * h * k2v[i]
         state_forces(
-            tdd_m, qt, vt, mc, bearings, springs, force_dof, force_value, inertial, False,
+            tdd_m, qt, vt, mc, bearings, springs, force_dof, fvm, inertial, False,
             gmm, gmb, f, load, defl, ia,
         )  # fmt: skip
         for i in range(n):
@@ -499,7 +544,7 @@ def rk4_block(
             qt[i] = q[i] + h * k3q[i]
             vt[i] = v[i] + h * k3v[i]
         state_forces(
-            tdd_e, qt, vt, mc, bearings, springs, force_dof, force_value, inertial, False,
+            tdd_e, qt, vt, mc, bearings, springs, force_dof, fve, inertial, False,
             g1m, g1b, f, load, defl, ia,
         )  # fmt: skip
         for i in range(n):
@@ -509,10 +554,12 @@ def rk4_block(
         # The end of this step is the start of the next.
         g0m, g1m = g1m, g0m
         g0b, g1b = g1b, g0b
+        fv0, fve = fve, fv0
         tdd = tdd_e
-        # Probes and contact bookkeeping at the end of the step.
+        # Probes and contact bookkeeping at the end of the step; the probes' static parts
+        # (the input torque's) scale with the load as the forces do.
         for k in range(probes.shape[0]):
-            probes[k, s] = probe_const[k]
+            probes[k, s] = probe_const[k] * le
         for j in range(probe_idx.size):
             d = probe_dof[j]
             probes[probe_idx[j], s] += probe_cq[j] * q[d] + probe_cv[j] * v[d]

@@ -22,7 +22,7 @@ meshes it touches (the standard way to excite a lumped gear model by errors):
   pin error: a term with w = 0);
 - drive speed ripple: the motor's speed swings by ``speed_ripple`` (relative) at
   ``speed_ripple_hz``, which moves every nominal angle and the mesh frequencies with it
-  (see :func:`planetary_ros.gears.dynamics.nominal_clock`).
+  (see :func:`planetary_ros.gears.dynamics.profile_clock`).
 """
 
 from __future__ import annotations

@@ -34,7 +34,7 @@ from planetary_ros.gears.config import GearConfig, Member, Stage
 
 # The table layouts live in dynamics.py, the compiled kernel's own file: numba's on-disk
 # cache is keyed to that file alone, so a layout change there recompiles the kernel.
-from planetary_ros.gears.dynamics import BEARING_COLS, MESH_COLS, System
+from planetary_ros.gears.dynamics import BEARING_COLS, CONSTANT_PROFILE, MESH_COLS, System
 from planetary_ros.gears.kinematics import Kinematics, StageKinematics, kinematics
 from planetary_ros.gears.phasing import stage_phasing
 
@@ -89,6 +89,8 @@ class Model:
         mesh_errors: (M, E, 3) transmission-error terms a sin(w tau + phi) per mesh
             (E = 0 without gear errors: the compiled loop then skips them).
         ripple: (eps, w) of the drive's speed ripple.
+        profile: (K, 4) set speed and load knots in model time (gears.profile; one
+            constant row by default).
     """
 
     cfg: GearConfig
@@ -105,6 +107,7 @@ class Model:
     inertial: np.ndarray
     mesh_errors: np.ndarray
     ripple: np.ndarray
+    profile: np.ndarray = field(default_factory=lambda: CONSTANT_PROFILE.copy())
 
     @property
     def n(self) -> int:
@@ -122,6 +125,7 @@ class Model:
             self.inertial,
             self.mesh_errors,
             self.ripple,
+            self.profile,
         )
 
 

@@ -13,10 +13,11 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from planetary_ros.gears.config import GearConfig
-from planetary_ros.gears.dynamics import M_BACKLASH, Contact, ProbeTable, rk4_block
+from planetary_ros.gears.dynamics import M_BACKLASH, Contact, ProbeTable, clock_at, rk4_block
 from planetary_ros.gears.equilibrium import static_equilibrium
 from planetary_ros.gears.imperfections import Imperfections, apply
 from planetary_ros.gears.model import MEMBERS, Model, assemble
+from planetary_ros.gears.profile import Profile
 from planetary_ros.gears.sensors import (
     Channel,
     EncoderEdges,
@@ -101,6 +102,9 @@ class Simulator:
         sensors: DAQ and sensor settings.
         settle_s: silent run after the static equilibrium before time 0 [s].
         imperfections: gear errors and drive ripple (default: none).
+        profile: set speed and load over the run (gears.profile; default: the config's
+            operating point throughout). The model is assembled at the profile's first
+            operating point, which ``cfg`` then reports.
     """
 
     def __init__(
@@ -109,12 +113,22 @@ class Simulator:
         sensors: SensorConfig | None = None,
         settle_s: float = DEFAULT_SETTLE_S,
         imperfections: Imperfections | None = None,
+        profile: Profile | None = None,
     ) -> None:
+        if profile is not None:
+            cfg = profile.operating_config(cfg)
         self.cfg = cfg
+        self.profile = profile
         self.sensors = sensors or SensorConfig()
         self.imperfections = imperfections or Imperfections()
         self.model = assemble(cfg)
         apply(self.model, self.imperfections)
+        settle_samples = round(settle_s * self.sensors.sample_rate_hz)
+        if profile is not None and not profile.constant:
+            # Profile time 0 is output time 0, the end of the settle. (A constant profile
+            # is the operating point itself: the model's own constant clock.)
+            origin_s = settle_samples * self.sensors.substeps / self.sensors.internal_rate_hz
+            self.model.profile = profile.clock_table(origin_s)
         eq = static_equilibrium(self.model)
         self.q = eq.q.copy()
         self.v = eq.v.copy()
@@ -153,7 +167,6 @@ class Simulator:
         # The settle runs through the sensors too (output discarded), so the filters and the
         # encoder counters are warm at time 0: no start-up transient in the first block.
         self._origin_step = 0
-        settle_samples = round(settle_s * self.sensors.sample_rate_hz)
         if settle_samples:
             self._measure(settle_samples)
         self._origin_step = self._step  # output time 0
@@ -240,7 +253,8 @@ class Simulator:
         # Step s ends at model time (start_step + s + 1) h.
         t_model = (start_step + 1 + np.arange(samples * sub)) * self.h
         eps, w = self.model.ripple
-        tau = t_model + eps / w * np.sin(w * t_model) if eps else None
+        varying = eps or (self.profile is not None and not self.profile.constant)
+        tau = clock_at(t_model, self.model.profile, eps, w) if varying else None
         encoders = [
             enc.edges(t_model, probes[row], tau)
             for enc, row in zip(self._encoders, self._angle_rows, strict=True)
