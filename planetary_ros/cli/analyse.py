@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import shutil
 import sys
 import textwrap
@@ -36,6 +37,12 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "--db", action="store_true", help="plot spectra in dB re 1 unit (default: linear)"
     )
     p.add_argument(
+        "--campbell",
+        metavar="DIR",
+        help="every window of a run through changing speed: Campbell, levels and waterfall "
+        "figures (PNG) here, and the crossings of mesh orders with natural frequencies",
+    )
+    p.add_argument(
         "--force", action="store_true", help="let --report and --plots replace existing files"
     )
     p.add_argument("--config", help="gear set, where the bag has no rig info (or to override)")
@@ -48,6 +55,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     settings = AnalysisSettings(window_s=args.window)
+    if args.campbell:
+        return _campbell(args, settings)
     if args.all:
         return _whole_run(args, settings)
     from planetary_ros.runs.analyse import analyse_bag
@@ -144,6 +153,67 @@ def _write_figures(args: argparse.Namespace, analysis: BagAnalysis) -> None:
     if args.report:
         report = write_report(analysis, figs, args.bag, args.report, args.force)
         print(f"report: {report}", file=sys.stderr)
+
+
+#: Bins each window's spectra keep for the waterfall (pooled by their maximum).
+WATERFALL_BINS = 2000
+
+
+def _campbell(args: argparse.Namespace, settings: AnalysisSettings) -> int:
+    from planetary_ros.report.output_files import check_new
+    from planetary_ros.report.run_up import run_up_figures, write_run_up
+    from planetary_ros.runs.analyse_all import analyse_whole_bag
+    from planetary_ros.runs.campbell import campbell
+
+    for name in ("campbell.png", "levels.png", "waterfall.png"):  # refused before the work
+        check_new(Path(args.campbell) / name, "--campbell", args.force)
+    run_ = analyse_whole_bag(
+        args.bag, settings, config=args.config, keep_spectra=(math.inf, WATERFALL_BINS)
+    )
+    warn(run_.warnings)
+    data = campbell(run_)
+    for path in write_run_up(run_up_figures(data), args.campbell, args.force):
+        print(f"plot: {path}", file=sys.stderr)
+    if args.json:
+        print(
+            json.dumps(
+                {**run_.to_json(), "crossings": [_crossing(c) for c in data.crossings]}, indent=2
+            )
+        )
+        return 0
+    lo, hi = data.speed_range_rpm
+    print(
+        f"{run_.config_name}: {run_.windows} windows of {run_.window_s:g} s, {lo:.0f}-{hi:.0f} rpm"
+    )
+    resonant = [c for c in data.crossings if c.resonant]
+    print(
+        "resonant crossings: an excited mesh harmonic meets a natural frequency of its own "
+        f"direction ({len(data.crossings) - len(resonant)} more where the tuning suppresses "
+        "the harmonic; all in --json):"
+    )
+    for c in resonant:
+        print(
+            f"  {c.speed_rpm:7.0f} rpm  {c.line.name:<11} ({c.line.predicted})  meets the "
+            f"{c.mode.frequency_hz:.0f} Hz {c.mode.kind} mode"
+        )
+    if not resonant:
+        print("  none")
+    return 0
+
+
+def _crossing(c: object) -> dict[str, object]:
+    return {
+        "line": c.line.name,
+        "stage": c.line.stage,
+        "harmonic": c.line.harmonic,
+        "direction": c.line.direction,
+        "predicted": c.line.predicted,
+        "speed_rpm": c.speed_rpm,
+        "frequency_hz": c.frequency_hz,
+        "mode_hz": c.mode.frequency_hz,
+        "mode": c.mode.kind,
+        "resonant": c.resonant,
+    }
 
 
 def _whole_run(args: argparse.Namespace, settings: AnalysisSettings) -> int:

@@ -52,11 +52,22 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", required=True, help="bag directory to create (must not exist)")
     p.add_argument("--seed", type=int, default=0, help="seed of sensor noise and gear errors (0)")
     add_error_arguments(p)
+    add_profile_argument(p)
+
+
+def add_profile_argument(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--profile",
+        metavar="FILE",
+        help="set speed and load over the run: YAML (constant, ramp, steps, table) or CSV "
+        "time_s,speed_rpm,load_nm (docs/config.md); default: the config's operating point",
+    )
 
 
 def run(args: argparse.Namespace) -> int:
     from planetary_ros.gears.config import load_config
     from planetary_ros.gears.presets import run_settings
+    from planetary_ros.gears.profile import load_profile
     from planetary_ros.runs.simulate import simulate_to_bag
 
     if not 0 < args.duration <= MAX_DURATION_S:
@@ -69,8 +80,14 @@ def run(args: argparse.Namespace) -> int:
         cfg, measured=args.measured_like, grade=args.accuracy_grade or 0, seed=args.seed
     )
     sensors, imperfections = settings if settings else (None, None)
+    profile = load_profile(args.profile, cfg) if args.profile else None
     result = simulate_to_bag(
-        cfg, args.duration, Path(args.out), sensors=sensors, imperfections=imperfections
+        cfg,
+        args.duration,
+        Path(args.out),
+        sensors=sensors,
+        imperfections=imperfections,
+        profile=profile,
     )
     print(
         f"{cfg.name}: {result.duration_s:g} s simulated in {result.wall_s:.1f} s "

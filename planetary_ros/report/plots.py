@@ -382,7 +382,7 @@ def _legend(fig: matplotlib.figure.Figure, panels: list[Panel]) -> None:
                bbox_to_anchor=(0.5, 1 - 0.35 / fig.get_figheight()), frameon=False)  # fmt: skip
 
 
-def _png(fig: matplotlib.figure.Figure) -> bytes:
+def png_bytes(fig: matplotlib.figure.Figure) -> bytes:
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=DPI)
     plt.close(fig)
@@ -414,7 +414,7 @@ def spectra_figure(analysis: BagAnalysis, db: bool = False) -> Figure:
     )
     _legend(fig, panels)
     size = (round(fig.bbox.width), round(fig.bbox.height))
-    return Figure("spectra.png", _png(fig), panels, size)
+    return Figure("spectra.png", png_bytes(fig), panels, size)
 
 
 def harmonics_figure(analysis: BagAnalysis) -> Figure:
@@ -456,7 +456,7 @@ def harmonics_figure(analysis: BagAnalysis) -> Figure:
     fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=7, frameon=False)
     fig.tight_layout(rect=(0, 0.06, 1, 0.96))
     size = (round(fig.bbox.width), round(fig.bbox.height))
-    return Figure("harmonics.png", _png(fig), panels, size)
+    return Figure("harmonics.png", png_bytes(fig), panels, size)
 
 
 def _bars(
@@ -522,7 +522,7 @@ def time_figure(analysis: BagAnalysis) -> Figure:
     axes[-1].set_xlabel("time [ms]", fontsize=8)
     fig.suptitle(f"{analysis.config_name}: accelerometers in time", fontsize=10)
     size = (round(fig.bbox.width), round(fig.bbox.height))
-    return Figure("time.png", _png(fig), panels, size)
+    return Figure("time.png", png_bytes(fig), panels, size)
 
 
 def figures(analysis: BagAnalysis, db: bool = False) -> list[Figure]:
@@ -572,7 +572,7 @@ def compare_figure(
                  y=1 - 0.12 / fig.get_figheight())  # fmt: skip
     _legend(fig, panels)
     size = (round(fig.bbox.width), round(fig.bbox.height))
-    return Figure("compare.png", _png(fig), panels, size)
+    return Figure("compare.png", png_bytes(fig), panels, size)
 
 
 def _differences(a: BagAnalysis, b: BagAnalysis) -> list[tuple[str, float | None, float | None]]:

@@ -173,11 +173,11 @@ def analyse_bag(
         encoders,
         (window.start_ns - window.first_ns) / 1e9,
         rig.lines,
-        _natural_frequencies(rig.config),
+        natural_frequencies(rig.config),
     )
 
 
-def _natural_frequencies(cfg: GearConfig | None) -> list[NaturalFrequency]:
+def natural_frequencies(cfg: GearConfig | None) -> list[NaturalFrequency]:
     """The gear set's natural modes, described as ``planetary-rig modes`` prints them."""
     if cfg is None:
         return []

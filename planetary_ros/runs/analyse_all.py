@@ -7,21 +7,31 @@ run; the bag's chunks are read and decompressed on a second thread, ahead of the
 analysis (:meth:`planetary_ros.bag.reader.BagReader.messages` in file order). What comes
 out is a tally per (mesh family, harmonic, member): how many windows read each class,
 against the predicted classes, so a long measured run shows whether its judgement holds
-or wanders (a speed change, a warming gearbox, a fault growing).
+or wanders (a speed change, a warming gearbox, a fault growing), and a record per window:
+its time, the input speed the encoder measured over it, and each judged line's class,
+cause and level. A run-up is read this way: every window is order-tracked at its own
+mean speed (the lines' frequencies are the window's), and the records are what the
+Campbell and waterfall figures draw (report.run_up). ``keep_spectra`` also keeps each
+window's judged spectra, cut to a band and pooled to a few thousand bins, for the
+waterfall.
 """
 
 from __future__ import annotations
 
+import math
 from collections import Counter
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from planetary_ros.bag.errors import BagError
 from planetary_ros.bag.reader import BagReader
-from planetary_ros.dsp.analysis import judged_channels
+from planetary_ros.dsp.analysis import RigLines, judged_channels
 from planetary_ros.dsp.settings import DEFAULT, AnalysisSettings
 from planetary_ros.dsp.streaming import StreamingAnalyser, StreamReport
+from planetary_ros.gears.config import GearConfig
 from planetary_ros.msgs.blocks import ENCODER_BLOCK, SIGNAL_BLOCK, EncoderBlockData, SignalBlockData
 from planetary_ros.runs.bag_rig import bag_rig, topics_by_type
 from planetary_ros.tuning_class import TuningClass
@@ -57,6 +67,117 @@ class EntryTally:
         }
 
 
+@dataclass(frozen=True)
+class LineRecord:
+    """One judged line of one window."""
+
+    stage: int
+    harmonic: int
+    member: str
+    frequency_hz: float  # l f_m at the window's mean speed
+    translational: str
+    rotational: str
+    translational_cause: str
+    rotational_cause: str
+    translational_frequency_hz: float
+    translational_amplitude: float
+    translational_snr_db: float
+    rotational_amplitude: float
+    rotational_snr_db: float
+    rotational_channel: str
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            k: (None if isinstance(v, float) and v != v else v) for k, v in self.__dict__.items()
+        }
+
+
+@dataclass(frozen=True)
+class WindowRecord:
+    """One analysed window of a run.
+
+    Attributes:
+        start_s, end_s: the window in the run's time (from the first window's start) [s].
+        input_speed_rpm: the input speed the encoder measured over the window [rpm].
+        all_agree: every entry agrees with the law; verdict: the window's verdict ("").
+        lines: each judged (family, harmonic, member).
+        spectra: the window's judged spectra by channel (``keep_spectra``): (start Hz,
+            step Hz, amplitudes), pooled.
+    """
+
+    start_s: float
+    end_s: float
+    input_speed_rpm: float
+    all_agree: bool
+    verdict: str
+    lines: tuple[LineRecord, ...]
+    spectra: dict[str, tuple[float, float, np.ndarray]] = field(default_factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "start_s": self.start_s,
+            "end_s": self.end_s,
+            "input_speed_rpm": self.input_speed_rpm,
+            "all_agree": self.all_agree,
+            "verdict": self.verdict,
+            "harmonics": [ln.to_dict() for ln in self.lines],
+        }
+
+
+def _record(report: StreamReport, origin_ns: int, keep: tuple[float, int] | None) -> WindowRecord:
+    r = report.result
+    lines = tuple(
+        LineRecord(
+            e.stage,
+            e.harmonic,
+            e.member,
+            e.rotational_line.frequency_hz,
+            str(e.translational),
+            str(e.rotational),
+            str(e.translational_cause or ""),
+            str(e.rotational_cause or ""),
+            e.translational_line.frequency_hz,
+            e.translational_line.amplitude,
+            e.translational_line.snr_db,
+            e.rotational_line.amplitude,
+            e.rotational_line.snr_db,
+            e.rotational_channel,
+        )
+        for e in r.entries
+    )
+    spectra = {}
+    if keep is not None:
+        max_hz, bins = keep
+        for name, spec in r.spectra.items():
+            spectra[name] = _pooled(spec.frequency_start_hz, spec.frequency_step_hz,
+                                    np.asarray(spec.amplitude), max_hz, bins)  # fmt: skip
+    return WindowRecord(
+        (report.window_start_ns - origin_ns) / 1e9,
+        (report.window_end_ns - origin_ns) / 1e9,
+        r.measured_input_hz * 60.0,
+        r.all_agree,
+        str(r.verdict or ""),
+        lines,
+        spectra,
+    )
+
+
+def _pooled(
+    start_hz: float, step_hz: float, amplitude: np.ndarray, max_hz: float, bins: int
+) -> tuple[float, float, np.ndarray]:
+    """The spectrum to ``max_hz`` in at most ``bins`` bins, each the largest it pools (a
+    line keeps its height; a waterfall of many windows stays small)."""
+    n = amplitude.size
+    if math.isfinite(max_hz):
+        n = min(n, int((max_hz - start_hz) / step_hz) + 1)
+    a = amplitude[:n].astype(np.float32)
+    k = max(1, -(-n // bins))
+    m = -(-n // k) * k
+    padded = np.zeros(m, dtype=np.float32)
+    padded[:n] = a
+    return start_hz, step_hz * k, padded.reshape(-1, k).max(axis=1)
+
+
 @dataclass
 class RunAnalysis:
     """Every window of a run."""
@@ -71,6 +192,13 @@ class RunAnalysis:
     #: Windows per verdict, per (stage, direction).
     verdicts: dict[tuple[int, str], Counter[str]] = field(default_factory=dict)
     warnings: list[str] = field(default_factory=list)
+    #: Every window, in order (a few kB each; spectra only with ``keep_spectra``).
+    records: list[WindowRecord] = field(default_factory=list)
+    #: The rig's lines and the bag's gear set (for the Campbell diagram's orders and modes).
+    lines: RigLines | None = None
+    config: GearConfig | None = field(default=None, repr=False)
+    _origin_ns: int | None = field(default=None, repr=False)
+    _keep: tuple[float, int] | None = field(default=None, repr=False)
 
     def to_json(self) -> dict[str, Any]:
         return {
@@ -86,10 +214,14 @@ class RunAnalysis:
                 for (s, d), c in self.verdicts.items()
             ],
             "warnings": self.warnings,
+            "per_window": [w.to_dict() for w in self.records],
         }
 
     def add(self, report: StreamReport) -> None:
-        """Count one window's classes."""
+        """Count one window's classes, and keep its record."""
+        if self._origin_ns is None:
+            self._origin_ns = report.window_start_ns
+        self.records.append(_record(report, self._origin_ns, self._keep))
         self.windows += 1
         self.windows_all_agree += report.result.all_agree
         for entry in report.result.entries:
@@ -109,9 +241,14 @@ class RunAnalysis:
 
 
 def analyse_whole_bag(
-    path: str | Path, settings: AnalysisSettings = DEFAULT, config: str | None = None
+    path: str | Path,
+    settings: AnalysisSettings = DEFAULT,
+    config: str | None = None,
+    keep_spectra: tuple[float, int] | None = None,
 ) -> RunAnalysis:
     """Analyse back-to-back windows of ``settings.window_s`` over the whole bag.
+    ``keep_spectra`` = (max Hz, bins): keep each window's judged spectra to max Hz, pooled
+    to at most that many bins (for a waterfall).
 
     Raises:
         BagError: no signal and encoder blocks, or no rig description.
@@ -129,8 +266,10 @@ def analyse_whole_bag(
         replace(settings, hop_s=window_s),
         # Only the judged channels are held, not every channel of the DAQ.
         channels=judged_channels(settings.members),
+        keep_spectra=keep_spectra is not None,
     )
-    run = RunAnalysis(rig.config_name, window_s)
+    run = RunAnalysis(rig.config_name, window_s, lines=rig.lines, config=rig.config)
+    run._keep = keep_spectra
     # File order: the analyser needs each topic's own order only.
     for raw in reader.messages([signals, encoders], log_time_order=False):
         if raw.topic == signals:

@@ -18,6 +18,7 @@ from planetary_ros.bag.writer import BagWriter
 from planetary_ros.errors import InputError
 from planetary_ros.gears.config import GearConfig
 from planetary_ros.gears.imperfections import Imperfections
+from planetary_ros.gears.profile import Profile
 from planetary_ros.gears.sensors import SensorConfig
 from planetary_ros.gears.simulator import SimBlock, Simulator
 from planetary_ros.msgs.qos import LATCHED, SENSOR_DATA
@@ -54,11 +55,13 @@ def simulate_to_bag(
     imperfections: Imperfections | None = None,
     start_ns: int | None = None,
     channels: list[str] | None = None,
+    profile: Profile | None = None,
 ) -> SimulationResult:
     """Run the rig offline and write the run as a bag (with the sensor and imperfection
-    settings as a metadata record, so the run can be repeated, and its contact losses as
-    another, :data:`RUN_RESULT`). ``channels`` keeps only
-    those (default: every simulated channel).
+    settings and the profile as a metadata record, so the run can be repeated, and its
+    contact losses as another, :data:`RUN_RESULT`). ``channels`` keeps only
+    those (default: every simulated channel). ``profile``: set speed and load over the run
+    (the bag's config and rig info are then the profile's first operating point).
 
     Raises:
         InputError: a non-positive duration or block length, or an existing ``out``.
@@ -71,10 +74,12 @@ def simulate_to_bag(
     t0_ns = time.time_ns() if start_ns is None else start_ns
     # The writer refuses an existing path: what it creates is this call's own, and a run
     # that fails (bad settings, a full disk, Ctrl-C) leaves no bag that looks whole.
+    if profile is not None:
+        cfg = profile.operating_config(cfg)
     bag = BagWriter(out, config_yaml=cfg.to_yaml(), config_name=cfg.name)
     try:
         with bag:
-            sim = Simulator(cfg, sensors, imperfections=imperfections)
+            sim = Simulator(cfg, sensors, imperfections=imperfections, profile=profile)
             bag.add_metadata(RUN_RECORD, _run_record(sim))
             bag.add_topic(RIG_INFO.name, RIG_INFO.msgtype, LATCHED)
             bag.add_topic(SIGNALS.name, SIGNALS.msgtype, SENSOR_DATA)
@@ -105,10 +110,19 @@ def simulate_to_bag(
 
 def _run_record(sim: Simulator) -> dict[str, str]:
     """The settings a run repeats from: sensors and imperfections, as YAML."""
-    return {
+    out = {
         "sensors": yaml.safe_dump(dataclasses.asdict(sim.sensors), sort_keys=False),
         "imperfections": yaml.safe_dump(dataclasses.asdict(sim.imperfections), sort_keys=False),
     }
+    if sim.profile is not None:
+        p = sim.profile
+        table = {
+            "time_s": list(p.time_s),
+            "speed_rpm": list(p.speed_rpm),
+            "load_nm": list(p.load_nm),
+        }
+        out["profile"] = yaml.safe_dump({"table": table}, sort_keys=False)
+    return out
 
 
 def _run_result(contact_losses: np.ndarray, simulated_s: float) -> dict[str, str]:

@@ -1,0 +1,133 @@
+"""The Campbell diagram of a run through changing speed: the mesh-harmonic order lines
+l f_m(speed) against the gear set's natural frequencies (``planetary-rig modes``), where
+they cross within the run's speed range, and each judged line's level and class window by
+window (runs.analyse_all records).
+
+A crossing is where a harmonic meets a natural frequency of its own direction (the
+translational sidebands meet translational modes, l f_m rotational ones; the planet modes,
+which leave the central members still, are drawn but meet none): resonance if the law
+excites the harmonic in that direction (TE, RE), harmless where the tuning suppresses it.
+A repeated (degenerate) frequency is one mode of the diagram. The translational lines
+are read at l f_m +/- f_c in the fixed frame, so their crossings are taken at those
+sidebands; the rotational ones at l f_m. All lines are orders of the input shaft (fixed
+ratios), so each is a straight line through the origin of the speed-frequency plane.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from planetary_ros.dsp.unjudged import NaturalFrequency
+from planetary_ros.runs.analyse import natural_frequencies
+from planetary_ros.runs.analyse_all import RunAnalysis, WindowRecord
+
+
+@dataclass(frozen=True)
+class OrderLine:
+    """A line of the diagram: frequency = ``hz_per_rpm`` x input speed.
+
+    Attributes:
+        stage, harmonic: the mesh family and l.
+        sideband: 0 for l f_m (rotation), +1 / -1 for l f_m +/- f_c (translation).
+        hz_per_rpm: its slope [Hz/rpm].
+        predicted: the law's class in the line's direction ("TE", "RS", ...; "" if none).
+    """
+
+    stage: int
+    harmonic: int
+    sideband: int
+    hz_per_rpm: float
+    predicted: str
+
+    @property
+    def name(self) -> str:
+        side = {0: "", 1: f"+f_c{self.stage}", -1: f"-f_c{self.stage}"}[self.sideband]
+        return f"{self.harmonic}f_m{self.stage}{side}"
+
+    @property
+    def direction(self) -> str:
+        return "rotational" if self.sideband == 0 else "translational"
+
+
+@dataclass(frozen=True)
+class Crossing:
+    """Where an order line meets a natural frequency within the run's speeds.
+
+    Attributes:
+        line: the order line; speed_rpm, frequency_hz: the meeting point.
+        mode: the natural mode (frequency, kind).
+        resonant: the line is excited (by the law) in the mode's direction.
+    """
+
+    line: OrderLine
+    speed_rpm: float
+    frequency_hz: float
+    mode: NaturalFrequency
+    resonant: bool
+
+
+@dataclass
+class CampbellData:
+    """What the Campbell figure draws, and its crossings (checked on the data)."""
+
+    config_name: str
+    speed_range_rpm: tuple[float, float]
+    lines: list[OrderLine]
+    modes: list[NaturalFrequency]
+    crossings: list[Crossing]
+    records: list[WindowRecord] = field(repr=False, default_factory=list)
+    frequency_limit_hz: float = 0.0
+
+
+def _mode_direction(kind: str) -> str:
+    """ "translational" / "rotational" / "planet" from a mode's kind ("rotational, stage 1")."""
+    return kind.split(",")[0]
+
+
+def distinct_modes(modes: list[NaturalFrequency], rel: float = 1e-3) -> list[NaturalFrequency]:
+    """One of each repeated frequency (a degenerate pair of translational modes)."""
+    out: list[NaturalFrequency] = []
+    for m in sorted(modes, key=lambda m: m.frequency_hz):
+        if out and abs(m.frequency_hz - out[-1].frequency_hz) <= rel * m.frequency_hz:
+            continue
+        out.append(m)
+    return out
+
+
+def campbell(run: RunAnalysis, frequency_limit_hz: float | None = None) -> CampbellData:
+    """The diagram of a run analysed window by window.
+
+    Raises:
+        ValueError: a run without windows or without its rig's lines.
+    """
+    if not run.records or run.lines is None:
+        raise ValueError("campbell: the run has no analysed windows")
+    speeds = [w.input_speed_rpm for w in run.records]
+    lo, hi = min(speeds), max(speeds)
+    rpm0 = run.lines.input_hz * 60.0
+    predicted = {
+        (t.stage, t.harmonic): (
+            str(t.predicted_translational or ""),
+            str(t.predicted_rotational or ""),
+        )
+        for t in run.tallies.values()
+    }
+    harmonics = sorted({(t.stage, t.harmonic) for t in run.tallies.values()})
+    lines = []
+    for stage, harmonic in harmonics:
+        st = run.lines.stages[stage - 1]
+        pt, pr = predicted.get((stage, harmonic), ("", ""))
+        for side in (0, -1, 1):
+            f = harmonic * st.mesh_hz + side * st.carrier_hz
+            lines.append(OrderLine(stage, harmonic, side, abs(f) / rpm0, pr if side == 0 else pt))
+    top = frequency_limit_hz or 1.2 * max(ln.hz_per_rpm for ln in lines) * hi
+    modes = distinct_modes([m for m in natural_frequencies(run.config) if m.frequency_hz <= top])
+    crossings = []
+    for ln in lines:
+        for m in modes:
+            speed = m.frequency_hz / ln.hz_per_rpm
+            if lo <= speed <= hi and _mode_direction(m.kind) == ln.direction:
+                excited = ln.predicted.endswith("E")
+                crossings.append(Crossing(ln, speed, m.frequency_hz, m, excited))
+    crossings.sort(key=lambda c: (c.speed_rpm, c.frequency_hz))
+    return CampbellData(run.config_name, (lo, hi), lines, modes, crossings, run.records, top)

@@ -1,0 +1,145 @@
+"""A run through changing speed: the profile drives the model, every window is read at its
+own speed, and the Campbell diagram's crossings are where an order line meets a natural
+frequency (issue 16)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from planetary_ros.gears.config import load_config
+from planetary_ros.gears.kinematics import kinematics
+from planetary_ros.gears.modes import natural_modes
+from planetary_ros.gears.profile import constant, ramp
+from planetary_ros.gears.sensors import SensorConfig
+from planetary_ros.report.run_up import campbell_figure, levels_figure, waterfall_figure
+from planetary_ros.runs.analyse import analyse_bag
+from planetary_ros.runs.analyse_all import analyse_whole_bag
+from planetary_ros.runs.campbell import campbell, distinct_modes
+from planetary_ros.runs.simulate import simulate_to_bag
+
+CFG = load_config("rig")
+LOAD = CFG.operating.load_torque_nm
+SENSORS = SensorConfig(sample_rate_hz=12800)
+CHANNELS = ["sun1_acc_x", "sun1_acc_y", "sun2_acc_x", "sun2_acc_y", "input_torque", "output_torque"]
+#: The run-up: 1 s at 1000 rpm, then 100 rpm/s to 2500 rpm.
+RUN_UP = ramp(1000, 2500, 15.0, LOAD, hold_s=1.0)
+#: A line within this fraction of a natural frequency of its direction is at a resonance.
+NEAR_MODE = 0.10
+
+
+@pytest.fixture(scope="module")
+def run_up(tmp_path_factory):
+    path = tmp_path_factory.mktemp("runup") / "up"
+    simulate_to_bag(CFG, 16.0, path, sensors=SENSORS, profile=RUN_UP, channels=CHANNELS)
+    return path
+
+
+@pytest.fixture(scope="module")
+def run(run_up):
+    return analyse_whole_bag(run_up, keep_spectra=(math.inf, 500))
+
+
+def test_each_window_is_read_at_the_speed_the_profile_set(run):
+    assert run.windows == 8
+    for w in run.records:
+        t = np.linspace(w.start_s, w.end_s, 2001)
+        set_rpm = float(np.mean(RUN_UP.at(t)[0]))
+        assert w.input_speed_rpm == pytest.approx(set_rpm, abs=0.5), (w.start_s, set_rpm)
+        # Each window's lines are at its own speed: l f_m scales with it.
+        f_m1 = kinematics(CFG).stages[0].mesh_hz * w.input_speed_rpm / CFG.operating.input_speed_rpm
+        line = next(r for r in w.lines if (r.stage, r.harmonic) == (1, 1))
+        assert line.frequency_hz == pytest.approx(f_m1, rel=1e-6)
+
+
+def _near_resonance(data, stage: int, harmonic: int, direction: str, speed: float) -> bool:
+    return any(
+        (c.line.stage, c.line.harmonic, c.line.direction) == (stage, harmonic, direction)
+        and abs(c.speed_rpm - speed) <= NEAR_MODE * speed
+        for c in data.crossings
+    )
+
+
+def test_run_up_levels_follow_constant_speed_runs_away_from_resonances(run, tmp_path):
+    """The order-tracked levels of the excited harmonics in the run-up's windows at 1400,
+    1800 and 2200 rpm equal those of constant-speed runs there within 1 dB, wherever no
+    natural frequency of the line's direction lies within 10 %; the classes are the law's."""
+    data = campbell(run)
+    predicted = {(t.stage, t.harmonic, t.member): t for t in run.tallies.values()}
+    compared = skipped = 0
+    for speed in (1400, 1800, 2200):
+        bag = tmp_path / f"c{speed}"
+        simulate_to_bag(CFG, 2.2, bag, sensors=SENSORS, profile=constant(speed, LOAD),
+                        channels=CHANNELS)  # fmt: skip
+        steady = {(e.stage, e.harmonic, e.member): e for e in analyse_bag(bag).result.entries}
+        w = min(run.records, key=lambda w: abs(w.input_speed_rpm - speed))
+        assert w.input_speed_rpm == pytest.approx(speed, abs=1.0)
+        for r in w.lines:
+            key = (r.stage, r.harmonic, r.member)
+            p = predicted[key]
+            assert (r.translational, r.rotational) == (
+                str(p.predicted_translational),
+                str(p.predicted_rotational),
+            ), (speed, key)
+            e = steady[key]
+            for direction, amp, snr, cls, ref in (
+                ("translational", r.translational_amplitude, r.translational_snr_db,
+                 r.translational, e.translational_line.amplitude),
+                ("rotational", r.rotational_amplitude, r.rotational_snr_db, r.rotational,
+                 e.rotational_line.amplitude),
+            ):  # fmt: skip
+                if not cls.endswith("E") or snr < 20:
+                    continue
+                if _near_resonance(data, r.stage, r.harmonic, direction, speed):
+                    skipped += 1
+                    continue
+                assert abs(20 * math.log10(amp / ref)) < 1.0, (speed, key, direction)
+                compared += 1
+    assert compared >= 20 and skipped >= 4  # both sides of the rule are exercised
+
+
+def test_campbell_crossings_are_where_an_order_line_meets_a_natural_frequency(run):
+    """Recomputed here from the modes and the kinematics, not from the module's data."""
+    data = campbell(run)
+    lo, hi = data.speed_range_rpm
+    kin = kinematics(CFG)
+    rpm0 = CFG.operating.input_speed_rpm
+    modes = distinct_modes([m for m in run_modes() if m.frequency_hz <= data.frequency_limit_hz])
+    expected = set()
+    for s, st in enumerate(kin.stages, start=1):
+        for harmonic in range(1, 6):
+            for side, direction in ((0, "rotational"), (-1, "translational"), (1, "translational")):
+                f0 = abs(harmonic * st.mesh_hz + side * st.carrier_hz)
+                for m in modes:
+                    speed = m.frequency_hz / f0 * rpm0
+                    if lo <= speed <= hi and m.kind.startswith(direction):
+                        expected.add((s, harmonic, side, round(m.frequency_hz, 3)))
+    got = {(c.line.stage, c.line.harmonic, c.line.sideband, round(c.mode.frequency_hz, 3))
+           for c in data.crossings}  # fmt: skip
+    assert got == expected and len(got) > 20
+    for c in data.crossings:
+        assert c.line.hz_per_rpm * c.speed_rpm == pytest.approx(c.frequency_hz, rel=1e-9)
+        assert c.frequency_hz == c.mode.frequency_hz
+        assert c.resonant == c.line.predicted.endswith("E")
+    fig = campbell_figure(data)
+    assert fig.crossings == data.crossings and fig.png.startswith(b"\x89PNG")
+    # The tuning class along each line: a dot per window on every judged line.
+    assert len(fig.points["1f_m1"]) == run.windows
+    marks = {m for pts in fig.points.values() for (_, _, m) in pts}
+    assert {"tuning", "suppressed"} <= marks
+
+
+def run_modes():
+    from planetary_ros.runs.analyse import natural_frequencies
+
+    assert natural_modes(CFG)
+    return natural_frequencies(CFG)
+
+
+def test_levels_and_waterfall_figures_draw_every_window(run):
+    data = campbell(run)
+    levels = levels_figure(data)
+    assert all(len(pts) == run.windows for pts in levels.points.values())
+    assert len(levels.points) == 2 * 5 * 2 + 2 * 5  # T per sun and l, R per l, 2 stages
+    water = waterfall_figure(data)
+    assert water is not None and water.png.startswith(b"\x89PNG")
