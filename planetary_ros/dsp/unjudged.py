@@ -2,8 +2,9 @@
 each named by the order it is and the natural mode it sits near, and the band that holds a
 signal's energy.
 
-A clean run of the rig puts about 90 % of a sun accelerometer's RMS near 6 kHz (the sideband
-9 f_m1 - f_c1 on the 5992 Hz translational mode), far above the judged harmonics 1..5. A
+A clean run of the rig at 25.6 kHz puts about 87 % of a sun accelerometer's power near
+6 kHz (the sideband 9 f_m1 - f_c1 on the 5992 Hz translational mode), far above the judged
+harmonics 1..5. A
 picture or a table that shows only the judged lines hides that; this module finds such
 lines from the spectrum alone and names them by the mesh orders l f_m +/- k f_c and shaft
 orders that fit, and by the nearest natural frequency given to it (the modes reach the DSP
@@ -23,12 +24,16 @@ from planetary_ros.dsp.analysis import RigLines
 #: speed that wanders within the window).
 ORDER_TOLERANCE_BINS = 2.0
 ORDER_TOLERANCE_REL = 2e-4
-#: A peak is "near" a natural mode within this fraction of the mode's frequency (a forced
-#: line inside the mode's half-power band at a few percent damping).
-MODE_TOLERANCE_REL = 0.03
-#: Highest mesh harmonic and carrier sideband order tried when naming a peak.
+#: A peak is "near" a natural mode within this fraction of the mode's frequency (inside
+#: its half-power band 2 zeta f_n at the model's 1-2 % damping ratios); the name gives the
+#: distance, since a dense spectrum of modes puts many peaks near one.
+MODE_TOLERANCE_REL = 0.015
+#: Highest mesh harmonic and carrier sideband order tried when naming a peak (planetary
+#: sidebands reach multiples of the planet count times f_c).
 MAX_HARMONIC = 40
-MAX_SIDEBAND = 3
+MAX_SIDEBAND = 12
+#: A peak's power: its bin and this many on either side (a Hann window's main lobe).
+LINE_HALF_WIDTH_BINS = 2
 #: Highest input shaft order named (beyond it, any peak is some order of the shaft).
 MAX_SHAFT_ORDER = 10
 
@@ -49,9 +54,10 @@ class UnjudgedLine:
     Attributes:
         frequency_hz: the peak's bin [Hz].
         amplitude: its peak amplitude, in the spectrum's unit.
-        power_share: its share of the spectrum's power (the peak and its two neighbours).
+        power_share: its share of the spectrum's power (the peak and two bins either side).
         order: the mesh or shaft order it fits ("9f_m1-f_c1", "3f_in"), "" where none does.
-        mode: the natural mode it sits near ("5992 Hz translational, stage 1"), "" if none.
+        mode: the natural mode it sits near and how far ("5992 Hz translational, stage 2,
+            -0.1 %"), "" if none.
     """
 
     frequency_hz: float
@@ -64,7 +70,7 @@ class UnjudgedLine:
     def name(self) -> str:
         parts = [self.order or "no mesh order"]
         if self.mode:
-            parts.append(f"near the {self.mode} mode")
+            parts.append(f"near mode {self.mode}")
         return ", ".join(parts)
 
 
@@ -106,7 +112,8 @@ def mode_name(frequency_hz: float, modes: list[NaturalFrequency]) -> str:
     if not near:
         return ""
     m = min(near, key=lambda m: abs(m.frequency_hz - frequency_hz))
-    return f"{m.frequency_hz:.0f} Hz {m.kind}"
+    off = 100 * (frequency_hz - m.frequency_hz) / m.frequency_hz
+    return f"{m.frequency_hz:.0f} Hz {m.kind}, {off:+.1f} %"
 
 
 def strongest_unjudged(
@@ -137,7 +144,8 @@ def strongest_unjudged(
         if any(abs(f[i] - u.frequency_hz) <= 3 * step for u in out):
             continue
         tol = max(ORDER_TOLERANCE_BINS * step, ORDER_TOLERANCE_REL * f[i])
-        share = float(np.sum(a[max(i - 1, 0) : i + 2] ** 2)) / total
+        w = LINE_HALF_WIDTH_BINS
+        share = float(np.sum(a[max(i - w, 0) : i + w + 1] ** 2)) / total
         out.append(
             UnjudgedLine(
                 float(f[i]),

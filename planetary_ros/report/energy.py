@@ -10,7 +10,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from planetary_ros.dsp.judged_spectra import MemberSpectrum, member_spectra
-from planetary_ros.dsp.unjudged import UnjudgedLine, energy_band_hz, strongest_unjudged
+from planetary_ros.dsp.unjudged import (
+    LINE_HALF_WIDTH_BINS,
+    UnjudgedLine,
+    energy_band_hz,
+    strongest_unjudged,
+)
 from planetary_ros.runs.analyse import BagAnalysis
 
 #: The plotted band ends this far past the highest judged line or the 99 % power frequency.
@@ -22,8 +27,6 @@ POWER_SHARE = 0.99
 UNJUDGED_COUNT = 3
 UNJUDGED_MIN_SHARE = 0.01
 UNNAMED_MIN_SHARE = 0.05
-#: A judged line's power: its bin and this many on either side (a Hann window's main lobe).
-LINE_HALF_WIDTH_BINS = 2
 
 
 @dataclass(frozen=True)

@@ -57,10 +57,12 @@ DPI = 100
 FIG_WIDTH_IN = 12.0
 PANEL_HEIGHT_IN = 3.3
 LABEL_FONT_PT = 7
-#: Label rows above a spectrum at most (more labels than fit share the last row's end).
-MAX_LABEL_ROWS = 8
+#: Label rows above a spectrum at most (a label that fits none is left out).
+MAX_LABEL_ROWS = 10
 #: Gap kept between two labels of one row [px].
 LABEL_GAP_PX = 6
+#: The two runs' traces in ``compare.png`` (apart from the marks' colours).
+COMPARE_COLOUR = {"A": "#4d4d4d", "B": "#8c564b"}
 
 
 @dataclass
@@ -76,6 +78,8 @@ class Marker:
         stage, harmonic: the judged line's family and order (0 for an unjudged line).
         measured, predicted: classes ("TE", ...; "" where none).
         pixel: the marker's centre in the PNG's pixels (x right, y down), once drawn.
+        anchor: the point (frequency, level) it marks, in the PNG's pixels; the triangle
+            sits just above it.
     """
 
     frequency_hz: float
@@ -89,6 +93,7 @@ class Marker:
     predicted: str = ""
     from_table: bool = False
     pixel: tuple[float, float] | None = None
+    anchor: tuple[float, float] | None = None
 
 
 @dataclass
@@ -107,6 +112,10 @@ class Panel:
     label_boxes: list[tuple[float, float, float, float]] = field(default_factory=list)
     #: The panel's x range as drawn [Hz or ms].
     xlim: tuple[float, float] = (0.0, 0.0)
+    #: The y axis in the PNG: (low value, its pixel row, high value, its pixel row); values
+    #: in dB re 1 unit when ``db``.
+    y_axis_px: tuple[float, float, float, float] | None = None
+    db: bool = False
 
 
 @dataclass
@@ -201,31 +210,42 @@ def spectrum_panels(analysis: BagAnalysis) -> list[Panel]:
     the member's own angle where the bag has it; each with its markers."""
     wide = judged_spectra(analysis)
     top = plotted_band_hz(analysis, wide)
+    # Members whose rotation is one shaft's (both suns turn with the input): one panel.
+    sharing: dict[str, list[str]] = {}
+    for spec in wide:
+        if spec.direction is Direction.ROTATIONAL:
+            sharing.setdefault(spec.channel, []).append(spec.member)
     panels = []
+    shown: set[str] = set()
     for spec in wide:
         f, a = spec.frequency_hz, spec.amplitude.astype(np.float64)
         keep = f <= top
         t = spec.direction is Direction.TRANSLATIONAL
-        source = (
-            f"housing accelerometer {spec.channel}" if t else "input encoder (angular acceleration)"
-        )
-        what = f"{spec.member} {'translation' if t else 'rotation'}: {source}"
         markers = _judged_markers(spec, analysis)
         judged = [m.frequency_hz for m in markers]
-        unjudged = _unjudged_markers(f, a, judged, analysis, top)
-        panels.append(
-            Panel(
-                _title(analysis, what, spec.frequency_step_hz, spec.window, spec.order_tracked),
-                f[keep],
-                a[keep],
-                spec.unit,
-                spec.member,
-                str(spec.direction),
-                spec.channel,
-                markers + unjudged,
-                xlim=(0.0, top),
+        if t:
+            what = f"{spec.member} translation: housing accelerometer {spec.channel}"
+        else:
+            who = sharing[spec.channel]
+            what = f"{' and '.join(who)} rotation: input encoder (angular acceleration" + (
+                ", their shared shaft)" if len(who) > 1 else ")"
             )
-        )
+        unjudged = _unjudged_markers(f, a, judged, analysis, top)
+        if spec.channel not in shown:
+            shown.add(spec.channel)
+            panels.append(
+                Panel(
+                    _title(analysis, what, spec.frequency_step_hz, spec.window, spec.order_tracked),
+                    f[keep],
+                    a[keep],
+                    spec.unit,
+                    spec.member,
+                    str(spec.direction),
+                    spec.channel,
+                    markers + unjudged,
+                    xlim=(0.0, top),
+                )
+            )
         own = analysis.result.spectra.get(f"{spec.member}_theta")
         if not t and own is not None:
             f2 = own.frequency_start_hz + own.frequency_step_hz * np.arange(own.amplitude.size)
@@ -236,7 +256,10 @@ def spectrum_panels(analysis: BagAnalysis) -> list[Panel]:
                 for m in markers
             ]
             unjudged2 = _unjudged_markers(f2, a2, judged, analysis, top)
-            what2 = f"{spec.member} rotation: its own angle {spec.member}_theta (model)"
+            what2 = (
+                f"{spec.member} rotation: its own angle {spec.member}_theta (model; marked with "
+                "the classes judged from the encoder)"
+            )
             panels.append(
                 Panel(
                     _title(analysis, what2, own.frequency_step_hz, own.window, spec.order_tracked),
@@ -286,7 +309,8 @@ def _label_rows(
 ) -> tuple[list[int], list[tuple[float, float]], float]:
     """Rows for the markers' labels so that none overlaps another: greedily, each label in
     the first row (from the top) where it clears its neighbours by LABEL_GAP_PX.
-    Returns each label's row, its (left, right) in display px and a row's height in px."""
+    Returns each label's row (-1: none fits in MAX_LABEL_ROWS; the marker stays unlabelled),
+    its (left, right) in display px and a row's height in px."""
     probe = ax.text(0, 0, "Hg", fontsize=LABEL_FONT_PT)
     height = probe.get_window_extent(renderer).height + 2
     probe.remove()
@@ -306,18 +330,25 @@ def _label_rows(
             if len(ends) < MAX_LABEL_ROWS:
                 ends.append(-math.inf)
                 row = len(ends) - 1
-            else:  # no row free: after the last label of the emptiest row
-                row = int(np.argmin(ends))
-                left = min(ends[row] + LABEL_GAP_PX, x1 - w)
+            else:  # no row free: this marker goes unlabelled rather than over another
+                rows[i] = -1
+                continue
         ends[row] = left + w
         rows[i], spans[i] = row, (left, left + w)
     return rows, spans, height
 
 
 def _draw_spectrum(
-    fig: matplotlib.figure.Figure, ax: plt.Axes, p: Panel, db: bool, colour: str = SPECTRUM_COLOUR
-) -> None:
-    """A spectrum with its markers and labels (the label rows above it)."""
+    fig: matplotlib.figure.Figure,
+    ax: plt.Axes,
+    p: Panel,
+    db: bool,
+    colour: str = SPECTRUM_COLOUR,
+    scale: tuple[float, float, float] | None = None,
+) -> tuple[float, float, float]:
+    """A spectrum with its markers and labels (the label rows above it). ``scale`` =
+    (low, top, label zone) draws it on a given y scale (two runs compared alike); returns
+    the scale it drew on."""
     renderer = fig.canvas.get_renderer()
     y = 20 * np.log10(np.maximum(p.y, 1e-300)) if db else p.y
     ax.plot(p.x, y, lw=0.7, color=colour, zorder=1)
@@ -339,7 +370,17 @@ def _draw_spectrum(
     n_rows = (max(rows) + 1) if rows else 0
     ax_px = ax.get_window_extent(renderer).height
     zone = min((n_rows * row_px + 14) / ax_px, 0.75)  # labels' share of the axes' height
-    ax.set_ylim(low, low + (top - low) / (1 - zone) * 1.02)
+    if scale is not None:
+        low, top, zone = min(low, scale[0]), max(top, scale[1]), max(zone, scale[2])
+    high = low + (top - low) / (1 - zone) * 1.02
+    ax.set_ylim(low, high)
+    p.db = db
+    p.y_axis_px = (
+        low,
+        _to_png_px(fig, ax.transData.transform((p.xlim[0], low)))[1],
+        high,
+        _to_png_px(fig, ax.transData.transform((p.xlim[0], high)))[1],
+    )
     to_axes = blended_transform_factory(ax.transData, ax.transAxes)
     above = offset_copy(ax.transData, fig=fig, y=5, units="points")
     for m, row, (left, right) in zip(p.markers, rows, spans, strict=True):
@@ -348,6 +389,9 @@ def _draw_spectrum(
         ax.plot([m.frequency_hz], [level(m.level)], shape, ms=6, color=colour,
                 transform=above, zorder=4, mew=1.5)  # fmt: skip
         m.pixel = _to_png_px(fig, above.transform((m.frequency_hz, level(m.level))))
+        m.anchor = _to_png_px(fig, ax.transData.transform((m.frequency_hz, level(m.level))))
+        if row < 0:
+            continue
         y_frac = 1 - (row + 1) * row_px / ax_px
         cx = (left + right) / 2
         x_data = ax.transData.inverted().transform((cx, 0))[0]
@@ -364,11 +408,15 @@ def _draw_spectrum(
         x0, y0 = _to_png_px(fig, (box.x0, box.y1))
         x1, y1 = _to_png_px(fig, (box.x1, box.y0))
         p.label_boxes.append((x0, y0, x1, y1))
+    return low, top, zone
 
 
-def _legend(fig: matplotlib.figure.Figure, panels: list[Panel]) -> None:
+def _legend(
+    fig: matplotlib.figure.Figure, panels: list[Panel], traces: dict[str, str] | None = None
+) -> None:
     marks = {m.mark for p in panels for m in p.markers}
-    handles = [Line2D([], [], color=SPECTRUM_COLOUR, lw=1, label="spectrum")]
+    traces = traces or {"spectrum": SPECTRUM_COLOUR}
+    handles = [Line2D([], [], color=c, lw=1, label=name) for name, c in traces.items()]
     handles += [
         Line2D([], [], color=c, marker="v", lw=0, label=label)
         for mark, c, label in MARK_STYLE
@@ -452,7 +500,9 @@ def harmonics_figure(analysis: BagAnalysis) -> Figure:
     handles.append(Patch(facecolor="white", edgecolor="black", hatch="///",
                          label="predicted suppressed"))  # fmt: skip
     handles.append(Line2D([], [], color="black", ls="--", lw=0.8,
-                          label=f"detection threshold {threshold:g} dB"))  # fmt: skip
+                          label=f"SNR {threshold:g} dB: excited needs this and a level within "
+                          f"{DEFAULT.thresholds.excited_within_db:g} dB of the channel's "
+                          "strongest line"))  # fmt: skip
     fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=7, frameon=False)
     fig.tight_layout(rect=(0, 0.06, 1, 0.96))
     size = (round(fig.bbox.width), round(fig.bbox.height))
@@ -542,20 +592,29 @@ def compare_figure(
     fig, axes = _stack(2 * len(keys) + 1, head_in=1.1)
     panels = []
     for i, key in enumerate(keys):
+        # Both on one scale: a dry run of each finds it (labels and peaks), then both drawn.
+        scale = None
+        for ax, p in ((axes[2 * i], pa[key]), (axes[2 * i + 1], pb[key])):
+            scale = _draw_spectrum(fig, ax, replace(p, label_boxes=[]), db, scale=scale)
+            ax.clear()
         for ax, p, tag, colour in (
-            (axes[2 * i], pa[key], f"A: {label_a}", "#4c72b0"),
-            (axes[2 * i + 1], pb[key], f"B: {label_b}", "#dd8452"),
+            (axes[2 * i], pa[key], f"A: {label_a}", COMPARE_COLOUR["A"]),
+            (axes[2 * i + 1], pb[key], f"B: {label_b}", COMPARE_COLOUR["B"]),
         ):
             p.title = f"{tag} | {p.title}"
-            _draw_spectrum(fig, ax, p, db, colour)
+            _draw_spectrum(fig, ax, p, db, colour, scale)
             panels.append(p)
         axes[2 * i + 1].sharex(axes[2 * i])
     diff = _differences(a, b)
     ax = axes[-1]
     x = np.arange(len(diff))
-    for k, (name, colour) in enumerate((("dT dB", "#4c72b0"), ("dR dB", "#dd8452"))):
+    for k, (name, colour) in enumerate((("dT dB", "#17becf"), ("dR dB", "#bcbd22"))):
         values = np.array([d[1 + k] if d[1 + k] is not None else np.nan for d in diff])
-        ax.bar(x + (k - 0.5) * 0.4, values, 0.4, color=colour, label=name)
+        # A line suppressed in both runs compares floor with floor: drawn pale.
+        floor = np.array([d[3 + k] for d in diff])
+        ax.bar(x[~floor] + (k - 0.5) * 0.4, values[~floor], 0.4, color=colour, label=name)
+        ax.bar(x[floor] + (k - 0.5) * 0.4, values[floor], 0.4, color=colour, alpha=0.25,
+               label=f"{name}, suppressed in both (floor against floor)")  # fmt: skip
     ax.axhline(0, color="black", lw=0.6)
     ax.set_xticks(x, [d[0] for d in diff], rotation=90, fontsize=6)
     ax.set_ylabel("B - A [dB]", fontsize=8)
@@ -570,13 +629,17 @@ def compare_figure(
     panels.append(Panel("differences", x.astype(float), np.zeros(len(diff)), "dB"))
     fig.suptitle(f"compare  A: {label_a}   B: {label_b}", fontsize=10,
                  y=1 - 0.12 / fig.get_figheight())  # fmt: skip
-    _legend(fig, panels)
+    _legend(fig, panels, traces={f"A: {label_a}": COMPARE_COLOUR["A"],
+                                 f"B: {label_b}": COMPARE_COLOUR["B"]})  # fmt: skip
     size = (round(fig.bbox.width), round(fig.bbox.height))
     return Figure("compare.png", png_bytes(fig), panels, size)
 
 
-def _differences(a: BagAnalysis, b: BagAnalysis) -> list[tuple[str, float | None, float | None]]:
-    """(``member stage.l``, dT dB, dR dB) per line both runs judged: B minus A."""
+def _differences(
+    a: BagAnalysis, b: BagAnalysis
+) -> list[tuple[str, float | None, float | None, bool, bool]]:
+    """(``member stage.l``, dT dB, dR dB, T suppressed in both, R suppressed in both) per
+    line both runs judged: B minus A."""
 
     def db(x: float, y: float) -> float | None:
         return 20 * math.log10(y / x) if x > 0 and y > 0 else None
@@ -590,7 +653,9 @@ def _differences(a: BagAnalysis, b: BagAnalysis) -> list[tuple[str, float | None
         dt = db(ea.translational_line.amplitude, eb.translational_line.amplitude)
         same = ea.rotational_channel and ea.rotational_channel == eb.rotational_channel
         dr = db(ea.rotational_line.amplitude, eb.rotational_line.amplitude) if same else None
-        out.append((f"{ea.member} {ea.stage}.{ea.harmonic}", dt, dr))
+        t_floor = str(ea.translational).endswith("S") and str(eb.translational).endswith("S")
+        r_floor = str(ea.rotational).endswith("S") and str(eb.rotational).endswith("S")
+        out.append((f"{ea.member} {ea.stage}.{ea.harmonic}", dt, dr, t_floor, r_floor))
     return out
 
 

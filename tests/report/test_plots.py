@@ -4,7 +4,9 @@ labels overlap, and every marked level is the table's (issue 15: a fixed-frequen
 an order-tracking analyser read the 3323 Hz line 4.6 dB low; the dominant 6 kHz content was
 cut off; labels collided near 603-658 Hz)."""
 
+import io
 import itertools
+import json
 import math
 import re
 
@@ -58,8 +60,8 @@ def _entry_level(analysis, member, direction, stage, harmonic):
 def test_markers_have_the_class_colours_in_the_png(which, request):
     analysis = request.getfixturevalue(which)
     spectra = figures(analysis)[0]
-    img = mpimg.imread(__import__("io").BytesIO(spectra.png), format="png")[..., :3]
-    assert img.shape[1], img.shape[0] == spectra.size_px
+    img = mpimg.imread(io.BytesIO(spectra.png), format="png")[..., :3]
+    assert (img.shape[1], img.shape[0]) == spectra.size_px
     seen = set()
     for p in spectra.panels:
         for m in p.markers:
@@ -91,6 +93,32 @@ def test_each_label_names_its_line_and_no_two_labels_overlap(analysed, measured_
                 assert 0 <= x0 < x1 <= w and 0 <= y0 < y1 <= h
 
 
+def _assert_apart(p) -> None:
+    for (ax0, ay0, ax1, ay1), (bx0, by0, bx1, by1) in itertools.combinations(p.label_boxes, 2):
+        apart = ax1 <= bx0 or bx1 <= ax0 or ay1 <= by0 or by1 <= ay0
+        assert apart, (p.title, (ax0, ay0, ax1, ay1), (bx0, by0, bx1, by1))
+
+
+def test_labels_that_fit_no_row_are_left_out_not_overlapped():
+    """Twenty lines within 200 Hz: the rows fill up, the rest go unlabelled, none overlap."""
+    from planetary_ros.report.plots import MAX_LABEL_ROWS, Marker, Panel, _draw_spectrum, _stack
+
+    f = np.linspace(0, 8000, 16001)
+    a = np.full(f.size, 1e-3)
+    markers = []
+    for k in range(20):
+        fk = 6300 + 10 * k
+        a[int(fk * 2)] = 0.1
+        markers.append(Marker(fk, 0.1, f"{k + 1}f_m1", f"{k + 1}f_m1-f_c1 {fk:.0f} Hz", "tuning"))
+    panel = Panel("crowded", f, a, "m/s^2", markers=markers, xlim=(0.0, 8000.0))
+    fig, axes = _stack(1)
+    _draw_spectrum(fig, axes[0], panel, db=False)
+    assert 0 < len(panel.label_boxes) < len(markers)
+    assert len(panel.label_boxes) <= MAX_LABEL_ROWS
+    _assert_apart(panel)
+    assert all(m.pixel is not None for m in markers)  # every line still marked
+
+
 def test_the_band_holds_the_signals_energy_and_the_dominant_line_is_named(analysed):
     """The clean rig at 25.6 kHz: most of sun1_acc_x's power is at 9 f_m1 - f_c1 near the
     5992 Hz mode, far above the judged harmonics; the plot reaches it and names it."""
@@ -111,37 +139,52 @@ def test_the_band_holds_the_signals_energy_and_the_dominant_line_is_named(analys
     assert top.label.startswith("9f_m1-f_c1 5988 Hz") and "5992 Hz mode" in top.label
 
 
-@pytest.mark.parametrize("which", ["analysed", "measured_like"])
-def test_the_plotted_level_of_each_judged_line_is_the_tables(which, request):
-    """Every marker drawn from its own channel sits at the table's amplitude (0.1 dB), and
-    the spectrum under it is the one the analyser judged: its peak at every clear line is
-    within the Hann window's scalloping (1.45 dB) of the fitted amplitude."""
-    analysis = request.getfixturevalue(which)
-    checked = 0
-    for p in figures(analysis, db=True)[0].panels:
+@pytest.mark.parametrize("db", [True, False])
+@pytest.mark.parametrize("bag", ["rig_clean", "rig_measured_like"])
+def test_the_plotted_level_of_each_judged_line_is_the_tables(bag, db):
+    """Where each marker points in the PNG, read back through the drawn y axis, is the
+    amplitude `analyse --json` prints for its line, within 0.1 dB; and the spectrum under
+    it is the one the analyser judged: its peak at every clear line is within the Hann
+    window's scalloping (1.45 dB) of the fitted amplitude."""
+    path = MEASURED_LIKE.parent / bag
+    out = run_cli("analyse", str(path), "--json", timeout=180)
+    table = {
+        (h["stage"], h["harmonic"], h["member"]): h for h in json.loads(out.stdout)["harmonics"]
+    }
+    analysis = analyse_bag(path)
+    checked = read_back = 0
+    for p in figures(analysis, db=db)[0].panels:
+        lo, lo_px, hi, hi_px = p.y_axis_px
         for m in p.markers:
             if not m.from_table:
                 continue
+            value = lo + (m.anchor[1] - lo_px) * (hi - lo) / (hi_px - lo_px)
+            drawn = 10 ** (value / 20) if db else value
+            h = table[(m.stage, m.harmonic, p.member)]
+            json_amp = h[f"{p.direction}_amplitude"]
+            assert abs(20 * math.log10(drawn / json_amp)) < 0.1, (p.title, m.label)
+            read_back += 1
             line = _entry_level(analysis, p.member, p.direction, m.stage, m.harmonic)
-            assert abs(20 * math.log10(m.level / line.amplitude)) < 0.1
             if line.snr_db >= 20:
                 i = int(np.argmin(np.abs(p.x - m.frequency_hz)))
                 peak = p.y[i - 1 : i + 2].max()
                 assert abs(20 * math.log10(peak / line.amplitude)) < 1.45, (p.title, m.label)
                 checked += 1
-    assert checked >= 12
+    assert checked >= 10 and read_back >= 25
 
 
 def test_rotation_from_each_suns_own_angle_beside_the_encoders(analysed):
     panels = spectrum_panels(analysed)
     titles = [p.title.split(" |")[0] for p in panels]
+    own = (
+        "rotation: its own angle {0}_theta (model; marked with the classes judged from the encoder)"
+    )
     assert titles == [
         "sun1 translation: housing accelerometer sun1_acc_x",
-        "sun1 rotation: input encoder (angular acceleration)",
-        "sun1 rotation: its own angle sun1_theta (model)",
+        "sun1 and sun2 rotation: input encoder (angular acceleration, their shared shaft)",
+        "sun1 " + own.format("sun1"),
         "sun2 translation: housing accelerometer sun2_acc_x",
-        "sun2 rotation: input encoder (angular acceleration)",
-        "sun2 rotation: its own angle sun2_theta (model)",
+        "sun2 " + own.format("sun2"),
     ]
     own = {p.member: p for p in panels if p.channel.endswith("_theta")}
     assert not np.allclose(own["sun1"].y[: own["sun2"].y.size], own["sun2"].y)
@@ -181,6 +224,10 @@ def test_compare_shows_both_runs_named_with_their_markers(analysed, measured_lik
     assert all(len([m for m in p.markers if m.mark != "unjudged"]) == 10 for p in spectra)
     assert fig.panels[-1].title == "differences"
     assert len(fig.panels[-1].x) == 20  # every (stage, l, member) both judged
+    for a, b in zip(spectra[::2], spectra[1::2], strict=True):  # one y scale for A and B
+        assert (a.y_axis_px[0], a.y_axis_px[2]) == (b.y_axis_px[0], b.y_axis_px[2])
+    for p in spectra:
+        _assert_apart(p)
 
 
 def test_plot_files_and_the_report_are_written_and_not_blank(run, tmp_path):
@@ -203,11 +250,11 @@ def test_plot_files_and_the_report_are_written_and_not_blank(run, tmp_path):
     assert html.count("<tr class='ok'>") == 20  # every entry agrees, one row each
     assert "Verdict on the law: <b>confirmed</b>" in html
     assert html.count("<td class='confirmed'>confirmed</td>") == 4  # 2 stages x 2 directions
-    assert "9f_m1-f_c1, near the 5992 Hz" in html  # the dominant unjudged line, named
+    assert "9f_m1-f_c1, near mode 5992 Hz" in html  # the dominant unjudged line, named
     # The CLI names it too.
     text = run_cli("analyse", str(run), timeout=180).stdout
     assert re.search(r"sun1_acc_x: the judged lines hold \d+ % of its power", text)
-    assert re.search(r"5988\.\d Hz .* 9f_m1-f_c1, near the 5992 Hz", text)
+    assert re.search(r"5988\.\d Hz .* 9f_m1-f_c1, near mode 5992 Hz translational", text)
 
 
 def test_report_sets_error_excited_lines_apart_as_the_paper_does(measured_like):
