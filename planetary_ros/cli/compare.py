@@ -62,7 +62,7 @@ def run(args: argparse.Namespace) -> int:
             f"stage {v['stage']} {v['direction'][0].upper()} {v['verdict']}" for v in r["verdict"]
         )
         print(f"   verdict {r['run_verdict'] or '-'}: {verdicts}")
-    print(f"{'st':>2} {'l':>2} {'member':<6} {'A':>6} {'B':>6}  {'dT dB':>7} {'dR dB':>7}  law")
+    print(f"{'st':>2} {'l':>2} {'member':<6} {'A':<5} {'B':<5}  {'dT dB':>7} {'dR dB':>7}  law")
     for e in out["entries"]:
         law = "same" if e["predicted_equal"] else "differs"
         print(

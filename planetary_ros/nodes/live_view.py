@@ -43,6 +43,8 @@ SPARK = "▁▂▃▄▅▆▇█"
 #: A trend's characters at most, and the fewest worth showing.
 TREND_WIDTH = 16
 MIN_TREND = 4
+#: The narrowest terminal the table fits whole.
+MIN_WIDTH = 80
 #: From this width on, the legend explains every code in full (three lines at 160).
 FULL_LEGEND = 160
 #: Where the cause and agreement sit among a row's cells (report.harmonic_table.cells).
@@ -132,6 +134,11 @@ class LiveScreen:
     def timeline(self) -> str:
         """Run time, time left and the analysed window, in the data's time."""
         sim = self._simulated_s()
+        window = self._window()
+        if sim is not None and window is not None:
+            # Diagnostics come once a second, reports four times: the run is at least as
+            # far as the window it reported.
+            sim = max(sim, window[1])
         parts = [self.config or "rig"]
         if sim is None:
             parts.append("starting")
@@ -140,7 +147,6 @@ class LiveScreen:
             parts.append(f"{sim:.1f} of {self.duration_s:g} s, {left:.1f} s left")
         else:
             parts.append(f"{sim:.1f} s (until Ctrl-C)")
-        window = self._window()
         if window is not None:
             parts.append(f"window {window[0]:.1f}-{window[1]:.1f} s")
         parts.append(f"reports {self.reports}")
@@ -234,6 +240,9 @@ class LiveScreen:
         if self.last is None:
             parts += [Text(""), Text(self.waiting(), style="bold yellow", overflow="fold")]
             return Group(*parts)
+        if width < MIN_WIDTH:
+            note = f"the table needs {MIN_WIDTH} columns (this terminal has {width}): widen it"
+            return Group(*parts, self.verdicts(), Text(note, style="bold yellow", overflow="fold"))
         verdicts = self.verdicts()
         legend = Text(LEGEND if width >= FULL_LEGEND else LEGEND_SHORT, style="dim")
         # What the table leaves: its header takes a line.
@@ -242,14 +251,27 @@ class LiveScreen:
         shown, hidden = _fit(rows, max(height - fixed, 1))
         parts.append(self.table(shown, width))
         if hidden:
-            names = ", ".join(f"{r.member} {r.stage}.{r.harmonic}" for r in hidden)
-            parts.append(Text(f"+{len(hidden)} rows as predicted not shown ({names})",
-                              style="dim", overflow="ellipsis", no_wrap=True))  # fmt: skip
+            bad = sum(not r.agree for r in hidden)
+            what = f"{bad} disagreeing" if bad else "as predicted"
+            parts.append(Text(_hidden_note(hidden, what, width),
+                              style="bold red" if bad else "dim", no_wrap=True))  # fmt: skip
         parts += [verdicts, legend]
         return Group(*parts)
 
     def __rich_console__(self, console: Console, options: ConsoleOptions) -> RenderResult:
         yield self.renderable(console, options.max_width, options.height or console.size.height)
+
+
+def _hidden_note(hidden: list[Row], what: str, width: int) -> str:
+    """One line naming the rows left out, as many as fit, and how many more."""
+    head = f"+{len(hidden)} rows ({what}) not shown:"
+    names = [f"{r.member} {r.stage}.{r.harmonic}" for r in hidden]
+    for n in range(len(names), -1, -1):
+        more = f", +{len(names) - n} more" if n < len(names) else ""
+        line = f"{head} {', '.join(names[:n])}{more}" if n else f"{head} +{len(names)}"
+        if len(line) <= width:
+            return line
+    return head[:width]
 
 
 def _num(values: dict[str, str], key: str, fmt: str) -> str:

@@ -37,8 +37,11 @@ LEGEND = (
     "T m/s^2, R rad/s^2: peak amplitudes of the translational and rotational lines; SNR: dB "
     "over the local floor after each. ok: measured classes equal the prediction."
 )
-#: The legend in one line of at most 80 columns (the live view's).
-LEGEND_SHORT = "TE/TS RE/RS: trans./rot. excited/suppressed  cause: tun err mis sup  SNR: dB"
+#: The legend in two lines of at most 80 columns (the live view's).
+LEGEND_SHORT = (
+    "TE/TS RE/RS: translation/rotation excited/suppressed, ?: cannot tell; SNR: dB over floor\n"
+    "cause: tun as the law, err against it (gear errors), mis missing, sup suppressed"
+)
 
 
 def eng(x: float, width: int = NUMBER_WIDTH) -> str:
@@ -58,7 +61,7 @@ def eng(x: float, width: int = NUMBER_WIDTH) -> str:
 
 
 def _snr(x: float) -> str:
-    return "-" if x is None or not math.isfinite(x) else f"{x:.0f}"
+    return "-" if x is None or not math.isfinite(x) else str(round(x))
 
 
 def _depth(x: float | None) -> str:

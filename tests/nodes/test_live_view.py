@@ -105,7 +105,27 @@ def test_the_view_fits_the_terminal_and_cuts_no_number(bag, width, height):
         # A short terminal keeps every disagreement: the rows it leaves out agree.
         for r in disagreeing:
             assert (str(r.stage), str(r.harmonic), r.member) in shown
-        assert "as predicted not shown" in note
+        assert "(as predicted) not shown" in note
+
+
+def test_a_narrow_terminal_is_told_to_widen_not_shown_cut_numbers():
+    screen, _ = _screen("rig_clean")
+    lines = _render(screen, 60, 20)
+    text = "\n".join(lines)
+    assert "…" not in text
+    assert "the table needs 80 columns (this terminal has 60): widen it" in text.replace("\n", " ")
+    assert max(len(line) for line in lines) <= 60
+
+
+def test_a_short_terminal_names_the_disagreements_it_cannot_show():
+    """Every row disagreeing and too few lines for them all: the note says so, in words."""
+    screen, _ = _screen("rig_measured_like")
+    for e in screen.last.entries:
+        e.agree = False
+    lines = _render(screen, 80, 20)
+    note = next(line for line in lines if line.startswith("+"))
+    assert re.match(r"\+\d+ rows \(\d+ disagreeing\) not shown: ", note), note
+    assert len(lines) <= 20
 
 
 def test_every_excited_line_has_a_trend():
