@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+from pathlib import Path
 
 from planetary_ros.cli.common import (
     add_foxglove_arguments,
@@ -12,7 +13,7 @@ from planetary_ros.cli.common import (
     foxglove_address,
     new_bag_path,
 )
-from planetary_ros.cli.simulate import add_error_arguments
+from planetary_ros.cli.simulate import add_error_arguments, add_profile_argument
 from planetary_ros.errors import InputError
 from planetary_ros.gears.sensors import SensorConfig
 
@@ -31,16 +32,20 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "--sample-rate", type=finite_float, default=rate, help=f"DAQ rate [Hz] ({rate:g})"
     )
     add_error_arguments(p)
+    add_profile_argument(p)
     p.add_argument("--seed", type=int, default=0, help="seed of noise and errors (0)")
     add_foxglove_arguments(p)
 
 
 def run(args: argparse.Namespace) -> int:
     from planetary_ros.gears.config import load_config
+    from planetary_ros.gears.profile import load_profile
     from planetary_ros.gears.sensors import MAX_SAMPLE_RATE_HZ
     from planetary_ros.nodes.up import print_summary, run_up
 
     cfg = load_config(args.config)
+    if args.profile:  # refused here, in one line, before any node starts
+        load_profile(args.profile, cfg)
     if not 1 <= args.sample_rate <= MAX_SAMPLE_RATE_HZ:  # the node checks it too, in its log
         raise InputError(
             f"--sample-rate {args.sample_rate:g}: must be in [1, {MAX_SAMPLE_RATE_HZ:g}] Hz"
@@ -70,6 +75,7 @@ def run(args: argparse.Namespace) -> int:
         accuracy_grade=args.accuracy_grade or 0,
         seed=args.seed,
         foxglove=foxglove_address(args),
+        profile=Path(args.profile) if args.profile else None,
     )
     if result.failed_node:
         how, _, tail = result.failure.partition("\n")

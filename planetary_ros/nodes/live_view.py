@@ -148,7 +148,9 @@ class LiveScreen:
         else:
             parts.append(f"{sim:.1f} s (until Ctrl-C)")
         if window is not None:
-            parts.append(f"window {window[0]:.1f}-{window[1]:.1f} s")
+            speed = getattr(self.last, "input_speed_rpm", 0.0)
+            at = f" at {speed:.0f} rpm" if speed > 0 else ""
+            parts.append(f"window {window[0]:.1f}-{window[1]:.1f} s{at}")
         parts.append(f"reports {self.reports}")
         return "  ".join(parts)
 

@@ -33,6 +33,7 @@ from planetary_ros.errors import InputError
 from planetary_ros.gears.config import load_config
 from planetary_ros.gears.kinematics import highest_analysed_line_hz, kinematics
 from planetary_ros.gears.presets import run_settings
+from planetary_ros.gears.profile import load_profile
 from planetary_ros.gears.sensors import MAX_SAMPLE_RATE_HZ, SensorConfig
 from planetary_ros.gears.simulator import Simulator
 from planetary_ros.msgs.definitions import installed
@@ -79,6 +80,12 @@ PARAMETERS = (
     Param("wait_for_subscribers", 0, "hold the stream until this many subscribers matched", 0),
     Param("reference_channels", True, "also publish the model's own member motions"),
     Param(
+        "profile",
+        "",
+        "set speed and load over the run: a YAML or CSV profile file (gears.profile; '': "
+        "the config's operating point)",
+    ),
+    Param(
         "history_s",
         HISTORY_S,
         "blocks kept for readers that have not acknowledged them [s]: a recorder stalled "
@@ -101,11 +108,18 @@ class RigSimulator(Node):
         self.duration_s = p["duration_s"]
         harmonics = p["harmonics"]
         cfg = load_config(p["config"])
-        top = highest_analysed_line_hz(kinematics(cfg), harmonics)
+        profile = load_profile(p["profile"], cfg) if p["profile"] else None
+        # The fastest the run goes sets the highest line the rate must cover.
+        fastest = max(profile.speed_rpm) if profile else cfg.operating.input_speed_rpm
+        top = highest_analysed_line_hz(kinematics(cfg), harmonics) * (
+            fastest / cfg.operating.input_speed_rpm
+        )
         if not rate > 2 * top:
             raise InputError(
                 f"parameter sample_rate_hz {rate:g}: must exceed twice the highest analysed "
-                f"line, {top:.1f} Hz (harmonic {harmonics} of the mesh frequency + carrier)"
+                f"line, {top:.1f} Hz (harmonic {harmonics} of the mesh frequency + carrier"
+                + (f", at {fastest:g} rpm" if profile else "")
+                + ")"
             )
         if p["measured_like"] and p["accuracy_grade"]:
             raise InputError(
@@ -117,7 +131,8 @@ class RigSimulator(Node):
         )
         sensors, imperfections = settings if settings else (SensorConfig(), None)
         sensors = dataclasses.replace(sensors, sample_rate_hz=rate)
-        self.sim = Simulator(cfg, sensors, imperfections=imperfections)
+        self.sim = Simulator(cfg, sensors, imperfections=imperfections, profile=profile)
+        cfg = self.sim.cfg  # at the profile's first operating point
         # The rig's DAQ channels (accelerometers, torques), and the model's own motions
         # unless switched off.
         self._rows = [

@@ -328,6 +328,7 @@ def report_message(report: StreamReport, config_name: str) -> TuningReport:
     msg.window_start.sec, msg.window_start.nanosec = _time(report.window_start_ns)
     msg.window_end.sec, msg.window_end.nanosec = _time(report.window_end_ns)
     msg.resolution_hz = 1e9 / (report.window_end_ns - report.window_start_ns)
+    msg.input_speed_rpm = report.result.measured_input_hz * 60.0
     msg.config_name = config_name
     result = report.result
     for e in result.entries:

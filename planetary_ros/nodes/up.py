@@ -76,6 +76,7 @@ def node_specs(
     seed: int,
     accuracy_grade: int = 0,
     foxglove: tuple[str, int] | None = None,
+    profile: Path | None = None,
 ) -> list[NodeSpec]:
     """The graph's nodes, in start order: the simulator last, once its audience is up.
     ``foxglove`` (host, port) adds the Foxglove bridge."""
@@ -98,6 +99,7 @@ def node_specs(
                 "accuracy_grade": accuracy_grade,
                 "seed": seed,
                 "wait_for_subscribers": len(specs),
+                "profile": str(profile.resolve()) if profile else "",
             },
         )
     )
@@ -116,6 +118,7 @@ def run_up(
     foxglove: tuple[str, int] | None = None,
     log_dir: Path | None = None,
     live: bool | None = None,
+    profile: Path | None = None,
 ) -> UpResult:
     """Run the graph for ``duration_s`` (0: until Ctrl-C). The config and the bag path are
     checked by the caller; bad node parameters come back as a failed node."""
@@ -148,6 +151,7 @@ def run_up(
             seed,
             accuracy_grade,
             foxglove,
+            profile,
         )
         for spec in specs:
             graph.start(spec)

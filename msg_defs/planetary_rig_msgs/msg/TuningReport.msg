@@ -11,6 +11,10 @@ builtin_interfaces/Time window_end
 # Frequency resolution of the analysis [Hz].
 float64 resolution_hz
 
+# The input speed the encoder measured over the window (or the nominal one without an
+# encoder) [rpm]: through a run-up every window is read at its own speed.
+float64 input_speed_rpm
+
 # Config name the prediction came from.
 string config_name
 
