@@ -13,6 +13,13 @@ os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 # accepts 0-232; 1-100 keeps clear of the default 0 and of the high ports.
 os.environ.setdefault("ROS_DOMAIN_ID", str(1 + os.getpid() % 100))
 
+# One BLAS thread, as every process of ours runs (the CLI, the nodes, Dask's worker
+# processes): a multi-threaded BLAS sums in another order, and a sweep run here would
+# differ from the same sweep on a cluster in the 11th digit. Before numpy is imported.
+from planetary_ros.process_setup import one_blas_thread
+
+one_blas_thread()
+
 from collections.abc import Iterator
 
 import pytest

@@ -19,6 +19,7 @@ from planetary_ros.cli import (
     record,
     recover,
     simulate,
+    sweep,
     tuning,
     up,
 )
@@ -41,6 +42,7 @@ COMMANDS = (
     recover,
     record,
     foxglove_layout,
+    sweep,
 )
 
 

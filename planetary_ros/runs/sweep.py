@@ -1,0 +1,385 @@
+"""``planetary-rig sweep``: many runs, each simulated and analysed as one task, on Dask.
+
+A sweep is the product of designs (gear-set configs), input speeds, load torques and seeds.
+Every point is simulated at its constant operating point and its first window analysed as
+``analyse`` does (:func:`run_point`), in a worker process of a Dask cluster: by default an
+embedded local cluster of worker processes sized to the machine, or any running cluster
+(``--scheduler ADDRESS``: ``dask scheduler`` and ``dask worker`` anywhere, each worker with
+planetary_ros installed). Results are written as each point finishes, one Parquet file per
+point under ``DIR/points/`` named by the point's key (a hash of the design's config, the
+operating point, the seed and the run settings), so a sweep that is killed resumes where it
+stopped: points already written are not computed again. A point that fails gives a row with
+its error and the rest go on. At the end the points make one table, ``DIR/sweep.parquet``
+and ``DIR/sweep.csv``: one row per (point, mesh family, harmonic, member), sorted, so the
+same sweep gives the same table however and wherever it ran; timings go to
+``DIR/timing.csv`` (they differ run to run).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+import resource
+import tempfile
+import time
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+import pyarrow as pa
+import pyarrow.csv as pacsv
+import pyarrow.parquet as pq
+
+from planetary_ros.errors import InputError
+from planetary_ros.gears.config import GearConfig, load_config
+from planetary_ros.gears.profile import constant
+from planetary_ros.gears.sensors import SensorConfig
+
+#: The table's columns, in order, with their Arrow types.
+COLUMNS: tuple[tuple[str, pa.DataType], ...] = (
+    ("key", pa.string()),
+    ("design", pa.string()),
+    ("speed_rpm", pa.float64()),
+    ("load_nm", pa.float64()),
+    ("seed", pa.int64()),
+    ("measured_speed_rpm", pa.float64()),
+    ("stage", pa.int64()),
+    ("harmonic", pa.int64()),
+    ("member", pa.string()),
+    ("frequency_hz", pa.float64()),
+    ("predicted_translational", pa.string()),
+    ("predicted_rotational", pa.string()),
+    ("translational", pa.string()),
+    ("rotational", pa.string()),
+    ("translational_cause", pa.string()),
+    ("rotational_cause", pa.string()),
+    ("translational_amplitude", pa.float64()),
+    ("rotational_amplitude", pa.float64()),
+    ("translational_snr_db", pa.float64()),
+    ("rotational_snr_db", pa.float64()),
+    ("agree", pa.bool_()),
+    ("stage_translational_verdict", pa.string()),
+    ("stage_rotational_verdict", pa.string()),
+    ("run_verdict", pa.string()),
+    ("contact_losses", pa.int64()),
+    ("error", pa.string()),
+)
+SCHEMA = pa.schema(list(COLUMNS))
+#: Rows are sorted by these, so a table does not depend on the order points finished.
+SORT_KEYS = ("design", "speed_rpm", "load_nm", "seed", "stage", "harmonic", "member")
+
+
+@dataclass(frozen=True)
+class RunSettings:
+    """How every point is run: simulated seconds, DAQ rate and the analysis window."""
+
+    duration_s: float = 2.2
+    sample_rate_hz: float = 12_800.0
+    window_s: float = 2.0
+
+    def __post_init__(self) -> None:
+        if not self.duration_s >= self.window_s > 0:
+            raise InputError(
+                f"sweep duration_s {self.duration_s:g}: must cover the window ({self.window_s:g} s)"
+            )
+
+
+@dataclass(frozen=True)
+class SweepPoint:
+    """One run of a sweep.
+
+    Attributes:
+        design: the config as given (a bundled name or a path); config: the gear set, whose
+            YAML the key hashes (a changed file is a new point).
+        speed_rpm, load_nm: the operating point; seed: noise and error seed.
+        measured_like: gear errors, ripple and noise (seeded) on.
+        settings: duration, rate, window.
+    """
+
+    design: str
+    config: GearConfig = field(compare=False, repr=False)
+    speed_rpm: float
+    load_nm: float
+    seed: int
+    measured_like: bool
+    settings: RunSettings
+
+    @property
+    def key(self) -> str:
+        text = json.dumps(
+            [self.config.to_yaml(), self.speed_rpm, self.load_nm, self.seed, self.measured_like,
+             self.settings.duration_s, self.settings.sample_rate_hz, self.settings.window_s],
+        )  # fmt: skip
+        return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def parse_range(text: str, what: str) -> list[float]:
+    """``A:B:STEP`` (B included where the steps reach it), or ``A,B,C``, or ``A``.
+
+    Raises:
+        InputError: not numbers, a step <= 0, or more than 10000 values.
+    """
+    try:
+        parts = [float(x) for x in text.split(":" if ":" in text else ",")]
+    except ValueError:
+        raise InputError(f"{what} {text!r}: A:B:STEP, or A,B,C (numbers)") from None
+    if ":" in text:
+        if len(parts) != 3:
+            raise InputError(f"{what} {text!r}: A:B:STEP, or A,B,C (numbers)")
+        a, b, step = parts
+        if not step > 0 or b < a:
+            raise InputError(f"{what} {text}: A:B:STEP needs STEP > 0 and B >= A")
+        n = math.floor((b - a) / step + 1e-9) + 1
+        if n > 10_000:
+            raise InputError(f"{what} {text}: {n} values: at most 10000")
+        values = [a + i * step for i in range(n)]
+    else:
+        values = parts
+    if not values or len(values) > 10_000 or not all(math.isfinite(v) for v in values):
+        raise InputError(f"{what} {text!r}: 1 to 10000 finite values")
+    return values
+
+
+def sweep_points(
+    designs: list[str],
+    speeds_rpm: list[float] | None,
+    loads_nm: list[float] | None,
+    seeds: list[int],
+    settings: RunSettings,
+    measured_like: bool = False,
+) -> list[SweepPoint]:
+    """Every combination; speeds or loads left out are each design's own."""
+    out = []
+    for design in designs:
+        cfg = load_config(design)
+        for speed in speeds_rpm or [cfg.operating.input_speed_rpm]:
+            for load in loads_nm or [cfg.operating.load_torque_nm]:
+                constant(speed, load)  # refused here, in one line, if out of range
+                for seed in seeds:
+                    out.append(SweepPoint(design, cfg, speed, load, seed, measured_like, settings))
+    return out
+
+
+def _rows(point: SweepPoint, result: Any, contact_losses: int, error: str) -> list[dict]:
+    base = {
+        "key": point.key,
+        "design": point.design,
+        "speed_rpm": point.speed_rpm,
+        "load_nm": point.load_nm,
+        "seed": point.seed,
+        "contact_losses": contact_losses,
+        "error": error,
+    }
+    if result is None:
+        return [base]
+    r = result.result
+    verdicts = {(v.stage, str(v.direction)): str(v.verdict) for v in r.verdicts}
+    rows = []
+    for e in r.entries:
+        rows.append(
+            base
+            | {
+                "measured_speed_rpm": r.measured_input_hz * 60.0,
+                "stage": e.stage,
+                "harmonic": e.harmonic,
+                "member": e.member,
+                "frequency_hz": e.rotational_line.frequency_hz,
+                "predicted_translational": str(e.predicted_translational or ""),
+                "predicted_rotational": str(e.predicted_rotational or ""),
+                "translational": str(e.translational),
+                "rotational": str(e.rotational),
+                "translational_cause": str(e.translational_cause or ""),
+                "rotational_cause": str(e.rotational_cause or ""),
+                "translational_amplitude": e.translational_line.amplitude,
+                "rotational_amplitude": e.rotational_line.amplitude,
+                "translational_snr_db": e.translational_line.snr_db,
+                "rotational_snr_db": e.rotational_line.snr_db,
+                "agree": e.agree,
+                "stage_translational_verdict": verdicts.get((e.stage, "translational"), ""),
+                "stage_rotational_verdict": verdicts.get((e.stage, "rotational"), ""),
+                "run_verdict": str(r.verdict or ""),
+            }
+        )
+    return rows
+
+
+def run_point(point: SweepPoint) -> tuple[list[dict], dict[str, float]]:
+    """Simulate and analyse one point (in a worker): its rows, and its costs (wall and CPU
+    seconds, peak RSS of the worker process). Any failure is its rows' ``error``."""
+    from planetary_ros.dsp.settings import AnalysisSettings
+    from planetary_ros.gears.presets import run_settings
+    from planetary_ros.runs.analyse import analyse_bag
+    from planetary_ros.runs.simulate import simulate_to_bag
+
+    wall0, cpu0 = time.monotonic(), time.process_time()
+    result, losses, error = None, 0, ""
+    try:
+        cfg = point.config
+        s = point.settings
+        settings = run_settings(cfg, measured=point.measured_like, seed=point.seed)
+        sensors, imperfections = settings if settings else (SensorConfig(), None)
+        sensors = replace(sensors, sample_rate_hz=s.sample_rate_hz)
+        with tempfile.TemporaryDirectory(prefix="planetary-sweep-") as tmp:
+            sim = simulate_to_bag(
+                cfg, s.duration_s, Path(tmp) / "run", sensors=sensors,
+                imperfections=imperfections, profile=constant(point.speed_rpm, point.load_nm),
+                start_ns=0,
+            )  # fmt: skip
+            losses = sim.contact_losses
+            result = analyse_bag(Path(tmp) / "run", AnalysisSettings(window_s=s.window_s))
+    except Exception as exc:  # a point's failure is its result, not the sweep's
+        error = f"{type(exc).__name__}: {exc}"
+    costs = {
+        "wall_s": time.monotonic() - wall0,
+        "cpu_s": time.process_time() - cpu0,
+        "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+        "pid": float(os.getpid()),
+    }
+    return _rows(point, result, losses, error), costs
+
+
+# -- storage ------------------------------------------------------------------------------
+
+
+def _table(rows: list[dict]) -> pa.Table:
+    cols = {name: [r.get(name) for r in rows] for name, _ in COLUMNS}
+    return pa.table(cols, schema=SCHEMA)
+
+
+def _write_atomic(path: Path, write: Callable[[Path], None]) -> None:
+    """Write through a temporary file and rename: a killed sweep leaves whole files only."""
+    tmp = path.with_name(f".{path.name}.tmp")
+    write(tmp)
+    os.replace(tmp, path)
+
+
+def point_path(out: Path, key: str) -> Path:
+    return out / "points" / f"{key}.parquet"
+
+
+def done_keys(out: Path) -> set[str]:
+    """The points already written under ``out`` (a resumed sweep skips them)."""
+    folder = out / "points"
+    return {p.stem for p in folder.glob("*.parquet")} if folder.is_dir() else set()
+
+
+def save_point(out: Path, rows: list[dict], costs: dict[str, float], key: str) -> None:
+    point_path(out, key).parent.mkdir(parents=True, exist_ok=True)
+    _write_atomic(point_path(out, key), lambda p: pq.write_table(_table(rows), p))
+    timing = out / "points" / f"{key}.json"
+    _write_atomic(timing, lambda p: p.write_text(json.dumps(costs)))
+
+
+def combine(out: Path, keys: Iterable[str]) -> pa.Table:
+    """The sweep's points as one sorted table, written as sweep.parquet and sweep.csv, and
+    their costs as timing.csv."""
+    keys = list(keys)
+    tables = [pq.read_table(point_path(out, k), schema=SCHEMA) for k in keys]
+    table = pa.concat_tables(tables) if tables else _table([])
+    table = table.sort_by([(k, "ascending") for k in SORT_KEYS])
+    _write_atomic(out / "sweep.parquet", lambda p: pq.write_table(table, p))
+    _write_atomic(out / "sweep.csv", lambda p: pacsv.write_csv(table, p))
+    timings = []
+    for k in keys:
+        t = out / "points" / f"{k}.json"
+        if t.exists():
+            timings.append({"key": k} | json.loads(t.read_text()))
+    if timings:
+        tt = pa.Table.from_pylist(timings)
+        _write_atomic(out / "timing.csv", lambda p: pacsv.write_csv(tt, p))
+    return table
+
+
+# -- running ------------------------------------------------------------------------------
+
+
+@dataclass
+class SweepResult:
+    """What a sweep did: its table, and how many points it computed and found done."""
+
+    table: pa.Table
+    points: int
+    computed: int
+    already_done: int
+    failed: int
+    out: Path
+
+
+def run_sweep(
+    points: list[SweepPoint],
+    out: str | Path,
+    *,
+    scheduler: str | None = None,
+    workers: int | None = None,
+    progress: Callable[[int, int, SweepPoint, str], None] | None = None,
+    serial: bool = False,
+) -> SweepResult:
+    """Run every point not yet under ``out``, on Dask (``scheduler``: an address, else an
+    embedded local cluster of ``workers`` processes, default one per core), or in this
+    process (``serial``); write each as it finishes; combine them.
+
+    Raises:
+        InputError: two points with one key (the same point twice), or a scheduler that
+            cannot be reached.
+    """
+    out = Path(out)
+    keys = [p.key for p in points]
+    if len(set(keys)) != len(keys):
+        raise InputError("sweep: the same point twice (repeated speeds, loads or seeds)")
+    done = done_keys(out) & set(keys)
+    todo = [p for p in points if p.key not in done]
+    failed = 0
+
+    def finished(i: int, point: SweepPoint, rows: list[dict], costs: dict[str, float]) -> None:
+        nonlocal failed
+        save_point(out, rows, costs, point.key)
+        error = rows[0]["error"] if rows else ""
+        failed += bool(error)
+        if progress is not None:
+            progress(len(done) + i, len(points), point, error)
+
+    if serial:
+        for i, point in enumerate(todo, start=1):
+            finished(i, point, *run_point(point))
+    elif todo:
+        _run_on_dask(todo, scheduler, workers, finished)
+    table = combine(out, keys)
+    return SweepResult(table, len(points), len(todo), len(done), failed, out)
+
+
+def _run_on_dask(
+    todo: list[SweepPoint],
+    scheduler: str | None,
+    workers: int | None,
+    finished: Callable[[int, SweepPoint, list[dict], dict[str, float]], None],
+) -> None:
+    from distributed import Client, LocalCluster, as_completed
+
+    cluster = None
+    try:
+        if scheduler is None:
+            n = workers or os.cpu_count() or 1
+            # Worker processes, one thread each: the integrator holds a core; the GIL and
+            # numba's threads would only contend.
+            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                                   dashboard_address=None, host="127.0.0.1")  # fmt: skip
+            client = Client(cluster)
+        else:
+            try:
+                client = Client(scheduler, timeout="20s")
+            except (OSError, TimeoutError) as exc:
+                raise InputError(f"--scheduler {scheduler}: cannot connect ({exc})") from None
+        with client:
+            # Keys name the points: Dask reruns a point whose worker died, once per loss.
+            futures = {
+                client.submit(run_point, p, key=f"point-{p.key}", pure=False): p for p in todo
+            }
+            for i, future in enumerate(as_completed(futures), start=1):
+                rows, costs = future.result()
+                finished(i, futures[future], rows, costs)
+    finally:
+        if cluster is not None:
+            cluster.close()
