@@ -151,6 +151,9 @@ class LiveScreen:
             speed = getattr(self.last, "input_speed_rpm", 0.0)
             at = f" at {speed:.0f} rpm" if speed > 0 else ""
             parts.append(f"window {window[0]:.1f}-{window[1]:.1f} s{at}")
+        set_rpm = self.diag.get(SIMULATOR_STATUS, {}).get("set_speed_rpm")
+        if set_rpm and window is not None and abs(float(set_rpm) - speed) >= 1.0:
+            parts.append(f"set {float(set_rpm):.0f} rpm")  # a run-up: the drive is ahead
         parts.append(f"reports {self.reports}")
         return "  ".join(parts)
 

@@ -263,6 +263,14 @@ class RigSimulator(Node):
             msg.clock.sec, msg.clock.nanosec = divmod(end_ns, _NS)
             self._clock_pub.publish(msg)
 
+    def _set_point(self, t_s: float) -> tuple[float, float]:
+        """The set speed [rpm] and load [N m] at stream time ``t_s``."""
+        if self.sim.profile is None:
+            op = self.sim.cfg.operating
+            return op.input_speed_rpm, op.load_torque_nm
+        speed, load = self.sim.profile.at(t_s)
+        return float(speed), float(load)
+
     def _diagnose(self) -> None:
         # The streamed span: frozen when the run has streamed its duration.
         wall = (self._finished_at or time.monotonic()) - self._start
@@ -293,6 +301,9 @@ class RigSimulator(Node):
                 "contact_losses": str(int(self.sim.contact_losses.sum())),
                 # Sample 0's stamp: a viewer places a report's window in the run with it.
                 "stream_start_ns": str(self.t0_ns),
+                # What the drive and the dynamometer are set to now (a profile's).
+                "set_speed_rpm": f"{self._set_point(simulated)[0]:.1f}",
+                "set_load_nm": f"{self._set_point(simulated)[1]:.1f}",
             },
         )
 

@@ -108,6 +108,19 @@ def test_the_view_fits_the_terminal_and_cuts_no_number(bag, width, height):
         assert "(as predicted) not shown" in note
 
 
+def test_through_a_run_up_the_view_shows_where_the_drive_is_set_ahead_of_the_window():
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+
+    from planetary_ros.nodes.live_view import SIMULATOR_STATUS
+
+    screen, _ = _screen("rig_clean")
+    status = screen.diag[SIMULATOR_STATUS] | {"set_speed_rpm": "2150.0"}
+    values = [KeyValue(key=k, value=v) for k, v in status.items() if not k.startswith("_")]
+    screen.on_diag(DiagnosticArray(status=[DiagnosticStatus(name=SIMULATOR_STATUS, values=values)]))
+    line = _render(screen, 80, 24)[0]
+    assert "window 7.0-9.0 s at 2000 rpm" in line and "set 2150 rpm" in line
+
+
 def test_a_narrow_terminal_is_told_to_widen_not_shown_cut_numbers():
     screen, _ = _screen("rig_clean")
     lines = _render(screen, 60, 20)

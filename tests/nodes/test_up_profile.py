@@ -1,6 +1,8 @@
 """`up --profile`: the live rig follows a run-up, and the analyser's reports say the speed
 each window was read at (issue 16)."""
 
+import itertools
+
 import numpy as np
 import pytest
 
@@ -33,6 +35,17 @@ def test_the_live_rig_runs_up_and_each_report_names_its_speed(processes, tmp_pat
         assert f_m1 == pytest.approx(666.25 * r.input_speed_rpm / 2000.0, rel=1e-3)
     info = reader.decode(next(iter(reader.messages([topics.RIG_INFO.name]))))
     assert info.input_speed_rpm == 1500.0  # the rig info is the first operating point
+    # The simulator's diagnostics carry the set speed as it runs up.
+    set_rpm = [
+        float(kv.value)
+        for m in reader.messages([topics.DIAGNOSTICS.name])
+        for s in reader.decode(m).status
+        if s.name.endswith("rig_simulator")
+        for kv in s.values
+        if kv.key == "set_speed_rpm"
+    ]
+    assert set_rpm[0] < 1700 and set_rpm[-1] == 2000.0
+    assert all(b >= a for a, b in itertools.pairwise(set_rpm))
 
 
 def test_up_refuses_a_bad_profile_in_one_line_before_starting(processes, tmp_path):
