@@ -187,9 +187,9 @@ def _campbell(args: argparse.Namespace, settings: AnalysisSettings) -> int:
     )
     resonant = [c for c in data.crossings if c.resonant]
     print(
-        "resonant crossings: an excited mesh harmonic meets a natural frequency of its own "
-        f"direction ({len(data.crossings) - len(resonant)} more where the tuning suppresses "
-        "the harmonic; all in --json):"
+        "resonant crossings: a mesh harmonic meets a natural frequency of the kind its tuning "
+        f"excites ({len(data.crossings) - len(resonant)} more where the tuning keeps it from "
+        "that mode; all in --json):"
     )
     for c in resonant:
         print(

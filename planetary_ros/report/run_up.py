@@ -34,6 +34,8 @@ from planetary_ros.runs.campbell import CampbellData, Crossing
 _CAUSE_MARK = {"tuning": "tuning", "error": "error", "suppressed": "suppressed",
                "missing": "missing"}  # fmt: skip
 STAGE_COLOUR = ("#4c72b0", "#dd8452", "#55a868", "#c44e52")
+#: Frequency bins of the waterfall's common grid.
+WATERFALL_BINS = 1500
 
 
 def _mark(cause: str) -> str:
@@ -49,6 +51,8 @@ class RunUpFigure:
     crossings: list[Crossing] = field(default_factory=list)
     #: Per line name ("3f_m1-f_c1", "2f_m2"): (speed rpm, frequency Hz, mark) per window.
     points: dict[str, list[tuple[float, float, str]]] = field(default_factory=dict)
+    #: The waterfall's images per channel: (frequency grid Hz, speeds rpm, dB per row).
+    images: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]] = field(default_factory=dict)
 
 
 def campbell_figure(data: CampbellData) -> RunUpFigure:
@@ -176,13 +180,17 @@ def waterfall_figure(data: CampbellData) -> RunUpFigure | None:
         return None
     fig, axes = plt.subplots(1, len(channels), figsize=(FIG_WIDTH_IN, 6.0), dpi=DPI,
                              squeeze=False)  # fmt: skip
+    images: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
     for ax, channel in zip(axes[0], channels, strict=True):
         rows = [w for w in data.records if channel in w.spectra]
-        n = min(w.spectra[channel][2].size for w in rows)
-        start, step = rows[0].spectra[channel][:2]
-        f = start + step * np.arange(n)
-        z = np.array([20 * np.log10(np.maximum(w.spectra[channel][2][:n], 1e-12)) for w in rows])
+        # Each window's bins are orders scaled by its own speed: its own Hz axis, brought
+        # onto one grid (to the lowest top of them, and the diagram's band).
+        tops = [w.spectra[channel][0] + w.spectra[channel][1] * (w.spectra[channel][2].size - 1)
+                for w in rows]  # fmt: skip
+        f = np.linspace(0.0, min(min(tops), data.frequency_limit_hz), WATERFALL_BINS)
+        z = np.array([_on_grid(f, *w.spectra[channel]) for w in rows])
         speeds = np.array([w.input_speed_rpm for w in rows])
+        images[channel] = (f, speeds, z)
         order = np.argsort(speeds)
         mesh = ax.pcolormesh(f, speeds[order], z[order], shading="nearest", cmap="viridis",
                              vmin=np.percentile(z, 5), vmax=z.max())  # fmt: skip
@@ -197,7 +205,13 @@ def waterfall_figure(data: CampbellData) -> RunUpFigure | None:
         ax.set_title(f"{channel}: judged spectra against speed", fontsize=9)
     fig.suptitle(f"{data.config_name}: waterfall (order-tracked windows)", fontsize=10)
     fig.tight_layout(rect=(0, 0, 1, 0.95))
-    return RunUpFigure("waterfall.png", png_bytes(fig), list(data.crossings))
+    return RunUpFigure("waterfall.png", png_bytes(fig), list(data.crossings), images=images)
+
+
+def _on_grid(f: np.ndarray, start_hz: float, step_hz: float, amplitude: np.ndarray) -> np.ndarray:
+    """A window's spectrum [dB] at the grid's frequencies."""
+    own = start_hz + step_hz * np.arange(amplitude.size)
+    return np.interp(f, own, 20 * np.log10(np.maximum(amplitude.astype(np.float64), 1e-12)))
 
 
 def run_up_figures(data: CampbellData) -> list[RunUpFigure]:

@@ -3,13 +3,14 @@ l f_m(speed) against the gear set's natural frequencies (``planetary-rig modes``
 they cross within the run's speed range, and each judged line's level and class window by
 window (runs.analyse_all records).
 
-A crossing is where a harmonic meets a natural frequency of its own direction (the
-translational sidebands meet translational modes, l f_m rotational ones; the planet modes,
-which leave the central members still, are drawn but meet none): resonance if the law
-excites the harmonic in that direction (TE, RE), harmless where the tuning suppresses it.
-A repeated (degenerate) frequency is one mode of the diagram. The translational lines
-are read at l f_m +/- f_c in the fixed frame, so their crossings are taken at those
-sidebands; the rotational ones at l f_m. All lines are orders of the input shaft (fixed
+A crossing is where a harmonic meets a natural frequency of its own kind: the translational
+sidebands meet translational modes, l f_m the rotational and the planet modes. It is
+resonant (by the law, not by a measured level) where the tuning excites the harmonic in
+that kind of mode: a TE harmonic at the one sideband it appears at (k = 1: l f_m + f_c,
+k = N - 1: l f_m - f_c), an RE harmonic at rotational modes, a harmonic with both classes
+suppressed (k not 0, 1, N - 1, N >= 4) at planet modes; harmless where the tuning
+suppresses it. A repeated (degenerate) frequency of one kind is one mode of the diagram.
+All lines are orders of the input shaft (fixed
 ratios), so each is a straight line through the origin of the speed-frequency plane.
 """
 
@@ -20,6 +21,7 @@ from dataclasses import dataclass, field
 from planetary_ros.dsp.unjudged import NaturalFrequency
 from planetary_ros.runs.analyse import natural_frequencies
 from planetary_ros.runs.analyse_all import RunAnalysis, WindowRecord
+from planetary_ros.tuning_class import tuning_factor
 
 
 @dataclass(frozen=True)
@@ -56,7 +58,7 @@ class Crossing:
     Attributes:
         line: the order line; speed_rpm, frequency_hz: the meeting point.
         mode: the natural mode (frequency, kind).
-        resonant: the line is excited (by the law) in the mode's direction.
+        resonant: the law excites the line in this kind of mode (see the module text).
     """
 
     line: OrderLine
@@ -85,13 +87,53 @@ def _mode_direction(kind: str) -> str:
 
 
 def distinct_modes(modes: list[NaturalFrequency], rel: float = 1e-3) -> list[NaturalFrequency]:
-    """One of each repeated frequency (a degenerate pair of translational modes)."""
+    """One of each repeated frequency of one kind (a degenerate pair of translational
+    modes); modes of different kinds stay apart however close."""
     out: list[NaturalFrequency] = []
-    for m in sorted(modes, key=lambda m: m.frequency_hz):
-        if out and abs(m.frequency_hz - out[-1].frequency_hz) <= rel * m.frequency_hz:
+    for m in sorted(modes, key=lambda m: (m.kind, m.frequency_hz)):
+        last = out[-1] if out else None
+        if (
+            last
+            and last.kind == m.kind
+            and abs(m.frequency_hz - last.frequency_hz) <= rel * m.frequency_hz
+        ):
             continue
         out.append(m)
-    return out
+    return sorted(out, key=lambda m: m.frequency_hz)
+
+
+def _excited_sidebands(run: RunAnalysis, stage: int, harmonic: int) -> set[int]:
+    """The fixed-frame sideband(s) a translationally excited harmonic appears at: the net
+    force turns forward for k = 1 and backward for k = N - 1 in the carrier frame, so a
+    housing sensor sees it at l f_m + f_c or l f_m - f_c (this model's convention, seen on
+    the rig's spectra: 3f_m1 (k = 1) at + f_c1, 1 and 5 f_m1 (k = 3 = N - 1) at - f_c1).
+    Without the gear set: the side the windows measured stronger most often."""
+    if run.config is not None:
+        st = run.config.stages[stage - 1]
+        k = tuning_factor(harmonic, st.sun.teeth, st.planets)
+        sides = set()
+        if k == 1:
+            sides.add(1)
+        if k == st.planets - 1:
+            sides.add(-1)
+        return sides
+    votes = [
+        1 if r.translational_frequency_hz > r.frequency_hz else -1
+        for w in run.records
+        for r in w.lines
+        if (r.stage, r.harmonic) == (stage, harmonic)
+    ]
+    return {1 if sum(votes) >= 0 else -1} if votes else {1, -1}
+
+
+def _planet_excited(run: RunAnalysis, stage: int, harmonic: int) -> bool:
+    """Both central-member classes suppressed (k not 0, 1 or N - 1, N >= 4): only the
+    planet modes respond to the harmonic."""
+    if run.config is None:
+        return False
+    st = run.config.stages[stage - 1]
+    k = tuning_factor(harmonic, st.sun.teeth, st.planets)
+    return st.planets >= 4 and k not in (0, 1, st.planets - 1)
 
 
 def campbell(run: RunAnalysis, frequency_limit_hz: float | None = None) -> CampbellData:
@@ -114,20 +156,34 @@ def campbell(run: RunAnalysis, frequency_limit_hz: float | None = None) -> Campb
     }
     harmonics = sorted({(t.stage, t.harmonic) for t in run.tallies.values()})
     lines = []
+    resonant_with: dict[OrderLine, set[str]] = {}
     for stage, harmonic in harmonics:
         st = run.lines.stages[stage - 1]
         pt, pr = predicted.get((stage, harmonic), ("", ""))
+        sides = _excited_sidebands(run, stage, harmonic)
         for side in (0, -1, 1):
             f = harmonic * st.mesh_hz + side * st.carrier_hz
-            lines.append(OrderLine(stage, harmonic, side, abs(f) / rpm0, pr if side == 0 else pt))
+            ln = OrderLine(stage, harmonic, side, abs(f) / rpm0, pr if side == 0 else pt)
+            lines.append(ln)
+            excites = set()
+            if side == 0:
+                if pr.endswith("E"):
+                    excites.add("rotational")
+                if _planet_excited(run, stage, harmonic):
+                    excites.add("planet")
+            elif pt.endswith("E") and side in sides:
+                excites.add("translational")
+            resonant_with[ln] = excites
     top = frequency_limit_hz or 1.2 * max(ln.hz_per_rpm for ln in lines) * hi
     modes = distinct_modes([m for m in natural_frequencies(run.config) if m.frequency_hz <= top])
     crossings = []
     for ln in lines:
+        # l f_m meets the rotational and the planet modes; its sidebands the translational.
+        meets = ("rotational", "planet") if ln.sideband == 0 else ("translational",)
         for m in modes:
             speed = m.frequency_hz / ln.hz_per_rpm
-            if lo <= speed <= hi and _mode_direction(m.kind) == ln.direction:
-                excited = ln.predicted.endswith("E")
-                crossings.append(Crossing(ln, speed, m.frequency_hz, m, excited))
+            kind = _mode_direction(m.kind)
+            if lo <= speed <= hi and kind in meets:
+                crossings.append(Crossing(ln, speed, m.frequency_hz, m, kind in resonant_with[ln]))
     crossings.sort(key=lambda c: (c.speed_rpm, c.frequency_hz))
     return CampbellData(run.config_name, (lo, hi), lines, modes, crossings, run.records, top)

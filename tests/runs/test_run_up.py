@@ -15,7 +15,7 @@ from planetary_ros.gears.sensors import SensorConfig
 from planetary_ros.report.run_up import campbell_figure, levels_figure, waterfall_figure
 from planetary_ros.runs.analyse import analyse_bag
 from planetary_ros.runs.analyse_all import analyse_whole_bag
-from planetary_ros.runs.campbell import campbell, distinct_modes
+from planetary_ros.runs.campbell import campbell
 from planetary_ros.runs.simulate import simulate_to_bag
 
 CFG = load_config("rig")
@@ -99,28 +99,51 @@ def test_run_up_levels_follow_constant_speed_runs_away_from_resonances(run, tmp_
 
 
 def test_campbell_crossings_are_where_an_order_line_meets_a_natural_frequency(run):
-    """Recomputed here from the modes and the kinematics, not from the module's data."""
+    """Recomputed here from the law's k, the modes and the kinematics: l f_m meets the
+    rotational modes (resonant for RE) and the planet modes (resonant where both classes
+    are suppressed, k not 0, 1, N - 1); l f_m + f_c (k = 1) or l f_m - f_c (k = N - 1)
+    meets the translational modes (resonant for TE, at that sideband only)."""
+    from planetary_ros.gears.phasing import law
+
     data = campbell(run)
     lo, hi = data.speed_range_rpm
     kin = kinematics(CFG)
     rpm0 = CFG.operating.input_speed_rpm
-    modes = distinct_modes([m for m in run_modes() if m.frequency_hz <= data.frequency_limit_hz])
-    expected = set()
+    k_of = {(e.stage, e.harmonic): e.k for e in law(CFG, 5)}
+    modes = {}  # one per (kind, frequency): degenerate pairs once
+    for m in run_modes():
+        if m.frequency_hz <= data.frequency_limit_hz:
+            modes.setdefault((m.kind.split(",")[0], round(m.frequency_hz, 1)), m)
+    expected = {}
     for s, st in enumerate(kin.stages, start=1):
+        n = CFG.stages[s - 1].planets
         for harmonic in range(1, 6):
-            for side, direction in ((0, "rotational"), (-1, "translational"), (1, "translational")):
+            k = k_of[(s, harmonic)]
+            for side in (0, -1, 1):
                 f0 = abs(harmonic * st.mesh_hz + side * st.carrier_hz)
-                for m in modes:
+                for (kind, _), m in modes.items():
+                    if (side == 0) != (kind in ("rotational", "planet")):
+                        continue
                     speed = m.frequency_hz / f0 * rpm0
-                    if lo <= speed <= hi and m.kind.startswith(direction):
-                        expected.add((s, harmonic, side, round(m.frequency_hz, 3)))
-    got = {(c.line.stage, c.line.harmonic, c.line.sideband, round(c.mode.frequency_hz, 3))
-           for c in data.crossings}  # fmt: skip
+                    if not lo <= speed <= hi:
+                        continue
+                    resonant = (
+                        (kind == "rotational" and k == 0)
+                        or (kind == "planet" and n >= 4 and k not in (0, 1, n - 1))
+                        or (kind == "translational" and ((k == 1 and side == 1)
+                                                          or (k == n - 1 and side == -1)))
+                    )  # fmt: skip
+                    expected[(s, harmonic, side, round(m.frequency_hz, 1), kind)] = resonant
+    got = {
+        (c.line.stage, c.line.harmonic, c.line.sideband, round(c.mode.frequency_hz, 1),
+         c.mode.kind.split(",")[0]): c.resonant
+        for c in data.crossings
+    }  # fmt: skip
     assert got == expected and len(got) > 20
+    assert sum(got.values()) >= 10 and not all(got.values())
     for c in data.crossings:
         assert c.line.hz_per_rpm * c.speed_rpm == pytest.approx(c.frequency_hz, rel=1e-9)
         assert c.frequency_hz == c.mode.frequency_hz
-        assert c.resonant == c.line.predicted.endswith("E")
     fig = campbell_figure(data)
     assert fig.crossings == data.crossings and fig.png.startswith(b"\x89PNG")
     # The tuning class along each line: a dot per window on every judged line.
@@ -143,3 +166,17 @@ def test_levels_and_waterfall_figures_draw_every_window(run):
     assert len(levels.points) == 2 * 5 * 2 + 2 * 5  # T per sun and l, R per l, 2 stages
     water = waterfall_figure(data)
     assert water is not None and water.png.startswith(b"\x89PNG")
+    # On the common grid each window's strongest line near 5 f_m1 - f_c1 (TE, k = 3) sits
+    # at that order at the window's own speed: the bins are each window's, not the first's.
+    f, speeds, z = water.images["sun1_acc_x"]
+    kin = kinematics(CFG)
+    st = kin.stages[0]
+    pooled = {w.input_speed_rpm: w.spectra["sun1_acc_x"][1] for w in run.records}
+    for speed, row in zip(speeds, z, strict=True):
+        scale = speed / CFG.operating.input_speed_rpm
+        line = (5 * st.mesh_hz - st.carrier_hz) * scale
+        near = np.abs(f - line) < 0.03 * line
+        # Within the window's own pooled bin (and a grid step): a first window's axis
+        # for every window would put 2400 rpm's line 2.3x off.
+        tol = pooled[speed] + (f[1] - f[0])
+        assert abs(f[near][np.argmax(row[near])] - line) <= tol, speed
