@@ -1,6 +1,6 @@
 """Benchmark: a sweep on Dask, with 1 and with 2 worker processes on this machine.
 
-Points: the rig at 8 speeds (1400-2800 rpm), measured-like (seeded errors and noise), each
+Points: the rig at 16 speeds (1400-2900 rpm), measured-like (seeded errors and noise), each
 2.2 s simulated at 12.8 kHz and its first 2 s window analysed, the default sweep point.
 Each worker count runs the same points into a fresh folder on a local cluster of that many
 worker processes: the throughput is timed on the running cluster (its start, a few

@@ -101,7 +101,8 @@ def run(args: argparse.Namespace) -> int:
             f"already done, {result.failed} failed; table {summary['table']} (and .csv), "
             f"figures in {out / 'figures'}"
         )
-    return 0
+    # Status 1 where a point failed (its row says why; a rerun tries it again).
+    return 1 if result.failed else 0
 
 
 def _progress():

@@ -1,6 +1,6 @@
 """Figures of a sweep's table (runs.sweep): ``levels.png``, the level of every predicted-
-excited harmonic against speed, per design, stage and direction (the mean over seeds and
-loads, the spread as a band); ``tuning_map.png``, per design and stage, the measured class
+excited harmonic against speed, per design, load, stage and direction (the mean over
+seeds, in dB); ``tuning_map.png``, per design and stage, the measured class
 of each harmonic at each speed, coloured by cause (report.mark_style), so where a design's
 tuning holds and where gear errors or resonances break it shows at a glance."""
 
@@ -39,10 +39,11 @@ def levels_figure(table: pa.Table) -> tuple[str, bytes, dict]:
     for row_i, stage in enumerate(stages):
         for col, direction in enumerate(("translational", "rotational")):
             ax = grid[row_i, col]
-            for d_i, design in enumerate(designs):
+            loads = sorted({r["load_nm"] for r in rows})
+            for d_i, (design, load) in enumerate((d, w) for d in designs for w in loads):
                 series: dict[int, dict[float, list[float]]] = defaultdict(lambda: defaultdict(list))
                 for r in rows:
-                    if r["design"] != design or r["stage"] != stage:
+                    if r["design"] != design or r["stage"] != stage or r["load_nm"] != load:
                         continue
                     if not r[f"predicted_{direction}"].endswith("E"):
                         continue
@@ -54,9 +55,10 @@ def levels_figure(table: pa.Table) -> tuple[str, bytes, dict]:
                 for harmonic, by_speed in sorted(series.items()):
                     speeds = sorted(by_speed)
                     mean = [float(np.mean(by_speed[s])) for s in speeds]
+                    tag = f"{design}" + (f" {load:g} N m" if len(loads) > 1 else "")
                     ax.plot(speeds, mean, styles[d_i % 4], marker="o", ms=3,
-                            label=f"{design} l={harmonic}")  # fmt: skip
-                    drawn[(design, stage, direction, harmonic)] = list(
+                            label=f"{tag} l={harmonic}")  # fmt: skip
+                    drawn[(design, load, stage, direction, harmonic)] = list(
                         zip(speeds, mean, strict=True)
                     )
             ax.set_title(f"stage {stage}, {direction}: predicted-excited harmonics", fontsize=8)
@@ -70,7 +72,7 @@ def levels_figure(table: pa.Table) -> tuple[str, bytes, dict]:
             if ax.lines:
                 ax.legend(fontsize=6, ncol=2)
     fig.suptitle(
-        "sweep: harmonic level against speed per design (mean over seeds and loads)", fontsize=10
+        "sweep: harmonic level against speed per design and load (mean over seeds)", fontsize=10
     )
     fig.tight_layout(rect=(0, 0, 1, 0.96))
     return "levels.png", png_bytes(fig), drawn

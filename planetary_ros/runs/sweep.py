@@ -8,11 +8,14 @@ embedded local cluster of worker processes sized to the machine, or any running 
 planetary_ros installed). Results are written as each point finishes, one Parquet file per
 point under ``DIR/points/`` named by the point's key (a hash of the design's config, the
 operating point, the seed and the run settings), so a sweep that is killed resumes where it
-stopped: points already written are not computed again. A point that fails gives a row with
-its error and the rest go on. At the end the points make one table, ``DIR/sweep.parquet``
-and ``DIR/sweep.csv``: one row per (point, mesh family, harmonic, member), sorted, so the
-same sweep gives the same table however and wherever it ran; timings go to
-``DIR/timing.csv`` (they differ run to run).
+stopped: points already written are not computed again (a failed one is tried again). A
+point that fails, in its task or by killing its worker more often than Dask retries, gives
+a row with its error and the rest go on. At the end the points make one table,
+``DIR/sweep.parquet`` and ``DIR/sweep.csv``: one row per (point, mesh family, harmonic,
+member), sorted, so the same sweep gives the same table however it was scheduled (on
+machines of one CPU type and one set of libraries: numba compiles for the CPU it runs on);
+timings go to ``DIR/timing.csv`` (they differ run to run). The key holds the package's
+version, not its code: after changing the model, sweep into a new folder.
 """
 
 from __future__ import annotations
@@ -70,6 +73,8 @@ COLUMNS: tuple[tuple[str, pa.DataType], ...] = (
 SCHEMA = pa.schema(list(COLUMNS))
 #: Rows are sorted by these, so a table does not depend on the order points finished.
 SORT_KEYS = ("design", "speed_rpm", "load_nm", "seed", "stage", "harmonic", "member")
+#: How long a sweep on a running cluster waits for its first worker [s].
+WORKER_WAIT_S = 60.0
 
 
 @dataclass(frozen=True)
@@ -109,11 +114,21 @@ class SweepPoint:
 
     @property
     def key(self) -> str:
+        s = self.settings
         text = json.dumps(
-            [self.config.to_yaml(), self.speed_rpm, self.load_nm, self.seed, self.measured_like,
-             self.settings.duration_s, self.settings.sample_rate_hz, self.settings.window_s],
+            [_package_version(), self.config.to_yaml(), self.speed_rpm, self.load_nm,
+             self.seed, self.measured_like, s.duration_s, s.sample_rate_hz, s.window_s],
         )  # fmt: skip
         return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def _package_version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("planetary_ros")
+    except PackageNotFoundError:
+        return "source"
 
 
 def parse_range(text: str, what: str) -> list[float]:
@@ -256,19 +271,26 @@ def _write_atomic(path: Path, write: Callable[[Path], None]) -> None:
     os.replace(tmp, path)
 
 
-def point_path(out: Path, key: str) -> Path:
-    return out / "points" / f"{key}.parquet"
+def point_path(out: Path, key: str, failed: bool = False) -> Path:
+    return out / "points" / (f"{key}.failed.parquet" if failed else f"{key}.parquet")
 
 
 def done_keys(out: Path) -> set[str]:
-    """The points already written under ``out`` (a resumed sweep skips them)."""
+    """The points already computed under ``out`` (a resumed sweep skips them; a failed
+    one, kept as ``KEY.failed.parquet``, is tried again)."""
     folder = out / "points"
-    return {p.stem for p in folder.glob("*.parquet")} if folder.is_dir() else set()
+    if not folder.is_dir():
+        return set()
+    return {p.stem for p in folder.glob("*.parquet") if not p.stem.endswith(".failed")}
 
 
 def save_point(out: Path, rows: list[dict], costs: dict[str, float], key: str) -> None:
-    point_path(out, key).parent.mkdir(parents=True, exist_ok=True)
-    _write_atomic(point_path(out, key), lambda p: pq.write_table(_table(rows), p))
+    failed = bool(rows and rows[0].get("error"))
+    path = point_path(out, key, failed)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    _write_atomic(path, lambda p: pq.write_table(_table(rows), p))
+    if not failed:
+        point_path(out, key, failed=True).unlink(missing_ok=True)
     timing = out / "points" / f"{key}.json"
     _write_atomic(timing, lambda p: p.write_text(json.dumps(costs)))
 
@@ -277,7 +299,9 @@ def combine(out: Path, keys: Iterable[str]) -> pa.Table:
     """The sweep's points as one sorted table, written as sweep.parquet and sweep.csv, and
     their costs as timing.csv."""
     keys = list(keys)
-    tables = [pq.read_table(point_path(out, k), schema=SCHEMA) for k in keys]
+    paths = [point_path(out, k) if point_path(out, k).exists() else point_path(out, k, True)
+             for k in keys]  # fmt: skip
+    tables = [pq.read_table(p, schema=SCHEMA) for p in paths if p.exists()]
     table = pa.concat_tables(tables) if tables else _table([])
     table = table.sort_by([(k, "ascending") for k in SORT_KEYS])
     _write_atomic(out / "sweep.parquet", lambda p: pq.write_table(table, p))
@@ -331,13 +355,10 @@ def run_sweep(
         raise InputError("sweep: the same point twice (repeated speeds, loads or seeds)")
     done = done_keys(out) & set(keys)
     todo = [p for p in points if p.key not in done]
-    failed = 0
 
     def finished(i: int, point: SweepPoint, rows: list[dict], costs: dict[str, float]) -> None:
-        nonlocal failed
         save_point(out, rows, costs, point.key)
         error = rows[0]["error"] if rows else ""
-        failed += bool(error)
         if progress is not None:
             progress(len(done) + i, len(points), point, error)
 
@@ -347,6 +368,8 @@ def run_sweep(
     elif todo:
         _run_on_dask(todo, scheduler, workers, finished)
     table = combine(out, keys)
+    errors = zip(table.column("key").to_pylist(), table.column("error").to_pylist(), strict=True)
+    failed = len({k for k, e in errors if e})
     return SweepResult(table, len(points), len(todo), len(done), failed, out)
 
 
@@ -361,7 +384,7 @@ def _run_on_dask(
     cluster = None
     try:
         if scheduler is None:
-            n = workers or os.cpu_count() or 1
+            n = workers or len(os.sched_getaffinity(0)) or 1
             # Worker processes, one thread each: the integrator holds a core; the GIL and
             # numba's threads would only contend.
             cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
@@ -373,13 +396,26 @@ def _run_on_dask(
             except (OSError, TimeoutError) as exc:
                 raise InputError(f"--scheduler {scheduler}: cannot connect ({exc})") from None
         with client:
-            # Keys name the points: Dask reruns a point whose worker died, once per loss.
+            if scheduler is not None:
+                try:
+                    client.wait_for_workers(1, timeout=WORKER_WAIT_S)
+                except TimeoutError:
+                    raise InputError(
+                        f"--scheduler {scheduler}: no worker joined in {WORKER_WAIT_S:g} s "
+                        "(start some: dask worker ADDRESS)"
+                    ) from None
+            # Keys name the points: Dask reruns a point whose worker died, up to its
+            # allowed failures (distributed.scheduler.allowed-failures, 3), then gives up.
             futures = {
                 client.submit(run_point, p, key=f"point-{p.key}", pure=False): p for p in todo
             }
             for i, future in enumerate(as_completed(futures), start=1):
-                rows, costs = future.result()
-                finished(i, futures[future], rows, costs)
+                point = futures[future]
+                try:
+                    rows, costs = future.result()
+                except Exception as exc:  # a point that kills its workers: its row says so
+                    rows, costs = _rows(point, None, 0, f"{type(exc).__name__}: {exc}"), {}
+                finished(i, point, rows, costs)
     finally:
         if cluster is not None:
             cluster.close()

@@ -108,8 +108,15 @@ def test_a_worker_killed_mid_sweep_has_its_points_rerun(processes, tmp_path):
     result = run_sweep(points, tmp_path / "out", scheduler=address, progress=progress)
     assert killed and workers[0].wait(10) == -signal.SIGKILL
     assert result.computed == 8 and result.failed == 0
-    assert set(result.table.column("key").to_pylist()) == {p.key for p in points}
-    assert result.table.num_rows == 8 * 20
+    # After the kill every point was computed by the survivor, the killed one's too.
+    pids = [
+        line.split(",")[-1]
+        for line in (tmp_path / "out" / "timing.csv").read_text().splitlines()[1:]
+    ]
+    by_survivor = sum(float(p) == workers[1].pid for p in pids)
+    assert by_survivor >= 8 - killed[0]
+    serial = run_sweep(points, tmp_path / "serial", serial=True)
+    assert result.table.equals(serial.table)
 
 
 def test_an_interrupted_sweep_computes_only_the_missing_points(serial, tmp_path):
@@ -145,6 +152,11 @@ def test_a_failing_point_is_a_row_with_its_error_and_the_rest_go_on(tmp_path, mo
     assert len(bad) == 1 and bad[0]["speed_rpm"] == 2000.0
     assert bad[0]["error"] == "RuntimeError: the rig caught fire"
     assert result.table.num_rows == 2 * 20 + 1
+    # A rerun tries the failed point again (the fire is out), and only that one.
+    monkeypatch.setattr(simulate, "simulate_to_bag", real)
+    again = run_sweep(_points(seeds=(0,)), tmp_path, serial=True)
+    assert (again.computed, again.already_done, again.failed) == (1, 2, 0)
+    assert again.table.num_rows == 3 * 20
 
 
 def test_a_range_and_a_bad_one(tmp_path):
@@ -157,3 +169,31 @@ def test_a_range_and_a_bad_one(tmp_path):
     with pytest.raises(InputError, match=r"speed_rpm 20000: must be in"):
         sweep_points(["rig"], [20000.0], None, [0], SETTINGS)
     assert os.cpu_count()
+
+
+def test_the_sweep_figures_draw_the_table(serial):
+    from planetary_ros.report.sweep_plots import levels_figure, tuning_map_figure
+
+    rows = [r for r in serial.table.to_pylist() if r["member"] == "sun1"]
+    _, png, cells = tuning_map_figure(serial.table)
+    assert png.startswith(b"\x89PNG")
+    marks = {"tuning", "error", "suppressed", "missing"}
+    seen: dict[tuple, set[str]] = {}
+    for r in rows:
+        for direction in ("translational", "rotational"):
+            cause = r[f"{direction}_cause"]
+            key = ("rig", r["stage"], direction, r["speed_rpm"], r["harmonic"])
+            seen.setdefault(key, set()).add(cause if cause in marks else "undecided")
+    assert set(cells) == set(seen)
+    for key, shown in cells.items():
+        # One of the seeds' marks; a disagreement wins over an agreement.
+        assert shown in seen[key]
+        if seen[key] & {"error", "missing"}:
+            assert shown in ("error", "missing")
+    _, png, drawn = levels_figure(serial.table)
+    assert png.startswith(b"\x89PNG")
+    excited = {(r["stage"], r["harmonic"]) for r in rows if r["predicted_translational"] == "TE"}
+    got = {(k[2], k[4]) for k in drawn if k[3] == "translational"}
+    assert got == excited
+    for pts in drawn.values():
+        assert [s for s, _ in pts] == [1800.0, 2000.0, 2200.0]
