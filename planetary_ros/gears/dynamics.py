@@ -123,10 +123,14 @@ def profile_clock(
     t: float, profile: np.ndarray, eps: float, w: float
 ) -> tuple[float, float, float, float]:
     """The nominal clock under a speed and load profile: tau(t), tau', tau'' and the load
-    scale l(t). The set speed over the nominal one, s = tau', is linear between knots (tau
-    quadratic), held before the first and after the last; the drive's ripple adds
-    eps cos(w t) to it. ``profile`` rows: (t, s, tau, l) (gears.profile)."""
+    scale l(t). The set speed over the nominal one, s, is linear between knots (its
+    integral S quadratic), held before the first and after the last. The drive's ripple is
+    relative to the speed it rides on: tau = S + (eps / w) s sin(w t), so
+    tau' = s (1 + eps cos(w t)) + (eps / w) s' sin(w t), whose last term (s' eps / w, a
+    ramp's acceleration times the ripple's period) is what makes tau exact.
+    ``profile`` rows: (t, s, tau, l) (gears.profile)."""
     k = np.searchsorted(profile[:, 0], t, side="right") - 1
+    a = 0.0
     if k < 0:
         t0, s0, tau0, l0 = profile[0, 0], profile[0, 1], profile[0, 2], profile[0, 3]
         tau, sd, sdd, load = tau0 + s0 * (t - t0), s0, 0.0, l0
@@ -142,9 +146,11 @@ def profile_clock(
         sd, sdd = sk + a * dt, a
         load = lk + (profile[k + 1, 3] - lk) * dt / span
     if eps != 0.0:
-        tau += eps / w * math.sin(w * t)
-        sd += eps * math.cos(w * t)
-        sdd -= eps * w * math.sin(w * t)
+        s = sd
+        sn, cs = math.sin(w * t), math.cos(w * t)
+        tau += eps / w * s * sn
+        sd += eps * s * cs + eps / w * a * sn
+        sdd += 2.0 * eps * a * cs - eps * s * w * sn
     return tau, sd, sdd, load
 
 

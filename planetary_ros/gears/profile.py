@@ -279,19 +279,24 @@ def _text(raw: bytes, path: Path) -> str:
 def read_csv(path: Path, raw: bytes) -> Profile:
     """A profile table from CSV: a header naming time_s, speed_rpm, load_nm, then rows."""
     text = _text(raw, path)
-    lines = [ln for ln in text.splitlines() if ln.strip() and not ln.lstrip().startswith("#")]
+    # (line number in the file, text): a message names the line a user's editor shows.
+    lines = [
+        (n, ln)
+        for n, ln in enumerate(text.splitlines(), start=1)
+        if ln.strip() and not ln.lstrip().startswith("#")
+    ]
     if not lines:
         raise InputError(f"{path}: empty: a header time_s,speed_rpm,load_nm and rows")
-    header = [h.strip() for h in lines[0].split(",")]
+    header = [h.strip() for h in lines[0][1].split(",")]
     need = ("time_s", "speed_rpm", "load_nm")
     missing = [n for n in need if n not in header]
     if missing:
         raise InputError(
-            f"{path}: header {lines[0]!r}: no column {missing[0]!r} ({', '.join(need)})"
+            f"{path}: header {lines[0][1]!r}: no column {missing[0]!r} ({', '.join(need)})"
         )
     idx = [header.index(n) for n in need]
     cols: list[list[float]] = [[], [], []]
-    for row_no, line in enumerate(lines[1:], start=2):
+    for row_no, line in lines[1:]:
         cells = [c.strip() for c in line.split(",")]
         if len(cells) != len(header):
             raise InputError(

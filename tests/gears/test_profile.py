@@ -91,6 +91,6 @@ def test_a_csv_table_profile(tmp_path):
     path.write_text("# a run-up\ntime_s,speed_rpm,load_nm\n0,1000,500\n10,2500,500\n")
     p = load_profile(path, CFG)
     assert p == Profile((0.0, 10.0), (1000.0, 2500.0), (500.0, 500.0), str(path))
-    path.write_text("time_s,speed_rpm,load_nm\n0,1000,500\n10,fast,500\n")
-    with pytest.raises(InputError, match=r"p.csv: row 3 speed_rpm 'fast': not a number"):
+    path.write_text("time_s,speed_rpm,load_nm\n0,1000,500\n\n# a comment\n10,fast,500\n")
+    with pytest.raises(InputError, match=r"p.csv: row 5 speed_rpm 'fast': not a number"):
         load_profile(path, CFG)
