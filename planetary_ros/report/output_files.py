@@ -53,3 +53,19 @@ def write_file(path: Path, data: bytes, option: str) -> Path:
             os.unlink(tmp)
         raise InputError(f"{option} {path}: cannot write ({exc.strerror or exc})") from exc
     return path
+
+
+def write_pngs(
+    named: list[tuple[str, bytes]], directory: str | Path, option: str, force: bool = False
+) -> list[Path]:
+    """Each (file name, PNG) in ``directory`` (made if missing), none written if one would
+    replace a file and not ``force``; ``option`` names the flag in messages.
+
+    Raises:
+        InputError: an existing file (without ``force``), or one that cannot be written.
+    """
+    out = Path(directory)
+    paths = [out / name for name, _ in named]
+    for path in paths:
+        check_new(path, option, force)
+    return [write_file(p, png, option) for p, (_, png) in zip(paths, named, strict=True)]

@@ -49,7 +49,7 @@ from planetary_ros.report.mark_style import (
     UNJUDGED_COLOUR,
     UNJUDGED_LABEL,
 )
-from planetary_ros.report.output_files import check_new, write_file
+from planetary_ros.report.output_files import write_pngs
 from planetary_ros.runs.analyse import BagAnalysis
 from planetary_ros.tuning_class import Direction
 
@@ -666,8 +666,4 @@ def write_figures(figs: list[Figure], directory: str | Path, force: bool = False
     Raises:
         InputError: an existing file (without ``force``), or one that cannot be written.
     """
-    out = Path(directory)
-    paths = [out / f.name for f in figs]
-    for path in paths:
-        check_new(path, "--plots", force)
-    return [write_file(p, f.png, "--plots") for p, f in zip(paths, figs, strict=True)]
+    return write_pngs([(f.name, f.png) for f in figs], directory, "--plots", force)

@@ -27,7 +27,7 @@ import numpy as np
 from matplotlib.lines import Line2D
 
 from planetary_ros.report.mark_style import MARK_COLOUR, MARK_STYLE
-from planetary_ros.report.output_files import check_new, write_file
+from planetary_ros.report.output_files import write_pngs
 from planetary_ros.report.plots import DPI, FIG_WIDTH_IN, png_bytes
 from planetary_ros.runs.campbell import CampbellData, Crossing
 
@@ -227,8 +227,4 @@ def write_run_up(figs: list[RunUpFigure], directory: str | Path, force: bool = F
     Raises:
         InputError: an existing file (without ``force``), or one that cannot be written.
     """
-    out = Path(directory)
-    paths = [out / f.name for f in figs]
-    for path in paths:
-        check_new(path, "--campbell", force)
-    return [write_file(p, f.png, "--campbell") for p, f in zip(paths, figs, strict=True)]
+    return write_pngs([(f.name, f.png) for f in figs], directory, "--campbell", force)
