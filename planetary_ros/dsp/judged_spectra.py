@@ -134,8 +134,10 @@ def level_db(amplitude: np.ndarray | float) -> np.ndarray:
         return np.maximum(20 * np.log10(a), FLOOR_DB).astype(np.float32)
 
 
-def _mark(cause: Cause | None) -> str:
-    return _MARK_OF.get(cause, "undecided") if cause is not None else "undecided"
+def mark_of(cause: Cause | str | None) -> str:
+    """The mark class of a cause (a Cause or its text; "" and None: undecided), the one
+    mapping every picture colours by."""
+    return _MARK_OF.get(cause, "undecided") if cause else "undecided"
 
 
 def _line(e: Entry, direction: Direction) -> JudgedLine:
@@ -157,7 +159,7 @@ def _line(e: Entry, direction: Direction) -> JudgedLine:
         measured=str(e.translational if t else e.rotational),
         predicted=str(predicted or ""),
         cause=str(cause or ""),
-        mark=_mark(cause),
+        mark=mark_of(cause),
     )
 
 

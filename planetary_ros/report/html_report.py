@@ -10,8 +10,9 @@ import html
 from pathlib import Path
 
 from planetary_ros.dsp.causes import count
+from planetary_ros.dsp.judged_spectra import mark_of
 from planetary_ros.report.energy import channel_contents
-from planetary_ros.report.harmonic_table import LEGEND, Row, cells, columns, r_unit
+from planetary_ros.report.harmonic_table import CAUSE_CODE, LEGEND, Row, cells, columns, r_unit
 from planetary_ros.report.mark_style import MARK_COLOUR
 from planetary_ros.report.output_files import check_new, write_file
 from planetary_ros.report.plots import Figure
@@ -19,13 +20,7 @@ from planetary_ros.runs.analyse import BagAnalysis
 
 #: A cause code's cell colour: the marks' colours of the figures, so a cell and a marker
 #: of one line look alike.
-CODE_MARK = {
-    "tun": "tuning",
-    "err": "error",
-    "mis": "missing",
-    "sup": "suppressed",
-    "?": "undecided",
-}
+CODE_MARK = {code: mark_of(cause) for cause, code in CAUSE_CODE.items() if cause}
 #: What each figure shows, under it.
 CAPTIONS = {
     "spectra.png": "The spectra the analyser judged (order-tracked where it tracked), each "

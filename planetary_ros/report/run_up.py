@@ -26,20 +26,15 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.lines import Line2D
 
+from planetary_ros.dsp.judged_spectra import mark_of
 from planetary_ros.report.mark_style import MARK_COLOUR, MARK_STYLE
 from planetary_ros.report.output_files import write_pngs
 from planetary_ros.report.plots import DPI, FIG_WIDTH_IN, png_bytes
 from planetary_ros.runs.campbell import CampbellData, Crossing
 
-_CAUSE_MARK = {"tuning": "tuning", "error": "error", "suppressed": "suppressed",
-               "missing": "missing"}  # fmt: skip
 STAGE_COLOUR = ("#4c72b0", "#dd8452", "#55a868", "#c44e52")
 #: Frequency bins of the waterfall's common grid.
 WATERFALL_BINS = 1500
-
-
-def _mark(cause: str) -> str:
-    return _CAUSE_MARK.get(cause, "undecided")
 
 
 @dataclass
@@ -89,9 +84,9 @@ def campbell_figure(data: CampbellData) -> RunUpFigure:
             if r.member == first:  # the suns share the input shaft's rotation: once
                 dots.append((name, r.frequency_hz, r.rotational_cause, r.rotational_snr_db))
             for key, f, cause, snr in dots:
-                points.setdefault(key, []).append((w.input_speed_rpm, f, _mark(cause)))
+                points.setdefault(key, []).append((w.input_speed_rpm, f, mark_of(cause)))
                 size = 4 + 0.6 * max(0.0, snr if math.isfinite(snr) else 0.0)
-                ax.scatter([w.input_speed_rpm], [f], s=size, color=MARK_COLOUR[_mark(cause)],
+                ax.scatter([w.input_speed_rpm], [f], s=size, color=MARK_COLOUR[mark_of(cause)],
                            zorder=3, edgecolors="none")  # fmt: skip
     for c in data.crossings:
         ax.scatter([c.speed_rpm], [c.frequency_hz], s=90, facecolors="black" if c.resonant
@@ -146,7 +141,7 @@ def levels_figure(data: CampbellData) -> RunUpFigure:
                         else r.rotational_cause
                     )
                     series.setdefault((r.harmonic, r.member), []).append(
-                        (w.input_speed_rpm, snr, _mark(cause))
+                        (w.input_speed_rpm, snr, mark_of(cause))
                     )
             for (harmonic, member), pts in sorted(series.items()):
                 x = [p[0] for p in pts]

@@ -17,11 +17,10 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pyarrow as pa
 
+from planetary_ros.dsp.judged_spectra import mark_of
 from planetary_ros.report.mark_style import MARK_COLOUR, MARK_STYLE
 from planetary_ros.report.output_files import write_file
 from planetary_ros.report.plots import DPI, FIG_WIDTH_IN, png_bytes
-
-_MARK = {"tuning": "tuning", "error": "error", "suppressed": "suppressed", "missing": "missing"}
 
 
 def _ok(table: pa.Table) -> list[dict]:
@@ -93,7 +92,7 @@ def tuning_map_figure(table: pa.Table) -> tuple[str, bytes, dict]:
             harmonics = sorted({r["harmonic"] for r in mine})
             for r in mine:
                 cause = r[f"{direction}_cause"]
-                mark = _MARK.get(cause, "undecided")
+                mark = mark_of(cause)
                 x, y = speeds.index(r["speed_rpm"]), harmonics.index(r["harmonic"])
                 # Several seeds or loads at one cell: the worst (a disagreement) shows.
                 key = (design, stage, direction, r["speed_rpm"], r["harmonic"])
