@@ -96,6 +96,27 @@ def classify(k: int, planets: int) -> Prediction:
     )
 
 
+def excites_planet_modes(k: int, planets: int) -> bool:
+    """Both central-member classes suppressed (k not 0, 1 or N - 1, N >= 4): only the
+    planet modes respond to the harmonic."""
+    p = classify(k, planets)
+    return planets >= 4 and not p.translational.excited and not p.rotational.excited
+
+
+def translational_sidebands(k: int, planets: int) -> set[int]:
+    """The fixed-frame carrier sideband(s), +1 for l f_m + f_c and -1 for l f_m - f_c, a
+    translationally excited harmonic appears at: its net force turns forward in the
+    carrier frame for k = 1 and backward for k = N - 1 (the model's sign convention, seen
+    on the rig's spectra: 3 f_m1 with k = 1 at + f_c1, 1 and 5 f_m1 with k = 3 at - f_c1);
+    none where the harmonic is suppressed in translation."""
+    sides = set()
+    if k % planets == 1 % planets:
+        sides.add(1)
+    if k % planets == (planets - 1) % planets:
+        sides.add(-1)
+    return sides
+
+
 def pattern(planets: int, residue: int, harmonics: int) -> tuple[Prediction, ...]:
     """The classes of harmonics 1..``harmonics`` of a stage of ``planets`` planets whose sun
     tooth count is ``residue`` modulo ``planets``."""

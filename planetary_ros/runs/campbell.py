@@ -19,9 +19,10 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from planetary_ros.dsp.unjudged import NaturalFrequency
+from planetary_ros.gears.phasing import law
 from planetary_ros.runs.analyse import natural_frequencies
 from planetary_ros.runs.analyse_all import RunAnalysis, WindowRecord
-from planetary_ros.tuning_class import tuning_factor
+from planetary_ros.tuning_class import excites_planet_modes, translational_sidebands
 
 
 @dataclass(frozen=True)
@@ -102,21 +103,19 @@ def distinct_modes(modes: list[NaturalFrequency], rel: float = 1e-3) -> list[Nat
     return sorted(out, key=lambda m: m.frequency_hz)
 
 
-def _excited_sidebands(run: RunAnalysis, stage: int, harmonic: int) -> set[int]:
-    """The fixed-frame sideband(s) a translationally excited harmonic appears at: the net
-    force turns forward for k = 1 and backward for k = N - 1 in the carrier frame, so a
-    housing sensor sees it at l f_m + f_c or l f_m - f_c (this model's convention, seen on
-    the rig's spectra: 3f_m1 (k = 1) at + f_c1, 1 and 5 f_m1 (k = 3 = N - 1) at - f_c1).
-    Without the gear set: the side the windows measured stronger most often."""
-    if run.config is not None:
-        st = run.config.stages[stage - 1]
-        k = tuning_factor(harmonic, st.sun.teeth, st.planets)
-        sides = set()
-        if k == 1:
-            sides.add(1)
-        if k == st.planets - 1:
-            sides.add(-1)
-        return sides
+def _tuning_factors(run: RunAnalysis) -> dict[tuple[int, int], tuple[int, int]]:
+    """(stage, harmonic) -> (k, N), from the law of the bag's gear set (empty without it)."""
+    if run.config is None:
+        return {}
+    harmonics = max((h for _, h, _ in run.tallies), default=0)
+    return {
+        (e.stage, e.harmonic): (e.k, run.config.stages[e.stage - 1].planets)
+        for e in law(run.config, harmonics)
+    }
+
+
+def _measured_sidebands(run: RunAnalysis, stage: int, harmonic: int) -> set[int]:
+    """Without the gear set: the side the windows measured stronger most often."""
     votes = [
         1 if r.translational_frequency_hz > r.frequency_hz else -1
         for w in run.records
@@ -124,16 +123,6 @@ def _excited_sidebands(run: RunAnalysis, stage: int, harmonic: int) -> set[int]:
         if (r.stage, r.harmonic) == (stage, harmonic)
     ]
     return {1 if sum(votes) >= 0 else -1} if votes else {1, -1}
-
-
-def _planet_excited(run: RunAnalysis, stage: int, harmonic: int) -> bool:
-    """Both central-member classes suppressed (k not 0, 1 or N - 1, N >= 4): only the
-    planet modes respond to the harmonic."""
-    if run.config is None:
-        return False
-    st = run.config.stages[stage - 1]
-    k = tuning_factor(harmonic, st.sun.teeth, st.planets)
-    return st.planets >= 4 and k not in (0, 1, st.planets - 1)
 
 
 def campbell(run: RunAnalysis, frequency_limit_hz: float | None = None) -> CampbellData:
@@ -155,12 +144,14 @@ def campbell(run: RunAnalysis, frequency_limit_hz: float | None = None) -> Campb
         for t in run.tallies.values()
     }
     harmonics = sorted({(t.stage, t.harmonic) for t in run.tallies.values()})
+    factors = _tuning_factors(run)
     lines = []
     resonant_with: dict[OrderLine, set[str]] = {}
     for stage, harmonic in harmonics:
         st = run.lines.stages[stage - 1]
         pt, pr = predicted.get((stage, harmonic), ("", ""))
-        sides = _excited_sidebands(run, stage, harmonic)
+        kn = factors.get((stage, harmonic))
+        sides = translational_sidebands(*kn) if kn else _measured_sidebands(run, stage, harmonic)
         for side in (0, -1, 1):
             f = harmonic * st.mesh_hz + side * st.carrier_hz
             ln = OrderLine(stage, harmonic, side, abs(f) / rpm0, pr if side == 0 else pt)
@@ -169,7 +160,7 @@ def campbell(run: RunAnalysis, frequency_limit_hz: float | None = None) -> Campb
             if side == 0:
                 if pr.endswith("E"):
                     excites.add("rotational")
-                if _planet_excited(run, stage, harmonic):
+                if kn and excites_planet_modes(*kn):
                     excites.add("planet")
             elif pt.endswith("E") and side in sides:
                 excites.add("translational")
