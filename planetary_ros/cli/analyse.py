@@ -177,7 +177,7 @@ def _campbell(args: argparse.Namespace, settings: AnalysisSettings) -> int:
     if args.json:
         print(
             json.dumps(
-                {**run_.to_json(), "crossings": [_crossing(c) for c in data.crossings]}, indent=2
+                {**run_.to_json(), "crossings": [c.to_dict() for c in data.crossings]}, indent=2
             )
         )
         return 0
@@ -199,21 +199,6 @@ def _campbell(args: argparse.Namespace, settings: AnalysisSettings) -> int:
     if not resonant:
         print("  none")
     return 0
-
-
-def _crossing(c: object) -> dict[str, object]:
-    return {
-        "line": c.line.name,
-        "stage": c.line.stage,
-        "harmonic": c.line.harmonic,
-        "direction": c.line.direction,
-        "predicted": c.line.predicted,
-        "speed_rpm": c.speed_rpm,
-        "frequency_hz": c.frequency_hz,
-        "mode_hz": c.mode.frequency_hz,
-        "mode": c.mode.kind,
-        "resonant": c.resonant,
-    }
 
 
 def _whole_run(args: argparse.Namespace, settings: AnalysisSettings) -> int:

@@ -40,11 +40,13 @@ MAX_SHAFT_ORDER = 10
 
 @dataclass(frozen=True)
 class NaturalFrequency:
-    """A natural mode as the namer takes it: frequency [Hz] and a description
-    ("translational, stage 1")."""
+    """A natural mode as the namer takes it: frequency [Hz], a description
+    ("translational, stage 1") and its type alone ("translational", "rotational",
+    "planet")."""
 
     frequency_hz: float
     kind: str
+    type: str = ""
 
 
 @dataclass(frozen=True)

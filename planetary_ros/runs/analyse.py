@@ -184,7 +184,7 @@ def natural_frequencies(cfg: GearConfig | None) -> list[NaturalFrequency]:
     out = []
     for m in natural_modes(cfg):
         where = f", stage {m.stage}" if m.stage else ""
-        out.append(NaturalFrequency(m.frequency_hz, f"{m.type}{where}"))
+        out.append(NaturalFrequency(m.frequency_hz, f"{m.type}{where}", m.type))
     return out
 
 

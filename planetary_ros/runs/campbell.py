@@ -68,6 +68,21 @@ class Crossing:
     mode: NaturalFrequency
     resonant: bool
 
+    def to_dict(self) -> dict[str, object]:
+        """As ``analyse --campbell --json`` prints it (docs/cli.md)."""
+        return {
+            "line": self.line.name,
+            "stage": self.line.stage,
+            "harmonic": self.line.harmonic,
+            "direction": self.line.direction,
+            "predicted": self.line.predicted,
+            "speed_rpm": self.speed_rpm,
+            "frequency_hz": self.frequency_hz,
+            "mode_hz": self.mode.frequency_hz,
+            "mode": self.mode.kind,
+            "resonant": self.resonant,
+        }
+
 
 @dataclass
 class CampbellData:
@@ -80,11 +95,6 @@ class CampbellData:
     crossings: list[Crossing]
     records: list[WindowRecord] = field(repr=False, default_factory=list)
     frequency_limit_hz: float = 0.0
-
-
-def _mode_direction(kind: str) -> str:
-    """ "translational" / "rotational" / "planet" from a mode's kind ("rotational, stage 1")."""
-    return kind.split(",")[0]
 
 
 def distinct_modes(modes: list[NaturalFrequency], rel: float = 1e-3) -> list[NaturalFrequency]:
@@ -173,7 +183,7 @@ def campbell(run: RunAnalysis, frequency_limit_hz: float | None = None) -> Campb
         meets = ("rotational", "planet") if ln.sideband == 0 else ("translational",)
         for m in modes:
             speed = m.frequency_hz / ln.hz_per_rpm
-            kind = _mode_direction(m.kind)
+            kind = m.type
             if lo <= speed <= hi and kind in meets:
                 crossings.append(Crossing(ln, speed, m.frequency_hz, m, kind in resonant_with[ln]))
     crossings.sort(key=lambda c: (c.speed_rpm, c.frequency_hz))
