@@ -276,6 +276,7 @@ class RigSimulator(Node):
         wall = (self._finished_at or time.monotonic()) - self._start
         simulated = self.published * self.block_s
         behind = self.real_time and self.lag_s > 2 * self.block_s
+        set_rpm, set_nm = self._set_point(simulated)
         publish_status(
             self,
             self._diag,
@@ -302,8 +303,8 @@ class RigSimulator(Node):
                 # Sample 0's stamp: a viewer places a report's window in the run with it.
                 "stream_start_ns": str(self.t0_ns),
                 # What the drive and the dynamometer are set to now (a profile's).
-                "set_speed_rpm": f"{self._set_point(simulated)[0]:.1f}",
-                "set_load_nm": f"{self._set_point(simulated)[1]:.1f}",
+                "set_speed_rpm": f"{set_rpm:.1f}",
+                "set_load_nm": f"{set_nm:.1f}",
             },
         )
 

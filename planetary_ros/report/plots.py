@@ -37,7 +37,7 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 from matplotlib.transforms import blended_transform_factory, offset_copy
 
-from planetary_ros.dsp.judged_spectra import JudgedLine, MemberSpectrum, member_spectra
+from planetary_ros.dsp.judged_spectra import JudgedLine, MemberSpectrum
 from planetary_ros.dsp.settings import DEFAULT
 from planetary_ros.dsp.unjudged import UnjudgedLine
 from planetary_ros.report.energy import judged_spectra, plotted_band_hz, unjudged_in
@@ -476,8 +476,7 @@ def harmonics_figure(analysis: BagAnalysis) -> Figure:
     fig, grid = plt.subplots(len(stages), 2, figsize=(FIG_WIDTH_IN, 3.2 * len(stages) + 1.0),
                              dpi=DPI, squeeze=False)  # fmt: skip
     panels: list[Panel] = []
-    members = tuple(dict.fromkeys(e.member for e in entries))
-    specs = member_spectra(analysis.result, members, analysis.sample_rate_hz / 2)
+    specs = judged_spectra(analysis)
     threshold = DEFAULT.thresholds.snr_db
     for row, stage in enumerate(stages):
         for col, direction in enumerate((Direction.TRANSLATIONAL, Direction.ROTATIONAL)):

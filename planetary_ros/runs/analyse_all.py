@@ -197,8 +197,9 @@ class RunAnalysis:
     #: The rig's lines and the bag's gear set (for the Campbell diagram's orders and modes).
     lines: RigLines | None = None
     config: GearConfig | None = field(default=None, repr=False)
+    #: (max Hz, bins) of the spectra each record keeps (None: none).
+    keep_spectra: tuple[float, int] | None = field(default=None, repr=False)
     _origin_ns: int | None = field(default=None, repr=False)
-    _keep: tuple[float, int] | None = field(default=None, repr=False)
 
     def to_json(self) -> dict[str, Any]:
         return {
@@ -221,7 +222,7 @@ class RunAnalysis:
         """Count one window's classes, and keep its record."""
         if self._origin_ns is None:
             self._origin_ns = report.window_start_ns
-        self.records.append(_record(report, self._origin_ns, self._keep))
+        self.records.append(_record(report, self._origin_ns, self.keep_spectra))
         self.windows += 1
         self.windows_all_agree += report.result.all_agree
         for entry in report.result.entries:
@@ -268,8 +269,9 @@ def analyse_whole_bag(
         channels=judged_channels(settings.members),
         keep_spectra=keep_spectra is not None,
     )
-    run = RunAnalysis(rig.config_name, window_s, lines=rig.lines, config=rig.config)
-    run._keep = keep_spectra
+    run = RunAnalysis(
+        rig.config_name, window_s, lines=rig.lines, config=rig.config, keep_spectra=keep_spectra
+    )
     # File order: the analyser needs each topic's own order only.
     for raw in reader.messages([signals, encoders], log_time_order=False):
         if raw.topic == signals:
