@@ -338,17 +338,29 @@ def _label_rows(
     return rows, spans, height
 
 
-def _draw_spectrum(
-    fig: matplotlib.figure.Figure,
-    ax: plt.Axes,
-    p: Panel,
-    db: bool,
-    colour: str = SPECTRUM_COLOUR,
-    scale: tuple[float, float, float] | None = None,
-) -> tuple[float, float, float]:
-    """A spectrum with its markers and labels (the label rows above it). ``scale`` =
-    (low, top, label zone) draws it on a given y scale (two runs compared alike); returns
-    the scale it drew on."""
+@dataclass
+class _Layout:
+    """Where a spectrum's labels go and the y range its data need (before the y axis is
+    set): label rows and spans in display px, a row's height, the axes' height, and the
+    data's low and top (dB or linear) and the labels' share of the height."""
+
+    rows: list[int]
+    spans: list[tuple[float, float]]
+    row_px: float
+    ax_px: float
+    low: float
+    top: float
+    zone: float
+
+
+def _level(v: float, db: bool) -> float:
+    return 20 * math.log10(max(v, 1e-300)) if db else v
+
+
+def _lay_out(
+    fig: matplotlib.figure.Figure, ax: plt.Axes, p: Panel, db: bool, colour: str
+) -> _Layout:
+    """The trace and its axes' decoration, and the layout its markers and labels need."""
     renderer = fig.canvas.get_renderer()
     y = 20 * np.log10(np.maximum(p.y, 1e-300)) if db else p.y
     ax.plot(p.x, y, lw=0.7, color=colour, zorder=1)
@@ -359,19 +371,28 @@ def _draw_spectrum(
     ax.set_ylabel(f"dB re 1 {p.unit}" if db else p.unit, fontsize=8)
     ax.tick_params(labelsize=7)
     ax.grid(alpha=0.25)
-
-    def level(v: float) -> float:
-        return 20 * math.log10(max(v, 1e-300)) if db else v
-
     finite = y[np.isfinite(y)]
     low = float(np.percentile(finite, 1)) - 6 if db else 0.0
-    top = max([float(finite.max())] + [level(m.level) for m in p.markers])
+    top = max([float(finite.max())] + [_level(m.level, db) for m in p.markers])
     rows, spans, row_px = _label_rows(ax, renderer, p.markers)
     n_rows = (max(rows) + 1) if rows else 0
     ax_px = ax.get_window_extent(renderer).height
     zone = min((n_rows * row_px + 14) / ax_px, 0.75)  # labels' share of the axes' height
-    if scale is not None:
-        low, top, zone = min(low, scale[0]), max(top, scale[1]), max(zone, scale[2])
+    return _Layout(rows, spans, row_px, ax_px, low, top, zone)
+
+
+def _mark_up(
+    fig: matplotlib.figure.Figure,
+    ax: plt.Axes,
+    p: Panel,
+    db: bool,
+    lay: _Layout,
+    scale: tuple[float, float, float] | None = None,
+) -> None:
+    """The y axis (``scale`` = (low, top, label zone) where two runs share one), then the
+    markers and their labels in the rows above the spectrum."""
+    renderer = fig.canvas.get_renderer()
+    low, top, zone = scale or (lay.low, lay.top, lay.zone)
     high = low + (top - low) / (1 - zone) * 1.02
     ax.set_ylim(low, high)
     p.db = db
@@ -383,16 +404,17 @@ def _draw_spectrum(
     )
     to_axes = blended_transform_factory(ax.transData, ax.transAxes)
     above = offset_copy(ax.transData, fig=fig, y=5, units="points")
-    for m, row, (left, right) in zip(p.markers, rows, spans, strict=True):
+    for m, row, (left, right) in zip(p.markers, lay.rows, lay.spans, strict=True):
         colour = UNJUDGED_COLOUR if m.mark == "unjudged" else MARK_COLOUR[m.mark]
         shape = "x" if m.mark == "unjudged" else "v"
-        ax.plot([m.frequency_hz], [level(m.level)], shape, ms=6, color=colour,
-                transform=above, zorder=4, mew=1.5)  # fmt: skip
-        m.pixel = _to_png_px(fig, above.transform((m.frequency_hz, level(m.level))))
-        m.anchor = _to_png_px(fig, ax.transData.transform((m.frequency_hz, level(m.level))))
+        y = _level(m.level, db)
+        ax.plot([m.frequency_hz], [y], shape, ms=6, color=colour, transform=above, zorder=4,
+                mew=1.5)  # fmt: skip
+        m.pixel = _to_png_px(fig, above.transform((m.frequency_hz, y)))
+        m.anchor = _to_png_px(fig, ax.transData.transform((m.frequency_hz, y)))
         if row < 0:
             continue
-        y_frac = 1 - (row + 1) * row_px / ax_px
+        y_frac = 1 - (row + 1) * lay.row_px / lay.ax_px
         cx = (left + right) / 2
         x_data = ax.transData.inverted().transform((cx, 0))[0]
         # On white: a leader that passes behind another row's label does not cross its text.
@@ -400,7 +422,7 @@ def _draw_spectrum(
                        color=colour, ha="center", va="bottom", zorder=5,
                        bbox={"facecolor": "white", "edgecolor": "none", "pad": 0.3})  # fmt: skip
         # A leader from the label down to its marker.
-        ax.annotate("", xy=(m.frequency_hz, level(m.level)), xycoords=above,
+        ax.annotate("", xy=(m.frequency_hz, y), xycoords=above,
                     xytext=(x_data, y_frac), textcoords=to_axes,
                     arrowprops={"arrowstyle": "-", "color": colour, "lw": 0.4, "alpha": 0.6,
                                 "shrinkA": 0, "shrinkB": 4})  # fmt: skip
@@ -408,7 +430,13 @@ def _draw_spectrum(
         x0, y0 = _to_png_px(fig, (box.x0, box.y1))
         x1, y1 = _to_png_px(fig, (box.x1, box.y0))
         p.label_boxes.append((x0, y0, x1, y1))
-    return low, top, zone
+
+
+def _draw_spectrum(
+    fig: matplotlib.figure.Figure, ax: plt.Axes, p: Panel, db: bool, colour: str = SPECTRUM_COLOUR
+) -> None:
+    """A spectrum with its markers and labels (the label rows above it)."""
+    _mark_up(fig, ax, p, db, _lay_out(fig, ax, p, db, colour))
 
 
 def _legend(
@@ -591,17 +619,22 @@ def compare_figure(
     fig, axes = _stack(2 * len(keys) + 1, head_in=1.1)
     panels = []
     for i, key in enumerate(keys):
-        # Both on one scale: a dry run of each finds it (labels and peaks), then both drawn.
-        scale = None
-        for ax, p in ((axes[2 * i], pa[key]), (axes[2 * i + 1], pb[key])):
-            scale = _draw_spectrum(fig, ax, replace(p, label_boxes=[]), db, scale=scale)
-            ax.clear()
-        for ax, p, tag, colour in (
+        pair = (
             (axes[2 * i], pa[key], f"A: {label_a}", COMPARE_COLOUR["A"]),
             (axes[2 * i + 1], pb[key], f"B: {label_b}", COMPARE_COLOUR["B"]),
-        ):
+        )
+        layouts = []
+        for ax, p, tag, colour in pair:
             p.title = f"{tag} | {p.title}"
-            _draw_spectrum(fig, ax, p, db, colour, scale)
+            layouts.append(_lay_out(fig, ax, p, db, colour))
+        # Both on one scale: the lower floor, the higher peak, the deeper label zone.
+        scale = (
+            min(lay.low for lay in layouts),
+            max(lay.top for lay in layouts),
+            max(lay.zone for lay in layouts),
+        )
+        for (ax, p, _, _), lay in zip(pair, layouts, strict=True):
+            _mark_up(fig, ax, p, db, lay, scale)
             panels.append(p)
         axes[2 * i + 1].sharex(axes[2 * i])
     diff = _differences(a, b)
