@@ -201,6 +201,55 @@ def mesh_constants(meshes: np.ndarray) -> np.ndarray:
     return mc
 
 
+class ErrorWaves(NamedTuple):
+    """The transmission-error terms a sin(w tau + phi) of ``System.mesh_errors`` by distinct
+    frequency: ``freqs`` (U,) [rad/s], and per mesh and term the index of its frequency
+    (-1: a = 0) with a cos(phi) and a sin(phi) [m]; ``sin_w``, ``cos_w`` (U,) are scratch.
+
+    a sin(w tau + phi) = a cos(phi) sin(w tau) + a sin(phi) cos(w tau): the terms share far
+    fewer frequencies than they number (the eccentricities of a gear and the profile errors
+    of a stage ride on a few rates), so one sine and cosine per frequency replaces one per
+    term: 8 for 48 terms of a measured-like rig, 27 for 160 of an ISO class 5 one.
+    """
+
+    freqs: np.ndarray
+    index: np.ndarray
+    a_cos: np.ndarray
+    a_sin: np.ndarray
+    sin_w: np.ndarray
+    cos_w: np.ndarray
+
+
+@njit(cache=True)
+def error_waves(mesh_errors: np.ndarray) -> ErrorWaves:
+    """Group ``mesh_errors`` (M, E, 3) rows (a, w, phi) by frequency (:class:`ErrorWaves`)."""
+    m, e = mesh_errors.shape[0], mesh_errors.shape[1]
+    freqs = np.empty(m * e)
+    index = np.full((m, e), -1, dtype=np.int64)
+    a_cos = np.zeros((m, e))
+    a_sin = np.zeros((m, e))
+    u = 0
+    for j in range(m):
+        for k in range(e):
+            a = mesh_errors[j, k, 0]
+            if a == 0.0:
+                continue
+            w = mesh_errors[j, k, 1]
+            found = -1
+            for i in range(u):
+                if freqs[i] == w:
+                    found = i
+                    break
+            if found < 0:
+                freqs[u] = w
+                found = u
+                u += 1
+            index[j, k] = found
+            a_cos[j, k] = a * math.cos(mesh_errors[j, k, 2])
+            a_sin[j, k] = a * math.sin(mesh_errors[j, k, 2])
+    return ErrorWaves(freqs[:u].copy(), index, a_cos, a_sin, np.empty(u), np.empty(u))
+
+
 # Columns of the time-only terms per mesh and per bearing (:func:`time_terms`).
 G_DX, G_DY, G_DDX, G_DDY, G_K, G_ERR, G_ERR_RATE = range(7)
 GEO_MESH_COLS = 7
@@ -214,14 +263,15 @@ def time_terms(
     tau_dot: float,
     meshes: np.ndarray,
     bearings: np.ndarray,
-    mesh_errors: np.ndarray,
+    waves: ErrorWaves,
     mean_only: bool,
     geo_mesh: np.ndarray,
     geo_bearing: np.ndarray,
 ) -> None:
     """Everything in the forces that depends on time alone, into ``geo_mesh`` (M, 7) and
     ``geo_bearing`` (B, 3): the turning lines of action and their rates, the mesh stiffness
-    (mean stiffness when ``mean_only``), the transmission-error terms, the planet angles.
+    (mean stiffness when ``mean_only``), the transmission-error terms (``waves``, from
+    :func:`error_waves`), the planet angles.
 
     RK4 evaluates the forces four times a step at three distinct times, and the end of one
     step is the start of the next, so these terms are computed twice a step, not four times.
@@ -244,6 +294,10 @@ def time_terms(
         geo_bearing[j, P_COS] = c0 * co - s0 * so
         geo_bearing[j, P_SIN] = s0 * co + c0 * so
         geo_bearing[j, P_OMEGA] = om * tau_dot
+    freqs, index, a_cos, a_sin, sin_w, cos_w = waves
+    for i in range(freqs.size):
+        sin_w[i] = math.sin(freqs[i] * tau)
+        cos_w[i] = math.cos(freqs[i] * tau)
     # The line of action is the planet angle turned by -+alpha.
     for j in range(meshes.shape[0]):
         k = int(meshes[j, M_BEARING])
@@ -271,13 +325,13 @@ def time_terms(
             )
         err = 0.0
         err_rate = 0.0
-        for e in range(mesh_errors.shape[1]):
-            a = mesh_errors[j, e, 0]
-            if a != 0.0:
-                w = mesh_errors[j, e, 1]
-                arg = w * tau + mesh_errors[j, e, 2]
-                err += a * math.sin(arg)
-                err_rate += a * w * tau_dot * math.cos(arg)
+        for e in range(index.shape[1]):
+            i = index[j, e]
+            if i >= 0:
+                sw = sin_w[i]
+                cw = cos_w[i]
+                err += a_cos[j, e] * sw + a_sin[j, e] * cw
+                err_rate += freqs[i] * tau_dot * (a_cos[j, e] * cw - a_sin[j, e] * sw)
         geo_mesh[j, G_ERR] = err
         geo_mesh[j, G_ERR_RATE] = err_rate
 
@@ -423,7 +477,8 @@ def forces(
     meshes, bearings = system.meshes, system.bearings
     geo_mesh = np.empty((meshes.shape[0], GEO_MESH_COLS))
     geo_bearing = np.empty((bearings.shape[0], GEO_BEARING_COLS))
-    time_terms(tau, tau_dot, meshes, bearings, system.mesh_errors, mean_only, geo_mesh, geo_bearing)
+    waves = error_waves(system.mesh_errors)
+    time_terms(tau, tau_dot, meshes, bearings, waves, mean_only, geo_mesh, geo_bearing)
     state_forces(
         tau_ddot,
         q,
@@ -502,21 +557,22 @@ def rk4_block(
     wr = ripple[1]
     ia = index_table(springs, bearings, meshes)
     mc = mesh_constants(meshes)
+    waves = error_waves(mesh_errors)
     # The constant forces (static input torque, load) scale with the profile's load.
     fv0 = np.empty(force_value.size)
     fvm = np.empty(force_value.size)
     fve = np.empty(force_value.size)
     tau, td, tdd, l0 = profile_clock(step0 * h, profile, eps, wr)
     fv0[:] = force_value * l0
-    time_terms(tau, td, meshes, bearings, mesh_errors, False, g0m, g0b)
+    time_terms(tau, td, meshes, bearings, waves, False, g0m, g0b)
     for s in range(steps):
         tau_m, td_m, tdd_m, lm = profile_clock((step0 + s + 0.5) * h, profile, eps, wr)
         tau_e, td_e, tdd_e, le = profile_clock((step0 + s + 1) * h, profile, eps, wr)
         for j in range(force_value.size):
             fvm[j] = force_value[j] * lm
             fve[j] = force_value[j] * le
-        time_terms(tau_m, td_m, meshes, bearings, mesh_errors, False, gmm, gmb)
-        time_terms(tau_e, td_e, meshes, bearings, mesh_errors, False, g1m, g1b)
+        time_terms(tau_m, td_m, meshes, bearings, waves, False, gmm, gmb)
+        time_terms(tau_e, td_e, meshes, bearings, waves, False, g1m, g1b)
         state_forces(
             tdd, q, v, mc, bearings, springs, force_dof, fv0, inertial, False,
             g0m, g0b, f, load, defl, ia,
