@@ -1,4 +1,5 @@
-"""The compiled equations of motion: generalized forces and a fixed-step RK4 over a block.
+"""The compiled equations of motion: generalized forces and RK4 over a block, its steps fixed
+or also ending on every mesh-stiffness switch.
 
 Everything per step runs inside one numba function: the mesh forces (Eqs. 9-13 with the
 time-varying stiffness of :func:`mesh_stiffness`), the planet bearings on their carrier pins,
@@ -499,8 +500,54 @@ def forces(
     )
 
 
+@njit(cache=True, fastmath=True, inline="always")
+def switching_instants(
+    ta: float, tb: float, tau_a: float, tau_b: float, meshes: np.ndarray, cuts: np.ndarray
+) -> int:
+    """The times in (ta, tb) at which any mesh's stiffness switches, sorted into ``cuts``;
+    returns how many (instants closer than 1e-9 of the step are one).
+
+    Mesh j switches when x = tau f_j - gamma_j crosses an integer (a pair enters: double
+    contact) or an integer plus eps_j - 1 (single contact again), :func:`mesh_stiffness`.
+    tau is taken as linear across the step: a ramp or ripple bends it by tau'' h^2 / 8, under
+    1e-11 s at the profiles and ripples the model takes.
+    """
+    n = 0
+    span = tb - ta
+    merge = 1e-9 * span
+    for j in range(meshes.shape[0]):
+        f = meshes[j, M_FREQUENCY]
+        phase = meshes[j, M_PHASE]
+        e1 = meshes[j, M_EPS] - 1.0
+        x0 = tau_a * f - phase
+        x1 = tau_b * f - phase
+        if x1 <= x0:
+            continue
+        k = math.floor(x0)
+        while k <= x1:
+            for xs in (k, k + e1):
+                if x0 < xs < x1:
+                    t = ta + (xs - x0) / (x1 - x0) * span
+                    if t - ta <= merge or tb - t <= merge:
+                        continue
+                    # Insert in order; an instant already there (in-phase planets) once.
+                    pos = n
+                    while pos > 0 and cuts[pos - 1] > t:
+                        pos -= 1
+                    if (pos > 0 and t - cuts[pos - 1] <= merge) or (
+                        pos < n and cuts[pos] - t <= merge
+                    ):
+                        continue
+                    for m in range(n, pos, -1):
+                        cuts[m] = cuts[m - 1]
+                    cuts[pos] = t
+                    n += 1
+            k += 1.0
+    return n
+
+
 @njit(cache=True, fastmath=True)
-def rk4_block(
+def integrate_block(
     step0: int,
     h: float,
     steps: int,
@@ -510,16 +557,19 @@ def rk4_block(
     table: ProbeTable,
     probes: np.ndarray,
     contact: Contact,
+    switch: bool,
 ) -> None:
-    """Advance (q, v) in place by ``steps`` RK4 steps of ``h`` from time ``step0 * h``.
+    """Advance (q, v) in place by ``steps`` steps of ``h`` from time ``step0 * h``: classical
+    RK4 steps, each (``switch``) cut at every mesh-stiffness switching instant inside it
+    into RK4 steps that each see one stiffness per mesh (:func:`switching_instants`).
 
     Time is counted in whole steps, so a run cut into blocks of any sizes computes the same
-    times, and the same numbers, as one long block. ``ripple`` = (eps, w) gives the drive's
-    speed ripple, tau' = 1 + eps cos(w t) (eps = 0: constant speed).
+    times, and the same numbers, as one long block. The clock (speed profile, ripple) is
+    :func:`profile_clock`'s.
 
-    After each step, the probes of ``table`` go to ``probes[k, step]``. A mesh found out of
-    contact (|L| <= b) at the start of a step after being in contact increments its count in
-    ``contact.losses``.
+    After each step of ``h``, the probes of ``table`` go to ``probes[k, step]``. A mesh
+    found out of contact (|L| <= b) at the start of a step of ``h`` after being in contact
+    increments its count in ``contact.losses``.
     """
     inv_mass, meshes, bearings, springs = (
         system.inv_mass,
@@ -528,7 +578,7 @@ def rk4_block(
         system.springs,
     )
     force_dof, force_value, inertial = system.force_dof, system.force_value, system.inertial
-    mesh_errors, ripple, profile = system.mesh_errors, system.ripple, system.profile
+    ripple, profile = system.ripple, system.profile
     probe_idx, probe_dof, probe_cq, probe_cv, probe_const = table
     in_contact, contact_losses = contact
     n = q.size
@@ -553,11 +603,12 @@ def rk4_block(
     k4v = np.empty(n)
     qt = np.empty(n)
     vt = np.empty(n)
+    cuts = np.empty(2 * nm + 1)
     eps = ripple[0]
     wr = ripple[1]
     ia = index_table(springs, bearings, meshes)
     mc = mesh_constants(meshes)
-    waves = error_waves(mesh_errors)
+    waves = error_waves(system.mesh_errors)
     # The constant forces (static input torque, load) scale with the profile's load.
     fv0 = np.empty(force_value.size)
     fvm = np.empty(force_value.size)
@@ -565,59 +616,83 @@ def rk4_block(
     tau, td, tdd, l0 = profile_clock(step0 * h, profile, eps, wr)
     fv0[:] = force_value * l0
     time_terms(tau, td, meshes, bearings, waves, False, g0m, g0b)
+    tau_e = tau
+    le = l0
     for s in range(steps):
-        tau_m, td_m, tdd_m, lm = profile_clock((step0 + s + 0.5) * h, profile, eps, wr)
-        tau_e, td_e, tdd_e, le = profile_clock((step0 + s + 1) * h, profile, eps, wr)
-        for j in range(force_value.size):
-            fvm[j] = force_value[j] * lm
-            fve[j] = force_value[j] * le
-        time_terms(tau_m, td_m, meshes, bearings, waves, False, gmm, gmb)
-        time_terms(tau_e, td_e, meshes, bearings, waves, False, g1m, g1b)
-        state_forces(
-            tdd, q, v, mc, bearings, springs, force_dof, fv0, inertial, False,
-            g0m, g0b, f, load, defl, ia,
-        )  # fmt: skip
-        for j in range(nm):
-            now = abs(defl[j]) > meshes[j, M_BACKLASH]
-            if in_contact[j] and not now:
-                contact_losses[j] += 1
-            in_contact[j] = now
-        for i in range(n):
-            k1q[i] = v[i]
-            k1v[i] = f[i] * inv_mass[i]
-            qt[i] = q[i] + 0.5 * h * k1q[i]
-            vt[i] = v[i] + 0.5 * h * k1v[i]
-        state_forces(
-            tdd_m, qt, vt, mc, bearings, springs, force_dof, fvm, inertial, False,
-            gmm, gmb, f, load, defl, ia,
-        )  # fmt: skip
-        for i in range(n):
-            k2q[i] = vt[i]
-            k2v[i] = f[i] * inv_mass[i]
-            qt[i] = q[i] + 0.5 * h * k2q[i]
-            vt[i] = v[i] + 0.5 * h * k2v[i]
-        state_forces(
-            tdd_m, qt, vt, mc, bearings, springs, force_dof, fvm, inertial, False,
-            gmm, gmb, f, load, defl, ia,
-        )  # fmt: skip
-        for i in range(n):
-            k3q[i] = vt[i]
-            k3v[i] = f[i] * inv_mass[i]
-            qt[i] = q[i] + h * k3q[i]
-            vt[i] = v[i] + h * k3v[i]
-        state_forces(
-            tdd_e, qt, vt, mc, bearings, springs, force_dof, fve, inertial, False,
-            g1m, g1b, f, load, defl, ia,
-        )  # fmt: skip
-        for i in range(n):
-            k4v[i] = f[i] * inv_mass[i]
-            q[i] += h / 6.0 * (k1q[i] + 2.0 * k2q[i] + 2.0 * k3q[i] + vt[i])
-            v[i] += h / 6.0 * (k1v[i] + 2.0 * k2v[i] + 2.0 * k3v[i] + k4v[i])
-        # The end of this step is the start of the next.
-        g0m, g1m = g1m, g0m
-        g0b, g1b = g1b, g0b
-        fv0, fve = fve, fv0
-        tdd = tdd_e
+        pieces = 0
+        if switch:
+            tau_b = profile_clock((step0 + s + 1) * h, profile, eps, wr)[0]
+            pieces = switching_instants(
+                (step0 + s) * h, (step0 + s + 1) * h, tau_e, tau_b, meshes, cuts
+            )
+        for c in range(pieces + 1):
+            if pieces == 0:
+                hc = h
+                t_mid = (step0 + s + 0.5) * h
+                t_end = (step0 + s + 1) * h
+            else:
+                ta = (step0 + s) * h if c == 0 else cuts[c - 1]
+                t_end = cuts[c] if c < pieces else (step0 + s + 1) * h
+                hc = t_end - ta
+                t_mid = ta + 0.5 * hc
+            tau_m, td_m, tdd_m, lm = profile_clock(t_mid, profile, eps, wr)
+            tau_e, td_e, tdd_e, le = profile_clock(t_end, profile, eps, wr)
+            for j in range(force_value.size):
+                fvm[j] = force_value[j] * lm
+                fve[j] = force_value[j] * le
+            time_terms(tau_m, td_m, meshes, bearings, waves, False, gmm, gmb)
+            time_terms(tau_e, td_e, meshes, bearings, waves, False, g1m, g1b)
+            if switch:
+                # One stiffness per mesh across the piece: its middle's.
+                for j in range(nm):
+                    g0m[j, G_K] = gmm[j, G_K]
+                    g1m[j, G_K] = gmm[j, G_K]
+            state_forces(
+                tdd, q, v, mc, bearings, springs, force_dof, fv0, inertial, False,
+                g0m, g0b, f, load, defl, ia,
+            )  # fmt: skip
+            if c == 0:
+                for j in range(nm):
+                    now = abs(defl[j]) > meshes[j, M_BACKLASH]
+                    if in_contact[j] and not now:
+                        contact_losses[j] += 1
+                    in_contact[j] = now
+            for i in range(n):
+                k1q[i] = v[i]
+                k1v[i] = f[i] * inv_mass[i]
+                qt[i] = q[i] + 0.5 * hc * k1q[i]
+                vt[i] = v[i] + 0.5 * hc * k1v[i]
+            state_forces(
+                tdd_m, qt, vt, mc, bearings, springs, force_dof, fvm, inertial, False,
+                gmm, gmb, f, load, defl, ia,
+            )  # fmt: skip
+            for i in range(n):
+                k2q[i] = vt[i]
+                k2v[i] = f[i] * inv_mass[i]
+                qt[i] = q[i] + 0.5 * hc * k2q[i]
+                vt[i] = v[i] + 0.5 * hc * k2v[i]
+            state_forces(
+                tdd_m, qt, vt, mc, bearings, springs, force_dof, fvm, inertial, False,
+                gmm, gmb, f, load, defl, ia,
+            )  # fmt: skip
+            for i in range(n):
+                k3q[i] = vt[i]
+                k3v[i] = f[i] * inv_mass[i]
+                qt[i] = q[i] + hc * k3q[i]
+                vt[i] = v[i] + hc * k3v[i]
+            state_forces(
+                tdd_e, qt, vt, mc, bearings, springs, force_dof, fve, inertial, False,
+                g1m, g1b, f, load, defl, ia,
+            )  # fmt: skip
+            for i in range(n):
+                k4v[i] = f[i] * inv_mass[i]
+                q[i] += hc / 6.0 * (k1q[i] + 2.0 * k2q[i] + 2.0 * k3q[i] + vt[i])
+                v[i] += hc / 6.0 * (k1v[i] + 2.0 * k2v[i] + 2.0 * k3v[i] + k4v[i])
+            # The end of this piece is the start of the next.
+            g0m, g1m = g1m, g0m
+            g0b, g1b = g1b, g0b
+            fv0, fve = fve, fv0
+            tdd = tdd_e
         # Probes and contact bookkeeping at the end of the step; the probes' static parts
         # (the input torque's) scale with the load as the forces do.
         for k in range(probes.shape[0]):

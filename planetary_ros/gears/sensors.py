@@ -26,6 +26,9 @@ import numpy as np
 
 from planetary_ros.errors import InputError
 
+#: The integrators (gears.dynamics.integrate_block): fixed RK4 steps, or RK4 steps that
+#: also end on every mesh-stiffness switching instant (docs/model.md, "Integrators").
+INTEGRATORS = ("rk4", "rk4-switch")
 #: The fastest DAQ the model stands in for [Hz]: vibration DAQs sample at up to 204.8 kHz; a
 #: rate above this is a typing error, not a test setup.
 MAX_SAMPLE_RATE_HZ = 1e6
@@ -38,6 +41,8 @@ class SensorConfig:
     Attributes:
         sample_rate_hz: DAQ output rate [Hz].
         substeps: integrator steps per output sample [-] (internal rate = substeps x rate).
+        integrator: "rk4" (fixed steps) or "rk4-switch" (each step also cut at every
+            mesh-stiffness switching instant; docs/model.md, "Integrators").
         encoder_lines: encoder lines per revolution [-].
         edges_per_line: 4 = quadrature x4 decoding [-].
         counter_clock_hz: edge timestamp counter [Hz].
@@ -51,6 +56,7 @@ class SensorConfig:
 
     sample_rate_hz: float = 25600.0
     substeps: int = 2
+    integrator: str = "rk4-switch"
     encoder_lines: int = 1024
     edges_per_line: int = 4
     counter_clock_hz: float = 80e6
@@ -70,6 +76,10 @@ class SensorConfig:
             )
         if self.substeps < 1:
             raise InputError(f"substeps {self.substeps}: must be >= 1")
+        if self.integrator not in INTEGRATORS:
+            raise InputError(
+                f"integrator {self.integrator!r}: must be one of {', '.join(INTEGRATORS)}"
+            )
         if self.encoder_lines < 1:
             raise InputError(f"encoder_lines {self.encoder_lines}: must be >= 1")
         if self.edges_per_line not in (1, 2, 4):

@@ -13,7 +13,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from planetary_ros.gears.config import GearConfig
-from planetary_ros.gears.dynamics import M_BACKLASH, Contact, ProbeTable, clock_at, rk4_block
+from planetary_ros.gears.dynamics import (
+    M_BACKLASH,
+    Contact,
+    ProbeTable,
+    clock_at,
+    integrate_block,
+)
 from planetary_ros.gears.equilibrium import static_equilibrium
 from planetary_ros.gears.imperfections import Imperfections, apply
 from planetary_ros.gears.model import MEMBERS, Model, assemble
@@ -222,7 +228,7 @@ class Simulator:
         probes = np.empty((self._probe_table.const.size, steps))
         if steps == 0:
             return probes
-        rk4_block(
+        integrate_block(
             self._step,
             self.h,
             steps,
@@ -232,6 +238,7 @@ class Simulator:
             self._probe_table,
             probes,
             self._contact,
+            self.sensors.integrator == "rk4-switch",
         )
         self._step += steps
         return probes

@@ -16,7 +16,7 @@ from planetary_ros.gears.dynamics import (
     S_C,
     Contact,
     ProbeTable,
-    rk4_block,
+    integrate_block,
 )
 from planetary_ros.gears.equilibrium import static_equilibrium
 from planetary_ros.gears.model import assemble
@@ -186,7 +186,10 @@ def _conservative(model):
     return model
 
 
-def test_energy_is_conserved_without_damping_and_parametric_terms():
+@pytest.mark.parametrize("switch", [False, True], ids=["rk4", "rk4-switch"])
+def test_energy_is_conserved_without_damping_and_parametric_terms(switch):
+    # rk4-switch still cuts its steps at the (now equal) stiffness switches: the pieces
+    # must conserve energy as the whole steps do.
     model = _conservative(assemble(load_config("rig")))
     k = stiffness_matrix(model)
     f_ext = np.zeros(model.n)
@@ -214,7 +217,9 @@ def test_energy_is_conserved_without_damping_and_parametric_terms():
     )
     worst = 0.0
     for block in range(100):  # 1 s
-        rk4_block(block * steps, h, steps, q, v, model.system(), none, probes, contact)
+        integrate_block(
+            block * steps, h, steps, q, v, model.system(), none, probes, contact, switch
+        )
         worst = max(worst, abs(energy(q, v) - e0) / e0)
     assert worst < 1e-6
 
