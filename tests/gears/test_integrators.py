@@ -1,0 +1,74 @@
+"""The integrators: rk4-switch converges at RK4's order where fixed RK4 does not; its law
+lines at 2 steps a sample against the converged run on the rig, model 1 and a 3-/5-planet
+set; contact losses under a light load; the choice validated."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from planetary_ros.errors import InputError
+from planetary_ros.gears.config import load_config
+from planetary_ros.gears.convergence import at_load, study, three_and_five_planets
+from planetary_ros.gears.presets import measured_like
+from planetary_ros.gears.sensors import SensorConfig
+from planetary_ros.gears.simulator import Simulator
+
+#: Physical suppressed lines: the measured-like gear errors without the drive's ripple
+#: (which would smear every line) and without sensor noise.
+ERRORS = dataclasses.replace(measured_like(0).imperfections, speed_ripple=0.0)
+
+
+def _state_after(start: Simulator, integrator: str, substeps: int, samples: int) -> np.ndarray:
+    sim = Simulator(start.cfg, SensorConfig(integrator=integrator, substeps=substeps))
+    sim.q[:] = start.q
+    sim.v[:] = start.v
+    sim.next_block(samples)
+    return sim.q.copy()
+
+
+def test_switch_steps_converge_at_fourth_order_where_fixed_steps_do_not():
+    # The coordinates after 10 ms from one state. A stiffness jump inside a fixed step
+    # costs RK4 an O(h) local error at each of the rig's 13 000 switches a second: its
+    # state converges at first order. Steps that end on the switches keep the fourth.
+    start = Simulator(load_config("rig"))
+    ref = _state_after(start, "rk4-switch", 32, 256)
+    scale = np.abs(ref).max()
+
+    def error(integrator, substeps):
+        return np.abs(_state_after(start, integrator, substeps, 256) - ref).max() / scale
+
+    switch = [error("rk4-switch", s) for s in (2, 4)]
+    fixed = [error("rk4", s) for s in (2, 4)]
+    assert switch[0] / switch[1] > 10  # 2^4 = 16 at fourth order
+    assert fixed[0] / fixed[1] < 4
+    assert switch[0] < fixed[0] / 4
+
+
+@pytest.mark.parametrize(
+    ("name", "excited_pct"), [("rig", 0.2), ("model1", 0.2), ("3/5 planets", 0.25)]
+)
+def test_law_lines_at_two_steps_a_sample_against_the_converged_run(name, excited_pct):
+    cfg = three_and_five_planets() if name == "3/5 planets" else load_config(name)
+    rows, _ = study(cfg, [("rk4-switch", 2), ("rk4", 2), ("rk4", 8)], 1.0, ERRORS)
+    switch, fixed, fixed_fine = rows
+    assert switch.worst_excited_pct <= excited_pct
+    assert switch.suppressed_max_db <= 1.0
+    # The old default and the issue's yardstick, fixed RK4 at 2 and 8 steps a sample,
+    # are further from the converged lines than rk4-switch at 2.
+    assert switch.worst_excited_pct < fixed.worst_excited_pct
+    assert switch.suppressed_max_db <= fixed.suppressed_max_db
+    if name != "3/5 planets":  # on the 3/5 set fixed RK4 at 8 is within 0.06 %
+        assert switch.worst_excited_pct < fixed_fine.worst_excited_pct
+
+
+def test_light_load_contact_losses_match_the_converged_run():
+    light = at_load(load_config("rig"), 10.0)  # 2.5 % of the rig's load: meshes open
+    rows, converged = study(light, [("rk4-switch", 2)], 1.0, ERRORS)
+    assert converged > 1000
+    assert rows[0].contact_losses == pytest.approx(converged, rel=0.03)
+
+
+def test_an_unknown_integrator_is_refused_in_one_line():
+    with pytest.raises(InputError, match=r"^integrator 'euler': must be one of rk4, rk4-switch$"):
+        SensorConfig(integrator="euler")
