@@ -46,6 +46,19 @@ def add_error_arguments(p: argparse.ArgumentParser) -> None:
     )
 
 
+def add_integrator_argument(p: argparse.ArgumentParser) -> None:
+    from planetary_ros.gears.sensors import INTEGRATORS, SensorConfig
+
+    default = SensorConfig.integrator
+    p.add_argument(
+        "--integrator",
+        choices=INTEGRATORS,
+        default=default,
+        help=f"{default} (default: every step ends on each mesh-stiffness switch) or rk4 "
+        "(fixed steps: about 20 %% faster, lines 0.2-0.8 %% off; docs/model.md, Integrators)",
+    )
+
+
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("config", help=CONFIG_HELP)
     p.add_argument("--duration", type=finite_float, required=True, help="simulated seconds")
@@ -53,6 +66,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=int, default=0, help="seed of sensor noise and gear errors (0)")
     add_error_arguments(p)
     add_profile_argument(p)
+    add_integrator_argument(p)
 
 
 def add_profile_argument(p: argparse.ArgumentParser) -> None:
@@ -65,9 +79,12 @@ def add_profile_argument(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from dataclasses import replace
+
     from planetary_ros.gears.config import load_config
     from planetary_ros.gears.presets import run_settings
     from planetary_ros.gears.profile import load_profile
+    from planetary_ros.gears.sensors import SensorConfig
     from planetary_ros.runs.simulate import simulate_to_bag
 
     if not 0 < args.duration <= MAX_DURATION_S:
@@ -79,7 +96,8 @@ def run(args: argparse.Namespace) -> int:
     settings = run_settings(
         cfg, measured=args.measured_like, grade=args.accuracy_grade or 0, seed=args.seed
     )
-    sensors, imperfections = settings if settings else (None, None)
+    sensors, imperfections = settings if settings else (SensorConfig(), None)
+    sensors = replace(sensors, integrator=args.integrator)
     profile = load_profile(args.profile, cfg) if args.profile else None
     result = simulate_to_bag(
         cfg,

@@ -13,7 +13,11 @@ from planetary_ros.cli.common import (
     foxglove_address,
     new_bag_path,
 )
-from planetary_ros.cli.simulate import add_error_arguments, add_profile_argument
+from planetary_ros.cli.simulate import (
+    add_error_arguments,
+    add_integrator_argument,
+    add_profile_argument,
+)
 from planetary_ros.errors import InputError
 from planetary_ros.gears.sensors import SensorConfig
 
@@ -33,6 +37,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     )
     add_error_arguments(p)
     add_profile_argument(p)
+    add_integrator_argument(p)
     p.add_argument("--seed", type=int, default=0, help="seed of noise and errors (0)")
     add_foxglove_arguments(p)
 
@@ -76,6 +81,7 @@ def run(args: argparse.Namespace) -> int:
         seed=args.seed,
         foxglove=foxglove_address(args),
         profile=Path(args.profile) if args.profile else None,
+        integrator=args.integrator,
     )
     if result.failed_node:
         how, _, tail = result.failure.partition("\n")

@@ -77,6 +77,7 @@ def node_specs(
     accuracy_grade: int = 0,
     foxglove: tuple[str, int] | None = None,
     profile: Path | None = None,
+    integrator: str = SensorConfig.integrator,
 ) -> list[NodeSpec]:
     """The graph's nodes, in start order: the simulator last, once its audience is up.
     ``foxglove`` (host, port) adds the Foxglove bridge."""
@@ -100,6 +101,7 @@ def node_specs(
                 "seed": seed,
                 "wait_for_subscribers": len(specs),
                 "profile": str(profile.resolve()) if profile else "",
+                "integrator": integrator,
             },
         )
     )
@@ -119,6 +121,7 @@ def run_up(
     log_dir: Path | None = None,
     live: bool | None = None,
     profile: Path | None = None,
+    integrator: str = SensorConfig.integrator,
 ) -> UpResult:
     """Run the graph for ``duration_s`` (0: until Ctrl-C). The config and the bag path are
     checked by the caller; bad node parameters come back as a failed node."""
@@ -152,6 +155,7 @@ def run_up(
             accuracy_grade,
             foxglove,
             profile,
+            integrator,
         )
         for spec in specs:
             graph.start(spec)
