@@ -264,15 +264,14 @@ def time_terms(
     tau_dot: float,
     meshes: np.ndarray,
     bearings: np.ndarray,
-    waves: ErrorWaves,
     mean_only: bool,
     geo_mesh: np.ndarray,
     geo_bearing: np.ndarray,
 ) -> None:
     """Everything in the forces that depends on time alone, into ``geo_mesh`` (M, 7) and
     ``geo_bearing`` (B, 3): the turning lines of action and their rates, the mesh stiffness
-    (mean stiffness when ``mean_only``), the transmission-error terms (``waves``, from
-    :func:`error_waves`), the planet angles.
+    (mean stiffness when ``mean_only``), the planet angles; the transmission errors zero
+    (:func:`error_terms` adds them).
 
     RK4 evaluates the forces four times a step at three distinct times, and the end of one
     step is the start of the next, so these terms are computed twice a step, not four times.
@@ -295,10 +294,6 @@ def time_terms(
         geo_bearing[j, P_COS] = c0 * co - s0 * so
         geo_bearing[j, P_SIN] = s0 * co + c0 * so
         geo_bearing[j, P_OMEGA] = om * tau_dot
-    freqs, index, a_cos, a_sin, sin_w, cos_w = waves
-    for i in range(freqs.size):
-        sin_w[i] = math.sin(freqs[i] * tau)
-        cos_w[i] = math.cos(freqs[i] * tau)
     # The line of action is the planet angle turned by -+alpha.
     for j in range(meshes.shape[0]):
         k = int(meshes[j, M_BEARING])
@@ -324,6 +319,19 @@ def time_terms(
                 meshes[j, M_FREQUENCY],
                 meshes[j, M_PHASE],
             )
+        geo_mesh[j, G_ERR] = 0.0
+        geo_mesh[j, G_ERR_RATE] = 0.0
+
+
+@njit(cache=True, fastmath=True, inline="always")
+def error_terms(tau: float, tau_dot: float, waves: ErrorWaves, geo_mesh: np.ndarray) -> None:
+    """The transmission errors at ``tau`` into ``geo_mesh``'s error columns (after
+    :func:`time_terms`). Apart, so that a perfect gear set's kernel does not carry them."""
+    freqs, index, a_cos, a_sin, sin_w, cos_w = waves
+    for i in range(freqs.size):
+        sin_w[i] = math.sin(freqs[i] * tau)
+        cos_w[i] = math.cos(freqs[i] * tau)
+    for j in range(index.shape[0]):
         err = 0.0
         err_rate = 0.0
         for e in range(index.shape[1]):
@@ -478,8 +486,8 @@ def forces(
     meshes, bearings = system.meshes, system.bearings
     geo_mesh = np.empty((meshes.shape[0], GEO_MESH_COLS))
     geo_bearing = np.empty((bearings.shape[0], GEO_BEARING_COLS))
-    waves = error_waves(system.mesh_errors)
-    time_terms(tau, tau_dot, meshes, bearings, waves, mean_only, geo_mesh, geo_bearing)
+    time_terms(tau, tau_dot, meshes, bearings, mean_only, geo_mesh, geo_bearing)
+    error_terms(tau, tau_dot, error_waves(system.mesh_errors), geo_mesh)
     state_forces(
         tau_ddot,
         q,
@@ -609,13 +617,16 @@ def integrate_block(
     ia = index_table(springs, bearings, meshes)
     mc = mesh_constants(meshes)
     waves = error_waves(system.mesh_errors)
+    errors = waves.freqs.size > 0
     # The constant forces (static input torque, load) scale with the profile's load.
     fv0 = np.empty(force_value.size)
     fvm = np.empty(force_value.size)
     fve = np.empty(force_value.size)
     tau, td, tdd, l0 = profile_clock(step0 * h, profile, eps, wr)
     fv0[:] = force_value * l0
-    time_terms(tau, td, meshes, bearings, waves, False, g0m, g0b)
+    time_terms(tau, td, meshes, bearings, False, g0m, g0b)
+    if errors:
+        error_terms(tau, td, waves, g0m)
     tau_e = tau
     le = l0
     for s in range(steps):
@@ -640,8 +651,11 @@ def integrate_block(
             for j in range(force_value.size):
                 fvm[j] = force_value[j] * lm
                 fve[j] = force_value[j] * le
-            time_terms(tau_m, td_m, meshes, bearings, waves, False, gmm, gmb)
-            time_terms(tau_e, td_e, meshes, bearings, waves, False, g1m, g1b)
+            time_terms(tau_m, td_m, meshes, bearings, False, gmm, gmb)
+            time_terms(tau_e, td_e, meshes, bearings, False, g1m, g1b)
+            if errors:
+                error_terms(tau_m, td_m, waves, gmm)
+                error_terms(tau_e, td_e, waves, g1m)
             if switch:
                 # One stiffness per mesh across the piece: its middle's.
                 for j in range(nm):
