@@ -1,10 +1,16 @@
 """Benchmark: real-time factor and memory of the streaming simulator.
 
-The ``rig`` config at default fidelity (25.6 kHz output, 2 RK4 steps per sample), all
+The ``rig`` config at default fidelity (25.6 kHz output, 2 RK4 steps per sample, the
+default integrator or SIM_BENCH_INTEGRATOR's: rk4-switch, rk4), all
 sensors on (housing accelerometers, torques, reference channels, both encoders), in 100 ms
 blocks as the rig node asks for them, on one core, after a warm-up that includes numba's
 compilation. Memory is sampled after the first 5 s and at the end: a streaming simulator
 must not grow with run length.
+
+Three runs: the perfect rig (the headline), then the rig as sweeps and measured-looking
+bags run it, ``--measured-like`` (48 transmission-error terms, drive ripple, noise) and
+``--accuracy-grade 5`` (160 terms, about 3300 contact losses a second), whose error terms
+cost time the perfect rig does not spend.
 
     make bench                              # every benchmark
     .venv/bin/python bench/simulator.py     # this one; SIM_BENCH_S=60 for a longer run
@@ -12,7 +18,8 @@ must not grow with run length.
 The last line is a JSON object with "real_time_factor" (simulated s per wall s, the median
 over 1 s chunks: this machine's speed wanders by tens of percent between runs, and the
 median of many chunks is steadier than one total), "real_time_factor_total" and the
-slowest chunk's.
+slowest chunk's, for the perfect rig, and "runs" with each run's figures
+(SIM_BENCH_ERRORS_S simulated seconds each, default 10).
 """
 
 from __future__ import annotations
@@ -24,10 +31,13 @@ from planetary_ros.process_setup import one_blas_thread
 # One core, as the figure claims: BLAS would otherwise add (and spin) a second thread.
 one_blas_thread()
 
+import dataclasses
 import json
 import time
 
 from planetary_ros.gears.config import load_config
+from planetary_ros.gears.presets import accuracy_grade, measured_like
+from planetary_ros.gears.sensors import SensorConfig
 from planetary_ros.gears.simulator import Simulator
 
 
@@ -36,9 +46,8 @@ def rss_mb() -> float:
         return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 1e6
 
 
-def main() -> None:
-    seconds = float(os.environ.get("SIM_BENCH_S", "30"))
-    sim = Simulator(load_config("rig"))
+def run(sim: Simulator, seconds: float) -> dict[str, float]:
+    """Stream ``seconds`` in 100 ms blocks after a 1 s warm-up; the figures."""
     block = round(0.1 * sim.sensors.sample_rate_hz)
     for _ in range(10):  # warm-up: 1 s, compiled code and caches hot
         sim.next_block(block)
@@ -59,8 +68,7 @@ def main() -> None:
     wall = time.perf_counter() - start
     cpu = time.process_time() - cpu_start
     chunks.sort()
-    result = {
-        "config": "rig",
+    return {
         "simulated_s": seconds,
         "sample_rate_hz": sim.sensors.sample_rate_hz,
         "substeps": sim.sensors.substeps,
@@ -72,11 +80,37 @@ def main() -> None:
         "real_time_factor_slowest_s": round(chunks[0], 2),
         "rss_after_5s_mb": round(rss_early or 0.0, 1),
         "rss_end_mb": round(rss_mb(), 1),
+        "contact_losses": int(sim.contact_losses.sum()),
     }
-    print(
-        f"{seconds:g} s of the rig in {wall:.2f} s: {seconds / wall:.2f}x real time "
-        f"(median 1 s chunk {chunks[len(chunks) // 2]:.2f}x, slowest {chunks[0]:.2f}x)"
-    )
+
+
+def main() -> None:
+    seconds = float(os.environ.get("SIM_BENCH_S", "30"))
+    errors_s = float(os.environ.get("SIM_BENCH_ERRORS_S", "10"))
+    cfg = load_config("rig")
+    integrator = os.environ.get("SIM_BENCH_INTEGRATOR")
+    runs = {}
+    for name, settings, span in (
+        ("perfect", None, seconds),
+        ("measured-like", measured_like(0), errors_s),
+        ("accuracy-grade-5", accuracy_grade(5, 0), errors_s),
+    ):
+        sensors = settings.sensors if settings else SensorConfig()
+        if integrator:
+            sensors = dataclasses.replace(sensors, integrator=integrator)
+        sim = Simulator(cfg, sensors, imperfections=settings.imperfections if settings else None)
+        runs[name] = r = run(sim, span)
+        print(
+            f"{span:g} s of the rig, {name}, in {r['wall_s']:.2f} s: "
+            f"{r['real_time_factor_total']:.2f}x real time (median 1 s chunk "
+            f"{r['real_time_factor']:.2f}x, slowest {r['real_time_factor_slowest_s']:.2f}x)"
+        )
+    result = {
+        "config": "rig",
+        "integrator": getattr(sensors, "integrator", "rk4"),
+        **runs["perfect"],
+        "runs": runs,
+    }
     print(json.dumps(result))
 
 
