@@ -3,7 +3,7 @@
 For the rig, model 1 and the rig with 3 and 5 planets, each run starts from one state and
 covers 1 s; its law lines (l = 1..5, both suns, translation on x and rotation on theta) are
 held against the converged run, ``rk4-switch`` at 16 steps a sample
-(planetary_ros.gears.convergence). Two kinds of run: the measured-like gear errors without
+(planetary_ros.runs.convergence). Two kinds of run: the measured-like gear errors without
 the drive ripple (physical suppressed lines; the excited lines as in a perfect run), and
 the rig at a light load (10 N m), where meshes open thousands of times a second.
 
@@ -22,8 +22,8 @@ import dataclasses
 import json
 
 from planetary_ros.gears.config import load_config
-from planetary_ros.gears.convergence import at_load, study, three_and_five_planets
 from planetary_ros.gears.presets import measured_like
+from planetary_ros.runs.convergence import at_load, study, three_and_five_planets
 
 RUNS = [(i, s) for i in ("rk4", "rk4-switch") for s in (1, 2, 4, 8)]
 ERRORS = dataclasses.replace(measured_like(0).imperfections, speed_ripple=0.0)

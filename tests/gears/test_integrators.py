@@ -9,10 +9,10 @@ import pytest
 
 from planetary_ros.errors import InputError
 from planetary_ros.gears.config import load_config
-from planetary_ros.gears.convergence import at_load, study, three_and_five_planets
 from planetary_ros.gears.presets import measured_like
 from planetary_ros.gears.sensors import SensorConfig
 from planetary_ros.gears.simulator import Simulator
+from planetary_ros.runs.convergence import at_load, study, three_and_five_planets
 
 #: Physical suppressed lines: the measured-like gear errors without the drive's ripple
 #: (which would smear every line) and without sensor noise.
