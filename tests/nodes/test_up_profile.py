@@ -24,7 +24,11 @@ def test_the_live_rig_runs_up_and_each_report_names_its_speed(processes, tmp_pat
     reader = BagReader(bag)
     reports = [reader.decode(m) for m in reader.messages([topics.TUNING_REPORT.name])]
     assert len(reports) >= 12
-    t0 = reports[0].window_start.sec + reports[0].window_start.nanosec / 1e9
+    # The stream starts with the recorder's first block (every block from 0 is recorded);
+    # the analyser's first window may start later on a busy machine.
+    first = reader.decode(next(iter(reader.messages([topics.SIGNALS.name]))))
+    assert first.sequence == 0
+    t0 = first.header.stamp.sec + first.header.stamp.nanosec / 1e9
     for r in reports:
         start = r.window_start.sec + r.window_start.nanosec / 1e9 - t0
         # Each 2 s window at the profile's mean speed over it (the stream starts at t0).
