@@ -513,12 +513,14 @@ def switching_instants(
     ta: float, tb: float, tau_a: float, tau_b: float, meshes: np.ndarray, cuts: np.ndarray
 ) -> int:
     """The times in (ta, tb) at which any mesh's stiffness switches, sorted into ``cuts``;
-    returns how many (instants closer than 1e-9 of the step are one).
+    returns how many (instants closer than 1e-9 of the step are one; ``cuts`` full, the
+    rest are left out: :func:`cut_capacity` sizes it so that they never are).
 
     Mesh j switches when x = tau f_j - gamma_j crosses an integer (a pair enters: double
     contact) or an integer plus eps_j - 1 (single contact again), :func:`mesh_stiffness`.
-    tau is taken as linear across the step: a ramp or ripple bends it by tau'' h^2 / 8, under
-    1e-11 s at the profiles and ripples the model takes.
+    tau is taken as linear across the step: its bend moves an instant by about
+    tau'' h^2 / (8 tau'), at h = 19.5 us 2e-12 s with the measured-like ripple, 1e-9 s on a
+    100-10 000 rpm ramp in 0.1 s, 7e-8 s (0.3 % of the step) with a 40 % ripple at 500 Hz.
     """
     n = 0
     span = tb - ta
@@ -546,11 +548,29 @@ def switching_instants(
                         pos < n and cuts[pos] - t <= merge
                     ):
                         continue
+                    if n == cuts.size:
+                        return n
                     for m in range(n, pos, -1):
                         cuts[m] = cuts[m - 1]
                     cuts[pos] = t
                     n += 1
             k += 1.0
+    return n
+
+
+@njit(cache=True)
+def cut_capacity(meshes: np.ndarray, profile: np.ndarray, ripple: np.ndarray, h: float) -> int:
+    """How many switching instants a step of ``h`` can hold: mesh j switches twice per
+    period of 1 / (f_j tau'), and tau' stays under the profile's top speed ratio times
+    (1 + ripple) plus the ripple's ramp term (:func:`profile_clock`), bounded here by twice
+    that."""
+    top = 0.0
+    for k in range(profile.shape[0]):
+        top = max(top, abs(profile[k, 1]))
+    top *= 2.0 * (1.0 + abs(ripple[0]))
+    n = 1
+    for j in range(meshes.shape[0]):
+        n += 2 * (int(meshes[j, M_FREQUENCY] * top * h) + 2)
     return n
 
 
@@ -611,7 +631,7 @@ def integrate_block(
     k4v = np.empty(n)
     qt = np.empty(n)
     vt = np.empty(n)
-    cuts = np.empty(2 * nm + 1)
+    cuts = np.empty(cut_capacity(meshes, profile, ripple, h))
     eps = ripple[0]
     wr = ripple[1]
     ia = index_table(springs, bearings, meshes)

@@ -72,3 +72,35 @@ def test_light_load_contact_losses_match_the_converged_run():
 def test_an_unknown_integrator_is_refused_in_one_line():
     with pytest.raises(InputError, match=r"^integrator 'euler': must be one of rk4, rk4-switch$"):
         SensorConfig(integrator="euler")
+
+
+def test_a_long_step_finds_every_switch_and_stays_in_its_buffer():
+    # At 10 000 rpm and a 1 ms step (a 1 kHz internal rate) each mesh switches up to seven
+    # times a step: the instants are all there, in order, within cut_capacity's buffer.
+    from planetary_ros.gears.dynamics import (
+        M_EPS,
+        M_FREQUENCY,
+        M_PHASE,
+        cut_capacity,
+        switching_instants,
+    )
+    from planetary_ros.gears.profile import constant
+
+    sim = Simulator(load_config("rig"), profile=constant(10_000.0, 50.0), settle_s=0.0)
+    system, h = sim._system, 1e-3
+    cuts = np.empty(cut_capacity(system.meshes, system.profile, system.ripple, h))
+    for ta in (0.0, 0.1234567):
+        n = switching_instants(ta, ta + h, ta, ta + h, system.meshes, cuts)
+        expected = set()
+        for f, phase, eps in system.meshes[:, [M_FREQUENCY, M_PHASE, M_EPS]]:
+            for k in range(
+                int(np.floor(ta * f - phase)) - 1, int(np.ceil((ta + h) * f - phase)) + 1
+            ):
+                for x in (k, k + eps - 1.0):
+                    t = (x + phase) / f
+                    if ta < t < ta + h:
+                        expected.add(round(t, 12))
+        assert n == len(expected) > 2 * system.meshes.shape[0] + 1
+        assert n < cuts.size
+        assert np.all(np.diff(cuts[:n]) > 0)
+        np.testing.assert_allclose(cuts[:n], sorted(expected), atol=1e-11)
