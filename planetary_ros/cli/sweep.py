@@ -15,6 +15,8 @@ HELP = "many runs (speeds, loads, seeds, designs) simulated and analysed on Dask
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
+    from planetary_ros.gears.sensors import INTEGRATORS
+
     p.add_argument("config", help=CONFIG_HELP)
     p.add_argument("--designs", nargs="+", metavar="CONFIG", default=[],
                    help="further gear sets, each swept alike")  # fmt: skip
@@ -39,6 +41,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "--sample-rate", type=finite_float, default=12_800.0, help="DAQ rate [Hz] (12800)"
     )
     p.add_argument("--window", type=finite_float, default=2.0, help="analysis window [s] (2)")
+    p.add_argument(
+        "--integrator",
+        choices=INTEGRATORS,
+        default="rk4",
+        help="rk4 (default here: at the sweep's 12.8 kHz both are about 1 %% off, and rk4 is "
+        "1.34x faster) or rk4-switch (docs/sweep.md)",
+    )
     p.add_argument("--out", required=True, help="folder of the results (made; a rerun resumes)")
     where = p.add_mutually_exclusive_group()
     where.add_argument("--scheduler", metavar="ADDRESS",
@@ -67,7 +76,7 @@ def run(args: argparse.Namespace) -> int:
 
     if args.workers is not None and not 1 <= args.workers <= 256:
         raise InputError(f"--workers {args.workers}: must be in 1..256")
-    settings = RunSettings(args.duration, args.sample_rate, args.window)
+    settings = RunSettings(args.duration, args.sample_rate, args.window, args.integrator)
     points = sweep_points(
         [args.config, *args.designs],
         parse_range(args.speeds, "--speeds") if args.speeds else None,

@@ -39,7 +39,7 @@ import pyarrow.parquet as pq
 from planetary_ros.errors import InputError
 from planetary_ros.gears.config import GearConfig, load_config
 from planetary_ros.gears.profile import constant
-from planetary_ros.gears.sensors import SensorConfig
+from planetary_ros.gears.sensors import INTEGRATORS, SensorConfig
 
 #: The table's columns, in order, with their Arrow types.
 COLUMNS: tuple[tuple[str, pa.DataType], ...] = (
@@ -79,17 +79,23 @@ WORKER_WAIT_S = 60.0
 
 @dataclass(frozen=True)
 class RunSettings:
-    """How every point is run: simulated seconds, DAQ rate and the analysis window."""
+    """How every point is run: simulated seconds, DAQ rate, the analysis window and the
+    integrator (fixed RK4 by default: at 12.8 kHz a step is 39 us, where both integrators
+    are about 1 % off the converged lines and rk4-switch costs 1.34x; docs/sweep.md)."""
 
     duration_s: float = 2.2
     sample_rate_hz: float = 12_800.0
     window_s: float = 2.0
+    integrator: str = "rk4"
 
     def __post_init__(self) -> None:
         if not self.duration_s >= self.window_s > 0:
             raise InputError(
                 f"sweep duration_s {self.duration_s:g}: must cover the window ({self.window_s:g} s)"
             )
+        if self.integrator not in INTEGRATORS:
+            raise InputError.at("sweep integrator", self.integrator, "must be one of "
+                                + ", ".join(INTEGRATORS))  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -117,7 +123,8 @@ class SweepPoint:
         s = self.settings
         text = json.dumps(
             [_package_version(), self.config.to_yaml(), self.speed_rpm, self.load_nm,
-             self.seed, self.measured_like, s.duration_s, s.sample_rate_hz, s.window_s],
+             self.seed, self.measured_like, s.duration_s, s.sample_rate_hz, s.window_s,
+             s.integrator],
         )  # fmt: skip
         return hashlib.sha256(text.encode()).hexdigest()[:16]
 
@@ -236,7 +243,7 @@ def run_point(point: SweepPoint) -> tuple[list[dict], dict[str, float]]:
         s = point.settings
         settings = run_settings(cfg, measured=point.measured_like, seed=point.seed)
         sensors, imperfections = settings if settings else (SensorConfig(), None)
-        sensors = replace(sensors, sample_rate_hz=s.sample_rate_hz)
+        sensors = replace(sensors, sample_rate_hz=s.sample_rate_hz, integrator=s.integrator)
         with tempfile.TemporaryDirectory(prefix="planetary-sweep-") as tmp:
             sim = simulate_to_bag(
                 cfg, s.duration_s, Path(tmp) / "run", sensors=sensors,
