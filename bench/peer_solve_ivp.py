@@ -39,12 +39,11 @@ import time
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from planetary_ros.dsp.harmonics import tone_amplitudes
 from planetary_ros.gears import dynamics as d
 from planetary_ros.gears.config import load_config
-from planetary_ros.gears.phasing import law, translational_lines_hz
 from planetary_ros.gears.sensors import INTEGRATORS, SensorConfig
 from planetary_ros.gears.simulator import Simulator
+from planetary_ros.runs.convergence import CONVERGED, amplitudes, law_lines, run_from
 
 #: The accuracy every integrator must keep on the excited lines [-].
 TOLERANCE = 0.002
@@ -136,56 +135,23 @@ class NumpyRig:
         return np.concatenate((v, out * self.inv_mass))
 
 
-def excited_lines(sim: Simulator) -> tuple[list[float], list[float]]:
-    """The law's excited translational (TE sideband) and rotational (RE) lines [Hz]."""
-    kin, cfg = sim.model.kin, sim.cfg
-    trans, rot = [], []
-    for e in law(cfg, 5):
-        sk = kin.stages[e.stage - 1]
-        if e.translational == "TE":
-            trans += translational_lines_hz(
-                e.harmonic, sk.mesh_hz, sk.carrier_hz, e.k, cfg.stages[e.stage - 1].planets
-            )
-        if e.rotational == "RE":
-            rot.append(e.harmonic * sk.mesh_hz)
-    return trans, rot
-
-
-def line_amplitudes(x: np.ndarray, theta: np.ndarray, fs: float, lines) -> np.ndarray:
-    trans, rot = lines
-    return np.concatenate(
-        [tone_amplitudes(x, fs, trans).amplitude, tone_amplitudes(theta, fs, rot).amplitude]
-    )
-
-
-def simulate(
-    substeps: int, integrator: str, seconds: float, lines, start: Simulator
-) -> tuple[np.ndarray, float]:
-    """The line amplitudes and wall time of ``seconds`` at ``substeps`` from ``start``'s
-    state at output time 0 (its settle: the same model time at every step size)."""
-    sim = Simulator(load_config("rig"), SensorConfig(substeps=substeps, integrator=integrator))
-    sim.q[:] = start.q
-    sim.v[:] = start.v
-    fs = sim.sensors.sample_rate_hz
-    start = time.perf_counter()
-    block = sim.next_block(round(seconds * fs))
-    wall = time.perf_counter() - start
-    return line_amplitudes(block.channel("sun1_x"), block.channel("sun1_theta"), fs, lines), wall
-
-
 def main() -> None:
     seconds = float(os.environ.get("PEER_S", "0.5"))
     sim = Simulator(load_config("rig"))
     fs = sim.sensors.sample_rate_hz
-    lines = excited_lines(sim)
+    # Sun 1's excited lines: the peer's state gives its x and theta directly.
+    lines = [line for line in law_lines(sim) if line.member == "sun1" and line.excited]
     # Compiled code warm, then the reference and the simulator on the same span.
     default = SensorConfig().integrator
     for integrator in INTEGRATORS:
-        simulate(2, integrator, 0.05, lines, sim)  # compiled, warm
-    reference, ref_wall = simulate(16, "rk4-switch", seconds, lines, sim)
+        Simulator(sim.cfg, SensorConfig(integrator=integrator)).next_block(1280)
+    integrator, substeps = CONVERGED
+    reference, _, ref_wall = run_from(
+        sim, SensorConfig(integrator=integrator, substeps=substeps), seconds, lines
+    )
     ours = {}
     for integrator in INTEGRATORS:
-        amps, wall = simulate(2, integrator, seconds, lines, sim)
+        amps, _, wall = run_from(sim, SensorConfig(integrator=integrator), seconds, lines)
         err = float(np.max(np.abs(amps / reference - 1)))
         ours[integrator] = {
             "worst_excited_error_pct": round(100 * err, 4),
@@ -220,7 +186,7 @@ def main() -> None:
             if not sol.success:
                 print(f"{method} rtol {rtol:g}: {sol.message}")
                 break
-            amps = line_amplitudes(sol.y[dof], sol.y[dof + 2], fs, lines)
+            amps = amplitudes(sol.y[[dof, dof + 2]], ["sun1_x", "sun1_theta"], fs, lines)
             err = float(np.max(np.abs(amps / reference - 1)))
             print(
                 f"{method} rtol {rtol:g}: worst excited line {100 * err:.3f} %, "

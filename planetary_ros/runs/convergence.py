@@ -14,6 +14,7 @@ sun's theta (l f_m). Excited: the TE sideband and the RE lines; suppressed: the 
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -128,8 +129,6 @@ def run_from(
 ) -> tuple[np.ndarray, int, float]:
     """The lines' amplitudes, the contact losses and the wall time of ``seconds`` with
     ``sensors`` from ``start``'s state at output time 0 (the same model time at any step)."""
-    import time
-
     sim = Simulator(start.cfg, sensors, imperfections=imperfections)
     sim.q[:] = start.q
     sim.v[:] = start.v
