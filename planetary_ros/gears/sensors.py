@@ -29,6 +29,18 @@ from planetary_ros.errors import InputError
 #: The integrators (gears.dynamics.integrate_block): fixed RK4 steps, or RK4 steps that
 #: also end on every mesh-stiffness switching instant (docs/model.md, "Integrators").
 INTEGRATORS = ("rk4", "rk4-switch")
+
+
+def check_integrator(name: str, where: str) -> None:
+    """Refuse an integrator not in :data:`INTEGRATORS`, naming ``where`` it was given.
+
+    Raises:
+        InputError: ``where 'name': must be one of rk4, rk4-switch``.
+    """
+    if name not in INTEGRATORS:
+        raise InputError(f"{where} {name!r}: must be one of {', '.join(INTEGRATORS)}")
+
+
 #: The fastest DAQ the model stands in for [Hz]: vibration DAQs sample at up to 204.8 kHz; a
 #: rate above this is a typing error, not a test setup.
 MAX_SAMPLE_RATE_HZ = 1e6
@@ -76,10 +88,7 @@ class SensorConfig:
             )
         if self.substeps < 1:
             raise InputError(f"substeps {self.substeps}: must be >= 1")
-        if self.integrator not in INTEGRATORS:
-            raise InputError(
-                f"integrator {self.integrator!r}: must be one of {', '.join(INTEGRATORS)}"
-            )
+        check_integrator(self.integrator, "integrator")
         if self.encoder_lines < 1:
             raise InputError(f"encoder_lines {self.encoder_lines}: must be >= 1")
         if self.edges_per_line not in (1, 2, 4):

@@ -34,7 +34,7 @@ from planetary_ros.gears.config import load_config
 from planetary_ros.gears.kinematics import highest_analysed_line_hz, kinematics
 from planetary_ros.gears.presets import run_settings
 from planetary_ros.gears.profile import load_profile
-from planetary_ros.gears.sensors import INTEGRATORS, MAX_SAMPLE_RATE_HZ, SensorConfig
+from planetary_ros.gears.sensors import MAX_SAMPLE_RATE_HZ, SensorConfig, check_integrator
 from planetary_ros.gears.simulator import Simulator
 from planetary_ros.msgs.definitions import installed
 from planetary_ros.msgs.riginfo import RIG_INFO_TYPE, rig_info_message
@@ -136,11 +136,7 @@ class RigSimulator(Node):
             cfg, measured=p["measured_like"], grade=p["accuracy_grade"], seed=seed
         )
         sensors, imperfections = settings if settings else (SensorConfig(), None)
-        if p["integrator"] not in INTEGRATORS:
-            raise InputError(
-                f"parameter integrator {p['integrator']!r}: must be one of "
-                + ", ".join(INTEGRATORS)
-            )
+        check_integrator(p["integrator"], "parameter integrator")
         sensors = dataclasses.replace(sensors, sample_rate_hz=rate, integrator=p["integrator"])
         self.sim = Simulator(cfg, sensors, imperfections=imperfections, profile=profile)
         cfg = self.sim.cfg  # at the profile's first operating point

@@ -39,7 +39,7 @@ import pyarrow.parquet as pq
 from planetary_ros.errors import InputError
 from planetary_ros.gears.config import GearConfig, load_config
 from planetary_ros.gears.profile import constant
-from planetary_ros.gears.sensors import INTEGRATORS, SensorConfig
+from planetary_ros.gears.sensors import SensorConfig, check_integrator
 
 #: The table's columns, in order, with their Arrow types.
 COLUMNS: tuple[tuple[str, pa.DataType], ...] = (
@@ -93,9 +93,7 @@ class RunSettings:
             raise InputError(
                 f"sweep duration_s {self.duration_s:g}: must cover the window ({self.window_s:g} s)"
             )
-        if self.integrator not in INTEGRATORS:
-            raise InputError.at("sweep integrator", self.integrator, "must be one of "
-                                + ", ".join(INTEGRATORS))  # fmt: skip
+        check_integrator(self.integrator, "sweep integrator")
 
 
 @dataclass(frozen=True)
