@@ -24,6 +24,7 @@ from planetary_ros.dsp.harmonics import tone_amplitudes
 from planetary_ros.gears.config import GearConfig, from_dict, load_config
 from planetary_ros.gears.imperfections import Imperfections
 from planetary_ros.gears.phasing import law, translational_lines_hz
+from planetary_ros.gears.profile import constant
 from planetary_ros.gears.sensors import SensorConfig
 from planetary_ros.gears.simulator import Simulator
 
@@ -80,10 +81,9 @@ def three_and_five_planets() -> GearConfig:
 
 
 def at_load(cfg: GearConfig, load_nm: float) -> GearConfig:
-    """``cfg`` at another load torque [N m] (a light one opens the meshes)."""
-    raw = yaml.safe_load(cfg.to_yaml())
-    raw["operating"]["load_torque_nm"] = load_nm
-    return from_dict(raw, f"{cfg.name} at {load_nm:g} N m")
+    """``cfg`` at another load torque [N m] (a light one opens the meshes): its operating
+    point as a constant profile sets it."""
+    return constant(cfg.operating.input_speed_rpm, load_nm).operating_config(cfg)
 
 
 def law_lines(sim: Simulator) -> list[Line]:
