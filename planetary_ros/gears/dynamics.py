@@ -561,13 +561,19 @@ def switching_instants(
 @njit(cache=True)
 def cut_capacity(meshes: np.ndarray, profile: np.ndarray, ripple: np.ndarray, h: float) -> int:
     """How many switching instants a step of ``h`` can hold: mesh j switches twice per
-    period of 1 / (f_j tau'), and tau' stays under the profile's top speed ratio times
-    (1 + ripple) plus the ripple's ramp term (:func:`profile_clock`), bounded here by twice
-    that."""
-    top = 0.0
+    period of 1 / (f_j tau'), so at most 2 (floor(f_j dtau) + 1) times while the clock
+    advances dtau <= h max tau'. By :func:`profile_clock`,
+    |tau'| <= max|s| (1 + |eps|) + |eps / w| max|s'|, s' the steepest knot-to-knot slope."""
+    top_s = 0.0
+    top_slope = 0.0
     for k in range(profile.shape[0]):
-        top = max(top, abs(profile[k, 1]))
-    top *= 2.0 * (1.0 + abs(ripple[0]))
+        top_s = max(top_s, abs(profile[k, 1]))
+        if k + 1 < profile.shape[0]:
+            span = profile[k + 1, 0] - profile[k, 0]
+            top_slope = max(top_slope, abs(profile[k + 1, 1] - profile[k, 1]) / span)
+    top = top_s * (1.0 + abs(ripple[0]))
+    if ripple[0] != 0.0:
+        top += abs(ripple[0] / ripple[1]) * top_slope
     n = 1
     for j in range(meshes.shape[0]):
         n += 2 * (int(meshes[j, M_FREQUENCY] * top * h) + 2)

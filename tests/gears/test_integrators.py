@@ -104,3 +104,48 @@ def test_a_long_step_finds_every_switch_and_stays_in_its_buffer():
         assert n < cuts.size
         assert np.all(np.diff(cuts[:n]) > 0)
         np.testing.assert_allclose(cuts[:n], sorted(expected), atol=1e-11)
+
+
+def test_switches_follow_the_clock_on_a_ramp_with_ripple():
+    # The instants are where tau(t) f - gamma crosses a switch, tau the clock of a run-up
+    # with a 5 % drive ripple: model time and the clock part, so taking one for the other
+    # moves every instant. Each is held against the root of the exact clock; taking tau as
+    # linear across a 0.2 ms step moves one by up to tau'' h^2 / (8 tau'): tau'' reaches
+    # 68 s^-1 here (the ramp's 60 and the ripple's 8), 3e-7 s.
+    from scipy.optimize import brentq
+
+    from planetary_ros.gears.dynamics import (
+        M_EPS,
+        M_FREQUENCY,
+        M_PHASE,
+        clock_at,
+        cut_capacity,
+        switching_instants,
+    )
+    from planetary_ros.gears.profile import ramp
+
+    table = ramp(1000.0, 4000.0, 0.05, 100.0).clock_table(0.0)
+    meshes = Simulator(load_config("rig"), settle_s=0.0)._system.meshes
+    eps, w = 0.05, 2 * np.pi * 20.0
+    h = 2e-4
+
+    def clock(t: float) -> float:
+        return float(clock_at(np.array([t]), table, eps, w)[0])
+
+    capacity = cut_capacity(meshes, table, np.array([eps, w]), h)
+    for ta in (0.0101, 0.0307, 0.0499):
+        tb = ta + h
+        tau_a, tau_b = clock(ta), clock(tb)
+        assert tau_a != pytest.approx(ta, abs=1e-4)
+        cuts = np.empty(10 * capacity)
+        n = switching_instants(ta, tb, tau_a, tau_b, meshes, cuts)
+        expected = set()
+        for f, phase, e in meshes[:, [M_FREQUENCY, M_PHASE, M_EPS]]:
+            first, last = np.floor(tau_a * f - phase), np.ceil(tau_b * f - phase)
+            for k in range(int(first) - 1, int(last) + 1):
+                for x in (k, k + e - 1.0):
+                    g = lambda t, x=x, f=f, phase=phase: clock(t) * f - phase - x  # noqa: E731
+                    if g(ta) < 0 < g(tb):
+                        expected.add(round(brentq(g, ta, tb, xtol=1e-14), 9))
+        assert n == len(expected) < capacity
+        np.testing.assert_allclose(cuts[:n], sorted(expected), rtol=0, atol=4e-7)
