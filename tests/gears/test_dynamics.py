@@ -1,6 +1,8 @@
 """The nonlinear two-stage model: equilibrium, power balance, the tuning law in its spectra
 (the paper's Figs. 10-12), energy, convergence under step refinement, modal structure, streaming."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 import yaml
@@ -22,6 +24,9 @@ from planetary_ros.gears.equilibrium import static_equilibrium
 from planetary_ros.gears.model import assemble
 from planetary_ros.gears.modes import natural_modes, stiffness_matrix
 from planetary_ros.gears.phasing import law, translational_lines_hz
+from planetary_ros.gears.presets import measured_like
+from planetary_ros.gears.profile import ramp
+from planetary_ros.gears.sensors import SensorConfig
 from planetary_ros.gears.simulator import Simulator
 from tests.helpers.gear_signals import line_amplitude, record
 
@@ -277,10 +282,25 @@ def test_two_stage_modal_structure():
     assert sorted(m.stage for m in kinds["planet"]) == [1, 1, 1, 2, 2, 2]
 
 
-def test_blocks_stream_identically_whatever_their_size():
+@pytest.mark.parametrize("integrator", ["rk4-switch", "rk4"])
+@pytest.mark.parametrize("run", ["constant", "ramp, measured-like"])
+def test_blocks_stream_identically_whatever_their_size(integrator, run):
+    # The second run moves the clock off model time (a ramp and the drive's ripple) and
+    # adds gear errors and noise: what each block carries over to the next.
     cfg = load_config("model2")
-    a = Simulator(cfg, settle_s=0.05)
-    b = Simulator(cfg, settle_s=0.05)
+    settings = measured_like(0)
+    kwargs = {}
+    if run != "constant":
+        rpm = cfg.operating.input_speed_rpm
+        kwargs = {
+            "imperfections": settings.imperfections,
+            "profile": ramp(rpm, 2 * rpm, 0.03, cfg.operating.load_torque_nm),
+        }
+    sensors = dataclasses.replace(
+        settings.sensors if run != "constant" else SensorConfig(), integrator=integrator
+    )
+    a = Simulator(cfg, sensors, settle_s=0.05, **kwargs)
+    b = Simulator(cfg, sensors, settle_s=0.05, **kwargs)
     one = a.next_block(1000)
     parts = [b.next_block(n) for n in (1, 99, 250, 650)]
     np.testing.assert_allclose(
