@@ -57,6 +57,11 @@ def test_every_parameter_is_documented_with_its_default_and_range(node):
         # NaN passes every range comparison: refused by name.
         ("rig_simulator", "duration_s:=.nan", "parameter duration_s nan: must be >= 0"),
         ("bag_player", "rate:=.inf", "parameter rate inf: must be"),
+        (
+            "rig_simulator",
+            "integrator:=euler",
+            "parameter integrator 'euler': must be one of rk4, rk4-switch",
+        ),
     ],
 )
 def test_a_value_out_of_range_or_type_is_one_line_and_exit_2(processes, node, param, line):
