@@ -7,8 +7,10 @@
   errors (eccentricities, profile error), a 0.5 % drive speed ripple and sensor noise
   (``planetary_ros.gears.presets.measured_like``, seed 7). It is simulated, not measured.
 
-Both at 12.8 kHz (4 RK4 steps a sample: the model's internal rate is the default's) with the
-DAQ's six channels (housing accelerometers x, y of both suns, input and output torque) and
+Both at 12.8 kHz (4 fixed RK4 steps a sample: the model's internal rate is the default's,
+and the integrator the bags were first made with, before ``rk4-switch``; a regenerated
+bag's run record names it, the committed ones' predate the key) with the DAQ's six
+channels (housing accelerometers x, y of both suns, input and output torque) and
 256-line encoders on both shafts, to stay small; the analyser's default 2 s window fits.
 """
 
@@ -25,7 +27,7 @@ from planetary_ros.runs.simulate import simulate_to_bag
 
 HERE = Path(__file__).resolve().parent
 CHANNELS = ["sun1_acc_x", "sun1_acc_y", "sun2_acc_x", "sun2_acc_y", "input_torque", "output_torque"]
-SMALL = {"sample_rate_hz": 12800.0, "substeps": 4, "encoder_lines": 256}
+SMALL = {"sample_rate_hz": 12800.0, "substeps": 4, "encoder_lines": 256, "integrator": "rk4"}
 SECONDS = 2.05
 T0_NS = 1_800_000_000_000_000_000  # fixed stamps: regenerating gives the same bags
 
