@@ -55,7 +55,7 @@ def add_integrator_argument(p: argparse.ArgumentParser) -> None:
         choices=INTEGRATORS,
         default=default,
         help=f"{default} (default: every step ends on each mesh-stiffness switch) or rk4 "
-        "(fixed steps: about 20 %% faster, lines 0.2-0.8 %% off; docs/model.md, Integrators)",
+        "(fixed steps: about 20 %% faster, lines 0.3-0.8 %% off; docs/model.md, Integrators)",
     )
 
 
