@@ -9,10 +9,11 @@ the same simulated seconds in the same process.
 
 Accuracy: the excited lines (the law's TE sideband and RE line of l = 1..5 of both
 stages) of sun 1's x and theta, each a tone fit over the span, against the converged
-solution from the same state: the ``rk4-switch`` integrator at 16 steps a sample, which
-agrees with RK45 at rtol 1e-10 to 4e-11 of the largest coordinate after 10 ms (fixed RK4
-at 8 steps a sample is 0.48 % off it on these lines: its steps straddle the stiffness
-switches, docs/model.md, "Integrators"). Each peer's tolerance is tightened from loose
+solution from the same state: the ``rk4-switch`` integrator at 16 steps a sample, whose
+state after 10 ms is held here against RK45 at rtol 1e-10 on the peer's equations
+("reference_check": 5.8e-10 of the largest coordinate measured), and against which fixed RK4
+at 8 steps a sample is shown too (0.48 % measured on these lines: its steps straddle the
+stiffness switches, docs/model.md, "Integrators"). Each peer's tolerance is tightened from loose
 until every excited line is within 0.2 %; its time there is the peer's figure. (The
 anti-alias filter on the simulator's channels changes these lines by under 1e-7 below
 3.4 kHz, so the peer's unfiltered samples compare.)
@@ -49,6 +50,9 @@ from planetary_ros.runs.convergence import CONVERGED, amplitudes, law_lines, run
 TOLERANCE = 0.002
 #: Relative tolerances tried, loose to tight (absolute: this times each coordinate's scale).
 RTOLS = (1e-4, 1e-5, 1e-6, 1e-7)
+#: The reference's check: RK45 this tight over this span from the same state.
+CHECK_RTOL = 1e-10
+CHECK_S = 0.01
 
 
 class NumpyRig:
@@ -135,6 +139,27 @@ class NumpyRig:
         return np.concatenate((v, out * self.inv_mass))
 
 
+def check_reference(sim: Simulator, rig: NumpyRig, y0: np.ndarray, scale: np.ndarray) -> dict:
+    """The converged integrator's coordinates after CHECK_S from ``sim``'s state, against
+    RK45 at CHECK_RTOL on the peer's equations: the largest difference over the largest
+    coordinate."""
+    integrator, substeps = CONVERGED
+    ours = Simulator(sim.cfg, SensorConfig(integrator=integrator, substeps=substeps))
+    ours.q[:] = sim.q
+    ours.v[:] = sim.v
+    ours.next_block(round(CHECK_S * sim.sensors.sample_rate_hz))
+    t0 = sim._step * sim.h
+    sol = solve_ivp(rig, (t0, t0 + CHECK_S), y0, "RK45", rtol=CHECK_RTOL,
+                    atol=CHECK_RTOL * scale)  # fmt: skip
+    q = sol.y[: rig.n, -1]
+    diff = float(np.max(np.abs(ours.q - q)) / np.max(np.abs(q)))
+    print(
+        f"reference ({integrator} at {substeps} steps a sample) against RK45 at rtol "
+        f"{CHECK_RTOL:g} after {CHECK_S * 1e3:g} ms: {diff:.1e} of the largest coordinate"
+    )
+    return {"rtol": CHECK_RTOL, "span_s": CHECK_S, "relative_difference": diff}
+
+
 def main() -> None:
     seconds = float(os.environ.get("PEER_S", "0.5"))
     sim = Simulator(load_config("rig"))
@@ -159,6 +184,12 @@ def main() -> None:
         }
         print(f"simulator {integrator}, 2 steps a sample: worst excited line {100 * err:.3f} %, "
               f"{wall:.3f} s")  # fmt: skip
+    fine, _, _ = run_from(sim, SensorConfig(integrator="rk4", substeps=8), seconds, lines)
+    ours["rk4 at 8 steps a sample"] = {
+        "worst_excited_error_pct": round(100 * float(np.max(np.abs(fine / reference - 1))), 4)
+    }
+    print(f"simulator rk4, 8 steps a sample: worst excited line "
+          f"{ours['rk4 at 8 steps a sample']['worst_excited_error_pct']:.3f} %")  # fmt: skip
     our_wall = ours[default]["wall_s"]
     rig = NumpyRig(sim)
     # The peer's equations against the compiled ones at the simulator's state.
@@ -172,6 +203,7 @@ def main() -> None:
     assert mismatch <= 1e-9 * np.max(np.abs(accel)), mismatch
     y0 = np.concatenate((sim.q, sim.v))
     scale = np.maximum(np.abs(y0), 1e-9)  # each coordinate's own size
+    reference_check = check_reference(sim, rig, y0, scale)
     t_eval = t0 + np.arange(1, round(seconds * fs) + 1) / fs
     dof = sim.model.dofs.member(0, "sun")
     results = {}
@@ -220,6 +252,7 @@ def main() -> None:
                 "simulator": ours,
                 "simulator_default": default,
                 "reference_wall_s": round(ref_wall, 3),
+                "reference_check": reference_check,
                 "solve_ivp": results,
             }
         )

@@ -5,7 +5,8 @@ static equilibrium and the settle), so what differs is the integration alone, an
 lines are tone fits over the same span. The converged run is ``rk4-switch`` at 16 steps a
 sample: its steps end on every stiffness switch, so it converges at RK4's fourth order
 (docs/model.md, "Integrators"), and its state after 10 ms agrees with scipy's RK45 at
-rtol 1e-10 to 4e-11 of the largest coordinate (bench/peer_solve_ivp.py's equations).
+rtol 1e-10 to 5.8e-10 of the largest coordinate (bench/peer_solve_ivp.py's
+reference_check).
 
 Lines: for both suns, l = 1..5 of each stage, translation on the sun's x (both sidebands
 l f_m +- f_c, of which the law's TE harmonic puts its force on one) and rotation on the
