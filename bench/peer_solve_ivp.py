@@ -44,7 +44,7 @@ from planetary_ros.gears import dynamics as d
 from planetary_ros.gears.config import load_config
 from planetary_ros.gears.sensors import INTEGRATORS, SensorConfig
 from planetary_ros.gears.simulator import Simulator
-from planetary_ros.runs.convergence import CONVERGED, amplitudes, law_lines, run_from
+from planetary_ros.runs.convergence import CONVERGED, amplitudes, from_state, law_lines, run_from
 
 #: The accuracy every integrator must keep on the excited lines [-].
 TOLERANCE = 0.002
@@ -144,9 +144,7 @@ def check_reference(sim: Simulator, rig: NumpyRig, y0: np.ndarray, scale: np.nda
     RK45 at CHECK_RTOL on the peer's equations: the largest difference over the largest
     coordinate."""
     integrator, substeps = CONVERGED
-    ours = Simulator(sim.cfg, SensorConfig(integrator=integrator, substeps=substeps))
-    ours.q[:] = sim.q
-    ours.v[:] = sim.v
+    ours = from_state(sim, SensorConfig(integrator=integrator, substeps=substeps))
     ours.next_block(round(CHECK_S * sim.sensors.sample_rate_hz))
     t0 = sim._step * sim.h
     sol = solve_ivp(rig, (t0, t0 + CHECK_S), y0, "RK45", rtol=CHECK_RTOL,

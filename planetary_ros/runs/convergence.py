@@ -121,6 +121,19 @@ def amplitudes(data: np.ndarray, channels: list[str], fs: float, lines: list[Lin
     return out
 
 
+def from_state(
+    start: Simulator, sensors: SensorConfig, imperfections: Imperfections | None = None
+) -> Simulator:
+    """A simulator of ``start``'s gear set with ``sensors``, at ``start``'s state and
+    contacts at output time 0 (the same model time at any step): a run differing from
+    another by its integration alone."""
+    sim = Simulator(start.cfg, sensors, imperfections=imperfections)
+    sim.q[:] = start.q
+    sim.v[:] = start.v
+    sim.in_contact[:] = start.in_contact
+    return sim
+
+
 def run_from(
     start: Simulator,
     sensors: SensorConfig,
@@ -130,10 +143,7 @@ def run_from(
 ) -> tuple[np.ndarray, int, float]:
     """The lines' amplitudes, the contact losses and the wall time of ``seconds`` with
     ``sensors`` from ``start``'s state at output time 0 (the same model time at any step)."""
-    sim = Simulator(start.cfg, sensors, imperfections=imperfections)
-    sim.q[:] = start.q
-    sim.v[:] = start.v
-    sim.in_contact[:] = start.in_contact
+    sim = from_state(start, sensors, imperfections)
     fs = sensors.sample_rate_hz
     wall = time.perf_counter()
     block = sim.next_block(round(seconds * fs))

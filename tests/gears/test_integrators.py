@@ -12,7 +12,7 @@ from planetary_ros.gears.config import load_config
 from planetary_ros.gears.presets import measured_like
 from planetary_ros.gears.sensors import SensorConfig
 from planetary_ros.gears.simulator import Simulator
-from planetary_ros.runs.convergence import at_load, study, three_and_five_planets
+from planetary_ros.runs.convergence import at_load, from_state, study, three_and_five_planets
 
 #: Physical suppressed lines: the measured-like gear errors without the drive's ripple
 #: (which would smear every line) and without sensor noise.
@@ -20,9 +20,7 @@ ERRORS = dataclasses.replace(measured_like(0).imperfections, speed_ripple=0.0)
 
 
 def _state_after(start: Simulator, integrator: str, substeps: int, samples: int) -> np.ndarray:
-    sim = Simulator(start.cfg, SensorConfig(integrator=integrator, substeps=substeps))
-    sim.q[:] = start.q
-    sim.v[:] = start.v
+    sim = from_state(start, SensorConfig(integrator=integrator, substeps=substeps))
     sim.next_block(samples)
     return sim.q.copy()
 
