@@ -139,14 +139,15 @@ class NumpyRig:
         return np.concatenate((v, out * self.inv_mass))
 
 
-def check_reference(sim: Simulator, rig: NumpyRig, y0: np.ndarray, scale: np.ndarray) -> dict:
-    """The converged integrator's coordinates after CHECK_S from ``sim``'s state, against
-    RK45 at CHECK_RTOL on the peer's equations: the largest difference over the largest
-    coordinate."""
+def check_reference(
+    sim: Simulator, rig: NumpyRig, t0: float, y0: np.ndarray, scale: np.ndarray
+) -> dict:
+    """The converged integrator's coordinates after CHECK_S from ``sim``'s state ``y0`` at
+    model time ``t0``, against RK45 at CHECK_RTOL on the peer's equations: the largest
+    difference over the largest coordinate."""
     integrator, substeps = CONVERGED
     ours = from_state(sim, SensorConfig(integrator=integrator, substeps=substeps))
     ours.next_block(round(CHECK_S * sim.sensors.sample_rate_hz))
-    t0 = sim._step * sim.h
     sol = solve_ivp(rig, (t0, t0 + CHECK_S), y0, "RK45", rtol=CHECK_RTOL,
                     atol=CHECK_RTOL * scale)  # fmt: skip
     q = sol.y[: rig.n, -1]
@@ -173,21 +174,14 @@ def main() -> None:
         sim, SensorConfig(integrator=integrator, substeps=substeps), seconds, lines
     )
     ours = {}
-    for integrator in INTEGRATORS:
-        amps, _, wall = run_from(sim, SensorConfig(integrator=integrator), seconds, lines)
+    runs = [(name, name, 2) for name in INTEGRATORS] + [("rk4 at 8 steps a sample", "rk4", 8)]
+    for key, integrator, substeps in runs:
+        sensors = SensorConfig(integrator=integrator, substeps=substeps)
+        amps, _, wall = run_from(sim, sensors, seconds, lines)
         err = float(np.max(np.abs(amps / reference - 1)))
-        ours[integrator] = {
-            "worst_excited_error_pct": round(100 * err, 4),
-            "wall_s": round(wall, 3),
-        }
-        print(f"simulator {integrator}, 2 steps a sample: worst excited line {100 * err:.3f} %, "
-              f"{wall:.3f} s")  # fmt: skip
-    fine, _, _ = run_from(sim, SensorConfig(integrator="rk4", substeps=8), seconds, lines)
-    ours["rk4 at 8 steps a sample"] = {
-        "worst_excited_error_pct": round(100 * float(np.max(np.abs(fine / reference - 1))), 4)
-    }
-    print(f"simulator rk4, 8 steps a sample: worst excited line "
-          f"{ours['rk4 at 8 steps a sample']['worst_excited_error_pct']:.3f} %")  # fmt: skip
+        ours[key] = {"worst_excited_error_pct": round(100 * err, 4), "wall_s": round(wall, 3)}
+        print(f"simulator {integrator}, {substeps} steps a sample: worst excited line "
+              f"{100 * err:.3f} %, {wall:.3f} s")  # fmt: skip
     our_wall = ours[default]["wall_s"]
     rig = NumpyRig(sim)
     # The peer's equations against the compiled ones at the simulator's state.
@@ -201,7 +195,7 @@ def main() -> None:
     assert mismatch <= 1e-9 * np.max(np.abs(accel)), mismatch
     y0 = np.concatenate((sim.q, sim.v))
     scale = np.maximum(np.abs(y0), 1e-9)  # each coordinate's own size
-    reference_check = check_reference(sim, rig, y0, scale)
+    reference_check = check_reference(sim, rig, t0, y0, scale)
     t_eval = t0 + np.arange(1, round(seconds * fs) + 1) / fs
     dof = sim.model.dofs.member(0, "sun")
     results = {}
