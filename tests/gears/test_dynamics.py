@@ -288,17 +288,15 @@ def test_blocks_stream_identically_whatever_their_size(integrator, run):
     # The second run moves the clock off model time (a ramp and the drive's ripple) and
     # adds gear errors and noise: what each block carries over to the next.
     cfg = load_config("model2")
-    settings = measured_like(0)
-    kwargs = {}
+    sensors, kwargs = SensorConfig(integrator=integrator), {}
     if run != "constant":
+        settings = measured_like(0)
+        sensors = dataclasses.replace(settings.sensors, integrator=integrator)
         rpm = cfg.operating.input_speed_rpm
         kwargs = {
             "imperfections": settings.imperfections,
             "profile": ramp(rpm, 2 * rpm, 0.03, cfg.operating.load_torque_nm),
         }
-    sensors = dataclasses.replace(
-        settings.sensors if run != "constant" else SensorConfig(), integrator=integrator
-    )
     a = Simulator(cfg, sensors, settle_s=0.05, **kwargs)
     b = Simulator(cfg, sensors, settle_s=0.05, **kwargs)
     one = a.next_block(1000)
