@@ -183,7 +183,7 @@ def test_reader_errors_name_the_path(tmp_path):
     junk.write_bytes(b"this is not an mcap file at all")
     with pytest.raises(BagError, match="not an MCAP file"):
         BagReader(junk)
-    empty = tmp_path / "empty.mcap"  # issue 14: read as an empty, damaged bag
+    empty = tmp_path / "empty.mcap"  # named as empty, not read as an empty damaged bag
     empty.write_bytes(b"")
     with pytest.raises(BagError, match=r"empty\.mcap: an empty file \(0 bytes\), not an MCAP"):
         BagReader(empty)

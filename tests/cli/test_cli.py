@@ -28,8 +28,9 @@ def test_info_json_summarises_a_bag(tmp_path):
         (("up", "--duration", "-3"), "--duration -3.0: must be >= 0 s"),
         (("up", "nosuch"), "config 'nosuch': not a bundled config"),
         (("up", "--duration", "soon"), "argument --duration: 'soon': not a number"),
-        # Issue 14: NaN passed the range checks (`up --duration nan` never stopped), and
-        # infinite or absurd rates and durations ended in tracebacks.
+        # NaN passes every range check (each comparison with it is false), so `up
+        # --duration nan` would never stop; infinite or absurd rates and durations would
+        # end in tracebacks further on. All are refused here, in one line.
         (("up", "--duration", "nan"), "argument --duration: 'nan': must be a finite number"),
         (("up", "--sample-rate", "inf"), "argument --sample-rate: 'inf': must be a finite"),
         (("up", "--sample-rate", "1e300"), "--sample-rate 1e+300: must be in [1, 1e+06] Hz"),
@@ -90,8 +91,9 @@ def test_tuning_bad_input_is_one_line(args, needle):
 
 
 def test_every_command_keeps_the_chunks_after_a_corrupt_one_and_says_so(tmp_path):
-    """Issue 14: one flipped bit in a chunk threw away every chunk after it, `info` said
-    `damaged: false` and `analyse` lost the warning. Now the chunk is skipped and named."""
+    """One flipped bit in a chunk costs that chunk alone: the chunks after it are still
+    read, `info` says `damaged: true`, and `analyse` and `recover` name the chunk, so no
+    data is thrown away and no loss goes unsaid."""
     from planetary_ros.bag import BagReader
     from planetary_ros.gears.config import load_config
     from planetary_ros.runs.simulate import simulate_to_bag
@@ -120,9 +122,9 @@ def test_every_command_keeps_the_chunks_after_a_corrupt_one_and_says_so(tmp_path
 
 
 def test_bytes_that_are_not_utf8_are_one_line_or_a_warning_never_a_traceback(tmp_path):
-    """Issue 14: a flipped byte in a schema, a binary metadata.yaml and a binary config all
-    ended in UnicodeDecodeError tracebacks. A config is refused in one line; a bag is read
-    as far as it can be: a topic whose schema is corrupt is skipped with a warning, and
+    """A flipped byte in a schema, a binary metadata.yaml or a binary config never ends in
+    a UnicodeDecodeError traceback. A config is refused in one line; a bag is read as far
+    as it can be: a topic whose schema is corrupt is skipped with a warning, and
     an unreadable metadata.yaml gives way to the storage files."""
     import shutil
 
@@ -157,9 +159,9 @@ def test_bytes_that_are_not_utf8_are_one_line_or_a_warning_never_a_traceback(tmp
 
 
 def test_a_report_or_plot_never_replaces_a_file_unasked(tmp_path):
-    """Issue 14: `analyse BAG --report BAG/metadata.yaml` overwrote the bag's metadata with
-    HTML; --report and --plots replaced any file. Issue 15: --report into a folder that did
-    not exist failed."""
+    """--report and --plots refuse an existing file unless --force, so a slip such as
+    `analyse BAG --report BAG/metadata.yaml` cannot overwrite the bag's metadata with HTML;
+    --report into a folder that does not exist yet creates it."""
     import shutil
 
     bag = tmp_path / "bag"

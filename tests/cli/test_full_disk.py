@@ -58,7 +58,8 @@ def test_import_and_recover_on_a_full_disk_leave_nothing_behind(tmp_path):
 
 
 def test_a_report_on_a_full_disk_is_one_line_and_no_empty_file(tmp_path):
-    """Issue 14: it said "None: cannot write" and left a 0-byte file."""
+    """The line names the option, the path and the reason (not "None: cannot write"), and
+    no 0-byte or temporary file is left behind."""
     with small_disk(tmp_path, 0.1) as disk:
         report = disk.path / "r.html"
         out = disk.run("analyse", str(REPO / "bags" / "rig_clean"), "--report", str(report))

@@ -174,14 +174,14 @@ def _bad(tmp_path, override: str) -> str:
             "drive: {stiffness_nm_per_rad: -1}\n",
             "drive.stiffness_nm_per_rad: -1.0: must be in [10, 1e+12] N m/rad",
         ),
-        # Issue 14: a repeated key replaced the first silently; a YAML error was several
-        # lines with a caret.
+        # A repeated key is refused, or the second would replace the first silently; a
+        # YAML error is one line, not YAML's several with a caret.
         (
             "operating:\n  input_speed_rpm: 1000.0\n  input_speed_rpm: 2000.0\n",
             "key 'input_speed_rpm' appears twice (lines 3 and 4)",
         ),
         ("operating: [1, 2\n", "not valid YAML: line 3, column 1: expected ','"),
-        # Issue 14: absurd values passed and failed later as tracebacks.
+        # Absurd values are refused here, where the key is known, not later as tracebacks.
         ("stages:\n  - sun: {mass_kg: 1.0e-300}\n", "sun.mass_kg: 1e-300: must be in [0.001,"),
         ("stages:\n  - {module_m: 1.0e-300}\n", "stages[0].module_m: 1e-300: must be in"),
         ("drive: {stiffness_nm_per_rad: 1.0e+300}\n", "stiffness_nm_per_rad: 1e+300: must be in"),

@@ -52,8 +52,8 @@ def test_law_lines_at_two_steps_a_sample_against_the_converged_run(name, excited
     switch, fixed, fixed_fine = rows
     assert switch.worst_excited_pct <= excited_pct
     assert switch.suppressed_max_db <= 1.0
-    # The old default and the yardstick, fixed RK4 at 2 and 8 steps a sample,
-    # are further from the converged lines than rk4-switch at 2.
+    # Fixed RK4 at 2 steps a sample (what sweeps run) and at 8 (the reference first set
+    # for the simulator) are further from the converged lines than rk4-switch at 2.
     assert switch.worst_excited_pct < fixed.worst_excited_pct
     assert switch.suppressed_max_db <= fixed.suppressed_max_db
     if name != "3/5 planets":  # on the 3/5 set fixed RK4 at 8 is within 0.06 %

@@ -1,7 +1,8 @@
 """The live view as a terminal shows it: rendered by rich into consoles of fixed sizes (80x24,
 the smallest terminal a user has, and 200x50), fed the reports a real analysis of the sample
-bags makes. Issue 15: at 80x30 amplitudes were cut to `0.000...` and headers to `rad/s...`;
-the first seconds showed a table of dashes with no word of what it waited for."""
+bags makes. At 80 columns no amplitude may be cut to `0.000...` nor a header to `rad/s...`,
+and before the first report the view says what it waits for instead of showing a table of
+dashes."""
 
 import io
 import re

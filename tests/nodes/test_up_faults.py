@@ -55,7 +55,8 @@ def test_a_killed_recorder_ends_the_run_named_and_leaves_what_it_flushed(process
 
 
 def test_a_second_analyser_of_the_same_name_stops_and_says_how_to_name_it(processes, tmp_path):
-    """Issue 14: it joined silently and doubled every report in the bag and in `up`."""
+    """A second analyser of one name would join silently and double every report in the bag
+    and in `up`: it stops with status 2 and says how to name it apart (`__node:=...`)."""
     first = processes.node("spectrum_analyser", "config:=rig", log=tmp_path / "a1.log")
     time.sleep(3.0)
     second = processes.node("spectrum_analyser", "config:=rig", log=tmp_path / "a2.log")
@@ -67,8 +68,8 @@ def test_a_second_analyser_of_the_same_name_stops_and_says_how_to_name_it(proces
 
 
 def test_a_stalled_simulator_catches_up_without_skipping_a_block(processes, tmp_path):
-    """The fault matrix's simulator stall: SIGSTOP for 2 s, then it says it cannot keep up,
-    sends the late blocks, says it caught up, and the bag has every block in order."""
+    """A simulator stalled for 2 s (SIGSTOP) says it cannot keep up, sends the late blocks,
+    says it caught up, and the bag has every block in order: a stall costs time, not data."""
     bag = tmp_path / "run"
     up = processes.cli("up", "rig", "--duration", "10", "--record", str(bag))
     log = tmp_path / "run.logs" / "rig_simulator.log"
@@ -92,8 +93,9 @@ def test_a_stalled_simulator_catches_up_without_skipping_a_block(processes, tmp_
 
 
 def test_an_analyser_that_stops_on_bad_input_is_not_started_again(processes, tmp_path):
-    """The review of issue 14: `up` restarted an analyser that exited with status 2 (here
-    a namesake already on the graph) without its name check, doubling the reports."""
+    """Status 2 is bad input, which a restart cannot mend: `up` does not start again an
+    analyser that exited with it (here a namesake already on the graph), since one started
+    again without its name check would double the reports."""
     log = tmp_path / "other.log"
     other = processes.node("spectrum_analyser", "config:=rig", log=log)
     # Up before `up` starts (a fixed 3 s was too short on a loaded machine: rclpy's import

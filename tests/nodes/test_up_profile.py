@@ -1,5 +1,5 @@
 """`up --profile`: the live rig follows a run-up, and the analyser's reports say the speed
-each window was read at (issue 16)."""
+each window was read at, so a report can be placed on the run-up."""
 
 import itertools
 

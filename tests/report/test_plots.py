@@ -1,8 +1,8 @@
 """Plots are checked for what they show, in the PNG's own pixels and in the data they drew:
 the markers' colours are the class colours, the band holds the signal's energy, no two
-labels overlap, and every marked level is the table's (issue 15: a fixed-frequency FFT beside
-an order-tracking analyser read the 3323 Hz line 4.6 dB low; the dominant 6 kHz content was
-cut off; labels collided near 603-658 Hz)."""
+labels overlap, and every marked level is the table's (a fixed-frequency FFT beside an
+order-tracking analyser reads the 3323 Hz line 4.6 dB low, a fixed band can cut off the
+dominant 6 kHz content, and unchecked labels collide near 603-658 Hz)."""
 
 import io
 import itertools

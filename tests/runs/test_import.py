@@ -466,7 +466,7 @@ def _wav_header(channels: int, rate: int, frames: int = 4) -> bytes:
 
 @pytest.mark.parametrize(("channels", "rate"), [(0, 25600), (2, 0)])
 def test_a_wav_with_no_channels_or_no_rate_is_one_line(tmp_path, channels, rate):
-    """Issue 14: both ended in ZeroDivisionError."""
+    """Both are named in one line with the file, not a ZeroDivisionError from the rate."""
     bad = tmp_path / "bad.wav"
     bad.write_bytes(_wav_header(channels, rate))
     with pytest.raises(RunError, match=r"bad\.wav: "):
@@ -486,7 +486,8 @@ def test_bytes_that_are_not_utf8_are_named_in_a_csv_and_a_map(tmp_path):
 
 
 def test_a_value_beyond_float32_after_its_scale_is_refused_with_its_place(tmp_path):
-    """Issue 14: 1e308 (or 1e38 times g) was stored as inf and import said nothing."""
+    """A value beyond float32 once scaled (1e308, or 1e38 times g) would be stored as inf
+    without a word; it is refused with its place instead."""
     csv = tmp_path / "big.csv"
     csv.write_text("a1,a2\n1,2\n3,4\n1e38,5\n6,7\n")
     with pytest.raises(
@@ -520,7 +521,8 @@ def test_a_map_with_a_repeated_key_or_broken_yaml_is_one_line(tmp_path):
     ],
 )
 def test_csv_shapes_a_person_saves_by_mistake_are_named_in_one_line(tmp_path, text, needle):
-    """Issue 14: these were multi-line numpy errors or a leaked numpy warning."""
+    """Each is one line naming what is wrong, never a multi-line numpy error or a leaked
+    numpy warning."""
     import warnings
 
     csv = tmp_path / "x.csv"
@@ -554,8 +556,8 @@ def test_a_wav_cut_short_is_refused_not_read_in_part(tmp_path):
 
 
 def test_data_without_encoders_is_read_at_the_speed_given(tmp_path):
-    """Issue 15: data without an encoder were always read at the config's speed. The same
-    lines recorded at 1500 rpm are found at --speed-rpm 1500 (within 0.1 dB), missed at the
+    """Data without an encoder are read at the speed given, not always at the config's:
+    the same lines recorded at 1500 rpm are found at --speed-rpm 1500 (within 0.1 dB), missed at the
     nominal 2000 rpm, whose warning names --speed-rpm."""
     f = 1500.0 / (KIN.input_hz * 60)
     t = np.arange(round(SECONDS * FS)) / FS
@@ -591,7 +593,7 @@ def test_speed_rpm_is_ignored_with_a_warning_where_an_encoder_measures_it():
 
 
 def test_a_foreign_bag_with_a_nan_or_a_value_beyond_float32_is_refused(tmp_path):
-    """The review of issue 14: the float32 check covered files but not foreign bags."""
+    """Foreign bags get the same finite, float32-range check as imported files."""
     from rosbags.rosbag2 import StoragePlugin, Writer
     from rosbags.typesys import Stores, get_typestore
 
@@ -635,6 +637,7 @@ def test_a_foreign_bag_with_a_nan_or_a_value_beyond_float32_is_refused(tmp_path)
     ],
 )
 def test_map_numbers_beyond_a_bag_s_range_are_one_line(tmp_path, key, value, needle):
-    """The review of issue 14: these ended in OverflowError or struct.error."""
+    """A start time a bag's nanosecond stamps cannot hold is one line, not an
+    OverflowError or struct.error."""
     with pytest.raises(RunError, match=needle):
         _map(tmp_path, ["a1", "a2"], sample_rate_hz=FS, **{key: value})

@@ -1,6 +1,6 @@
 """A run through changing speed: the profile drives the model, every window is read at its
 own speed, and the Campbell diagram's crossings are where an order line meets a natural
-frequency (issue 16)."""
+frequency."""
 
 import math
 

@@ -1,5 +1,6 @@
-"""A `simulate` that fails after it began its bag leaves no bag behind (issue 14: an empty,
-valid-looking bag stayed at --out and a rerun was refused with "already exists")."""
+"""A `simulate` that fails after it began its bag leaves no bag behind: an empty,
+valid-looking bag at --out would pass for a run, and a rerun would be refused with
+"already exists"."""
 
 import pytest
 

@@ -1,7 +1,7 @@
 """Sweeps on Dask: the same table serially, on an embedded cluster of 2 worker processes
 and on a real `dask scheduler` with two `dask worker` processes on 127.0.0.1; a worker
 killed mid-sweep has its points rerun; an interrupted sweep computes only what is missing;
-a failing point is a row with its error (issue 16)."""
+a failing point is a row with its error, so one bad point never stops a sweep."""
 
 import json
 import os
