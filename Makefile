@@ -1,4 +1,5 @@
-# planetary_ros: `make run` (the main job) and `make test`; `make setup` is what both need.
+# planetary_ros: `make run` (the main job) and `make test`. `make setup` installs what the
+# main job needs; `make setup-test` adds the test clients (Node.js packages, a browser).
 SHELL := /bin/bash
 VENV ?= .venv
 PY := $(VENV)/bin/python
@@ -18,9 +19,14 @@ DURATION ?= 20
 CONFIG ?= rig
 RUN_OUT ?= bags/runs
 
-.PHONY: setup test run lint bench clean lock
+.PHONY: setup setup-test test run lint bench clean lock
 
-setup: $(STAMP_PROJECT) $(STAMP_MSGS) $(STAMP_NODE) $(STAMP_BROWSER)
+# The main job: the venv with ROS 2, the interface package and the project.
+setup: $(STAMP_PROJECT) $(STAMP_MSGS)
+
+# The tests also decode bags with Foxglove's own libraries (Node.js) and open the HTML
+# report in a headless browser; neither is needed to run the rig.
+setup-test: setup $(STAMP_NODE) $(STAMP_BROWSER)
 
 $(STAMP_CHECK): tools/setup.sh
 	@tools/setup.sh check
@@ -46,7 +52,7 @@ $(STAMP_PROJECT): $(STAMP_ROS) pyproject.toml setup.py requirements/constraints.
 	tools/setup.sh project $(VENV)
 	@touch $@
 
-test: setup
+test: setup-test
 	@$(ENV) python -m pytest $(PYTEST_ARGS)
 
 run: setup
@@ -56,7 +62,8 @@ run: setup
 lint: setup
 	@$(ENV) ruff check . && ruff format --check . && lint-imports
 
-bench: setup
+# bench/foxglove.py drives Foxglove's own client (Node.js); the other benches need setup only.
+bench: setup $(STAMP_NODE)
 	@$(ENV) for b in bench/*.py; do python "$$b" || exit $$?; done
 
 # Regenerate the pins from the current venv (after a deliberate upgrade).

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Setup steps behind `make setup`. Each step is idempotent; the Makefile's stamp files decide
-# which ones run, so a warm `make setup` does nothing.
+# Setup steps behind `make setup` (check, ros, msgs, project: what the main job needs) and
+# `make setup-test` (node, browser: the test clients, also for `make test`). Each step is
+# idempotent; the Makefile's stamp files decide which ones run, so a warm setup does nothing.
 #
 #   tools/setup.sh check              system tools and Python version
 #   tools/setup.sh ros VENV           create the venv, install ROS 2 Jazzy (wheels or sourced)

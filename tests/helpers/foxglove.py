@@ -3,7 +3,8 @@
 ``assert_foxglove_reads(bag)`` decodes every message of a bag with @mcap/core,
 @foxglove/rosmsg and @foxglove/rosmsg2-serialization, then holds the counts and each
 topic's first message against what this project's reader decodes. It never skips: `make
-setup` installs Node's packages, and a machine without Node fails the test loudly.
+test` (`make setup-test`) installs Node's packages, and a machine without Node fails the
+test loudly.
 """
 
 from __future__ import annotations
@@ -28,8 +29,8 @@ ITEMS = 64  # the decoder lists at most this many items of an array
 def node_binary() -> str:
     """Node.js, with Foxglove's packages installed beside the clients (never a skip)."""
     node = shutil.which("node")
-    assert node, "node not found: `make setup` installs Node.js (tools/setup.sh node)"
-    assert (DECODER.parent / "node_modules").is_dir(), "run `make setup` (npm ci tools/foxglove)"
+    assert node, "node not found: `make setup-test` installs Node.js (tools/setup.sh node)"
+    assert (DECODER.parent / "node_modules").is_dir(), "run `make setup-test` (npm ci)"
     return node
 
 

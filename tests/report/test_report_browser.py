@@ -1,8 +1,9 @@
 """The HTML report as a user sees it: opened in headless Chromium (Debian's chromium, which
-`make setup` installs) in a 1280 px wide window. The page loads inside an iframe of a probe
-page whose script reads what the browser laid out: every image decoded (a broken data URI
-decodes to nothing), and the page no wider than the window (no sideways scrolling). The
-probe is shown to catch both faults on spoilt copies of the report."""
+`make test` installs where it is missing) in a 1280 px wide window. The page loads inside
+an iframe of a probe page whose script reads what the browser laid out: every image
+decoded (a broken data URI decodes to nothing), and the page no wider than the window (no
+sideways scrolling). The probe is shown to catch both faults on spoilt copies of the
+report."""
 
 import json
 import re
@@ -36,7 +37,7 @@ document.getElementById("f").addEventListener("load", () => {{
 def _chromium() -> str:
     found = shutil.which("chromium")
     if found is None:
-        pytest.fail("chromium not found: `make setup` installs it (tools/setup.sh browser)")
+        pytest.fail("chromium not found: `make setup-test` installs it (tools/setup.sh browser)")
     return found
 
 
