@@ -1,4 +1,4 @@
-"""Test session setup: DDS stays on this machine, and this session gets its own domain.
+"""Pytest setup: DDS stays on this machine, and each pytest run gets its own domain.
 
 Both variables must be set before rclpy (or anything loading an RMW) is imported, and they
 are inherited by every process a test starts.

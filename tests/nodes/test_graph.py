@@ -1,4 +1,4 @@
-"""The node suite over real DDS (localhost, this session's domain): ``planetary-rig up``
+"""The node suite over real DDS (localhost, the pytest run's domain): ``planetary-rig up``
 with a recorded bag, replay into a fresh analyser, a recorder killed outright, bad
 parameters. Every process a test starts is stopped by PID in a finally."""
 
