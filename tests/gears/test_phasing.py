@@ -5,7 +5,7 @@ import cmath
 import math
 
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from planetary_ros.gears import geometry
@@ -128,12 +128,109 @@ def test_law_equals_phasor_sums_for_any_valid_stage(stage, harmonic):
         )
 
 
-@settings(max_examples=100, deadline=None)
-@given(stages())
-def test_sun_ring_phase_is_a_phase(stage):
+def _involute(rb: float, start: float, r: float, sense: int) -> tuple[complex, complex]:
+    """(point at radius ``r``, point of tangency on the base circle) of the involute of the
+    base circle ``rb`` that leaves it at polar angle ``start``: the end of a taut string
+    unwound from the circle in ``sense`` (+1 counter-clockwise, -1 clockwise)."""
+    roll = math.sqrt(r * r / (rb * rb) - 1.0)
+    touch = rb * cmath.exp(1j * (start + sense * roll))
+    return touch - sense * 1j * roll * touch, touch
+
+
+def _circle_crossings(centre: complex, radius: float, a: complex, b: complex) -> list[float]:
+    """Parameters s of the points a + s (b - a) that lie on the circle."""
+    d, f = b - a, a - centre
+    qa = abs(d) ** 2
+    qb = 2 * (f.real * d.real + f.imag * d.imag)
+    qc = abs(f) ** 2 - radius**2
+    disc = qb * qb - 4 * qa * qc
+    if disc < 0:
+        return []
+    return [(-qb - math.sqrt(disc)) / (2 * qa), (-qb + math.sqrt(disc)) / (2 * qa)]
+
+
+def _foot(c: complex, a: complex, b: complex) -> tuple[float, float]:
+    """(parameter s of the foot of the perpendicular from c on a + s (b - a), its length)."""
+    d = b - a
+    s = ((c - a).real * d.real + (c - a).imag * d.imag) / abs(d) ** 2
+    return s, abs(a + s * d - c)
+
+
+def _entry_delay_from_tooth_flanks(zs, zr, zp, module, alpha):
+    """The delay, in mesh cycles, from a tooth pair entering the sun-planet mesh to one
+    entering the ring-planet mesh of the same planet, from the planet's involute flanks
+    drawn in the carrier frame; None where the contact geometry is not the plain one
+    (the driven gear's tip reaches past the line of action's tangent point).
+
+    Carrier frame, planet centre at 0, sun and ring centre on the -x axis: the sun-planet
+    pitch point at (-r_p, 0), the ring-planet one at (r_p, 0). The sun turns
+    counter-clockwise, so the planet turns clockwise; the sun pushes each planet tooth's
+    trailing (counter-clockwise) flank and each leading (clockwise) flank pushes the ring.
+    Teeth half a pitch thick on the pitch circle. Each mesh's line of action is that flank
+    family's normal at its pitch point; a pair enters where the driven gear's tip circle
+    cuts it (planet tip for the sun mesh, ring tip for the ring mesh). The planet angle at
+    which a flank reaches each entry point gives the two meshes' entry instants.
+    """
+    rp, rs, rr = module * zp / 2, module * zs / 2, module * zr / 2
+    rbp, rbs, rbr = (r * math.cos(alpha) for r in (rp, rs, rr))
+    centre = complex(-(rs + rp), 0.0)
+    pitch = 2 * math.pi / zp
+
+    def start(sense, at):  # the flank's base-circle start for a pitch-circle crossing at `at`
+        return at - cmath.phase(_involute(rbp, 0.0, rp, sense)[0])
+
+    turn_at_entry = {}
+    for mesh, sense, flank_at, pitch_point, driven_centre, driven_tip, base in (
+        ("sun", -1, pitch / 4, complex(-rp, 0.0), 0j, rp + module, rbs),
+        ("ring", +1, -pitch / 4, complex(rp, 0.0), centre, rr - module, rbr),
+    ):
+        st = start(sense, flank_at)
+        # The flank of this family through the pitch point, and its normal there.
+        turned = st + cmath.phase(pitch_point) - cmath.phase(_involute(rbp, st, rp, sense)[0])
+        touch = _involute(rbp, turned, rp, sense)[1]
+        s_other, distance = _foot(centre, touch, pitch_point)
+        assert distance == pytest.approx(base, rel=1e-9)  # the common tangent of both gears
+        # s = 0 at the planet's tangent point, 1 at the pitch point, s_other at the other
+        # gear's: the sun pair enters beyond the pitch point, the ring pair before it.
+        lo, hi = (1.0, s_other) if mesh == "sun" else (0.0, 1.0)
+        at = [s for s in _circle_crossings(driven_centre, driven_tip, touch, pitch_point)
+              if lo <= s <= hi]  # fmt: skip
+        if len(at) != 1:
+            return None
+        entry = touch + at[0] * (pitch_point - touch)
+        flank = _involute(rbp, st, abs(entry), sense)[0]
+        # The planet has turned clockwise by this much (modulo one tooth) when a flank of
+        # this family reaches the entry point.
+        turn_at_entry[mesh] = (cmath.phase(flank) - cmath.phase(entry)) % pitch
+    return ((turn_at_entry["ring"] - turn_at_entry["sun"]) / pitch) % 1.0
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    stages(),
+    st.sampled_from([0.001, 0.003, 0.005]),
+    st.floats(math.radians(14.5), math.radians(25)),
+)
+def test_sun_ring_phase_is_the_delay_from_a_sun_pair_to_a_ring_pair_entering(stage, module, alpha):
+    """The model delays a planet's ring-planet stiffness cycle behind its sun-planet one by
+    gamma_rs mesh periods: a ring pair must enter that long after a sun pair. Here the
+    delay is found from the planet's tooth flanks alone, for any valid stage, module and
+    pressure angle, and the closed form must equal it (to rounding)."""
     zs, zr, zp, _ = stage
-    g = geometry.sun_ring_phase(zs, zr, zp, 0.003, math.radians(20))
-    assert 0 <= g < 1
+    want = _entry_delay_from_tooth_flanks(zs, zr, zp, module, alpha)
+    assume(want is not None)
+    got = geometry.sun_ring_phase(zs, zr, zp, module, alpha)
+    assert 0 <= got < 1
+    assert (got - want + 0.5) % 1 - 0.5 == pytest.approx(0, abs=1e-9), (got, want)
+
+
+@pytest.mark.parametrize(("stage", "documented"), [(0, 0.688), (1, 0.159)])
+def test_rig_sun_ring_phases_are_the_documented_ones(stage, documented):
+    """docs/model.md gives the rig's two phases; both the model's and the flanks' agree."""
+    s = load_config("rig").stages[stage]
+    args = (s.zs, s.zr, s.zp, s.module_m, s.pressure_angle_rad)
+    assert stage_phasing(s).sun_ring == pytest.approx(documented, abs=5e-4)
+    assert _entry_delay_from_tooth_flanks(*args) == pytest.approx(documented, abs=5e-4)
 
 
 def test_sun_ring_phase_follows_planet_tooth_parity():
