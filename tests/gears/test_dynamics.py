@@ -12,9 +12,11 @@ from planetary_ros.gears.dynamics import (
     B_C,
     B_OMEGA,
     M_BACKLASH,
+    M_CENTRAL,
     M_DAMP,
     M_KPP,
     M_OMEGA,
+    M_PLANET,
     S_C,
     Contact,
     ProbeTable,
@@ -24,7 +26,7 @@ from planetary_ros.gears.equilibrium import static_equilibrium
 from planetary_ros.gears.model import assemble
 from planetary_ros.gears.modes import natural_modes, stiffness_matrix
 from planetary_ros.gears.phasing import law, translational_lines_hz
-from planetary_ros.gears.presets import measured_like
+from planetary_ros.gears.presets import accuracy_grade, measured_like
 from planetary_ros.gears.profile import ramp
 from planetary_ros.gears.sensors import SensorConfig
 from planetary_ros.gears.simulator import Simulator
@@ -324,11 +326,84 @@ def test_encoder_edges_give_the_shaft_speed():
         assert measured == pytest.approx(speed, rel=1e-5)
 
 
+def _mesh_deflections(model, q: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(L, b): the deflection L of every mesh (rows) in every state (columns of ``q``, at
+    times ``t``) and each mesh's half backlash b, from docs/model.md's formulas and the
+    config rather than the compiled forces. Sun-planet L = d_s.(u_s - u_p) + r_bs theta_s +
+    r_bp theta_p, d_s = (-sin(psi - a), cos(psi - a)); ring-planet L = d_r.(u_r - u_p) +
+    r_br theta_r - r_bp theta_p, d_r with psi + a; psi the planet's angle, turning with its
+    carrier; plus the transmission error of the drawn gear errors."""
+    cfg, dofs = model.cfg, model.dofs
+    out = np.empty((model.meshes.shape[0], t.size))
+    backlash = np.empty(model.meshes.shape[0])
+    for j, row in enumerate(model.meshes):
+        c, p = int(row[M_CENTRAL]), int(row[M_PLANET])
+        (i, n), kind = next(
+            ((i, n), kind)
+            for i, stage in enumerate(cfg.stages)
+            for n in range(stage.planets)
+            for kind in ("sun", "ring")
+            if dofs.planet(i, n) == p and dofs.member(i, kind) == c
+        )
+        stage = cfg.stages[i]
+        alpha = stage.pressure_angle_rad
+        psi = 2 * np.pi * n / stage.planets + 2 * np.pi * model.kin.stages[i].carrier_hz * t
+        angle = psi - alpha if kind == "sun" else psi + alpha
+        sign = 1.0 if kind == "sun" else -1.0
+        backlash[j] = (stage.sun_mesh if kind == "sun" else stage.ring_mesh).half_backlash_m
+        out[j] = (
+            -np.sin(angle) * (q[c] - q[p])
+            + np.cos(angle) * (q[c + 1] - q[p + 1])
+            + stage.base_radius_m(kind) * q[c + 2]
+            + sign * stage.base_radius_m("planet") * q[p + 2]
+        )
+        for a, w, phi in model.mesh_errors[j]:
+            out[j] += a * np.sin(w * t + phi)
+    return out, backlash
+
+
 def test_contact_losses_are_counted_per_mesh():
-    _, _, blocks = record("rig")
-    losses = blocks[-1].contact_losses
+    """The rig with ISO 1328 class 6 gears loses contact hundreds of times in a tenth of a
+    second (errors of several um against ~1 um of working deflection). A loss is a mesh in
+    contact (|L| > b) at one step's start and in the backlash dead zone (|L| <= b) at the
+    next, counted from output time 0 (the settle before it is not the run). Here every
+    step's state of the same run is recorded, L recomputed from it by the documented
+    formulas and the exits counted per mesh: the simulator's counts must be these. They are
+    compared exactly, bar step starts with |L| within 1e-15 m of b, where the two sums'
+    rounding (~1e-19 m) could decide differently; L moves by ~1e-9 m a step, so there are
+    none in practice."""
+    cfg = load_config("rig")
+    settings = accuracy_grade(6, seed=7)
+    settle_s, samples = 0.02, 2560
+    sim = Simulator(cfg, settings.sensors, settle_s=settle_s, imperfections=settings.imperfections)
+    losses = sim.next_block(samples).contact_losses
+    # The same run from its static state, every state recorded (time counts in whole
+    # steps: any cut of the run into blocks gives the same numbers).
+    ref = Simulator(cfg, settings.sensors, settle_s=0.0, imperfections=settings.imperfections)
+    model = ref.model
+    assert not np.any(model.ripple) and ref.profile is None  # tau = t
+    sub = ref.sensors.substeps
+    settle_steps = round(settle_s * ref.sensors.sample_rate_hz) * sub
+    steps = settle_steps + samples * sub
+    n = model.n
+    every_dof = ProbeTable(np.arange(n), np.arange(n), np.ones(n), np.zeros(n), np.zeros(n))
+    q, v = ref.q.copy(), ref.v.copy()
+    ends = np.empty((n, steps))
+    integrate_block(
+        0, ref.h, steps, q, v, model.system(), every_dof, ends,
+        Contact(ref.in_contact.copy(), np.zeros(model.meshes.shape[0], np.int64)),
+        ref.sensors.integrator == "rk4-switch",
+    )  # fmt: skip
+    starts = np.column_stack([ref.q, ends[:, :-1]])  # the state at each step's start
+    deflection, backlash = _mesh_deflections(model, starts, np.arange(steps) * ref.h)
+    margin = np.abs(deflection) - backlash[:, None]
+    in_contact = margin > 0
+    left = in_contact[:, settle_steps - 1 : -1] & ~in_contact[:, settle_steps:]
+    want = left.sum(axis=1)
+    unsure = (np.abs(margin[:, settle_steps - 1 :]) < 1e-15).sum(axis=1)
     assert losses.shape == (16,)
-    assert np.all(losses >= 0)
+    assert want.sum() > 300, want  # the run does lose contact
+    assert np.all(np.abs(losses - want) <= unsure), (losses.tolist(), want.tolist())
 
 
 def test_an_unloaded_rig_starts_and_runs():
