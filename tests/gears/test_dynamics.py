@@ -407,8 +407,52 @@ def test_contact_losses_are_counted_per_mesh():
 
 
 def test_an_unloaded_rig_starts_and_runs():
-    raw = yaml.safe_load(load_config("rig").to_yaml())
+    """With no load the gear set carries nothing. It starts resting on its loaded flanks
+    with the backlash just taken up (every mesh at L = b, no mesh force: equilibrium.py),
+    and runs at the set speed near that state, the output shaft carrying the load's torque
+    (none) and the drive next to none. Not quite none: the carriers sit turned by a
+    backlash's worth (2.6e-3 and 4.3e-3 rad), and the planets' centripetal forces, acting
+    at the nominal pins, then turn them (about N m_p R^2 Omega_c^2 theta_c, 0.6 N m at the
+    input); so the input torque is held within 1 % of the rated one, the tolerance of the
+    power balance under load."""
+    rated = load_config("rig")
+    raw = yaml.safe_load(rated.to_yaml())
     raw["operating"]["load_torque_nm"] = 0.0
-    sim = Simulator(from_dict(raw, "no load"), settle_s=0.01)
-    block = sim.next_block(256)
-    assert np.all(np.isfinite(block.data))
+    cfg = from_dict(raw, "no load")
+    sim = Simulator(cfg)
+    model = sim.model
+    backlash = model.meshes[:, M_BACKLASH]
+    rated_kin = assemble(rated).kin
+    # Starts: on the flanks, unloaded.
+    eq = static_equilibrium(model)
+    np.testing.assert_allclose(eq.mesh_deflection_m, backlash, rtol=0, atol=1e-15)
+    least_rated_load = min(min(s.sun_mesh_force_n, s.ring_mesh_force_n) for s in rated_kin.stages)
+    assert np.abs(eq.mesh_force_n).max() < 1e-9 * least_rated_load
+    assert model.kin.input_torque_nm == 0.0
+    # Runs: 0.2 s after the settle.
+    blocks = [sim.next_block(2560) for _ in range(2)]
+    data = np.concatenate([b.data for b in blocks], axis=1)
+    names = [c.name for c in sim.channels]
+
+    def channel(name):
+        return data[names.index(name)]
+
+    assert np.all(np.isfinite(data))
+    for shaft, speed in (("input", model.kin.input_hz), ("output", model.kin.output_hz)):
+        ticks = np.concatenate([e.ticks for b in blocks for e in b.encoders if e.shaft == shaft])
+        seconds = (int(ticks[-1]) - int(ticks[0])) / 80e6
+        assert (ticks.size - 1) / 4096 / seconds == pytest.approx(speed, rel=1e-5), shaft
+    assert abs(channel("output_torque").mean()) < 1e-3
+    assert abs(channel("input_torque").mean()) < 0.01 * rated_kin.input_torque_nm
+    # Near the static state: the central members neither move off their centres by more
+    # than a tenth of a micron (the loaded working deflection is ~1 um) nor turn by more
+    # than a tenth of the backlash along their lines of action.
+    for i, stage in enumerate(cfg.stages):
+        for member in ("sun", "ring", "carrier"):
+            d = model.dofs.member(i, member)
+            name = f"{member}{i + 1}"
+            for axis in ("x", "y"):
+                assert np.abs(channel(f"{name}_{axis}")).max() < 1e-7, (name, axis)
+            radius = stage.center_distance_m if member == "carrier" else stage.base_radius_m(member)
+            turned = np.abs(channel(f"{name}_theta") - eq.q[d + 2]).max() * radius
+            assert turned < 0.1 * backlash.min(), (name, turned)
