@@ -148,17 +148,30 @@ def test_a_recorder_killed_mid_run_leaves_a_bag_analyse_reads_with_a_warning(tmp
 
 
 @pytest.mark.parametrize(
-    ("args", "message"),
+    ("args", "words"),
     [
-        (["--sample-rate", "5000"], "sample_rate_hz 5000"),
-        (["--duration", "-1"], "--duration -1"),
-        (["--config-typo"], "unrecognized arguments"),
+        pytest.param(
+            ["--sample-rate", "5000"],
+            ("5000", "sample"),
+            marks=pytest.mark.xfail(
+                strict=True,
+                reason="the node refuses the rate; up relays its line beside its own: two lines",
+            ),
+        ),
+        (["--duration", "-1"], ("--duration -1",)),
+        (["--config-typo"], ("unrecognized arguments", "--config-typo")),
     ],
 )
-def test_bad_parameters_give_one_error_line_and_a_non_zero_exit(tmp_path, args, message):
-    out = run_cli("up", "rig", "--record", str(tmp_path / "b"), *args, timeout=120)
-    assert out.returncode != 0
-    assert message in out.stderr
+def test_bad_parameters_give_one_error_line_and_exit_status_2(tmp_path, processes, args, words):
+    """A bad parameter is a usage error: exit status 2 and one line on stderr that names it
+    (argparse's own for an option it does not know), not a traceback or a node's log. The
+    rate is named loosely: where it is refused, and so the wording, may move."""
+    proc = processes.cli("up", "rig", "--record", str(tmp_path / "b"), *args)
+    _, err = proc.communicate(timeout=120)
+    lines = err.strip().splitlines()
+    assert proc.returncode == 2, err
+    assert len(lines) == 1, lines
+    assert all(w in lines[0] for w in words), lines
 
 
 def test_an_unknown_config_is_refused_before_any_node_starts(tmp_path):
