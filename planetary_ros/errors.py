@@ -2,24 +2,88 @@
 
 An ``InputError`` is a problem with what the user gave (a file, a key, a value), not a bug:
 the CLI and the nodes print its message as one line and exit with status 2, without a
-traceback. The message says where (the file and key, the option or the parameter), the
-value found there, and why it is refused: ``where: value: why``. :meth:`InputError.at`
-writes that format; each layer derives its own error class from this one.
+traceback. The message has one format, ``where: value: why``: where it is (the file and
+key, a field of a library call), the value found there, and why it is refused.
+:meth:`InputError.at` writes that format and keeps the three parts, so that a layer above
+can say where in its own words: a library names the field it was given
+(``sample_rate_hz``), and the CLI reports the option the user typed (``--sample-rate``,
+:meth:`InputError.renamed`), a node its parameter. Each package derives its own error class
+from this one (``ModelError``, ``SignalError``, ``MessageError``, ``BagError``, ``RunError``,
+``ReportError``, ``ParameterError``).
 """
 
 from __future__ import annotations
 
+from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
+from pathlib import PurePath
+
 #: The exit status of bad input, for the CLI and the nodes alike.
 EXIT_USAGE = 2
+#: The value of an error about something missing (:meth:`InputError.of`).
+_MISSING = object()
+
+
+def shown(value: object) -> str:
+    """A value as the error line shows it: strings and paths quoted, a whole float without
+    its ``.0`` (``25600``), every other number exactly as Python writes it (``1e-300``)."""
+    if isinstance(value, PurePath):
+        return repr(str(value))
+    if isinstance(value, float) and value.is_integer() and abs(value) < 1e15:
+        return str(int(value))
+    return repr(value)
 
 
 class InputError(ValueError):
-    """Bad input named by where it is, its value and why; reported in one line (exit 2)."""
+    """Bad input named by where it is, its value and why; reported in one line (exit 2).
+
+    Attributes:
+        where, value, why: the parts of an error made by :meth:`at` (``where`` is "" for
+            one made from a finished message, which cannot be renamed).
+    """
+
+    where: str = ""
+    value: object = None
+    why: str = ""
 
     @classmethod
     def at(cls, where: str, value: object, why: str) -> InputError:
-        """The error ``where: value: why`` (the value as Python writes it: strings quoted)."""
-        return cls(f"{where}: {value!r}: {why}")
+        """The error ``where: value: why`` (the value as :func:`shown` writes it)."""
+        err = cls(f"{where}: {shown(value)}: {why}")
+        err.where, err.value, err.why = where, value, why
+        return err
+
+    @classmethod
+    def of(cls, where: str, why: str) -> InputError:
+        """The error ``where: why``, of something missing rather than a value refused."""
+        err = cls(f"{where}: {why}")
+        err.where, err.value, err.why = where, _MISSING, why
+        return err
+
+    def renamed(self, where: str) -> InputError:
+        """The same error said of ``where`` (an option, a parameter) instead of the field
+        it was raised for; itself where it has no parts."""
+        if not self.where:
+            return self
+        if self.value is _MISSING:
+            err = type(self).of(where, self.why)
+        else:
+            err = type(self).at(where, self.value, self.why)
+        err.__cause__ = self.__cause__
+        return err
+
+
+@contextmanager
+def named_as(names: Mapping[str, str]) -> Iterator[None]:
+    """Report an :class:`InputError` raised for a field in ``names`` under its name there
+    (``{"sample_rate_hz": "--sample-rate"}``): one rule for the library's words, and the
+    command line or the node says where the user typed the value."""
+    try:
+        yield
+    except InputError as exc:
+        if exc.where in names:
+            raise exc.renamed(names[exc.where]) from exc.__cause__
+        raise
 
 
 def not_text(where: object, exc: UnicodeDecodeError) -> str:

@@ -117,9 +117,9 @@ class BagWriter:
     ) -> None:
         self.path = Path(path)
         if compression not in _COMPRESSION:
-            raise BagError(f"bag compression {compression!r}: expected zstd, lz4 or ''")
+            raise BagError.at("bag compression", compression, "expected zstd, lz4 or ''")
         if chunk_size <= 0:
-            raise BagError(f"bag chunk_size {chunk_size}: must be > 0")
+            raise BagError.at("bag chunk_size", chunk_size, "must be > 0")
         if split_size_bytes < 0 or split_duration_ns < 0:
             raise BagError(
                 f"bag split ({split_size_bytes} bytes, {split_duration_ns} ns): must be >= 0"
@@ -258,10 +258,10 @@ class BagWriter:
                 )
             return
         if not topic.startswith("/"):
-            raise BagError(f"topic {topic!r}: a topic name must start with '/'")
+            raise BagError.at("topic", topic, "a topic name must start with '/'")
         profiles = [qos] if isinstance(qos, QosProfile) else list(qos)
         if (schema is None) != (type_hash is None):
-            raise BagError(f"topic {topic!r}: give both schema and type_hash, or neither")
+            raise BagError.at("topic", topic, "give both schema and type_hash, or neither")
         if schema is not None:
             self._schema_text[msgtype] = schema
         meta = TopicMetadata(
@@ -298,13 +298,13 @@ class BagWriter:
         self._check_open()
         entry = self._topics.get(topic)
         if entry is None:
-            raise BagError(f"topic {topic!r}: not declared with add_topic")
+            raise BagError.at("topic", topic, "not declared with add_topic")
         if isinstance(message, (bytes, bytearray, memoryview)):
             data = bytes(message)
         else:
             data = self.serialize(entry.meta.type, message)
         if log_time_ns < 0:
-            raise BagError(f"topic {topic!r}: log time {log_time_ns} ns is negative")
+            raise BagError.at(f"topic {topic!r}: log time [ns]", log_time_ns, "must be >= 0")
         try:
             self._maybe_split(log_time_ns)
             self._writer.add_message(
@@ -348,7 +348,7 @@ class BagWriter:
         if name in (ROSBAG2_RECORD, CONFIG_RECORD):
             raise BagError(f"metadata record {name!r} is written by the bag layer itself")
         if not all(isinstance(k, str) and isinstance(v, str) for k, v in data.items()):
-            raise BagError(f"metadata record {name!r}: keys and values must be strings")
+            raise BagError.at("metadata record", name, "keys and values must be strings")
         try:
             self._writer.add_metadata(name, dict(data))
         except OSError as exc:
@@ -360,7 +360,7 @@ class BagWriter:
         when the bag closes."""
         self._check_open()
         if not (isinstance(key, str) and isinstance(value, str)) or key == "chunk_compression":
-            raise BagError(f"custom_data {key!r}: string keys and values, not chunk_compression")
+            raise BagError.at("custom_data", key, "string keys and values, not chunk_compression")
         self._custom[key] = value
 
     def flush(self) -> None:

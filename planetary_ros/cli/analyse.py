@@ -22,6 +22,8 @@ if TYPE_CHECKING:
 
 NAME = "analyse"
 HELP = "which mesh harmonics excite which motion, against the law"
+#: The library's fields as the options that set them (errors name the option).
+OPTIONS = {"window_s": "--window", "speed_rpm": "--speed-rpm", "config": "--config"}
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -168,7 +170,11 @@ def _campbell(args: argparse.Namespace, settings: AnalysisSettings) -> int:
     for name in ("campbell.png", "levels.png", "waterfall.png"):  # refused before the work
         check_new(Path(args.campbell) / name, "--campbell", args.force)
     run_ = analyse_whole_bag(
-        args.bag, settings, config=args.config, keep_spectra=(math.inf, WATERFALL_BINS)
+        args.bag,
+        settings,
+        config=args.config,
+        keep_spectra=(math.inf, WATERFALL_BINS),
+        speed_rpm=args.speed_rpm,
     )
     warn(run_.warnings)
     data = campbell(run_)
@@ -204,7 +210,7 @@ def _campbell(args: argparse.Namespace, settings: AnalysisSettings) -> int:
 def _whole_run(args: argparse.Namespace, settings: AnalysisSettings) -> int:
     from planetary_ros.runs.analyse_all import analyse_whole_bag
 
-    run_ = analyse_whole_bag(args.bag, settings, config=args.config)
+    run_ = analyse_whole_bag(args.bag, settings, config=args.config, speed_rpm=args.speed_rpm)
     warn(run_.warnings)
     if args.json:
         print(json.dumps(run_.to_json(), indent=2))

@@ -33,15 +33,17 @@ class CliParser(argparse.ArgumentParser):
         self.exit(EXIT_USAGE, f"{self.prog}: error: {message}\n")
 
 
-def add_window_argument(p: argparse.ArgumentParser) -> None:
-    """``--window S``, the analysis window, defaulting to the analysis's own."""
+def add_window_argument(p: argparse.ArgumentParser, default_s: float | None = None) -> None:
+    """``--window S``, the analysis window, defaulting to the analysis's own (or
+    ``default_s``, a caller's own default)."""
     from planetary_ros.dsp.settings import DEFAULT
 
+    default_s = DEFAULT.window_s if default_s is None else default_s
     p.add_argument(
         "--window",
         type=finite_float,
-        default=DEFAULT.window_s,
-        help=f"analysis window [s] ({DEFAULT.window_s:g})",
+        default=default_s,
+        help=f"analysis window [s] ({default_s:g})",
     )
 
 
@@ -105,7 +107,7 @@ def foxglove_address(args: argparse.Namespace) -> tuple[str, int] | None:
     if args.foxglove is None:
         return None
     if not 0 < args.foxglove < 65536:
-        raise InputError(f"--foxglove {args.foxglove}: a port must be in 1..65535")
+        raise InputError.at("--foxglove", args.foxglove, "a port must be in 1..65535")
     if args.host not in ("127.0.0.1", "localhost", "::1"):
         warn([f"--host {args.host}: the Foxglove bridge is reachable from other machines"])
     return args.host, args.foxglove

@@ -31,7 +31,7 @@ def run(args: argparse.Namespace) -> int:
     from planetary_ros.report.output_files import check_new, write_file
 
     if args.harmonics < 1:
-        raise InputError(f"--harmonics {args.harmonics}: must be >= 1")
+        raise InputError.at("--harmonics", args.harmonics, "must be >= 1")
     if args.out is not None:  # refused before anything is built
         check_new(args.out, "--out", args.force)
     text = layout_json(load_config(args.config), args.harmonics)

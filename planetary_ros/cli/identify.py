@@ -11,6 +11,8 @@ from planetary_ros.errors import InputError
 
 NAME = "identify"
 HELP = "which planet count and residue each stage's signals show (tooth counts withheld)"
+#: The library's fields as the options that set them (errors name the option).
+OPTIONS = {"window_s": "--window", "config": "--config"}
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -30,9 +32,9 @@ def run(args: argparse.Namespace) -> int:
     from planetary_ros.runs.identify import MIRROR_NOTE, identify_bag
 
     if not 2 <= args.max_planets <= 32:
-        raise InputError(f"--max-planets {args.max_planets}: must be in 2..32")
+        raise InputError.at("--max-planets", args.max_planets, "must be in 2..32")
     if args.top < 1:
-        raise InputError(f"--top {args.top}: must be >= 1")
+        raise InputError.at("--top", args.top, "must be >= 1")
     ident = identify_bag(
         args.bag, AnalysisSettings(window_s=args.window), args.config, args.max_planets
     )

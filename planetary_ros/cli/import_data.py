@@ -9,6 +9,8 @@ from planetary_ros.cli.common import new_bag_path
 
 NAME = "import"
 HELP = "measured data (CSV, WAV, NPZ) into a bag with rig info"
+#: The library's fields as the options that set them (errors name the option).
+OPTIONS = {"config": "--config"}
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:

@@ -24,7 +24,7 @@ from planetary_ros.cli import (
     up,
 )
 from planetary_ros.cli.common import CliParser
-from planetary_ros.errors import EXIT_USAGE, InputError
+from planetary_ros.errors import EXIT_USAGE, InputError, named_as
 from planetary_ros.process_setup import keep_window_arrays_in_heap, one_blas_thread
 
 #: The commands, in the order help lists them.
@@ -67,7 +67,9 @@ def build_parser() -> argparse.ArgumentParser:
     for command in COMMANDS:
         p = sub.add_parser(command.NAME, help=command.HELP)
         command.add_arguments(p)
-        p.set_defaults(func=command.run)
+        # A library error names the field it was given; the command's OPTIONS say which
+        # option set it, so the line names what the user typed.
+        p.set_defaults(func=command.run, options=getattr(command, "OPTIONS", {}))
     return parser
 
 
@@ -76,7 +78,8 @@ def main(argv: list[str] | None = None) -> int:
     keep_window_arrays_in_heap()  # window-sized arrays: no page faults every window
     args = build_parser().parse_args(argv)
     try:
-        return int(args.func(args))
+        with named_as(args.options):
+            return int(args.func(args))
     except InputError as exc:
         print(f"planetary-rig: error: {exc}", file=sys.stderr)
         return EXIT_USAGE

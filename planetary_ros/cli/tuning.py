@@ -29,7 +29,7 @@ def run(args: argparse.Namespace) -> int:
     from planetary_ros.gears.summary import tuning_summary
 
     if args.harmonics < 1:
-        raise InputError(f"--harmonics {args.harmonics}: must be >= 1")
+        raise InputError.at("--harmonics", args.harmonics, "must be >= 1")
     summary = tuning_summary(load_config(args.config), args.harmonics)
     if args.json:
         print(json.dumps(summary, indent=2))

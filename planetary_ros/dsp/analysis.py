@@ -23,13 +23,13 @@ from planetary_ros.dsp.classify import (
     classify_channel,
     robust_floors,
 )
+from planetary_ros.dsp.errors import SignalError
 from planetary_ros.dsp.harmonics import tone_amplitudes
 from planetary_ros.dsp.order_tracking import angle_grid, resample
 from planetary_ros.dsp.settings import DEFAULT, MEMBERS, AnalysisSettings
 from planetary_ros.dsp.spectrum import AmplitudeSpectrum, amplitude_spectrum
 from planetary_ros.dsp.torsional import TorsionalSignal, quantisation_floor_rad, torsional_vibration
 from planetary_ros.dsp.verdict import Observation, StageVerdict, Verdict, VerdictSettings, judge
-from planetary_ros.errors import InputError
 from planetary_ros.tuning_class import Direction, PredictedLaw, TuningClass
 
 __all__ = [
@@ -331,16 +331,18 @@ def _check_members(
     """Every member has its accelerometer (and, where encoders are given, its shaft's).
 
     Raises:
-        InputError: naming the missing channel or shaft.
+        SignalError: naming the missing channel or shaft.
     """
     for member in members:
         if translational_channel(member) not in signals:
-            raise InputError(
-                f"analysis: no channel {translational_channel(member)!r} for member {member}"
+            raise SignalError.at(
+                f"analysis of {member}: channel",
+                translational_channel(member),
+                "not in the signals",
             )
         if encoders is not None and SHAFT_OF.get(member) not in encoders:
-            raise InputError(
-                f"analysis: no encoder on the {SHAFT_OF.get(member)} shaft for member {member}"
+            raise SignalError.at(
+                f"analysis of {member}: encoder", SHAFT_OF.get(member), "no such shaft's edges"
             )
 
 
@@ -375,13 +377,13 @@ def analyse_window(
     rotational class is indeterminate (no torsion measured; ``rotational_channel`` "").
 
     Raises:
-        InputError: a member without its accelerometer channel, or encoders without the
+        SignalError: a member without its accelerometer channel, or encoders without the
             input shaft's.
     """
     members, th = settings.members, settings.thresholds
     enc_in = encoders.get("input")
     if enc_in is None and encoders:
-        raise InputError("analysis: encoders but none on the 'input' shaft")
+        raise SignalError("analysis: encoders but none on the 'input' shaft")
     if enc_in is None:
         return _translation_only(signals, sample_rate_hz, rig, settings, keep_spectra)
     _check_members(signals, encoders, members)

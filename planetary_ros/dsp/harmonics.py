@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import linalg
 
-from planetary_ros.errors import InputError
+from planetary_ros.dsp.errors import WindowError
 
 
 @dataclass(frozen=True)
@@ -157,7 +157,7 @@ def tone_amplitudes(
         window: weighting window (Hann default).
 
     Raises:
-        InputError: a frequency outside (0, Nyquist), or too few samples.
+        WindowError: a frequency outside (0, Nyquist), or too few samples.
     """
     x = np.asarray(x, dtype=np.float64)
     single = x.ndim == 1
@@ -166,10 +166,12 @@ def tone_amplitudes(
     nyquist = sample_rate_hz / 2
     bad = freqs[(freqs <= 0) | (freqs >= nyquist)]
     if bad.size:
-        raise InputError(f"tone frequency {bad[0]:g} Hz: must lie in (0, {nyquist:g}) Hz")
+        raise WindowError.at(
+            "tone frequency [Hz]", float(bad[0]), f"must lie in (0, {nyquist:g}) Hz"
+        )
     n = x.shape[-1]
     if n < 16:
-        raise InputError(f"{n} samples: too few to fit tones")
+        raise WindowError.at("samples", n, "too few to fit tones (16)")
     duration = n / sample_rate_hz
     # Tones closer than half the window's resolution are merged into the first of them.
     order = np.argsort(freqs)

@@ -32,8 +32,8 @@ import numpy as np
 from numba import njit
 from scipy import fft as sp_fft
 
+from planetary_ros.dsp.errors import WindowError
 from planetary_ros.dsp.harmonics import ToneFit, tone_amplitudes
-from planetary_ros.errors import InputError
 
 #: Smallest share of the signal's span the encoder edges must cover: they start a few
 #: microseconds into a window; more missing means lost edges.
@@ -105,7 +105,7 @@ def _check_edges(ticks: np.ndarray) -> np.ndarray:
     if ticks.dtype.kind not in "iu":
         ticks = ticks.astype(np.int64)
     if ticks.size < 2 or bool(np.any(ticks[1:] <= ticks[:-1])):
-        raise InputError(
+        raise WindowError(
             "order tracking: the encoder edges do not increase (standstill or reversal)"
         )
     return ticks
@@ -127,7 +127,7 @@ def _span_revolutions(
     span_s = end_s - start_s
     if not t_hi > t_lo or (t_hi - t_lo) < MIN_COVERAGE * span_s:
         covered = max(0.0, t_hi - t_lo) / span_s
-        raise InputError(
+        raise WindowError(
             f"order tracking: the encoder edges cover only {100 * covered:.0f} % of the "
             "signal's span"
         )
@@ -169,7 +169,7 @@ def angle_grid(
             x 53) costs several times a 7-smooth one (51030).
 
     Raises:
-        InputError: edges that do not increase (standstill or reversal), or that cover
+        WindowError: edges that do not increase (standstill or reversal), or that cover
             less than ``MIN_COVERAGE`` of the span.
     """
     ticks = _check_edges(ticks)
@@ -224,7 +224,7 @@ def resample(
     compiled pass: :func:`_bspline_resample`)."""
     data = np.atleast_2d(np.asarray(data, dtype=np.float64))
     if data.shape[-1] < 4:
-        raise InputError(f"order tracking: {data.shape[-1]} samples: need at least 4")
+        raise WindowError.at("order tracking: samples", data.shape[-1], "need at least 4")
     position = (grid.time_s - start_s) * sample_rate_hz
     # Rounding can put the last instant a hair past the last sample.
     np.clip(position, 0.0, data.shape[-1] - 1.0, out=position)
@@ -318,7 +318,7 @@ def order_track(
             which keeps the signal's band).
 
     Raises:
-        InputError: edges that do not increase (standstill or reversal), or that cover
+        WindowError: edges that do not increase (standstill or reversal), or that cover
             less than ``MIN_COVERAGE`` of the signal's span.
     """
     data = np.atleast_2d(np.asarray(data, dtype=np.float64))

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import fft as sp_fft
 
-from planetary_ros.errors import InputError
+from planetary_ros.dsp.errors import SignalError
 
 WINDOWS = ("hann", "flattop", "blackmanharris", "boxcar")
 
@@ -72,9 +72,9 @@ def _window_sum(window: str, n: int) -> float:
 
 def _check(window: str, fs: float) -> None:
     if window not in WINDOWS:
-        raise InputError(f"window {window!r}: expected one of {', '.join(WINDOWS)}")
+        raise SignalError.at("window", window, f"expected one of {', '.join(WINDOWS)}")
     if not fs > 0:
-        raise InputError(f"sample rate {fs}: must be > 0 Hz")
+        raise SignalError.at("sample rate [Hz]", fs, "must be > 0 Hz")
 
 
 def amplitude_spectrum(
@@ -94,16 +94,16 @@ def amplitude_spectrum(
         overlap: segment overlap fraction [0, 1).
 
     Raises:
-        InputError: unknown window, bad rate, segment or overlap.
+        SignalError: unknown window, bad rate, segment or overlap.
     """
     _check(window, sample_rate_hz)
     x = np.asarray(x, dtype=np.float64)
     n = x.shape[-1]
     nperseg = n if segment_s is None else round(segment_s * sample_rate_hz)
     if not 8 <= nperseg <= n:
-        raise InputError(f"segment of {nperseg} samples: needs 8 to {n} (the signal)")
+        raise SignalError.at("segment [samples]", nperseg, f"needs 8 to {n} (the signal)")
     if not 0 <= overlap < 1:
-        raise InputError(f"overlap {overlap}: must be in [0, 1)")
+        raise SignalError.at("overlap", overlap, "must be in [0, 1)")
     noverlap = round(overlap * nperseg)
     if nperseg == n:
         # One segment: the windowed FFT itself (welch's result, without its per-call setup).
@@ -147,7 +147,9 @@ def zoom_spectrum(
     _check(window, sample_rate_hz)
     lo, hi = band_hz
     if not 0 <= lo < hi <= sample_rate_hz / 2:
-        raise InputError(f"zoom band {band_hz}: must lie in [0, {sample_rate_hz / 2:g}] Hz")
+        raise SignalError.at(
+            "zoom band [Hz]", band_hz, f"must lie in [0, {sample_rate_hz / 2:g}] Hz"
+        )
     from scipy import signal
 
     x = np.asarray(x, dtype=np.float64)

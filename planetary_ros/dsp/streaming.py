@@ -25,9 +25,9 @@ from planetary_ros.dsp.analysis import (
     analyse_window,
     compare,
 )
+from planetary_ros.dsp.errors import SignalError, WindowError
 from planetary_ros.dsp.settings import DEFAULT, AnalysisSettings
 from planetary_ros.dsp.verdict import VerdictSettings
-from planetary_ros.errors import InputError
 from planetary_ros.tuning_class import PredictedLaw
 
 _NS = 1_000_000_000
@@ -274,14 +274,14 @@ class StreamingAnalyser:
         """Feed one signal block (channels x samples); returns the reports it completed.
 
         Raises:
-            InputError: a rate that is not finite and positive, or too low for a window and
+            SignalError: a rate that is not finite and positive, or too low for a window and
                 a hop of at least one sample each, or data that are not channels x samples
                 (the block is refused; the stream's state is untouched).
         """
         data = np.asarray(data)
         if data.ndim != 2 or data.shape[0] != len(names):
-            raise InputError(
-                f"signal block {sequence}: data shape {data.shape} for {len(names)} channels"
+            raise SignalError.at(
+                f"signal block {sequence}: data shape", data.shape, f"for {len(names)} channels"
             )
         if self.channels is not None:
             rows = [i for i, name in enumerate(names) if name in self.channels]
@@ -289,11 +289,14 @@ class StreamingAnalyser:
             data = data[rows]
         data = np.asarray(data, dtype=np.float64)
         if not (math.isfinite(sample_rate_hz) and sample_rate_hz > 0):
-            raise InputError(f"signal block {sequence}: sample rate {sample_rate_hz} Hz")
+            raise SignalError.at(
+                f"signal block {sequence}: sample rate [Hz]", sample_rate_hz, "must be > 0"
+            )
         if round(self.hop_s * sample_rate_hz) < 1:
-            raise InputError(
-                f"signal block {sequence}: {sample_rate_hz:g} Hz is too slow for a "
-                f"{self.hop_s:g} s hop"
+            raise SignalError.at(
+                f"signal block {sequence}: sample rate [Hz]",
+                sample_rate_hz,
+                f"too slow for a {self.hop_s:g} s hop",
             )
         if self._last_seq is not None and sequence != self._last_seq + 1:
             if sequence > self._last_seq + 1:
@@ -368,10 +371,12 @@ class StreamingAnalyser:
         counter, a replay) start the shaft's buffer anew.
 
         Raises:
-            InputError: a counter clock that is not finite and positive.
+            SignalError: a counter clock that is not finite and positive.
         """
         if not (math.isfinite(counter_clock_hz) and counter_clock_hz > 0):
-            raise InputError(f"encoder block: counter clock {counter_clock_hz} Hz")
+            raise SignalError.at(
+                "encoder block: counter clock [Hz]", counter_clock_hz, "must be > 0"
+            )
         for edges in shafts:
             had = edges.shaft in self._edges
             restarted = add_edges(
@@ -409,7 +414,7 @@ class StreamingAnalyser:
             window = self._pending.pop(0)
             try:
                 reports.append(self._analyse(window))
-            except InputError as exc:  # a window the analysis cannot judge: count, go on
+            except WindowError as exc:  # a window the analysis cannot judge: count, go on
                 self.failed_windows += 1
                 self.last_error = str(exc)
         return reports

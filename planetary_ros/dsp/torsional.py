@@ -23,8 +23,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from planetary_ros.dsp.errors import WindowError
 from planetary_ros.dsp.spectrum import AmplitudeSpectrum, amplitude_spectrum
-from planetary_ros.errors import InputError
 
 
 @dataclass(frozen=True)
@@ -68,13 +68,13 @@ def torsional_vibration(
         sample_rate_hz: rate of the uniform output grid [Hz].
 
     Raises:
-        InputError: fewer than 3 edges or ticks that do not increase.
+        WindowError: fewer than 3 edges or ticks that do not increase.
     """
     ticks = np.asarray(ticks, dtype=np.int64)
     if ticks.size < 3:
-        raise InputError(f"encoder: {ticks.size} edges: need at least 3")
+        raise WindowError.at("encoder: edges", ticks.size, "need at least 3")
     if np.any(np.diff(ticks) <= 0):
-        raise InputError("encoder: edge ticks do not increase")
+        raise WindowError("encoder: edge ticks do not increase")
     pitch = 2 * math.pi / edges_per_revolution
     t = edge_times(ticks, counter_clock_hz)
     angle = (first_edge_index + np.arange(ticks.size)) * pitch

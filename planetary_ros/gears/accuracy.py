@@ -32,8 +32,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planetary_ros.errors import InputError
 from planetary_ros.gears.config import GearConfig, Stage
+from planetary_ros.gears.errors import ModelError
 
 #: The flank tolerance classes of ISO 1328-1:2013 (clause 5.2): 1 (finest) to 11.
 CLASSES = range(1, 12)
@@ -91,12 +91,12 @@ def check_class(accuracy_class: object, where: str = "accuracy class") -> int:
     """The class as an int.
 
     Raises:
-        InputError: not an integer in 1..11.
+        ModelError: not an integer in 1..11.
     """
     if isinstance(accuracy_class, bool) or not isinstance(accuracy_class, int):
-        raise InputError.at(where, accuracy_class, "must be an integer in 1..11")
+        raise ModelError.at(where, accuracy_class, "must be an integer in 1..11")
     if accuracy_class not in CLASSES:
-        raise InputError.at(where, accuracy_class, "must be an integer in 1..11")
+        raise ModelError.at(where, accuracy_class, "must be an integer in 1..11")
     return accuracy_class
 
 
@@ -126,7 +126,7 @@ def tolerances(
     step between classes.
 
     Raises:
-        InputError: a class outside 1..11.
+        ModelError: a class outside 1..11.
     """
     check_class(accuracy_class)
     m = module_m * 1e3

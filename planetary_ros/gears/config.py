@@ -3,8 +3,8 @@
 A config is a YAML mapping in SI units (docs/config.md lists every key). ``base: NAME`` (a
 bundled config) or ``base: PATH`` (relative to the file) is loaded first and the file's
 keys are deep-merged over it, so a variant states only what differs. Every key is known:
-an unknown key, a value of the wrong type or an impossible value is an :class:`InputError`
-naming the file, the dotted key and the value.
+an unknown key, a value of the wrong type or an impossible value is a
+:class:`~planetary_ros.gears.errors.ModelError` naming the file, the dotted key and the value.
 
 The arrangement is the paper's (Section 3.1, Fig. 5): ring 1 held, sun 1 = sun 2 = input,
 carrier 1 = ring 2, carrier 2 = output. A one-stage config is ring held, sun input,
@@ -24,7 +24,8 @@ from typing import Any
 
 import yaml
 
-from planetary_ros.errors import InputError, not_text
+from planetary_ros.errors import not_text
+from planetary_ros.gears.errors import ModelError
 from planetary_ros.paths import config_dir
 from planetary_ros.yaml_files import load_yaml
 
@@ -247,7 +248,7 @@ def resolve_path(name_or_path: str | Path) -> Path:
     """A bundled name ("rig") or a YAML path -> the file.
 
     Raises:
-        InputError: neither a bundled name nor an existing file.
+        ModelError: neither a bundled name nor an existing file.
     """
     text = str(name_or_path)
     if text in BUNDLED:
@@ -255,32 +256,32 @@ def resolve_path(name_or_path: str | Path) -> Path:
     path = Path(text)
     if path.is_file():
         return path
-    raise InputError(f"config {text!r}: not a bundled config ({', '.join(BUNDLED)}) nor a file")
+    raise ModelError.at("config", text, f"not a bundled config ({', '.join(BUNDLED)}) nor a file")
 
 
 def _load_raw(path: Path, chain: tuple[Path, ...] = ()) -> dict[str, Any]:
     path = path.resolve()
     if path in chain:
-        raise InputError(f"{path}: base: inheritance loops back to itself")
+        raise ModelError(f"{path}: base: inheritance loops back to itself")
     try:
         text = path.read_text(encoding="utf-8")
     except UnicodeDecodeError as exc:
-        raise InputError(not_text(path, exc)) from exc
+        raise ModelError(not_text(path, exc)) from exc
     except OSError as exc:
-        raise InputError(f"{path}: cannot read: {exc.strerror}") from exc
+        raise ModelError(f"{path}: cannot read: {exc.strerror}") from exc
     data = load_yaml(text, path)
     if data is None:
         data = {}
     if not isinstance(data, dict):
-        raise InputError(f"{path}: top level must be a mapping, not {type(data).__name__}")
+        raise ModelError(f"{path}: top level must be a mapping, not {type(data).__name__}")
     base = data.pop("base", None)
     if base is None:
         return data
     if not isinstance(base, str):
-        raise InputError(f"{path}: base: {base!r}: must be a config name or path")
+        raise ModelError.at(f"{path}: base", base, "must be a config name or path")
     base_path = CONFIG_DIR / f"{base}.yaml" if base in BUNDLED else (path.parent / base)
     if not base_path.is_file():
-        raise InputError(f"{path}: base: {base!r}: no such bundled config or file")
+        raise ModelError.at(f"{path}: base", base, "no such bundled config or file")
     return deep_merge(_load_raw(base_path, (*chain, path)), data)
 
 
@@ -311,7 +312,7 @@ def load_config(name_or_path: str | Path) -> GearConfig:
     """Load, inherit, build and validate a config.
 
     Raises:
-        InputError: naming the file, the dotted key and the value.
+        ModelError: naming the file, the dotted key and the value.
     """
     path = resolve_path(name_or_path)
     raw = _load_raw(path)
@@ -333,8 +334,8 @@ def from_dict(raw: dict[str, Any], source: str = "<config>") -> GearConfig:
 # -- the schema walker: dataclass fields are the schema -----------------------------------
 
 
-def _err(source: str, key: str, value: Any, why: str) -> InputError:
-    return InputError.at(f"{source}: {key}", value, why)
+def _err(source: str, key: str, value: Any, why: str) -> ModelError:
+    return ModelError.at(f"{source}: {key}", value, why)
 
 
 def _build(cls: type, data: Any, prefix: str, source: str) -> Any:
@@ -351,7 +352,7 @@ def _build(cls: type, data: Any, prefix: str, source: str) -> Any:
         key = f"{prefix}.{name}" if prefix else name
         if name not in data:
             if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
-                raise InputError(f"{source}: {key}: missing")
+                raise ModelError(f"{source}: {key}: missing")
             continue
         kwargs[name] = _value(hints[name], data[name], key, source)
     return cls(**kwargs)

@@ -23,7 +23,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planetary_ros.errors import InputError
 from planetary_ros.gears.dynamics import (
     B_OMEGA,
     B_PLANET,
@@ -34,6 +33,7 @@ from planetary_ros.gears.dynamics import (
     forces,
     index_table,
 )
+from planetary_ros.gears.errors import ModelError
 from planetary_ros.gears.model import Model
 
 #: Stiffness an open mesh keeps in the static solve, relative to its own [-]: 1e-9 of
@@ -171,7 +171,7 @@ def static_equilibrium(model: Model) -> Equilibrium:
     planet on the edge of contact opens, the others take its load and press it back.
 
     Raises:
-        InputError: a mesh off its loaded flank without gear errors, or with them every
+        ModelError: a mesh off its loaded flank without gear errors, or with them every
             sun or every ring mesh of a stage (the torque flow is not the one the model
             assumes), or a state that does not settle.
     """
@@ -196,14 +196,14 @@ def static_equilibrium(model: Model) -> Equilibrium:
         q = q + t * step
         r, v, deflection, open_, load = trial
     else:
-        raise InputError(
+        raise ModelError(
             f"{model.cfg.source}: operating: the static state does not settle "
             f"(residual {float(np.abs(r).max()):.3g} after {MAX_PASSES} steps)"
         )
     backlash = model.meshes[:, M_BACKLASH]
     if _refused(model, open_):
         worst = int(np.argmin(deflection - backlash))
-        raise InputError(
+        raise ModelError(
             f"{model.cfg.source}: operating: the static state leaves mesh {worst} off its "
             "loaded flank (the torque flow this model assumes: sun drives, ring reacts)"
         )

@@ -32,7 +32,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planetary_ros.errors import InputError
 from planetary_ros.gears.accuracy import GearSetErrors, check_class, draw_gear_set
 from planetary_ros.gears.dynamics import (
     M_BEARING,
@@ -43,6 +42,7 @@ from planetary_ros.gears.dynamics import (
     M_SIGN_PLANET,
     M_SIN_ALPHA,
 )
+from planetary_ros.gears.errors import ModelError
 from planetary_ros.gears.model import Model
 from planetary_ros.gears.validation import MAX_PIN_POSITION_ERROR_M
 
@@ -80,7 +80,7 @@ class Imperfections:
             check_class(self.accuracy_grade, "imperfections.accuracy_grade")
         pin = self.pin_position_error_m
         if pin is not None and not 0 <= pin <= MAX_PIN_POSITION_ERROR_M:
-            raise InputError.at(
+            raise ModelError.at(
                 "imperfections.pin_position_error_m",
                 pin,
                 f"must be in [0, {MAX_PIN_POSITION_ERROR_M:g}] m",
@@ -94,15 +94,14 @@ class Imperfections:
             "speed_ripple_hz",
         ):
             if getattr(self, key) < 0:
-                raise InputError(f"imperfections.{key}: {getattr(self, key)!r}: must be >= 0")
+                raise ModelError.at(f"imperfections.{key}", getattr(self, key), "must be >= 0")
         if not 0 <= self.speed_ripple < 0.5:
-            raise InputError(
-                f"imperfections.speed_ripple: {self.speed_ripple!r}: must be in [0, 0.5)"
+            raise ModelError.at(
+                "imperfections.speed_ripple", self.speed_ripple, "must be in [0, 0.5)"
             )
         if self.speed_ripple > 0 and not self.speed_ripple_hz > 0:
-            raise InputError(
-                f"imperfections.speed_ripple_hz: {self.speed_ripple_hz!r}: "
-                "must be > 0 with a ripple"
+            raise ModelError.at(
+                "imperfections.speed_ripple_hz", self.speed_ripple_hz, "must be > 0 with a ripple"
             )
 
     @property

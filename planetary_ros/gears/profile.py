@@ -27,9 +27,10 @@ from typing import Any
 
 import numpy as np
 
-from planetary_ros.errors import InputError, not_text
+from planetary_ros.errors import not_text
 from planetary_ros.gears.config import GearConfig
-from planetary_ros.gears.validation import MAX_INPUT_SPEED_RPM, MAX_LOAD_TORQUE_NM
+from planetary_ros.gears.errors import ModelError
+from planetary_ros.gears.validation import MAX_LOAD_TORQUE_NM, check_input_speed
 from planetary_ros.yaml_files import load_yaml
 
 #: A step's ramp by default [s]: a speed loop's settling, a dynamometer's torque rise.
@@ -103,37 +104,36 @@ class Profile:
 
 
 def check(p: Profile) -> None:
-    """Raises InputError naming the knot and value where a profile cannot be run."""
+    """Raises ModelError naming the knot and value where a profile cannot be run."""
     n = len(p.time_s)
     if not n or n != len(p.speed_rpm) or n != len(p.load_nm):
-        raise InputError(f"{p.name}: needs as many times, speeds and loads, at least one")
+        raise ModelError(f"{p.name}: needs as many times, speeds and loads, at least one")
     if n > MAX_KNOTS:
-        raise InputError(f"{p.name}: {n} knots: at most {MAX_KNOTS}")
+        raise ModelError.at(f"{p.name}: knots", n, f"at most {MAX_KNOTS}")
     t = np.asarray(p.time_s, dtype=np.float64)
     values = np.concatenate([t, p.speed_rpm, p.load_nm])
     if not np.all(np.isfinite(values)):
-        raise InputError(f"{p.name}: times, speeds and loads must be finite numbers")
+        raise ModelError(f"{p.name}: times, speeds and loads must be finite numbers")
     if t[0] != 0.0:
-        raise InputError(f"{p.name}: time_s {t[0]:g}: the first knot is at 0 s")
+        raise ModelError.at(f"{p.name}: time_s", float(t[0]), "the first knot is at 0 s")
     bad = np.flatnonzero(np.diff(t) <= 0)
     if bad.size:
         i = int(bad[0]) + 1
-        raise InputError(f"{p.name}: knot {i} time_s {t[i]:g}: times must increase")
+        raise ModelError.at(f"{p.name}: knot {i} time_s", float(t[i]), "times must increase")
     if t[-1] > MAX_PROFILE_S:
-        raise InputError(f"{p.name}: time_s {t[-1]:g}: at most {MAX_PROFILE_S:g} s")
+        raise ModelError.at(f"{p.name}: time_s", float(t[-1]), f"at most {MAX_PROFILE_S:g} s")
     for i, (v, w) in enumerate(zip(p.speed_rpm, p.load_nm, strict=True)):
-        if not 0 < v <= MAX_INPUT_SPEED_RPM:
-            raise InputError(
-                f"{p.name}: knot {i} speed_rpm {v:g}: must be in (0, {MAX_INPUT_SPEED_RPM:g}]"
-            )
+        check_input_speed(v, f"{p.name}: knot {i} speed_rpm")
         if not 0 <= w <= MAX_LOAD_TORQUE_NM:
-            raise InputError(
-                f"{p.name}: knot {i} load_nm {w:g}: must be in [0, {MAX_LOAD_TORQUE_NM:g}]"
+            raise ModelError.at(
+                f"{p.name}: knot {i} load_nm", w, f"must be in [0, {MAX_LOAD_TORQUE_NM:g}]"
             )
     if p.load_nm[0] == 0 and any(w > 0 for w in p.load_nm):
-        raise InputError(
-            f"{p.name}: load_nm 0 at 0 s: a profile that loads the rig starts loaded (the "
-            "model's static state is taken at the first load)"
+        raise ModelError.at(
+            f"{p.name}: knot 0 load_nm",
+            p.load_nm[0],
+            "a profile that loads the rig starts loaded (the model's static state is taken "
+            "at the first load)",
         )
 
 
@@ -153,7 +153,7 @@ def ramp(
     ``end_rpm`` over ``duration_s``, the load going linearly to ``end_load_nm``."""
     end_load = load_nm if end_load_nm is None else end_load_nm
     if not duration_s > 0:
-        raise InputError(f"ramp duration_s {duration_s:g}: must be > 0")
+        raise ModelError.at("ramp duration_s", duration_s, "must be > 0")
     times, speeds, loads = [0.0], [start_rpm], [load_nm]
     if hold_s > 0:
         times.append(hold_s)
@@ -169,13 +169,13 @@ def steps(points: list[tuple[float, float, float]], ramp_s: float = DEFAULT_RAMP
     """Speed and load steps: ``points`` (at_s, speed_rpm, load_nm), the first at 0; each
     change is a ramp of ``ramp_s`` from its time (shortened to end at the next step)."""
     if not points:
-        raise InputError("steps: at least one step")
+        raise ModelError("steps: at least one step")
     if not ramp_s > 0:
-        raise InputError(f"steps ramp_s {ramp_s:g}: must be > 0")
+        raise ModelError.at("steps ramp_s", ramp_s, "must be > 0")
     times, speeds, loads = [points[0][0]], [points[0][1]], [points[0][2]]
     for k, (at, v, w) in enumerate(points[1:], start=1):
         if at <= times[-1]:
-            raise InputError(f"steps: step {k} at_s {at:g}: must come after {times[-1]:g} s")
+            raise ModelError.at(f"steps: step {k} at_s", at, f"must come after {times[-1]:g} s")
         # A ramp ends by half the way to the next step.
         end = (
             at + ramp_s if k + 1 == len(points) else min(at + ramp_s, 0.5 * (at + points[k + 1][0]))
@@ -189,11 +189,11 @@ def steps(points: list[tuple[float, float, float]], ramp_s: float = DEFAULT_RAMP
 def _number(data: dict[str, Any], key: str, where: str, default: float | None = None) -> float:
     if key not in data:
         if default is None:
-            raise InputError(f"{where}: {key}: missing")
+            raise ModelError(f"{where}: {key}: missing")
         return default
     value = data[key]
     if isinstance(value, bool) or not isinstance(value, int | float):
-        raise InputError(f"{where}: {key} {value!r}: must be a number")
+        raise ModelError.at(f"{where}: {key}", value, "must be a number")
     return float(value)
 
 
@@ -201,10 +201,10 @@ def from_mapping(data: Any, where: str, cfg: GearConfig) -> Profile:
     """A profile from its YAML mapping; speeds and loads left out are the config's.
 
     Raises:
-        InputError: an unknown kind or key, or a value that cannot be run, named.
+        ModelError: an unknown kind or key, or a value that cannot be run, named.
     """
     if not isinstance(data, dict) or len(data) != 1:
-        raise InputError(f"{where}: one of constant, ramp, steps, table (a mapping)")
+        raise ModelError(f"{where}: one of constant, ramp, steps, table (a mapping)")
     ((kind, body),) = data.items()
     at = f"{where}: {kind}"
     op = cfg.operating
@@ -215,12 +215,12 @@ def from_mapping(data: Any, where: str, cfg: GearConfig) -> Profile:
         "table": {"time_s", "speed_rpm", "load_nm"},
     }
     if kind not in known:
-        raise InputError(f"{where}: {kind!r}: not a profile kind (constant, ramp, steps, table)")
+        raise ModelError.at(where, kind, "not a profile kind (constant, ramp, steps, table)")
     if not isinstance(body, dict):
-        raise InputError(f"{at}: must be a mapping of keys")
+        raise ModelError(f"{at}: must be a mapping of keys")
     unknown = sorted(set(body) - known[kind])
     if unknown:
-        raise InputError(
+        raise ModelError(
             f"{at}: {unknown[0]!r}: unknown key (known: {', '.join(sorted(known[kind]))})"
         )
     if kind == "constant":
@@ -241,12 +241,12 @@ def from_mapping(data: Any, where: str, cfg: GearConfig) -> Profile:
     elif kind == "steps":
         points = body.get("points")
         if not isinstance(points, list) or not points:
-            raise InputError(f"{at}: points: a list of {{at_s, speed_rpm, load_nm}}")
+            raise ModelError(f"{at}: points: a list of {{at_s, speed_rpm, load_nm}}")
         rows: list[tuple[float, float, float]] = []
         for i, pt in enumerate(points):
             w = f"{at}: points[{i}]"
             if not isinstance(pt, dict):
-                raise InputError(f"{w}: must be a mapping (at_s, speed_rpm, load_nm)")
+                raise ModelError(f"{w}: must be a mapping (at_s, speed_rpm, load_nm)")
             prev = rows[-1] if rows else (0.0, op.input_speed_rpm, op.load_torque_nm)
             rows.append(
                 (
@@ -263,7 +263,7 @@ def from_mapping(data: Any, where: str, cfg: GearConfig) -> Profile:
             if not isinstance(values, list) or not all(
                 isinstance(v, int | float) and not isinstance(v, bool) for v in values
             ):
-                raise InputError(f"{at}: {key}: a list of numbers")
+                raise ModelError(f"{at}: {key}: a list of numbers")
             cols[key] = tuple(float(v) for v in values)
         p = Profile(cols["time_s"], cols["speed_rpm"], cols["load_nm"], where)
     return replace(p, name=f"{where} ({p.name})" if kind != "table" else where)
@@ -273,7 +273,7 @@ def _text(raw: bytes, path: Path) -> str:
     try:
         return raw.decode("utf-8")
     except UnicodeDecodeError as exc:
-        raise InputError(not_text(path, exc)) from None
+        raise ModelError(not_text(path, exc)) from None
 
 
 def read_csv(path: Path, raw: bytes) -> Profile:
@@ -286,28 +286,28 @@ def read_csv(path: Path, raw: bytes) -> Profile:
         if ln.strip() and not ln.lstrip().startswith("#")
     ]
     if not lines:
-        raise InputError(f"{path}: empty: a header time_s,speed_rpm,load_nm and rows")
+        raise ModelError(f"{path}: empty: a header time_s,speed_rpm,load_nm and rows")
     header = [h.strip() for h in lines[0][1].split(",")]
     need = ("time_s", "speed_rpm", "load_nm")
     missing = [n for n in need if n not in header]
     if missing:
-        raise InputError(
-            f"{path}: header {lines[0][1]!r}: no column {missing[0]!r} ({', '.join(need)})"
+        raise ModelError.at(
+            f"{path}: header", lines[0][1], f"no column {missing[0]!r} ({', '.join(need)})"
         )
     idx = [header.index(n) for n in need]
     cols: list[list[float]] = [[], [], []]
     for row_no, line in lines[1:]:
         cells = [c.strip() for c in line.split(",")]
         if len(cells) != len(header):
-            raise InputError(
+            raise ModelError(
                 f"{path}: row {row_no}: {len(cells)} cells, the header has {len(header)}"
             )
         for col, i in zip(cols, idx, strict=True):
             try:
                 col.append(float(cells[i]))
             except ValueError:
-                raise InputError(
-                    f"{path}: row {row_no} {header[i]} {cells[i]!r}: not a number"
+                raise ModelError.at(
+                    f"{path}: row {row_no} {header[i]}", cells[i], "not a number"
                 ) from None
     return Profile(tuple(cols[0]), tuple(cols[1]), tuple(cols[2]), str(path))
 
@@ -316,7 +316,7 @@ def load_profile(path: str | Path, cfg: GearConfig) -> Profile:
     """A profile file: CSV (by its suffix) or YAML.
 
     Raises:
-        InputError: unreadable, or a key or value that cannot be run, named with the file.
+        ModelError: unreadable, or a key or value that cannot be run, named with the file.
     """
     p = Path(path)
     try:

@@ -24,26 +24,37 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planetary_ros.errors import InputError
+from planetary_ros.gears.errors import ModelError
 
 #: The integrators (gears.dynamics.integrate_block): fixed RK4 steps, or RK4 steps that
 #: also end on every mesh-stiffness switching instant (docs/model.md, "Integrators").
 INTEGRATORS = ("rk4", "rk4-switch")
 
 
-def check_integrator(name: str, where: str) -> None:
+def check_integrator(name: str, where: str = "integrator") -> None:
     """Refuse an integrator not in :data:`INTEGRATORS`, naming ``where`` it was given.
 
     Raises:
-        InputError: ``where 'name': must be one of rk4, rk4-switch``.
+        ModelError: ``where: 'name': must be one of rk4, rk4-switch``.
     """
     if name not in INTEGRATORS:
-        raise InputError(f"{where} {name!r}: must be one of {', '.join(INTEGRATORS)}")
+        raise ModelError.at(where, name, f"must be one of {', '.join(INTEGRATORS)}")
 
 
 #: The fastest DAQ the model stands in for [Hz]: vibration DAQs sample at up to 204.8 kHz; a
 #: rate above this is a typing error, not a test setup.
 MAX_SAMPLE_RATE_HZ = 1e6
+
+
+def check_sample_rate(rate_hz: float, where: str = "sample_rate_hz") -> None:
+    """Refuse a DAQ rate outside (0, :data:`MAX_SAMPLE_RATE_HZ`] Hz: the one range of a
+    sample rate (whether a rate carries the analysed lines is the run request's rule).
+
+    Raises:
+        ModelError: naming ``where`` and the rate.
+    """
+    if not 0 < rate_hz <= MAX_SAMPLE_RATE_HZ:
+        raise ModelError.at(where, rate_hz, f"must be in (0, {MAX_SAMPLE_RATE_HZ:g}] Hz")
 
 
 @dataclass(frozen=True)
@@ -82,24 +93,23 @@ class SensorConfig:
     noise_seed: int = 0
 
     def __post_init__(self) -> None:
-        if not 0 < self.sample_rate_hz <= MAX_SAMPLE_RATE_HZ:
-            raise InputError(
-                f"sample_rate_hz {self.sample_rate_hz:g}: must be in (0, {MAX_SAMPLE_RATE_HZ:g}] Hz"
-            )
+        check_sample_rate(self.sample_rate_hz)
         if self.substeps < 1:
-            raise InputError(f"substeps {self.substeps}: must be >= 1")
-        check_integrator(self.integrator, "integrator")
+            raise ModelError.at("substeps", self.substeps, "must be >= 1")
+        check_integrator(self.integrator)
         if self.encoder_lines < 1:
-            raise InputError(f"encoder_lines {self.encoder_lines}: must be >= 1")
+            raise ModelError.at("encoder_lines", self.encoder_lines, "must be >= 1")
         if self.edges_per_line not in (1, 2, 4):
-            raise InputError(f"edges_per_line {self.edges_per_line}: must be 1, 2 or 4")
+            raise ModelError.at("edges_per_line", self.edges_per_line, "must be 1, 2 or 4")
         if not self.counter_clock_hz > 0:
-            raise InputError(f"counter_clock_hz {self.counter_clock_hz}: must be > 0")
+            raise ModelError.at("counter_clock_hz", self.counter_clock_hz, "must be > 0")
         for key in ("accel_noise_m_s2", "torque_noise_nm", "encoder_jitter_s"):
             if getattr(self, key) < 0:
-                raise InputError(f"{key} {getattr(self, key)}: must be >= 0")
+                raise ModelError.at(key, getattr(self, key), "must be >= 0")
         if not 0 < self.anti_alias_fraction < 0.5:
-            raise InputError(f"anti_alias_fraction {self.anti_alias_fraction}: must be in (0, 0.5)")
+            raise ModelError.at(
+                "anti_alias_fraction", self.anti_alias_fraction, "must be in (0, 0.5)"
+            )
 
     @property
     def internal_rate_hz(self) -> float:

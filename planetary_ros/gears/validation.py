@@ -12,17 +12,35 @@ from __future__ import annotations
 
 from typing import Any
 
-from planetary_ros.errors import InputError
 from planetary_ros.gears import geometry
 from planetary_ros.gears.config import GearConfig, Member, Mesh, Stage
+from planetary_ros.gears.errors import ModelError
 
-#: Operating ranges of the emulated rig.
+#: Operating ranges of the emulated rig [rpm], [N m]. The floor is the slowest steady speed
+#: a test rig's drive holds (servo drives are rated down to about 1 % of a base speed of
+#: 1000-3000 rpm): at 10 rpm a 2 s window still holds a third of an input revolution and
+#: the rig's encoder gives 680 edges a second, where 1e-300 rpm, which is positive, gives
+#: none and fails only later, in the analysis.
+MIN_INPUT_SPEED_RPM = 10.0
 MAX_INPUT_SPEED_RPM = 10_000.0
 MAX_LOAD_TORQUE_NM = 20_000.0
+INPUT_SPEED_RULE = f"must be in [{MIN_INPUT_SPEED_RPM:g}, {MAX_INPUT_SPEED_RPM:g}] rpm"
 
 
-def _fail(cfg: GearConfig, key: str, value: Any, why: str) -> InputError:
-    return InputError.at(f"{cfg.source}: {key}", value, why)
+def check_input_speed(speed_rpm: float, where: str) -> None:
+    """Refuse an input speed a rig cannot run at steadily (NaN included), naming ``where``:
+    the one rule of a config's operating point, a profile's knots and a speed given for
+    data without an encoder.
+
+    Raises:
+        ModelError: ``where: speed: must be in [10, 10000] rpm``.
+    """
+    if not MIN_INPUT_SPEED_RPM <= speed_rpm <= MAX_INPUT_SPEED_RPM:
+        raise ModelError.at(where, speed_rpm, INPUT_SPEED_RULE)
+
+
+def _fail(cfg: GearConfig, key: str, value: Any, why: str) -> ModelError:
+    return ModelError.at(f"{cfg.source}: {key}", value, why)
 
 
 #: Plausible ranges [low, high] of each kind of value, in its SI unit: wide enough for a
@@ -79,7 +97,7 @@ def _ratio(cfg: GearConfig, key: str, value: float) -> None:
 def _member(cfg: GearConfig, key: str, m: Member, has_teeth: bool) -> None:
     if has_teeth:
         if m.teeth is None:
-            raise InputError(f"{cfg.source}: {key}.teeth: missing")
+            raise ModelError(f"{cfg.source}: {key}.teeth: missing")
         if m.teeth < 3:
             raise _fail(cfg, f"{key}.teeth", m.teeth, "must be an integer >= 3")
     elif m.teeth is not None:
@@ -173,13 +191,13 @@ def _errors(cfg: GearConfig) -> None:
 
 
 def validate(cfg: GearConfig) -> None:
-    """Raise the first violated rule as an InputError naming key and value."""
+    """Raise the first violated rule as an ModelError naming key and value."""
     if not 1 <= len(cfg.stages) <= 2:
         raise _fail(cfg, "stages", f"{len(cfg.stages)} stages", "one or two stages are supported")
     for i, stage in enumerate(cfg.stages):
         _stage(cfg, i, stage)
     if len(cfg.stages) == 2 and cfg.shafts is None:
-        raise InputError(f"{cfg.source}: shafts: missing (two stages need both shafts)")
+        raise ModelError(f"{cfg.source}: shafts: missing (two stages need both shafts)")
     if len(cfg.stages) == 1 and cfg.shafts is not None:
         raise _fail(cfg, "shafts", "given", "a one-stage config has no connecting shafts")
     if cfg.shafts is not None:
@@ -195,13 +213,7 @@ def validate(cfg: GearConfig) -> None:
             )
             _non_negative(cfg, f"{key}.bending_damping_ns_per_m", shaft.bending_damping_ns_per_m)
     op = cfg.operating
-    if not 0 < op.input_speed_rpm <= MAX_INPUT_SPEED_RPM:
-        raise _fail(
-            cfg,
-            "operating.input_speed_rpm",
-            op.input_speed_rpm,
-            f"must be in (0, {MAX_INPUT_SPEED_RPM:g}] rpm",
-        )
+    check_input_speed(op.input_speed_rpm, f"{cfg.source}: operating.input_speed_rpm")
     if not 0 <= op.load_torque_nm <= MAX_LOAD_TORQUE_NM:
         raise _fail(
             cfg,

@@ -56,7 +56,7 @@ def normalize_type(msgtype: str) -> str:
         return f"{parts[0]}/msg/{parts[1]}"
     if len(parts) == 3 and parts[1] == "msg" and parts[0] and parts[2]:
         return msgtype
-    raise MessageError(f"message type {msgtype!r}: expected 'pkg/msg/Type'")
+    raise MessageError.at("message type", msgtype, "expected 'pkg/msg/Type'")
 
 
 def search_prefixes() -> list[Path]:
@@ -119,7 +119,9 @@ class MessageDefinitions:
             path = self._file(msgtype, ".msg")
             if path is None:
                 where = ", ".join(str(p / "share") for p in self._prefixes)
-                raise MessageError(f"unknown message type {msgtype!r}: no .msg file under {where}")
+                raise MessageError.at(
+                    "message type", msgtype, f"unknown: no .msg file under {where}"
+                )
             self._texts[msgtype] = path.read_text(encoding="utf-8")
         return self._texts[msgtype]
 

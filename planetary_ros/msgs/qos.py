@@ -55,9 +55,11 @@ class QosProfile:
             ("liveliness", _LIVELINESS),
         ):
             if getattr(self, key) not in allowed:
-                raise MessageError(f"QoS {key} {getattr(self, key)!r}: expected one of {allowed}")
+                raise MessageError.at(
+                    f"QoS {key}", getattr(self, key), f"expected one of {allowed}"
+                )
         if self.depth < 0:
-            raise MessageError(f"QoS depth {self.depth}: must be >= 0")
+            raise MessageError.at("QoS depth", self.depth, "must be >= 0")
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -118,5 +120,5 @@ def load_profiles(text: str | list | None) -> list[QosProfile]:
             f"offered_qos_profiles: not valid YAML ({exc.__class__.__name__})"
         ) from exc
     if not isinstance(data, list):
-        raise MessageError(f"offered_qos_profiles {text!r}: expected a list of profiles")
+        raise MessageError.at("offered_qos_profiles", text, "expected a list of profiles")
     return [QosProfile.from_dict(d) for d in data if isinstance(d, dict)]

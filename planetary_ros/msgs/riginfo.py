@@ -157,7 +157,7 @@ def rig_from_config(
     """
     data = load_yaml(text, f"{source}: the stored config")
     if not isinstance(data, dict):
-        raise InputError(f"{source}: the stored config is not a mapping of keys")
+        raise MessageError(f"{source}: the stored config is not a mapping of keys")
     cfg = from_dict(data, source)
     return rig_description(cfg, harmonics, name or cfg.name)
 

@@ -23,6 +23,7 @@ from rosgraph_msgs.msg import Clock
 from planetary_ros.bag.reader import BagReader, RawMessage
 from planetary_ros.errors import InputError
 from planetary_ros.msgs.topics import CLOCK
+from planetary_ros.nodes.errors import ParameterError
 from planetary_ros.nodes.gate import SubscriberGate, stop_when_acked
 from planetary_ros.nodes.graph_types import message_class
 from planetary_ros.nodes.parameters import Param, declare
@@ -49,12 +50,12 @@ def parse_remaps(entries: list[str]) -> dict[str, str]:
     """``["/a:=/b", ...]`` -> {"/a": "/b"}.
 
     Raises:
-        InputError: an entry without ``:=``.
+        ParameterError: an entry without ``:=``.
     """
     out = {}
     for entry in entries:
         if ":=" not in entry:
-            raise InputError(f"parameter remap {entry!r}: expected FROM:=TO")
+            raise ParameterError.at("parameter remap", entry, "expected FROM:=TO")
         a, b = entry.split(":=", 1)
         out[a.strip()] = b.strip()
     return out
@@ -70,7 +71,7 @@ class BagPlayer(Node):
         only = [t for t in p["topics"] if t]
         remap = parse_remaps([r for r in p["remap"] if r])
         if not path:
-            raise InputError("parameter bag: the bag to play is required")
+            raise ParameterError.of("parameter bag", "the bag to play is required")
         self.reader = BagReader(path)
         self._warned = 0
         self._warn()
@@ -90,7 +91,7 @@ class BagPlayer(Node):
                 self._latched.add(name)
             self._pubs[name] = self.create_publisher(cls, remap.get(name, name), qos)
         if not self._pubs:
-            raise InputError(f"{path}: no topic to play")
+            raise ParameterError(f"{path}: no topic to play")
         clock = p["publish_clock"]
         self._clock_pub = self.create_publisher(Clock, CLOCK.name, RELIABLE) if clock else None
         self._gate = SubscriberGate(self, list(self._pubs.values()), p["wait_for_subscribers"])
@@ -144,7 +145,7 @@ class BagPlayer(Node):
             self.loops += 1
             self._begin()
         elif self.loop:
-            raise InputError(
+            raise ParameterError(
                 f"parameter start_offset_s {self.offset_ns / _NS:g}: nothing to play after it"
             )
         elif self._done_at is None:

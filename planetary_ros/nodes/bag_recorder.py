@@ -37,6 +37,7 @@ from planetary_ros.msgs import qos as msgqos
 from planetary_ros.msgs.blocks import SEQUENCED, header_sequence
 from planetary_ros.msgs.topics import DIAGNOSTICS, ENCODERS, RECORDED, RIG_INFO, SIGNALS
 from planetary_ros.nodes.diagnostics import ERROR, OK, publish_status
+from planetary_ros.nodes.errors import ParameterError
 from planetary_ros.nodes.graph_types import (
     READER_DEPTH,
     message_class,
@@ -77,7 +78,7 @@ class BagRecorder(Node):
         self.wanted = list(p["topics"])
         split_mb, split_s = p["split_size_mb"], p["split_duration_s"]
         if not out:
-            raise InputError("parameter out: the bag directory to create is required")
+            raise ParameterError.of("parameter out", "the bag directory to create is required")
         cfg = load_config(config) if config else None
         self.bag = BagWriter(
             out,

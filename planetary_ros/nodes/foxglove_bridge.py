@@ -32,7 +32,6 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile
 from rosgraph_msgs.msg import Clock
 
-from planetary_ros.errors import InputError
 from planetary_ros.msgs.definitions import installed
 from planetary_ros.msgs.topics import (
     CLOCK,
@@ -45,6 +44,7 @@ from planetary_ros.msgs.topics import (
     TUNING_REPORT,
 )
 from planetary_ros.nodes.diagnostics import OK, WARN, publish_status
+from planetary_ros.nodes.errors import ParameterError
 from planetary_ros.nodes.graph_types import message_class, new_publishers, subscription_profile
 from planetary_ros.nodes.parameters import Param, declare
 from planetary_ros.nodes.process import Stop, run_node
@@ -88,7 +88,9 @@ class FoxgloveBridge(Node):
                 server_listener=_Resend(self),
             )
         except Exception as exc:  # the SDK raises its own error type for a bind failure
-            raise InputError(f"parameter port: {host}:{p['port']}: cannot listen ({exc})") from exc
+            raise ParameterError.at(
+                "parameter port", p["port"], f"cannot listen on {host} ({exc})"
+            ) from exc
         self.port = self.server.port
         if not loopback:
             self.get_logger().warning(

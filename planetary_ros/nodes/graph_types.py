@@ -30,7 +30,7 @@ def message_class(msgtype: str) -> Any:
     try:
         return getattr(importlib.import_module(f"{pkg}.{kind}"), name)
     except (ImportError, AttributeError) as exc:
-        raise InputError(f"message type {msgtype}: no Python interface installed") from exc
+        raise InputError.at("message type", msgtype, "no Python interface installed") from exc
 
 
 def new_publishers(

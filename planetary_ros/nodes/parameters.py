@@ -18,7 +18,7 @@ from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescri
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.node import Node
 
-from planetary_ros.errors import InputError
+from planetary_ros.nodes.errors import ParameterError
 
 
 @dataclass(frozen=True)
@@ -90,14 +90,14 @@ def declare(node: Node, params: tuple[Param, ...]) -> dict[str, Any]:
     """Declare every parameter and read its value.
 
     Raises:
-        InputError: a value of another type than the default's, or out of its range.
+        ParameterError: a value of another type than the default's, or out of its range.
     """
     values = {}
     for p in params:
         try:
             value = node.declare_parameter(p.name, p.default, p.descriptor()).value
         except InvalidParameterTypeException as exc:
-            raise InputError(
+            raise ParameterError(
                 f"parameter {p.name}: expected a {type(p.default).__name__} like "
                 f"{p.default!r} ({exc})"
             ) from exc
@@ -106,11 +106,11 @@ def declare(node: Node, params: tuple[Param, ...]) -> dict[str, Any]:
             # that was refused is the node's own record of it.
             given = getattr(node, "_parameter_overrides", {}).get(p.name)
             value = given.value if given is not None else "?"
-            raise InputError(f"parameter {p.name} {value}: {p.rule}") from exc
+            raise ParameterError.at(f"parameter {p.name}", value, p.rule) from exc
         if isinstance(value, float) and not math.isfinite(value):
             # NaN passes every range comparison, and no duration, rate or size is infinite.
-            raise InputError(f"parameter {p.name} {value}: must be a finite number")
+            raise ParameterError.at(f"parameter {p.name}", value, "must be a finite number")
         if p.above is not None and not value > p.above:
-            raise InputError(f"parameter {p.name} {value}: {p.rule}")
+            raise ParameterError.at(f"parameter {p.name}", value, p.rule)
         values[p.name] = value
     return values

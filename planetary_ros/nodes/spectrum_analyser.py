@@ -41,7 +41,6 @@ from planetary_ros.dsp.analysis import rotational_unit
 from planetary_ros.dsp.judged_spectra import MemberSpectrum, member_spectra
 from planetary_ros.dsp.settings import DEFAULT, AnalysisSettings
 from planetary_ros.dsp.streaming import StreamingAnalyser, StreamReport
-from planetary_ros.errors import InputError
 from planetary_ros.gears.config import load_config
 from planetary_ros.msgs.blocks import EncoderBlockData, SignalBlockData
 from planetary_ros.msgs.definitions import installed
@@ -60,6 +59,7 @@ from planetary_ros.msgs.topics import (
     spectrum_topic,
 )
 from planetary_ros.nodes.diagnostics import OK, WARN, publish_status
+from planetary_ros.nodes.errors import ParameterError
 from planetary_ros.nodes.parameters import Param, declare
 from planetary_ros.nodes.process import Stop, run_node
 from planetary_ros.nodes.qos import LATCHED, RECORDER, RELIABLE
@@ -117,7 +117,7 @@ class SpectrumAnalyser(Node):
         self._last_spectrum_ns: int | None = None
         window_s, hop_s = p["window_s"], p["hop_s"]
         if not 0 < hop_s <= window_s:
-            raise InputError(f"parameter hop_s {hop_s}: must be in (0, window_s]")
+            raise ParameterError.at("parameter hop_s", hop_s, "must be in (0, window_s]")
         self.settings = AnalysisSettings(window_s=window_s, hop_s=hop_s, harmonics=p["harmonics"])
         self.analyser: StreamingAnalyser | None = None
         self._held: deque = deque(maxlen=HELD_BLOCKS)

@@ -172,7 +172,7 @@ def write_report(
     """The report as one HTML file at ``path`` (its folders made), whole or not at all.
 
     Raises:
-        InputError: ``path`` exists (without ``force``) or cannot be written.
+        ReportError: ``path`` exists (without ``force``) or cannot be written.
     """
     out = Path(path)
     check_new(out, "--report", force)

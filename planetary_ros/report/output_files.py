@@ -14,32 +14,32 @@ import os
 import tempfile
 from pathlib import Path
 
-from planetary_ros.errors import InputError
+from planetary_ros.report.errors import ReportError
 
 
 def check_new(path: Path, option: str, force: bool) -> None:
     """Refuse an existing ``path`` (unless ``force``) and a directory in its place.
 
     Raises:
-        InputError: naming the option and the path.
+        ReportError: naming the option and the path.
     """
     if path.is_dir():
-        raise InputError(f"{option} {path}: is a directory")
+        raise ReportError.at(option, path, "is a directory")
     if path.exists() and not force:
-        raise InputError(f"{option} {path}: already exists; refusing to overwrite it (--force)")
+        raise ReportError.at(option, path, "already exists; refusing to overwrite it (--force)")
 
 
 def write_file(path: Path, data: bytes, option: str) -> Path:
     """Write ``data`` to ``path`` whole or not at all, its folders made.
 
     Raises:
-        InputError: the folder or the file cannot be written (a full disk: ENOSPC).
+        ReportError: the folder or the file cannot be written (a full disk: ENOSPC).
     """
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
     except OSError as exc:
-        raise InputError(f"{option} {path}: cannot write ({exc.strerror or exc})") from exc
+        raise ReportError.at(option, path, f"cannot write ({exc.strerror or exc})") from exc
     try:
         with os.fdopen(fd, "wb") as f:
             f.write(data)
@@ -51,7 +51,7 @@ def write_file(path: Path, data: bytes, option: str) -> Path:
     except OSError as exc:
         with contextlib.suppress(OSError):
             os.unlink(tmp)
-        raise InputError(f"{option} {path}: cannot write ({exc.strerror or exc})") from exc
+        raise ReportError.at(option, path, f"cannot write ({exc.strerror or exc})") from exc
     return path
 
 
@@ -62,7 +62,7 @@ def write_pngs(
     replace a file and not ``force``; ``option`` names the flag in messages.
 
     Raises:
-        InputError: an existing file (without ``force``), or one that cannot be written.
+        ReportError: an existing file (without ``force``), or one that cannot be written.
     """
     out = Path(directory)
     paths = [out / name for name, _ in named]

@@ -696,6 +696,6 @@ def write_figures(figs: list[Figure], directory: str | Path, force: bool = False
     replace a file and not ``force``.
 
     Raises:
-        InputError: an existing file (without ``force``), or one that cannot be written.
+        ReportError: an existing file (without ``force``), or one that cannot be written.
     """
     return write_pngs([(f.name, f.png) for f in figs], directory, "--plots", force)

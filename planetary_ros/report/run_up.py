@@ -220,6 +220,6 @@ def write_run_up(figs: list[RunUpFigure], directory: str | Path, force: bool = F
     replace a file and not ``force``.
 
     Raises:
-        InputError: an existing file (without ``force``), or one that cannot be written.
+        ReportError: an existing file (without ``force``), or one that cannot be written.
     """
     return write_pngs([(f.name, f.png) for f in figs], directory, "--campbell", force)

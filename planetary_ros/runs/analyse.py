@@ -30,9 +30,10 @@ from planetary_ros.dsp.unjudged import NaturalFrequency
 from planetary_ros.dsp.verdict import VerdictSettings
 from planetary_ros.gears.config import GearConfig
 from planetary_ros.gears.modes import natural_modes
-from planetary_ros.gears.validation import MAX_INPUT_SPEED_RPM
+from planetary_ros.gears.validation import check_input_speed
 from planetary_ros.msgs.blocks import ENCODER_BLOCK, SIGNAL_BLOCK, EncoderBlockData, SignalBlockData
 from planetary_ros.runs.bag_rig import bag_rig, topics_by_type
+from planetary_ros.runs.errors import RunError
 
 
 @dataclass
@@ -109,10 +110,7 @@ def analyse_bag(
     Raises:
         BagError: no signal blocks, no rig description, or too short a run.
     """
-    if not settings.window_s > 0:
-        raise BagError(f"--window {settings.window_s}: must be > 0 s")
-    if speed_rpm is not None and not 0 < speed_rpm <= MAX_INPUT_SPEED_RPM:
-        raise BagError(f"--speed-rpm {speed_rpm:g}: must be in (0, {MAX_INPUT_SPEED_RPM:g}] rpm")
+    check_window(settings.window_s, speed_rpm)
     reader = BagReader(path)
     by_type = topics_by_type(reader)
     rig = bag_rig(reader, by_type, config, settings.harmonics)
@@ -132,17 +130,17 @@ def analyse_bag(
     signal_start_s = (window.start_ns - buffers["input"].epoch_ns) / 1e9 if buffers else None
     if buffers:
         if speed_rpm is not None:
-            warnings.append("--speed-rpm ignored: the bag's input encoder measures the speed")
+            warnings.append(speed_ignored(speed_rpm))
     elif speed_rpm is not None:
         rig = replace(rig, lines=_at_speed(rig.lines, speed_rpm))
         warnings.append(
-            f"{reader.path}: no encoder blocks: lines read at --speed-rpm {speed_rpm:g}, "
-            "rotation not judged"
+            f"{reader.path}: no encoder blocks: lines read at the given input speed, "
+            f"{speed_rpm:g} rpm, rotation not judged"
         )
     else:
         warnings.append(
             f"{reader.path}: no encoder blocks: lines read at the config's nominal speed "
-            f"({rig.lines.input_hz * 60:g} rpm; give the test's with --speed-rpm), rotation "
+            f"({rig.lines.input_hz * 60:g} rpm; give the test's input speed), rotation "
             "not judged"
         )
     result = analyse_window(
@@ -186,6 +184,26 @@ def natural_frequencies(cfg: GearConfig | None) -> list[NaturalFrequency]:
         where = f", stage {m.stage}" if m.stage else ""
         out.append(NaturalFrequency(m.frequency_hz, f"{m.type}{where}", m.type))
     return out
+
+
+def check_window(window_s: float, speed_rpm: float | None = None) -> None:
+    """An analysis window and an input speed given for data without an encoder, checked.
+
+    Raises:
+        RunError: a window <= 0 s, a speed a rig cannot run at.
+    """
+    if not window_s > 0:
+        raise RunError.at("window_s", window_s, "must be > 0 s")
+    if speed_rpm is not None:
+        check_input_speed(speed_rpm, "speed_rpm")
+
+
+def speed_ignored(speed_rpm: float) -> str:
+    """The warning of an input speed given for a bag whose input encoder measures it."""
+    return (
+        f"the given input speed, {speed_rpm:g} rpm, is ignored: the bag's input encoder "
+        "measures the speed"
+    )
 
 
 def _at_speed(lines: RigLines, speed_rpm: float) -> RigLines:

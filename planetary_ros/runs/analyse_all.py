@@ -33,6 +33,7 @@ from planetary_ros.dsp.settings import DEFAULT, AnalysisSettings
 from planetary_ros.dsp.streaming import StreamingAnalyser, StreamReport
 from planetary_ros.gears.config import GearConfig
 from planetary_ros.msgs.blocks import ENCODER_BLOCK, SIGNAL_BLOCK, EncoderBlockData, SignalBlockData
+from planetary_ros.runs.analyse import check_window, speed_ignored
 from planetary_ros.runs.bag_rig import bag_rig, topics_by_type
 from planetary_ros.tuning_class import TuningClass
 
@@ -246,19 +247,26 @@ def analyse_whole_bag(
     settings: AnalysisSettings = DEFAULT,
     config: str | None = None,
     keep_spectra: tuple[float, int] | None = None,
+    speed_rpm: float | None = None,
 ) -> RunAnalysis:
     """Analyse back-to-back windows of ``settings.window_s`` over the whole bag.
     ``keep_spectra`` = (max Hz, bins): keep each window's judged spectra to max Hz, pooled
-    to at most that many bins (for a waterfall).
+    to at most that many bins (for a waterfall). ``speed_rpm``, the input speed of data
+    without an encoder, is checked and, the whole-run analysis needing the input encoder,
+    warned of as ignored, as :func:`planetary_ros.runs.analyse.analyse_bag` does.
 
     Raises:
         BagError: no signal and encoder blocks, or no rig description.
+        RunError: a window or a speed that cannot be.
     """
+    check_window(settings.window_s, speed_rpm)
     reader = BagReader(path)
     by_type = topics_by_type(reader)
     rig = bag_rig(reader, by_type, config, settings.harmonics)
     if SIGNAL_BLOCK not in by_type or ENCODER_BLOCK not in by_type:
-        raise BagError(f"{reader.path}: --all needs SignalBlock and EncoderBlock topics")
+        raise BagError(
+            f"{reader.path}: the whole-run analysis needs SignalBlock and EncoderBlock topics"
+        )
     signals, encoders = by_type[SIGNAL_BLOCK][0], by_type[ENCODER_BLOCK][0]
     window_s = settings.window_s
     analyser = StreamingAnalyser(
@@ -287,6 +295,8 @@ def analyse_whole_bag(
         for report in reports:
             run.add(report)
     run.warnings = list(reader.warnings)  # after reading: a corrupt chunk is found then
+    if speed_rpm is not None:
+        run.warnings.append(speed_ignored(speed_rpm))
     run.gaps = analyser.gaps
     run.failed_windows = analyser.failed_windows
     if analyser.failed_windows:

@@ -45,4 +45,6 @@ def bag_rig(
         return rig_from_info(reader.decode(info))
     if reader.config is not None:
         return rig_from_config(*reader.config, str(reader.path), harmonics)
-    raise BagError(f"{reader.path}: no rig info topic and no config record: give --config CONFIG")
+    raise BagError.of(
+        "config", f"{reader.path} has no rig info topic and no config record: name its gear set"
+    )

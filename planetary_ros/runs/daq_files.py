@@ -137,7 +137,7 @@ def _timing(
     if rate is None:
         raise map_error(m.path, "sample_rate_hz", None, f"neither the map nor {path} gives it")
     if not (math.isfinite(rate) and rate > 0):
-        raise RunError(f"{path}: sample_rate_hz {rate}: must be a positive number [Hz]")
+        raise RunError.at(f"{path}: sample_rate_hz", rate, "must be a positive number [Hz]")
     return rate, 0.0
 
 

@@ -180,7 +180,9 @@ def _block_rows(
     rows = []
     for c in t.channels:
         if c.row >= data.shape[0]:
-            raise RunError(f"{map_path}: topics[{i}] row {c.row}: blocks have {data.shape[0]}")
+            raise RunError.at(
+                f"{map_path}: topics[{i}] row", c.row, f"the blocks have {data.shape[0]} rows"
+            )
         rows.append(data[c.row] * c.scale)
     return _TopicRows(t.sample_rate_hz, first_ns, rows)
 

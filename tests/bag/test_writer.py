@@ -122,7 +122,7 @@ def test_refuses_to_overwrite_an_existing_file(tmp_path):
 
 def test_unknown_type_is_a_clear_error(tmp_path):
     with BagWriter(tmp_path / "b") as bag:
-        with pytest.raises(MessageError, match=r"unknown message type 'nosuch_msgs/msg/Thing'"):
+        with pytest.raises(MessageError, match=r"message type: 'nosuch_msgs/msg/Thing': unknown"):
             bag.add_topic("/x", "nosuch_msgs/msg/Thing")
         with pytest.raises(MessageError, match="expected 'pkg/msg/Type'"):
             bag.add_topic("/x", "NotAType")

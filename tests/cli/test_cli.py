@@ -25,8 +25,8 @@ def test_info_json_summarises_a_bag(tmp_path):
         (("info", "/nonexistent/bag"), "/nonexistent/bag: no such bag"),
         (("info",), "the following arguments are required: bag"),
         (("nosuchcommand",), "invalid choice: 'nosuchcommand'"),
-        (("up", "--duration", "-3"), "--duration -3.0: must be >= 0 s"),
-        (("up", "nosuch"), "config 'nosuch': not a bundled config"),
+        (("up", "--duration", "-3"), "--duration: -3: must be >= 0 s"),
+        (("up", "nosuch"), "config: 'nosuch': not a bundled config"),
         (("up", "--duration", "soon"), "argument --duration: 'soon': not a number"),
         # NaN passes every range check (each comparison with it is false), so `up
         # --duration nan` would never stop; infinite or absurd rates and durations would
@@ -79,8 +79,8 @@ def test_tuning_json_follows_the_design_contract():
 @pytest.mark.parametrize(
     ("args", "needle"),
     [
-        (("tuning", "nosuch"), "config 'nosuch': not a bundled config"),
-        (("tuning", "rig", "--harmonics", "0"), "--harmonics 0: must be >= 1"),
+        (("tuning", "nosuch"), "config: 'nosuch': not a bundled config"),
+        (("tuning", "rig", "--harmonics", "0"), "--harmonics: 0: must be >= 1"),
     ],
 )
 def test_tuning_bad_input_is_one_line(args, needle):

@@ -65,7 +65,7 @@ def test_a_report_on_a_full_disk_is_one_line_and_no_empty_file(tmp_path):
         out = disk.run("analyse", str(REPO / "bags" / "rig_clean"), "--report", str(report))
         assert out.returncode == 2
         line = _one_line(out)
-        assert f"--report {report}: cannot write" in line and any(f in line for f in FULL)
+        assert f"--report: '{report}': cannot write" in line and any(f in line for f in FULL)
         assert not report.exists() and not list(disk.path.glob(".r.html.*"))
 
 

@@ -26,7 +26,7 @@ def test_identify_refuses_a_planet_count_out_of_range_in_one_line():
     out = run_cli("identify", "bags/rig_clean", "--max-planets", "1", timeout=60)
     assert out.returncode == 2
     assert out.stderr.strip().splitlines() == [
-        "planetary-rig: error: --max-planets 1: must be in 2..32"
+        "planetary-rig: error: --max-planets: 1: must be in 2..32"
     ]
 
 
@@ -45,13 +45,14 @@ def test_identify_a_three_and_five_planet_set_from_its_signals(tmp_path):
     mesh frequency it reports is the one the gear set runs at."""
     from planetary_ros.gears.config import load_config
     from planetary_ros.gears.kinematics import kinematics
+    from planetary_ros.runs.request import RunRequest
     from planetary_ros.runs.simulate import simulate_to_bag
     from planetary_ros.tuning_class import pattern
     from tests.helpers.cli import REPO
 
     cfg = load_config(REPO / "config" / "examples" / "rig_3_5_planets.yaml")
     bag = tmp_path / "r35"
-    simulate_to_bag(cfg, 2.5, bag)
+    simulate_to_bag(RunRequest(cfg, duration_s=2.5), bag)
     out = run_cli("identify", str(bag), "--json", timeout=180)
     assert out.returncode == 0, out.stderr
     stages = json.loads(out.stdout)["stages"]

@@ -90,8 +90,11 @@ def test_zoom_resolves_sidebands_on_a_finer_grid():
 @pytest.mark.parametrize(
     ("call", "needle"),
     [
-        (lambda: amplitude_spectrum(np.zeros(100), FS, window="kaiser9"), "window 'kaiser9'"),
-        (lambda: tone_amplitudes(np.zeros(100), FS, [20000.0]), "tone frequency 20000 Hz"),
+        (lambda: amplitude_spectrum(np.zeros(100), FS, window="kaiser9"), "window: 'kaiser9'"),
+        (
+            lambda: tone_amplitudes(np.zeros(100), FS, [20000.0]),
+            r"tone frequency \[Hz\]: 20000: must lie in \(0, 12800\) Hz",
+        ),
         (lambda: zoom_spectrum(np.zeros(100), FS, (10.0, 20000.0), 10), "zoom band"),
     ],
 )

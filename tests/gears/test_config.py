@@ -105,15 +105,15 @@ def _bad(tmp_path, override: str) -> str:
         ),
         (
             "stages:\n  - sun: {mass_kg: 0.0}\n",
-            "stages[0].sun.mass_kg: 0.0: must be in [0.001, 100000] kg",
+            "stages[0].sun.mass_kg: 0: must be in [0.001, 100000] kg",
         ),
         (
             "stages:\n  - {}\n  - planet: {inertia_kg_m2: -1.0}\n",
-            "stages[1].planet.inertia_kg_m2: -1.0: must be in [1e-07, 100000] kg m^2",
+            "stages[1].planet.inertia_kg_m2: -1: must be in [1e-07, 100000] kg m^2",
         ),
         (
             "stages:\n  - carrier: {bearing_stiffness_n_per_m: 0}\n",
-            "stages[0].carrier.bearing_stiffness_n_per_m: 0.0: must be in [1000, 1e+12] N/m",
+            "stages[0].carrier.bearing_stiffness_n_per_m: 0: must be in [1000, 1e+12] N/m",
         ),
         (
             "stages:\n  - sun_mesh: {half_backlash_m: -1.0e-4}\n",
@@ -125,7 +125,7 @@ def _bad(tmp_path, override: str) -> str:
         ),
         (
             "stages:\n  - sun_mesh: {stiffness_mean_n_per_m: 0}\n",
-            "stages[0].sun_mesh.stiffness_mean_n_per_m: 0.0: must be in [100000, 1e+11] N/m",
+            "stages[0].sun_mesh.stiffness_mean_n_per_m: 0: must be in [100000, 1e+11] N/m",
         ),
         (
             "stages:\n  - sun_mesh: {stiffness_peak_to_peak_n_per_m: 9.0e+8}\n",
@@ -137,12 +137,12 @@ def _bad(tmp_path, override: str) -> str:
         ),
         (
             "operating: {input_speed_rpm: -5}\n",
-            "operating.input_speed_rpm: -5.0: must be in (0, 10000] rpm",
+            "operating.input_speed_rpm: -5: must be in [10, 10000] rpm",
         ),
-        ("operating: {input_speed_rpm: 50000}\n", "operating.input_speed_rpm: 50000.0"),
+        ("operating: {input_speed_rpm: 50000}\n", "operating.input_speed_rpm: 50000"),
         (
             "operating: {load_torque_nm: -1}\n",
-            "operating.load_torque_nm: -1.0: must be in [0, 20000] N m",
+            "operating.load_torque_nm: -1: must be in [0, 20000] N m",
         ),
         ("operating: {speed: 3}\n", "operating.speed: 3: unknown key"),
         ("stages:\n  - sun: {teeth: 27.5}\n", "stages[0].sun.teeth: 27.5: must be an integer"),
@@ -156,23 +156,23 @@ def _bad(tmp_path, override: str) -> str:
         ),
         (
             "stages:\n  - {}\n  - ring: {torsional_stiffness_nm_per_rad: 100.0}\n",
-            "stages[1].ring.torsional_stiffness_nm_per_rad: 100.0: only the held ring",
+            "stages[1].ring.torsional_stiffness_nm_per_rad: 100: only the held ring",
         ),
         (
             "stages:\n  - ring: {torsional_stiffness_nm_per_rad: 0}\n",
-            "stages[0].ring.torsional_stiffness_nm_per_rad: 0.0: must be in [10, 1e+12] N m/rad",
+            "stages[0].ring.torsional_stiffness_nm_per_rad: 0: must be in [10, 1e+12] N m/rad",
         ),
         (
             "stages:\n  - pressure_angle_deg: 50\n",
-            "stages[0].pressure_angle_deg: 50.0: must be in (0, 45)",
+            "stages[0].pressure_angle_deg: 50: must be in (0, 45)",
         ),
         (
             "shafts:\n  sun1_sun2: {torsional_stiffness_nm_per_rad: 0}\n",
-            "shafts.sun1_sun2.torsional_stiffness_nm_per_rad: 0.0: must be in [10, 1e+12] N m/rad",
+            "shafts.sun1_sun2.torsional_stiffness_nm_per_rad: 0: must be in [10, 1e+12] N m/rad",
         ),
         (
             "drive: {stiffness_nm_per_rad: -1}\n",
-            "drive.stiffness_nm_per_rad: -1.0: must be in [10, 1e+12] N m/rad",
+            "drive.stiffness_nm_per_rad: -1: must be in [10, 1e+12] N m/rad",
         ),
         # A repeated key is refused, or the second would replace the first silently; a
         # YAML error is one line, not YAML's several with a caret.

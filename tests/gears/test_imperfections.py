@@ -102,7 +102,7 @@ def test_noise_has_the_stated_rms():
     [
         ({"sun_eccentricity_m": -1e-6}, "imperfections.sun_eccentricity_m: -1e-06: must be >= 0"),
         ({"speed_ripple": 0.7}, "imperfections.speed_ripple: 0.7: must be in [0, 0.5)"),
-        ({"speed_ripple": 0.01}, "imperfections.speed_ripple_hz: 0.0: must be > 0 with a ripple"),
+        ({"speed_ripple": 0.01}, "imperfections.speed_ripple_hz: 0: must be > 0 with a ripple"),
     ],
 )
 def test_bad_imperfections_name_the_key(kwargs, needle):

@@ -68,7 +68,7 @@ def test_light_load_contact_losses_match_the_converged_run():
 
 
 def test_an_unknown_integrator_is_refused_in_one_line():
-    with pytest.raises(InputError, match=r"^integrator 'euler': must be one of rk4, rk4-switch$"):
+    with pytest.raises(InputError, match=r"^integrator: 'euler': must be one of rk4, rk4-switch$"):
         SensorConfig(integrator="euler")
 
 

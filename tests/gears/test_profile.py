@@ -69,13 +69,14 @@ def test_steps_become_ramps_that_end_before_the_next_step():
         ("ramp: {start_rpm: 1000, end_rpm: 2500, duration_s: 10, speed: 3}",
          r"p.yaml: ramp: 'speed': unknown key"),
         ("ramp: {start_rpm: -5, end_rpm: 2500, duration_s: 10}",
-         r"knot 0 speed_rpm -5: must be in \(0, 10000\]"),
+         r"knot 0 speed_rpm: -5: must be in \[10, 10000\] rpm"),
         ("spin: {}", r"p.yaml: 'spin': not a profile kind"),
         ("table: {time_s: [0, 2, 1], speed_rpm: [1, 2, 3], load_nm: [1, 1, 1]}",
-         r"p.yaml: knot 2 time_s 1: times must increase"),
+         r"p.yaml: knot 2 time_s: 1: times must increase"),
         ("steps: {points: [{at_s: 0}, {at_s: 1, speed_rpm: nan}]}",
-         r"p.yaml: steps: points\[1\]: speed_rpm 'nan': must be a number"),
-        ("constant: {speed_rpm: 1000, load_nm: 1e9}", r"load_nm 1e\+09: must be in \[0, 20000\]"),
+         r"p.yaml: steps: points\[1\]: speed_rpm: 'nan': must be a number"),
+        ("constant: {speed_rpm: 1000, load_nm: 1e9}",
+         r"knot 0 load_nm: 1000000000: must be in \[0, 20000\]"),
     ],
 )  # fmt: skip
 def test_a_bad_profile_file_is_one_line_naming_the_file_key_and_value(tmp_path, text, message):
@@ -92,5 +93,5 @@ def test_a_csv_table_profile(tmp_path):
     p = load_profile(path, CFG)
     assert p == Profile((0.0, 10.0), (1000.0, 2500.0), (500.0, 500.0), str(path))
     path.write_text("time_s,speed_rpm,load_nm\n0,1000,500\n\n# a comment\n10,fast,500\n")
-    with pytest.raises(InputError, match=r"p.csv: row 5 speed_rpm 'fast': not a number"):
+    with pytest.raises(InputError, match=r"p.csv: row 5 speed_rpm: 'fast': not a number"):
         load_profile(path, CFG)

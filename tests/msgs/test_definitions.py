@@ -95,5 +95,5 @@ def test_qos_round_trips_and_reads_v8_integer_enums():
 
 
 def test_bad_qos_names_the_key():
-    with pytest.raises(MessageError, match="QoS reliability 'sometimes'"):
+    with pytest.raises(MessageError, match="QoS reliability: 'sometimes'"):
         QosProfile(reliability="sometimes")

@@ -44,24 +44,32 @@ def test_every_parameter_is_documented_with_its_default_and_range(node):
 @pytest.mark.parametrize(
     ("node", "param", "line"),
     [
-        ("spectrum_analyser", "window_s:=0.5", "parameter window_s 0.5: must be >= 1"),
-        ("rig_simulator", "duration_s:=-1.0", "parameter duration_s -1.0: must be >= 0"),
-        ("bag_player", "rate:=0.0", "parameter rate 0.0: must be > 0"),
-        ("bag_player", "rate:=-1.0", "parameter rate -1.0: must be > 0"),
+        ("spectrum_analyser", "window_s:=0.5", "parameter window_s: 0.5: must be >= 1"),
+        ("rig_simulator", "duration_s:=-1.0", "parameter duration_s: -1: must be >= 0"),
+        ("bag_player", "rate:=0.0", "parameter rate: 0: must be > 0"),
+        ("bag_player", "rate:=-1.0", "parameter rate: -1: must be > 0"),
         (
             "rig_simulator",
             "block_duration_s:=2.0",
-            "parameter block_duration_s 2.0: must be in (0, 1]",
+            "parameter block_duration_s: 2: must be in (0, 1]",
         ),
         ("bag_recorder", "flush_period_s:=10", "parameter flush_period_s: expected a float"),
         # NaN passes every range comparison: refused by name.
-        ("rig_simulator", "duration_s:=.nan", "parameter duration_s nan: must be >= 0"),
-        ("bag_player", "rate:=.inf", "parameter rate inf: must be"),
+        ("rig_simulator", "duration_s:=.nan", "parameter duration_s: nan: must be >= 0"),
+        ("bag_player", "rate:=.inf", "parameter rate: inf: must be"),
         (
             "rig_simulator",
             "integrator:=euler",
-            "parameter integrator 'euler': must be one of rk4, rk4-switch",
+            "parameter integrator: 'euler': must be one of rk4, rk4-switch",
         ),
+        # The node's run request names the parameter whose value the run cannot take.
+        (
+            "rig_simulator",
+            "sample_rate_hz:=4000.0",
+            "parameter sample_rate_hz: 4000: must exceed twice the highest analysed line",
+        ),
+        ("rig_simulator", "duration_s:=1e6", "parameter duration_s: 1000000: must be in (0,"),
+        ("rig_simulator", "config:=nosuch", "parameter config: 'nosuch': not a bundled config"),
     ],
 )
 def test_a_value_out_of_range_or_type_is_one_line_and_exit_2(processes, node, param, line):

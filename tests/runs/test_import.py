@@ -9,6 +9,7 @@ import yaml
 from scipy.io import wavfile
 
 from planetary_ros.bag import BagError, BagReader
+from planetary_ros.errors import InputError
 from planetary_ros.gears.config import load_config
 from planetary_ros.gears.kinematics import kinematics
 from planetary_ros.runs.analyse import analyse_bag
@@ -299,10 +300,11 @@ def test_an_empty_cell_is_refused_with_its_place(tmp_path):
 def test_a_run_without_encoders_against_one_with_compares_translation_only(tmp_path):
     from planetary_ros.report.plots import compare_figure
     from planetary_ros.runs.compare import compare_bags
+    from planetary_ros.runs.request import RunRequest
     from planetary_ros.runs.simulate import simulate_to_bag
 
     sim = tmp_path / "sim"
-    simulate_to_bag(CFG, 2.2, sim)
+    simulate_to_bag(RunRequest(CFG, duration_s=2.2), sim)
     reader = BagReader(sim)
     blocks = [reader.decode(m) for m in reader.messages(["/rig/signals"])]
     names = list(blocks[0].channel_names)
@@ -557,8 +559,8 @@ def test_a_wav_cut_short_is_refused_not_read_in_part(tmp_path):
 
 def test_data_without_encoders_is_read_at_the_speed_given(tmp_path):
     """Data without an encoder are read at the speed given, not always at the config's:
-    the same lines recorded at 1500 rpm are found at --speed-rpm 1500 (within 0.1 dB), missed at the
-    nominal 2000 rpm, whose warning names --speed-rpm."""
+    the same lines recorded at 1500 rpm are found at the given 1500 rpm (within 0.1 dB),
+    missed at the nominal 2000 rpm, whose warning asks for the test's speed."""
     f = 1500.0 / (KIN.input_hz * 60)
     t = np.arange(round(SECONDS * FS)) / FS
     x = {m: np.zeros_like(t) for m in ("sun1", "sun2")}
@@ -569,16 +571,16 @@ def test_data_without_encoders_is_read_at_the_speed_given(tmp_path):
     csv.write_text("a1,a2\n" + rows + "\n")
     import_file(csv, CFG, _map(tmp_path, ["a1", "a2"], sample_rate_hz=FS), tmp_path / "b")
     at = analyse_bag(tmp_path / "b", speed_rpm=1500.0)
-    assert any("read at --speed-rpm 1500" in w for w in at.warnings)
+    assert any("read at the given input speed, 1500 rpm" in w for w in at.warnings)
     nominal = analyse_bag(tmp_path / "b")
-    assert any("give the test's with --speed-rpm" in w for w in nominal.warnings)
+    assert any("give the test's input speed" in w for w in nominal.warnings)
     for e_at, e_nom in zip(at.result.entries, nominal.result.entries, strict=True):
         truth = TRUTH.get((e_at.member, e_at.stage, e_at.harmonic))
         if truth is not None:
             db = 20 * math.log10(e_at.translational_line.amplitude / truth)
             assert abs(db) < 0.1, (e_at.member, e_at.stage, e_at.harmonic, db)
             assert e_nom.translational_line.amplitude < 0.1 * truth  # missed at 2000 rpm
-    with pytest.raises(BagError, match=r"--speed-rpm 0: must be in \(0, 10000\] rpm"):
+    with pytest.raises(InputError, match=r"^speed_rpm: 0: must be in \[10, 10000\] rpm$"):
         analyse_bag(tmp_path / "b", speed_rpm=0.0)
 
 
@@ -588,7 +590,9 @@ def test_speed_rpm_is_ignored_with_a_warning_where_an_encoder_measures_it():
     plain = analyse_bag(REPO / "bags" / "rig_clean")
     assert not plain.warnings  # an encoder: no word about the speed
     given = analyse_bag(REPO / "bags" / "rig_clean", speed_rpm=1500.0)
-    assert given.warnings == ["--speed-rpm ignored: the bag's input encoder measures the speed"]
+    assert given.warnings == [
+        "the given input speed, 1500 rpm, is ignored: the bag's input encoder measures the speed"
+    ]
     assert given.result.measured_input_hz == plain.result.measured_input_hz
 
 
