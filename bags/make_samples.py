@@ -23,7 +23,8 @@ from pathlib import Path
 from planetary_ros.gears.config import load_config
 from planetary_ros.gears.presets import measured_like
 from planetary_ros.gears.sensors import SensorConfig
-from planetary_ros.runs.simulate import simulate_to_bag
+from planetary_ros.gears.simulator import Simulator
+from planetary_ros.runs.simulate import write_run
 
 HERE = Path(__file__).resolve().parent
 CHANNELS = ["sun1_acc_x", "sun1_acc_y", "sun2_acc_x", "sun2_acc_y", "input_torque", "output_torque"]
@@ -42,10 +43,10 @@ def main() -> None:
     for name, (sensors, imp) in runs.items():
         out = HERE / name
         shutil.rmtree(out, ignore_errors=True)
-        simulate_to_bag(
-            cfg, SECONDS, out, sensors=sensors, imperfections=imp, channels=CHANNELS,
-            start_ns=T0_NS,
-        )  # fmt: skip
+        # Sensors of their own (4 substeps, 256 lines): a simulator built by hand, not a run
+        # request's.
+        sim = Simulator(cfg, sensors, imperfections=imp)
+        write_run(sim, SECONDS, out, channels=CHANNELS, start_ns=T0_NS)
         size = sum(p.stat().st_size for p in out.iterdir())
         print(f"{out}: {size / 1e6:.2f} MB")
 

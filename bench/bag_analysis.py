@@ -28,6 +28,7 @@ import time
 from pathlib import Path
 
 from planetary_ros.gears.config import load_config
+from planetary_ros.runs.request import RunRequest
 from planetary_ros.runs.simulate import simulate_to_bag
 
 DAQ = [
@@ -42,7 +43,7 @@ def main() -> None:
     if not (bag / "metadata.yaml").is_file():
         bag.parent.mkdir(parents=True, exist_ok=True)
         t = time.perf_counter()
-        simulate_to_bag(load_config("rig"), seconds, bag, channels=DAQ)
+        simulate_to_bag(RunRequest(load_config("rig"), duration_s=seconds), bag, channels=DAQ)
         print(f"made {bag} in {time.perf_counter() - t:.0f} s", file=sys.stderr)
     size_mb = sum(p.stat().st_size for p in bag.iterdir()) / 1e6
     t = time.perf_counter()

@@ -26,7 +26,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from planetary_ros.runs.sweep import RunSettings, run_sweep, sweep_points
+from planetary_ros.runs.sweep import SweepSettings, run_sweep, sweep_points
 
 SPEEDS = [1400.0 + 100.0 * i for i in range(16)]
 
@@ -48,7 +48,7 @@ def overhead_ms(address: str, tasks: int = 200) -> float:
 
 
 def main() -> None:
-    points = sweep_points(["rig"], SPEEDS, None, [0], RunSettings(), measured_like=True)
+    points = sweep_points(["rig"], SPEEDS, None, [0], SweepSettings(), measured_like=True)
     out: dict[str, object] = {"points": len(points)}
     # Warm numba's on-disk cache once, so neither run pays the compile.
     with tempfile.TemporaryDirectory() as tmp:

@@ -49,15 +49,16 @@ CONFIGS = {
 DURATION_S = 2.5
 
 
-def _settings(kind: str, seed: int):
-    from planetary_ros.gears import presets
+def _request(cfg, kind: str, seed: int):
+    """The run of a case: clean, measured-like or gears of an accuracy class (``grade6``)."""
+    from planetary_ros.runs.request import RunRequest
 
     if kind == "clean":
-        return None, None
+        return RunRequest(cfg, duration_s=DURATION_S, seed=seed)
     if kind == "measured_like":
-        return presets.measured_like(seed)
+        return RunRequest(cfg, duration_s=DURATION_S, measured_like=True, seed=seed)
     if kind.startswith("grade"):
-        return presets.accuracy_grade(int(kind[5:]), seed)
+        return RunRequest(cfg, duration_s=DURATION_S, accuracy_grade=int(kind[5:]), seed=seed)
     raise SystemExit(f"unknown case kind {kind!r}")
 
 
@@ -72,11 +73,8 @@ def run_case(job: tuple[str, str, int, str]):
     from planetary_ros.runs.simulate import simulate_to_bag
 
     cfg = load_config(CONFIGS[config])
-    sensors, imp = _settings(kind, seed)
     with tempfile.TemporaryDirectory() as tmp:
-        res = simulate_to_bag(
-            cfg, DURATION_S, Path(tmp) / "bag", sensors=sensors, imperfections=imp
-        )
+        res = simulate_to_bag(_request(cfg, kind, seed), Path(tmp) / "bag")
         analysis = analyse_bag(Path(tmp) / "bag")
     observations = analysis.result.observations()
     planets = {i + 1: s.planets for i, s in enumerate(cfg.stages)}

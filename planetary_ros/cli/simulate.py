@@ -3,14 +3,14 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
+from typing import TYPE_CHECKING
 
-from planetary_ros.cli.common import CONFIG_HELP, finite_float
-from planetary_ros.errors import InputError
+from planetary_ros.cli.common import CONFIG_HELP, finite_float, new_bag_path
+
+if TYPE_CHECKING:
+    from planetary_ros.runs.request import RunRequest
 
 NAME = "simulate"
-#: The longest simulated run one bag holds [s]: a day at 25.6 kHz is about 0.4 TB.
-MAX_DURATION_S = 86400.0
 HELP = "run the rig offline and write the run as a bag"
 
 
@@ -31,7 +31,7 @@ def accuracy_grade(text: str) -> int:
 
 def add_error_arguments(p: argparse.ArgumentParser) -> None:
     """``--measured-like`` or ``--accuracy-grade Q`` (one of them; ``simulate`` and ``up``
-    alike: :func:`planetary_ros.gears.presets.run_settings` turns them into settings)."""
+    alike: the run request, :class:`planetary_ros.runs.request.RunRequest`, takes them)."""
     group = p.add_mutually_exclusive_group()
     group.add_argument(
         "--measured-like",
@@ -46,15 +46,20 @@ def add_error_arguments(p: argparse.ArgumentParser) -> None:
     )
 
 
-def add_integrator_argument(p: argparse.ArgumentParser) -> None:
-    from planetary_ros.gears.sensors import INTEGRATORS, SensorConfig
+def add_integrator_argument(
+    p: argparse.ArgumentParser, default: str | None = None, help: str | None = None
+) -> None:
+    """``--integrator``, defaulting to the run request's (or ``default``, said by ``help``)."""
+    from planetary_ros.gears.sensors import INTEGRATORS
+    from planetary_ros.runs.request import RunRequest
 
-    default = SensorConfig.integrator
+    default = default or RunRequest.integrator
     p.add_argument(
         "--integrator",
         choices=INTEGRATORS,
         default=default,
-        help=f"{default} (default: every step ends on each mesh-stiffness switch) or rk4 "
+        help=help
+        or f"{default} (default: every step ends on each mesh-stiffness switch) or rk4 "
         "(fixed steps: about 20 %% faster, lines 0.3-0.8 %% off; docs/model.md, Integrators)",
     )
 
@@ -63,7 +68,21 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("config", help=CONFIG_HELP)
     p.add_argument("--duration", type=finite_float, required=True, help="simulated seconds")
     p.add_argument("--out", required=True, help="bag directory to create (must not exist)")
-    p.add_argument("--seed", type=int, default=0, help="seed of sensor noise and gear errors (0)")
+    add_run_arguments(p)
+
+
+def add_run_arguments(p: argparse.ArgumentParser) -> None:
+    """The run request's options beside the config and the duration, ``simulate`` and
+    ``up`` alike; their defaults are the request's own."""
+    from planetary_ros.runs.request import RunRequest
+
+    rate, seed = RunRequest.sample_rate_hz, RunRequest.seed
+    p.add_argument(
+        "--sample-rate", type=finite_float, default=rate, help=f"DAQ rate [Hz] ({rate:g})"
+    )
+    p.add_argument(
+        "--seed", type=int, default=seed, help=f"seed of sensor noise and gear errors ({seed})"
+    )
     add_error_arguments(p)
     add_profile_argument(p)
     add_integrator_argument(p)
@@ -78,35 +97,45 @@ def add_profile_argument(p: argparse.ArgumentParser) -> None:
     )
 
 
-def run(args: argparse.Namespace) -> int:
-    from dataclasses import replace
+#: The run request's fields as the options that set them (errors name the option).
+OPTIONS = {
+    "duration_s": "--duration",
+    "profile": "--profile",
+    "measured_like": "--measured-like",
+    "accuracy_grade": "--accuracy-grade",
+    "seed": "--seed",
+    "sample_rate_hz": "--sample-rate",
+    "integrator": "--integrator",
+}
 
+
+def request_of(args: argparse.Namespace, duration_s: float | None) -> RunRequest:
+    """The run request of the options ``simulate`` and ``up`` share, their own checks
+    refusing what cannot run (the config and the profile are read here)."""
     from planetary_ros.gears.config import load_config
-    from planetary_ros.gears.presets import run_settings
     from planetary_ros.gears.profile import load_profile
-    from planetary_ros.gears.sensors import SensorConfig
+    from planetary_ros.runs.request import RunRequest
+
+    cfg = load_config(args.config)
+    return RunRequest(
+        cfg,
+        duration_s=duration_s,
+        profile=load_profile(args.profile, cfg) if args.profile else None,
+        measured_like=args.measured_like,
+        accuracy_grade=args.accuracy_grade or 0,
+        seed=args.seed,
+        sample_rate_hz=args.sample_rate,
+        integrator=args.integrator,
+    )
+
+
+def run(args: argparse.Namespace) -> int:
     from planetary_ros.runs.simulate import simulate_to_bag
 
-    if not 0 < args.duration <= MAX_DURATION_S:
-        raise InputError(
-            f"--duration {args.duration:g}: must be in (0, {MAX_DURATION_S:g}] s (a day; "
-            "longer runs: several bags)"
-        )
-    cfg = load_config(args.config)
-    settings = run_settings(
-        cfg, measured=args.measured_like, grade=args.accuracy_grade or 0, seed=args.seed
-    )
-    sensors, imperfections = settings if settings else (SensorConfig(), None)
-    sensors = replace(sensors, integrator=args.integrator)
-    profile = load_profile(args.profile, cfg) if args.profile else None
-    result = simulate_to_bag(
-        cfg,
-        args.duration,
-        Path(args.out),
-        sensors=sensors,
-        imperfections=imperfections,
-        profile=profile,
-    )
+    request = request_of(args, args.duration)
+    out = new_bag_path(args.out)  # refused before the simulator is built
+    result = simulate_to_bag(request, out)
+    cfg = request.operating_config
     print(
         f"{cfg.name}: {result.duration_s:g} s simulated in {result.wall_s:.1f} s "
         f"({result.duration_s / result.wall_s:.1f}x real time), {result.blocks} blocks, "

@@ -7,15 +7,27 @@ import argparse
 import json
 import sys
 
-from planetary_ros.cli.common import CONFIG_HELP, finite_float
+from planetary_ros.cli.common import CONFIG_HELP, add_window_argument, finite_float
 from planetary_ros.errors import InputError
 
 NAME = "sweep"
 HELP = "many runs (speeds, loads, seeds, designs) simulated and analysed on Dask"
 
 
+#: The sweep settings' fields as the options that set them (errors name the option).
+OPTIONS = {
+    "duration_s": "--duration",
+    "sample_rate_hz": "--sample-rate",
+    "window_s": "--window",
+    "integrator": "--integrator",
+    "seed": "--seeds",
+    "scheduler": "--scheduler",
+}
+
+
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    from planetary_ros.gears.sensors import INTEGRATORS
+    from planetary_ros.cli.simulate import add_integrator_argument
+    from planetary_ros.runs.sweep import SweepSettings
 
     p.add_argument("config", help=CONFIG_HELP)
     p.add_argument("--designs", nargs="+", metavar="CONFIG", default=[],
@@ -34,19 +46,25 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         action="store_true",
         help="seeded gear errors, drive ripple and sensor noise in every run",
     )
+    d = SweepSettings
     p.add_argument(
-        "--duration", type=finite_float, default=2.2, help="simulated seconds a point (2.2)"
+        "--duration",
+        type=finite_float,
+        default=d.duration_s,
+        help=f"simulated seconds a point ({d.duration_s:g})",
     )
     p.add_argument(
-        "--sample-rate", type=finite_float, default=12_800.0, help="DAQ rate [Hz] (12800)"
+        "--sample-rate",
+        type=finite_float,
+        default=d.sample_rate_hz,
+        help=f"DAQ rate [Hz] ({d.sample_rate_hz:g})",
     )
-    p.add_argument("--window", type=finite_float, default=2.0, help="analysis window [s] (2)")
-    p.add_argument(
-        "--integrator",
-        choices=INTEGRATORS,
-        default="rk4",
-        help="rk4 (default here: at the sweep's 12.8 kHz both are about 1 %% off, and rk4 is "
-        "1.34x faster) or rk4-switch (docs/sweep.md)",
+    add_window_argument(p, d.window_s)
+    add_integrator_argument(
+        p,
+        d.integrator,
+        f"{d.integrator} (default here: at the sweep's {d.sample_rate_hz / 1e3:g} kHz both "
+        "are about 1 %% off, and rk4 is 1.34x faster) or rk4-switch (docs/sweep.md)",
     )
     p.add_argument("--out", required=True, help="folder of the results (made; a rerun resumes)")
     where = p.add_mutually_exclusive_group()
@@ -65,18 +83,18 @@ def _seeds(text: str) -> list[int]:
 
     values = parse_range(text, "--seeds")
     if any(v != int(v) or v < 0 for v in values):
-        raise InputError(f"--seeds {text}: whole numbers >= 0")
+        raise InputError.at("--seeds", text, "whole numbers >= 0")
     return [int(v) for v in values]
 
 
 def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
-    from planetary_ros.runs.sweep import RunSettings, parse_range, run_sweep, sweep_points
+    from planetary_ros.runs.sweep import SweepSettings, parse_range, run_sweep, sweep_points
 
     if args.workers is not None and not 1 <= args.workers <= 256:
-        raise InputError(f"--workers {args.workers}: must be in 1..256")
-    settings = RunSettings(args.duration, args.sample_rate, args.window, args.integrator)
+        raise InputError.at("--workers", args.workers, "must be in 1..256")
+    settings = SweepSettings(args.duration, args.sample_rate, args.window, args.integrator)
     points = sweep_points(
         [args.config, *args.designs],
         parse_range(args.speeds, "--speeds") if args.speeds else None,

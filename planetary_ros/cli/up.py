@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-from pathlib import Path
 
 from planetary_ros.cli.common import (
     add_foxglove_arguments,
@@ -13,51 +12,44 @@ from planetary_ros.cli.common import (
     foxglove_address,
     new_bag_path,
 )
-from planetary_ros.cli.simulate import (
-    add_error_arguments,
-    add_integrator_argument,
-    add_profile_argument,
-)
+from planetary_ros.cli.simulate import OPTIONS as RUN_OPTIONS
+from planetary_ros.cli.simulate import add_run_arguments, request_of
 from planetary_ros.errors import InputError
-from planetary_ros.gears.sensors import SensorConfig
 
 NAME = "up"
 HELP = "the live ROS 2 graph: rig simulator, spectrum analyser, recorder, live view"
+#: The run request's fields as ``up``'s options: those of ``simulate``.
+OPTIONS = RUN_OPTIONS
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    rate = SensorConfig.sample_rate_hz
     p.add_argument("config", nargs="?", default="rig", help="gear set (default: rig)")
     p.add_argument(
         "--duration", type=finite_float, default=20.0, help="seconds (20; 0: until Ctrl-C)"
     )
     p.add_argument("--record", metavar="BAG", help="record the run to this bag directory")
-    p.add_argument(
-        "--sample-rate", type=finite_float, default=rate, help=f"DAQ rate [Hz] ({rate:g})"
-    )
-    add_error_arguments(p)
-    add_profile_argument(p)
-    add_integrator_argument(p)
-    p.add_argument("--seed", type=int, default=0, help="seed of noise and errors (0)")
+    add_run_arguments(p)
     add_foxglove_arguments(p)
 
 
+def _duration(seconds: float) -> float | None:
+    """``--duration``'s seconds as the run request's: 0 is until Ctrl-C (None).
+
+    Raises:
+        InputError: a negative duration.
+    """
+    if seconds < 0:
+        raise InputError.at("--duration", seconds, "must be >= 0 s (0: until Ctrl-C)")
+    return seconds or None
+
+
 def run(args: argparse.Namespace) -> int:
-    from planetary_ros.gears.config import load_config
-    from planetary_ros.gears.profile import load_profile
-    from planetary_ros.gears.sensors import MAX_SAMPLE_RATE_HZ
     from planetary_ros.nodes.up import print_summary, run_up
 
-    cfg = load_config(args.config)
-    if args.profile:  # refused here, in one line, before any node starts
-        load_profile(args.profile, cfg)
-    if not 1 <= args.sample_rate <= MAX_SAMPLE_RATE_HZ:  # the node checks it too, in its log
-        raise InputError(
-            f"--sample-rate {args.sample_rate:g}: must be in [1, {MAX_SAMPLE_RATE_HZ:g}] Hz"
-        )
-    if args.duration < 0:
-        raise InputError(f"--duration {args.duration}: must be >= 0 s (0: until Ctrl-C)")
+    # The whole run is checked here, in one line, before any node starts.
+    request = request_of(args, _duration(args.duration))
     bag = new_bag_path(args.record) if args.record else None
+    cfg = request.operating_config
     print(
         f"rig {cfg.name!r} live on ROS 2 (localhost, domain "
         f"{os.environ.get('ROS_DOMAIN_ID', '0')})"
@@ -71,18 +63,7 @@ def run(args: argparse.Namespace) -> int:
             "Foxglove WebSocket)",
             flush=True,
         )
-    result = run_up(
-        args.config,
-        args.duration,
-        bag,
-        sample_rate_hz=args.sample_rate,
-        measured_like=args.measured_like,
-        accuracy_grade=args.accuracy_grade or 0,
-        seed=args.seed,
-        foxglove=foxglove_address(args),
-        profile=Path(args.profile) if args.profile else None,
-        integrator=args.integrator,
-    )
+    result = run_up(request, bag, foxglove=foxglove_address(args))
     if result.failed_node:
         how, _, tail = result.failure.partition("\n")
         print(f"planetary-rig: error: node {result.failed_node} {how}", file=sys.stderr)

@@ -1,21 +1,20 @@
 """Named run settings: the sensors and gear errors a run is simulated with.
 
-One place for ``simulate``, ``up`` and the simulator node, so the offline and the live run
-of a seed are the same run:
+One place for every run (the run request, :mod:`planetary_ros.runs.request`, picks one), so
+the offline and the live run of a seed are the same run:
 
-- ``measured_like`` (``--measured-like``): small errors chosen to keep contact;
-- ``accuracy_grade`` (``--accuracy-grade Q``): every gear drawn within ISO 1328-1:2013
-  flank tolerance class Q (:mod:`.accuracy`), with the same sensor noise;
-- a config's ``errors`` section, used when neither is asked for (:func:`run_settings`).
+- :func:`perfect`: perfect gears, clean sensors;
+- :func:`measured_like` (``--measured-like``): small errors chosen to keep contact;
+- :func:`accuracy_grade` (``--accuracy-grade Q``, or a config's ``errors`` section): every
+  gear drawn within ISO 1328-1:2013 flank tolerance class Q (:mod:`.accuracy`), with the
+  same sensor noise.
 """
 
 from __future__ import annotations
 
 from typing import NamedTuple
 
-from planetary_ros.errors import InputError
 from planetary_ros.gears.accuracy import check_class
-from planetary_ros.gears.config import GearConfig
 from planetary_ros.gears.imperfections import Imperfections
 from planetary_ros.gears.sensors import SensorConfig
 
@@ -25,6 +24,11 @@ class RunSettings(NamedTuple):
 
     sensors: SensorConfig
     imperfections: Imperfections
+
+
+def perfect() -> RunSettings:
+    """Perfect gears and clean sensors: the model's own lines alone."""
+    return RunSettings(SensorConfig(), Imperfections())
 
 
 def measured_sensors(seed: int) -> SensorConfig:
@@ -63,30 +67,8 @@ def accuracy_grade(q: int, seed: int, pin_position_error_m: float | None = None)
     ripple: the grade names the gears, and a ripple would smear their lines.
 
     Raises:
-        InputError: ``q`` outside 1..11.
+        ModelError: ``q`` outside 1..11.
     """
-    check_class(q, "accuracy grade")
+    check_class(q, "accuracy_grade")
     imp = Imperfections(seed=seed, accuracy_grade=q, pin_position_error_m=pin_position_error_m)
     return RunSettings(measured_sensors(seed), imp)
-
-
-def run_settings(
-    cfg: GearConfig, *, measured: bool = False, grade: int = 0, seed: int = 0
-) -> RunSettings | None:
-    """The settings a run asked for: ``--measured-like``, ``--accuracy-grade``, else the
-    config's ``errors`` section (with its own seed), else None (perfect gears, clean
-    sensors).
-
-    Raises:
-        InputError: both asked for, or a grade outside 1..11.
-    """
-    if measured and grade:
-        raise InputError.at("accuracy grade", grade, "cannot be combined with measured-like")
-    if measured:
-        return measured_like(seed)
-    if grade:
-        return accuracy_grade(grade, seed)
-    errors = cfg.errors
-    if errors is not None and errors.accuracy_grade:
-        return accuracy_grade(errors.accuracy_grade, errors.seed, errors.pin_position_error_m)
-    return None

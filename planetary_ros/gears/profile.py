@@ -21,7 +21,7 @@ docs/config.md, "Profiles"), or a CSV table of ``time_s,speed_rpm,load_nm``.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -50,12 +50,15 @@ class Profile:
         speed_rpm: the drive's set input speed at each knot [rpm].
         load_nm: the dynamometer's load torque at each knot [N m].
         name: where it came from (a file, "ramp 1000-2500 rpm"), for messages and bags.
+        path: the file it was read from (None: made in code); the live graph hands the
+            profile to its simulator node by this path.
     """
 
     time_s: tuple[float, ...]
     speed_rpm: tuple[float, ...]
     load_nm: tuple[float, ...]
     name: str = "profile"
+    path: str | None = field(default=None, compare=False)
 
     def __post_init__(self) -> None:
         check(self)
@@ -322,8 +325,9 @@ def load_profile(path: str | Path, cfg: GearConfig) -> Profile:
     try:
         raw = p.read_bytes()
     except OSError as exc:
-        raise InputError(f"{p}: cannot be read: {exc.strerror or exc}") from None
+        raise ModelError(f"{p}: cannot be read: {exc.strerror or exc}") from None
     if p.suffix.lower() == ".csv":
-        return read_csv(p, raw)
-    data = load_yaml(_text(raw, p), str(p))
-    return from_mapping(data, str(p), cfg)
+        profile = read_csv(p, raw)
+    else:
+        profile = from_mapping(load_yaml(_text(raw, p), str(p)), str(p), cfg)
+    return replace(profile, path=str(p))

@@ -9,6 +9,7 @@ channel metadata holds the same list as a YAML string, ``metadata.yaml`` holds i
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass, replace
 from typing import Any
 
@@ -98,6 +99,22 @@ RELIABLE = QosProfile()
 LATCHED = QosProfile(depth=1, durability="transient_local")
 #: A recorder that must not lose a block: reliable, deep queue.
 RECORDER = replace(RELIABLE, depth=100)
+#: The live stream's block length [s] (it divides the analyser's hop, so every window ends
+#: with a block) and how long the simulator keeps its blocks for a reader that has not
+#: acknowledged them [s]: the ``rig_simulator`` node's defaults.
+BLOCK_S = 0.05
+HISTORY_S = 20.0
+
+
+def block_stream(history_s: float = HISTORY_S, block_s: float = BLOCK_S) -> QosProfile:
+    """What the simulator offers its signal and encoder blocks with: reliable, keeping every
+    block of the last ``history_s`` (400 at the defaults), so a stalled reader loses
+    nothing that young; what a bag of the stream records as offered."""
+    return replace(RELIABLE, depth=math.ceil(history_s / block_s))
+
+
+#: The live stream's blocks as the simulator offers them by default.
+BLOCKS = block_stream()
 
 
 def dump_profiles(profiles: list[QosProfile]) -> str:

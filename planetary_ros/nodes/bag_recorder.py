@@ -64,8 +64,8 @@ PARAMETERS = (
 #: before their publishers exist and the first block is recorded too.
 KNOWN = {
     RIG_INFO.name: (RIG_INFO.msgtype, msgqos.LATCHED),
-    SIGNALS.name: (SIGNALS.msgtype, msgqos.RECORDER),
-    ENCODERS.name: (ENCODERS.msgtype, msgqos.RECORDER),
+    SIGNALS.name: (SIGNALS.msgtype, msgqos.BLOCKS),
+    ENCODERS.name: (ENCODERS.msgtype, msgqos.BLOCKS),
 }
 
 

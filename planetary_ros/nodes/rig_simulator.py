@@ -18,25 +18,22 @@ Parameters: :data:`PARAMETERS` (``ros2 param describe`` shows each; docs/interfa
 from __future__ import annotations
 
 import dataclasses
-import math
 import time
+from pathlib import Path
+from typing import Any
 
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from planetary_rig_msgs.msg import EncoderBlock, RigInfo, SignalBlock
 from rclpy.node import Node
-from rclpy.qos import QoSProfile
 from rosgraph_msgs.msg import Clock
 
-from planetary_ros.dsp.settings import DEFAULT
-from planetary_ros.errors import InputError
+from planetary_ros.errors import InputError, named_as
 from planetary_ros.gears.config import load_config
-from planetary_ros.gears.kinematics import highest_analysed_line_hz, kinematics
-from planetary_ros.gears.presets import run_settings
 from planetary_ros.gears.profile import load_profile
-from planetary_ros.gears.sensors import MAX_SAMPLE_RATE_HZ, SensorConfig, check_integrator
-from planetary_ros.gears.simulator import Simulator
+from planetary_ros.gears.sensors import MAX_SAMPLE_RATE_HZ
 from planetary_ros.msgs.definitions import installed
+from planetary_ros.msgs.qos import BLOCK_S, HISTORY_S, block_stream
 from planetary_ros.msgs.riginfo import RIG_INFO_TYPE, rig_info_message
 from planetary_ros.msgs.sim_blocks import encoder_block, signal_block
 from planetary_ros.msgs.topics import CLOCK, DIAGNOSTICS, ENCODERS, RIG_INFO, SIGNALS
@@ -44,25 +41,22 @@ from planetary_ros.nodes.diagnostics import OK, WARN, publish_status
 from planetary_ros.nodes.gate import SubscriberGate, stop_when_acked
 from planetary_ros.nodes.parameters import Param, declare
 from planetary_ros.nodes.process import Stop, run_node
-from planetary_ros.nodes.qos import LATCHED, RECORDER, RELIABLE
+from planetary_ros.nodes.qos import LATCHED, RELIABLE, to_rclpy
+from planetary_ros.runs.request import RunRequest
 
 NAME = "rig_simulator"
 _NS = 1_000_000_000
-#: Samples per message [s]: divides the analyser's hop, so every window ends with a block.
-BLOCK_DURATION_S = 0.05
-#: How long a reliable reader may stall without losing blocks [s] (the publishers' history).
-HISTORY_S = 20.0
 
 PARAMETERS = (
     Param("config", "rig", "bundled gear set (model1, model2, model3, rig) or a YAML path"),
     Param(
         "sample_rate_hz",
-        SensorConfig.sample_rate_hz,
+        RunRequest.sample_rate_hz,
         "DAQ rate [Hz]",
-        at_least=1.0,
+        above=0.0,
         at_most=MAX_SAMPLE_RATE_HZ,
     ),
-    Param("block_duration_s", BLOCK_DURATION_S, "block length [s]", at_most=1.0, above=0.0),
+    Param("block_duration_s", BLOCK_S, "block length [s]", at_most=1.0, above=0.0),
     Param("real_time", True, "paced to the wall clock; false: as fast as possible"),
     Param("publish_clock", False, "publish /clock (sim time; data stamps then start at 0)"),
     Param("measured_like", False, "gear errors, drive speed ripple, sensor noise (seeded)"),
@@ -74,9 +68,11 @@ PARAMETERS = (
         at_least=0,
         at_most=11,
     ),
-    Param("seed", 0, "seed of noise and errors"),
+    Param("seed", RunRequest.seed, "seed of noise and errors", 0),
     Param("duration_s", 0.0, "stop after this many seconds [s] (0: run until stopped)", 0.0),
-    Param("harmonics", DEFAULT.harmonics, "analysed harmonics: the sample rate must cover them", 1),
+    Param(
+        "harmonics", RunRequest.harmonics, "analysed harmonics: the sample rate must cover them", 1
+    ),
     Param("wait_for_subscribers", 0, "hold the stream until this many subscribers matched", 0),
     Param("reference_channels", True, "also publish the model's own member motions"),
     Param(
@@ -87,7 +83,7 @@ PARAMETERS = (
     ),
     Param(
         "integrator",
-        SensorConfig.integrator,
+        RunRequest.integrator,
         "rk4-switch (steps end on every mesh-stiffness switch) or rk4 (fixed steps, faster, "
         "not converged: docs/model.md, Integrators)",
     ),
@@ -102,6 +98,55 @@ PARAMETERS = (
 )
 
 
+#: The run request's fields that are this node's parameters of the same name; a field's
+#: error names its parameter.
+_REQUEST_PARAMETERS = (
+    "duration_s",
+    "measured_like",
+    "accuracy_grade",
+    "seed",
+    "sample_rate_hz",
+    "integrator",
+    "harmonics",
+)
+_AS_PARAMETERS = {f: f"parameter {f}" for f in (*_REQUEST_PARAMETERS, "config", "profile")}
+
+
+def request_of(p: dict[str, Any]) -> RunRequest:
+    """The run request of the node's parameters (the inverse of :func:`simulator_parameters`).
+
+    Raises:
+        InputError: the config, the profile or the run they make, naming the parameter.
+    """
+    with named_as(_AS_PARAMETERS):
+        cfg = load_config(p["config"])
+        profile = load_profile(p["profile"], cfg) if p["profile"] else None
+        fields = {f: p[f] for f in _REQUEST_PARAMETERS}
+        return RunRequest(cfg, profile=profile, **fields | {"duration_s": p["duration_s"] or None})
+
+
+def simulator_parameters(request: RunRequest) -> dict[str, Any]:
+    """The node's parameters that run ``request`` (``up`` hands a request on with them).
+
+    Raises:
+        InputError: a profile made in code, which the node cannot be handed (it reads a file).
+    """
+    profile = ""
+    if request.profile is not None:
+        if request.profile.path is None:
+            raise InputError.at(
+                "profile", request.profile.name, "made in code: the node reads it from a file"
+            )
+        profile = str(Path(request.profile.path).resolve())
+    fields = {f: getattr(request, f) for f in _REQUEST_PARAMETERS}
+    return fields | {
+        "config": request.config.source,
+        "profile": profile,
+        "duration_s": float(request.duration_s or 0.0),
+        "sample_rate_hz": float(request.sample_rate_hz),
+    }
+
+
 class RigSimulator(Node):
     """Streams the simulated rig; stops itself after ``duration_s`` (when > 0)."""
 
@@ -109,36 +154,11 @@ class RigSimulator(Node):
         super().__init__(NAME, namespace="rig", context=context)
         self.stop = stop
         p = declare(self, PARAMETERS)
-        rate, block_s, seed = p["sample_rate_hz"], p["block_duration_s"], p["seed"]
+        request = request_of(p)
+        rate, block_s = request.sample_rate_hz, p["block_duration_s"]
         self.real_time, self.publish_clock = p["real_time"], p["publish_clock"]
-        self.duration_s = p["duration_s"]
-        harmonics = p["harmonics"]
-        cfg = load_config(p["config"])
-        profile = load_profile(p["profile"], cfg) if p["profile"] else None
-        # The fastest the run goes sets the highest line the rate must cover.
-        fastest = max(profile.speed_rpm) if profile else cfg.operating.input_speed_rpm
-        top = highest_analysed_line_hz(kinematics(cfg), harmonics) * (
-            fastest / cfg.operating.input_speed_rpm
-        )
-        if not rate > 2 * top:
-            raise InputError(
-                f"parameter sample_rate_hz {rate:g}: must exceed twice the highest analysed "
-                f"line, {top:.1f} Hz (harmonic {harmonics} of the mesh frequency + carrier"
-                + (f", at {fastest:g} rpm" if profile else "")
-                + ")"
-            )
-        if p["measured_like"] and p["accuracy_grade"]:
-            raise InputError(
-                f"parameter accuracy_grade {p['accuracy_grade']}: cannot be combined with "
-                "measured_like"
-            )
-        settings = run_settings(
-            cfg, measured=p["measured_like"], grade=p["accuracy_grade"], seed=seed
-        )
-        sensors, imperfections = settings if settings else (SensorConfig(), None)
-        check_integrator(p["integrator"], "parameter integrator")
-        sensors = dataclasses.replace(sensors, sample_rate_hz=rate, integrator=p["integrator"])
-        self.sim = Simulator(cfg, sensors, imperfections=imperfections, profile=profile)
+        self.duration_s = request.duration_s or 0.0
+        self.sim = request.simulator()
         cfg = self.sim.cfg  # at the profile's first operating point
         # The rig's DAQ channels (accelerometers, torques), and the model's own motions
         # unless switched off.
@@ -153,12 +173,7 @@ class RigSimulator(Node):
         self.t0_ns = 0 if self.publish_clock else time.time_ns()
         # Reliable keep-last: a reader that stalls gets every block back that is still in
         # the history; an older one is gone (and the recorder reports the gap).
-        history = QoSProfile(
-            history=RECORDER.history,
-            depth=math.ceil(p["history_s"] / self.block_s),
-            reliability=RECORDER.reliability,
-            durability=RECORDER.durability,
-        )
+        history = to_rclpy(block_stream(p["history_s"], self.block_s))
         self._signals = self.create_publisher(SignalBlock, SIGNALS.relative, history)
         self._encoders = self.create_publisher(EncoderBlock, ENCODERS.relative, history)
         self._info = self.create_publisher(RigInfo, RIG_INFO.relative, LATCHED)
@@ -169,7 +184,7 @@ class RigSimulator(Node):
             self.create_publisher(Clock, CLOCK.name, RELIABLE) if self.publish_clock else None
         )
         store = installed().typestore(RIG_INFO_TYPE)
-        info = rig_info_message(cfg, time.time_ns(), harmonics)
+        info = rig_info_message(cfg, time.time_ns(), request.harmonics)
         self._info.publish(bytes(store.serialize_cdr(info, RIG_INFO_TYPE)))
         self.published = 0
         self.late = 0

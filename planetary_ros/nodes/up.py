@@ -18,6 +18,7 @@ import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import rclpy
 from planetary_rig_msgs.msg import TuningReport
@@ -30,9 +31,12 @@ from planetary_ros.bag import BagReader
 from planetary_ros.bag.lost import TopicLoss
 from planetary_ros.dsp.settings import DEFAULT
 from planetary_ros.errors import EXIT_USAGE, InputError
-from planetary_ros.gears.sensors import SensorConfig
 from planetary_ros.nodes.live_view import ANALYSER_STATUS, SIMULATOR_STATUS, LiveView
+from planetary_ros.nodes.rig_simulator import simulator_parameters
 from planetary_ros.nodes.supervisor import Graph, NodeSpec
+
+if TYPE_CHECKING:
+    from planetary_ros.runs.request import RunRequest
 
 #: How long the analyser and recorder get for the last blocks once the simulator is done [s].
 LAST_REPORTS_S = 2.0
@@ -68,63 +72,41 @@ def _interrupt(signum: int, frame: object) -> None:
 
 
 def node_specs(
-    config: str,
-    duration_s: float,
+    request: RunRequest,
     record: Path | None,
-    sample_rate_hz: float,
-    measured_like: bool,
-    seed: int,
-    accuracy_grade: int = 0,
     foxglove: tuple[str, int] | None = None,
-    profile: Path | None = None,
-    integrator: str = SensorConfig.integrator,
+    simulator_params: dict[str, Any] | None = None,
 ) -> list[NodeSpec]:
     """The graph's nodes, in start order: the simulator last, once its audience is up.
-    ``foxglove`` (host, port) adds the Foxglove bridge."""
+    ``foxglove`` (host, port) adds the Foxglove bridge; ``simulator_params`` are the
+    simulator node's own parameters beside the request's (``history_s``, ...)."""
     # Started again, the analyser skips its namesake check: its dead predecessor stays on
     # the graph for the DDS lease.
     specs = [NodeSpec("spectrum_analyser", respawn=True, restart_params={"name_check": False})]
     if record is not None:
-        specs.append(NodeSpec("bag_recorder", {"out": str(record), "config": config}))
+        specs.append(
+            NodeSpec("bag_recorder", {"out": str(record), "config": request.config.source})
+        )
     if foxglove is not None:
         bridge = {"host": foxglove[0], "port": foxglove[1]}
         specs.append(NodeSpec("foxglove_bridge", bridge, respawn=True))
-    specs.append(
-        NodeSpec(
-            "rig_simulator",
-            {
-                "config": config,
-                "duration_s": float(duration_s),
-                "sample_rate_hz": float(sample_rate_hz),
-                "measured_like": measured_like,
-                "accuracy_grade": accuracy_grade,
-                "seed": seed,
-                "wait_for_subscribers": len(specs),
-                "profile": str(profile.resolve()) if profile else "",
-                "integrator": integrator,
-            },
-        )
-    )
+    params = simulator_parameters(request) | {"wait_for_subscribers": len(specs)}
+    specs.append(NodeSpec("rig_simulator", params | (simulator_params or {})))
     return specs
 
 
 def run_up(
-    config: str,
-    duration_s: float,
+    request: RunRequest,
     record: Path | None,
     *,
-    sample_rate_hz: float = SensorConfig.sample_rate_hz,
-    measured_like: bool = False,
-    accuracy_grade: int = 0,
-    seed: int = 0,
     foxglove: tuple[str, int] | None = None,
     log_dir: Path | None = None,
     live: bool | None = None,
-    profile: Path | None = None,
-    integrator: str = SensorConfig.integrator,
+    simulator_params: dict[str, Any] | None = None,
 ) -> UpResult:
-    """Run the graph for ``duration_s`` (0: until Ctrl-C). The config and the bag path are
-    checked by the caller; bad node parameters come back as a failed node."""
+    """Run the graph of ``request`` (its duration None: until Ctrl-C), recording to
+    ``record``. The request checked itself and the caller the bag path; a node that refuses
+    its parameters comes back as a failed node."""
     if log_dir is None:
         log_dir = (
             record.parent / f"{record.name}.logs"
@@ -140,24 +122,13 @@ def run_up(
     context = rclpy.Context()
     rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
     executor = SingleThreadedExecutor(context=context)
-    view = LiveView(context, Path(config).stem, duration_s, DEFAULT.window_s)
+    duration_s = request.duration_s or 0.0
+    view = LiveView(context, request.config.name, duration_s, DEFAULT.window_s)
     executor.add_node(view.node)
     graph = Graph(log_dir)
     pending: dict[str, float] = {}  # consumers to start again, and when
     try:
-        specs = node_specs(
-            config,
-            duration_s,
-            record,
-            sample_rate_hz,
-            measured_like,
-            seed,
-            accuracy_grade,
-            foxglove,
-            profile,
-            integrator,
-        )
-        for spec in specs:
+        for spec in node_specs(request, record, foxglove, simulator_params):
             graph.start(spec)
         _watch(graph, executor, view, console if live else None, result, pending)
     finally:

@@ -15,16 +15,13 @@ import numpy as np
 import yaml
 
 from planetary_ros.bag.writer import BagWriter
-from planetary_ros.errors import InputError
-from planetary_ros.gears.config import GearConfig
-from planetary_ros.gears.imperfections import Imperfections
-from planetary_ros.gears.profile import Profile
-from planetary_ros.gears.sensors import SensorConfig
 from planetary_ros.gears.simulator import SimBlock, Simulator
-from planetary_ros.msgs.qos import LATCHED, SENSOR_DATA
+from planetary_ros.msgs.qos import BLOCKS, LATCHED
 from planetary_ros.msgs.riginfo import rig_info_message
 from planetary_ros.msgs.sim_blocks import encoder_block, signal_block
 from planetary_ros.msgs.topics import ENCODERS, RIG_INFO, SIGNALS
+from planetary_ros.runs.errors import RunError
+from planetary_ros.runs.request import RunRequest
 
 #: MCAP metadata record with the run's sensor and imperfection settings.
 RUN_RECORD = "planetary_rig_run"
@@ -46,46 +43,69 @@ class SimulationResult:
 
 
 def simulate_to_bag(
-    cfg: GearConfig,
+    request: RunRequest,
+    out: Path,
+    *,
+    block_s: float = 0.1,
+    start_ns: int | None = None,
+    channels: list[str] | None = None,
+) -> SimulationResult:
+    """Run the requested simulation offline and write it as a bag (:func:`write_run`).
+
+    Raises:
+        RunError: a request without a duration, or :func:`write_run`'s errors.
+    """
+    if request.duration_s is None:
+        raise RunError.at("duration_s", None, "an offline run needs a duration")
+    return write_run(
+        request.simulator(),
+        request.duration_s,
+        out,
+        block_s=block_s,
+        start_ns=start_ns,
+        channels=channels,
+    )
+
+
+def write_run(
+    sim: Simulator,
     duration_s: float,
     out: Path,
     *,
     block_s: float = 0.1,
-    sensors: SensorConfig | None = None,
-    imperfections: Imperfections | None = None,
     start_ns: int | None = None,
     channels: list[str] | None = None,
-    profile: Profile | None = None,
 ) -> SimulationResult:
-    """Run the rig offline and write the run as a bag (with the sensor and imperfection
-    settings and the profile as a metadata record, so the run can be repeated, and its
-    contact losses as another, :data:`RUN_RESULT`). ``channels`` keeps only
-    those (default: every simulated channel). ``profile``: set speed and load over the run
-    (the bag's config and rig info are then the profile's first operating point).
+    """Run ``sim`` for ``duration_s`` and write the run as a bag (with the sensor and
+    imperfection settings and the profile as a metadata record, so the run can be repeated,
+    and its contact losses as another, :data:`RUN_RESULT`). ``channels`` keeps only those
+    (default: every simulated channel). The bag's config and rig info are the simulator's:
+    with a profile, its first operating point. A simulator built by hand (other sensors than
+    a run request makes) is written the same way.
 
     Raises:
-        InputError: a non-positive duration or block length, or an existing ``out``.
+        RunError: a non-positive duration or block length, or a channel not simulated.
+        BagError: an existing ``out``.
     """
     if not duration_s > 0:
-        raise InputError(f"--duration {duration_s}: must be > 0 s")
+        raise RunError.at("duration_s", duration_s, "must be > 0 s")
     if not 0 < block_s <= 1:
-        raise InputError(f"block duration {block_s} s: must be in (0, 1]")
+        raise RunError.at("block_s", block_s, "must be in (0, 1] s")
     started = time.monotonic()
     t0_ns = time.time_ns() if start_ns is None else start_ns
+    cfg = sim.cfg
+    rows = _kept_rows(sim, channels)
     # The writer refuses an existing path: what it creates is this call's own, and a run
-    # that fails (bad settings, a full disk, Ctrl-C) leaves no bag that looks whole.
-    if profile is not None:
-        cfg = profile.operating_config(cfg)
+    # that fails (a full disk, Ctrl-C) leaves no bag that looks whole.
     bag = BagWriter(out, config_yaml=cfg.to_yaml(), config_name=cfg.name)
     try:
         with bag:
-            sim = Simulator(cfg, sensors, imperfections=imperfections, profile=profile)
             bag.add_metadata(RUN_RECORD, _run_record(sim))
             bag.add_topic(RIG_INFO.name, RIG_INFO.msgtype, LATCHED)
-            bag.add_topic(SIGNALS.name, SIGNALS.msgtype, SENSOR_DATA)
-            bag.add_topic(ENCODERS.name, ENCODERS.msgtype, SENSOR_DATA)
+            # Offered as the live simulator offers them: a replay is the live stream again.
+            bag.add_topic(SIGNALS.name, SIGNALS.msgtype, BLOCKS)
+            bag.add_topic(ENCODERS.name, ENCODERS.msgtype, BLOCKS)
             bag.write(RIG_INFO.name, rig_info_message(cfg, t0_ns), t0_ns)
-            rows = _kept_rows(sim, channels)
             samples = max(1, round(block_s * sim.sensors.sample_rate_hz))
             total = round(duration_s * sim.sensors.sample_rate_hz)
             seq = 0
@@ -139,12 +159,12 @@ def _kept_rows(sim: Simulator, channels: list[str] | None) -> list[int] | None:
     """Rows of the simulated channels to keep (None: all).
 
     Raises:
-        InputError: a channel the simulator does not have.
+        RunError: a channel the simulator does not have.
     """
     names = [c.name for c in sim.channels]
     unknown = sorted(set(channels or []) - set(names))
     if unknown:
-        raise InputError(f"channels {unknown}: not simulated (these are: {', '.join(names)})")
+        raise RunError.at("channels", unknown, f"not simulated (these are: {', '.join(names)})")
     return [names.index(c) for c in channels] if channels else None
 
 

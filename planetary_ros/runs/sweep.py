@@ -28,7 +28,7 @@ import resource
 import tempfile
 import time
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -36,10 +36,11 @@ import pyarrow as pa
 import pyarrow.csv as pacsv
 import pyarrow.parquet as pq
 
-from planetary_ros.errors import InputError
+from planetary_ros.dsp.settings import DEFAULT
 from planetary_ros.gears.config import GearConfig, load_config
 from planetary_ros.gears.profile import constant
-from planetary_ros.gears.sensors import SensorConfig, check_integrator
+from planetary_ros.runs.errors import RunError
+from planetary_ros.runs.request import RunRequest
 
 #: The table's columns, in order, with their Arrow types.
 COLUMNS: tuple[tuple[str, pa.DataType], ...] = (
@@ -78,51 +79,58 @@ WORKER_WAIT_S = 60.0
 
 
 @dataclass(frozen=True)
-class RunSettings:
-    """How every point is run: simulated seconds, DAQ rate, the analysis window and the
-    integrator (fixed RK4 by default: at 12.8 kHz a step is 39 us, where both integrators
-    are about 1 % off the converged lines and rk4-switch costs 1.34x; docs/sweep.md)."""
+class SweepSettings:
+    """How every point is run besides its design, operating point and seed: simulated
+    seconds, DAQ rate, the analysis window and the integrator (fixed RK4 by default: at
+    12.8 kHz a step is 39 us, where both integrators are about 1 % off the converged lines
+    and rk4-switch costs 1.34x; docs/sweep.md)."""
 
     duration_s: float = 2.2
     sample_rate_hz: float = 12_800.0
-    window_s: float = 2.0
+    window_s: float = DEFAULT.window_s
     integrator: str = "rk4"
 
     def __post_init__(self) -> None:
         if not self.duration_s >= self.window_s > 0:
-            raise InputError(
-                f"sweep duration_s {self.duration_s:g}: must cover the window ({self.window_s:g} s)"
+            raise RunError.at(
+                "duration_s", self.duration_s, f"must cover the window ({self.window_s:g} s)"
             )
-        check_integrator(self.integrator, "sweep integrator")
 
 
 @dataclass(frozen=True)
 class SweepPoint:
-    """One run of a sweep.
-
-    Attributes:
-        design: the config as given (a bundled name or a path); config: the gear set, whose
-            YAML the key hashes (a changed file is a new point).
-        speed_rpm, load_nm: the operating point; seed: noise and error seed.
-        measured_like: gear errors, ripple and noise (seeded) on.
-        settings: duration, rate, window.
-    """
+    """One run of a sweep: its design as given (a bundled name or a path), the run request
+    that simulates it (the gear set, whose YAML the key hashes, so a changed file is a new
+    point; the operating point as a constant profile; the seed and the run settings), and
+    the analysis window."""
 
     design: str
-    config: GearConfig = field(compare=False, repr=False)
-    speed_rpm: float
-    load_nm: float
-    seed: int
-    measured_like: bool
-    settings: RunSettings
+    request: RunRequest = field(repr=False)
+    window_s: float
+
+    @property
+    def config(self) -> GearConfig:
+        return self.request.config
+
+    @property
+    def speed_rpm(self) -> float:
+        return self.request.operating_config.operating.input_speed_rpm
+
+    @property
+    def load_nm(self) -> float:
+        return self.request.operating_config.operating.load_torque_nm
+
+    @property
+    def seed(self) -> int:
+        return self.request.seed
 
     @property
     def key(self) -> str:
-        s = self.settings
+        r = self.request
         text = json.dumps(
-            [_package_version(), self.config.to_yaml(), self.speed_rpm, self.load_nm,
-             self.seed, self.measured_like, s.duration_s, s.sample_rate_hz, s.window_s,
-             s.integrator],
+            [_package_version(), r.config.to_yaml(), self.speed_rpm, self.load_nm,
+             r.seed, r.measured_like, r.duration_s, r.sample_rate_hz, self.window_s,
+             r.integrator],
         )  # fmt: skip
         return hashlib.sha256(text.encode()).hexdigest()[:16]
 
@@ -140,26 +148,26 @@ def parse_range(text: str, what: str) -> list[float]:
     """``A:B:STEP`` (B included where the steps reach it), or ``A,B,C``, or ``A``.
 
     Raises:
-        InputError: not numbers, a step <= 0, or more than 10000 values.
+        RunError: not numbers, a step <= 0, or more than 10000 values.
     """
     try:
         parts = [float(x) for x in text.split(":" if ":" in text else ",")]
     except ValueError:
-        raise InputError(f"{what} {text!r}: A:B:STEP, or A,B,C (numbers)") from None
+        raise RunError.at(what, text, "A:B:STEP, or A,B,C (numbers)") from None
     if ":" in text:
         if len(parts) != 3:
-            raise InputError(f"{what} {text!r}: A:B:STEP, or A,B,C (numbers)")
+            raise RunError.at(what, text, "A:B:STEP, or A,B,C (numbers)")
         a, b, step = parts
         if not step > 0 or b < a:
-            raise InputError(f"{what} {text}: A:B:STEP needs STEP > 0 and B >= A")
+            raise RunError.at(what, text, "A:B:STEP needs STEP > 0 and B >= A")
         n = math.floor((b - a) / step + 1e-9) + 1
         if n > 10_000:
-            raise InputError(f"{what} {text}: {n} values: at most 10000")
+            raise RunError.at(what, text, f"{n} values: at most 10000")
         values = [a + i * step for i in range(n)]
     else:
         values = parts
     if not values or len(values) > 10_000 or not all(math.isfinite(v) for v in values):
-        raise InputError(f"{what} {text!r}: 1 to 10000 finite values")
+        raise RunError.at(what, text, "1 to 10000 finite values")
     return values
 
 
@@ -168,18 +176,29 @@ def sweep_points(
     speeds_rpm: list[float] | None,
     loads_nm: list[float] | None,
     seeds: list[int],
-    settings: RunSettings,
+    settings: SweepSettings,
     measured_like: bool = False,
 ) -> list[SweepPoint]:
-    """Every combination; speeds or loads left out are each design's own."""
+    """Every combination, each point's run request made (and so checked) here: a point that
+    cannot run refuses the sweep in one line before any runs. Speeds or loads left out are
+    each design's own."""
     out = []
     for design in designs:
         cfg = load_config(design)
         for speed in speeds_rpm or [cfg.operating.input_speed_rpm]:
             for load in loads_nm or [cfg.operating.load_torque_nm]:
-                constant(speed, load)  # refused here, in one line, if out of range
+                profile = constant(speed, load)
                 for seed in seeds:
-                    out.append(SweepPoint(design, cfg, speed, load, seed, measured_like, settings))
+                    request = RunRequest(
+                        cfg,
+                        duration_s=settings.duration_s,
+                        profile=profile,
+                        measured_like=measured_like,
+                        seed=seed,
+                        sample_rate_hz=settings.sample_rate_hz,
+                        integrator=settings.integrator,
+                    )
+                    out.append(SweepPoint(design, request, settings.window_s))
     return out
 
 
@@ -230,26 +249,16 @@ def run_point(point: SweepPoint) -> tuple[list[dict], dict[str, float]]:
     """Simulate and analyse one point (in a worker): its rows, and its costs (wall and CPU
     seconds, peak RSS of the worker process). Any failure is its rows' ``error``."""
     from planetary_ros.dsp.settings import AnalysisSettings
-    from planetary_ros.gears.presets import run_settings
     from planetary_ros.runs.analyse import analyse_bag
     from planetary_ros.runs.simulate import simulate_to_bag
 
     wall0, cpu0 = time.monotonic(), time.process_time()
     result, losses, error = None, 0, ""
     try:
-        cfg = point.config
-        s = point.settings
-        settings = run_settings(cfg, measured=point.measured_like, seed=point.seed)
-        sensors, imperfections = settings if settings else (SensorConfig(), None)
-        sensors = replace(sensors, sample_rate_hz=s.sample_rate_hz, integrator=s.integrator)
         with tempfile.TemporaryDirectory(prefix="planetary-sweep-") as tmp:
-            sim = simulate_to_bag(
-                cfg, s.duration_s, Path(tmp) / "run", sensors=sensors,
-                imperfections=imperfections, profile=constant(point.speed_rpm, point.load_nm),
-                start_ns=0,
-            )  # fmt: skip
+            sim = simulate_to_bag(point.request, Path(tmp) / "run", start_ns=0)
             losses = sim.contact_losses
-            result = analyse_bag(Path(tmp) / "run", AnalysisSettings(window_s=s.window_s))
+            result = analyse_bag(Path(tmp) / "run", AnalysisSettings(window_s=point.window_s))
     except Exception as exc:  # a point's failure is its result, not the sweep's
         error = f"{type(exc).__name__}: {exc}"
     costs = {
@@ -351,13 +360,13 @@ def run_sweep(
     process (``serial``); write each as it finishes; combine them.
 
     Raises:
-        InputError: two points with one key (the same point twice), or a scheduler that
+        RunError: two points with one key (the same point twice), or a scheduler that
             cannot be reached.
     """
     out = Path(out)
     keys = [p.key for p in points]
     if len(set(keys)) != len(keys):
-        raise InputError("sweep: the same point twice (repeated speeds, loads or seeds)")
+        raise RunError("sweep: the same point twice (repeated speeds, loads or seeds)")
     done = done_keys(out) & set(keys)
     todo = [p for p in points if p.key not in done]
 
@@ -399,15 +408,17 @@ def _run_on_dask(
             try:
                 client = Client(scheduler, timeout="20s")
             except (OSError, TimeoutError) as exc:
-                raise InputError(f"--scheduler {scheduler}: cannot connect ({exc})") from None
+                raise RunError.at("scheduler", scheduler, f"cannot connect ({exc})") from None
         with client:
             if scheduler is not None:
                 try:
                     client.wait_for_workers(1, timeout=WORKER_WAIT_S)
                 except TimeoutError:
-                    raise InputError(
-                        f"--scheduler {scheduler}: no worker joined in {WORKER_WAIT_S:g} s "
-                        "(start some: dask worker ADDRESS)"
+                    raise RunError.at(
+                        "scheduler",
+                        scheduler,
+                        f"no worker joined in {WORKER_WAIT_S:g} s (start some: dask worker "
+                        "ADDRESS)",
                     ) from None
             # Keys name the points: Dask reruns a point whose worker died, up to its
             # allowed failures (distributed.scheduler.allowed-failures, 3), then gives up.

@@ -33,7 +33,7 @@ def test_info_json_summarises_a_bag(tmp_path):
         # end in tracebacks further on. All are refused here, in one line.
         (("up", "--duration", "nan"), "argument --duration: 'nan': must be a finite number"),
         (("up", "--sample-rate", "inf"), "argument --sample-rate: 'inf': must be a finite"),
-        (("up", "--sample-rate", "1e300"), "--sample-rate 1e+300: must be in [1, 1e+06] Hz"),
+        (("up", "--sample-rate", "1e300"), "--sample-rate: 1e+300: must be in (0, 1e+06] Hz"),
         (("simulate", "rig", "--duration", "inf", "--out", "/tmp/never"), "'inf': must be a"),
         (("simulate", "rig", "--duration", "1e300", "--out", "/tmp/never"), "(0, 86400] s"),
         (("play", "bags/rig_clean", "--rate", "nan"), "argument --rate: 'nan': must be a"),
@@ -96,12 +96,13 @@ def test_every_command_keeps_the_chunks_after_a_corrupt_one_and_says_so(tmp_path
     data is thrown away and no loss goes unsaid."""
     from planetary_ros.bag import BagReader
     from planetary_ros.gears.config import load_config
+    from planetary_ros.runs.request import RunRequest
     from planetary_ros.runs.simulate import simulate_to_bag
     from tests.helpers.sample_bag import corrupt_middle_chunk
 
     intact_bag, bag = tmp_path / "intact", tmp_path / "bag"
-    simulate_to_bag(load_config("rig"), 4.0, intact_bag)
-    simulate_to_bag(load_config("rig"), 4.0, bag)
+    simulate_to_bag(RunRequest(load_config("rig"), duration_s=4.0), intact_bag)
+    simulate_to_bag(RunRequest(load_config("rig"), duration_s=4.0), bag)
     bad = corrupt_middle_chunk(next(bag.glob("*.mcap")), bits=1)
     needle = f"corrupt chunk at byte {bad.chunk_start_offset}"
     info = run_cli("info", str(bag), "--json")

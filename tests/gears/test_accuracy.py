@@ -20,7 +20,7 @@ from planetary_ros.gears.dynamics import M_BACKLASH, M_CENTRAL
 from planetary_ros.gears.equilibrium import static_equilibrium
 from planetary_ros.gears.imperfections import Imperfections, apply
 from planetary_ros.gears.model import assemble
-from planetary_ros.gears.presets import accuracy_grade, measured_like, run_settings
+from planetary_ros.gears.presets import accuracy_grade
 from planetary_ros.gears.simulator import Simulator
 
 RIG = load_config("rig")
@@ -127,21 +127,13 @@ def test_graded_terms_enter_the_mesh_table_with_pin_offsets():
     assert sun_minus_ring == pytest.approx(-2 * pins.radial_m[0] * math.sin(math.radians(20)))
 
 
-def test_config_errors_section_names_a_grade():
+def test_a_config_errors_section_names_a_grade_in_range():
     raw = RIG.to_dict()
     raw["errors"] = {"accuracy_grade": 7, "seed": 4}
-    cfg = from_dict(raw)
-    settings = run_settings(cfg)
-    assert settings.imperfections.accuracy_grade == 7
-    assert settings.imperfections.seed == 4
-    assert settings.sensors == measured_like(4).sensors
-    assert run_settings(RIG) is None
-    assert run_settings(cfg, grade=5, seed=1).imperfections.accuracy_grade == 5
+    assert from_dict(raw).errors.accuracy_grade == 7
     raw["errors"] = {"accuracy_grade": 12}
-    with pytest.raises(InputError, match=r"errors.accuracy_grade: 12: must be"):
+    with pytest.raises(InputError, match=r"f.yaml: errors.accuracy_grade: 12: must be"):
         from_dict(raw, "f.yaml")
-    with pytest.raises(InputError, match="cannot be combined"):
-        run_settings(RIG, measured=True, grade=6)
 
 
 def test_a_grade_6_run_of_the_rig_completes_and_counts_contact_losses():

@@ -11,8 +11,10 @@ import numpy as np
 import pytest
 
 from planetary_ros.bag import BagReader
+from planetary_ros.gears import load_config
 from planetary_ros.msgs import topics
 from planetary_ros.msgs.blocks import SignalBlockData
+from planetary_ros.runs import RunRequest
 from tests.helpers.cli import run_cli
 from tests.helpers.foxglove import assert_foxglove_reads
 from tests.helpers.processes import wait_for_subscribers
@@ -29,7 +31,7 @@ def live_run(tmp_path_factory):
     from planetary_ros.nodes.up import run_up
 
     bag = tmp_path_factory.mktemp("up") / "run"
-    result = run_up("rig", 10.0, bag, live=False)
+    result = run_up(RunRequest(load_config("rig"), duration_s=10.0), bag, live=False)
     return result, bag
 
 
@@ -50,6 +52,14 @@ def test_up_records_every_block_and_reports_that_agree_with_the_law(live_run):
     assert enc == seqs
     assert reader.topics[RIGINFO].message_count == 1
     assert reader.topics["/diagnostics"].message_count >= 10
+    # The bag states the QoS the simulator offered: reliable, 20 s of 50 ms blocks kept.
+    for topic in (SIGNALS, ENCODERS):
+        (offered,) = reader.topics[topic].offered_qos_profiles
+        assert (offered.reliability, offered.history, offered.depth) == (
+            "reliable",
+            "keep_last",
+            400,
+        )
     _, reports = _reports(bag)
     assert len(reports) >= 30  # (10 s - 2 s window) / 0.25 s hop
     for r in reports:
@@ -150,22 +160,16 @@ def test_a_recorder_killed_mid_run_leaves_a_bag_analyse_reads_with_a_warning(tmp
 @pytest.mark.parametrize(
     ("args", "words"),
     [
-        pytest.param(
-            ["--sample-rate", "5000"],
-            ("5000", "sample"),
-            marks=pytest.mark.xfail(
-                strict=True,
-                reason="the node refuses the rate; up relays its line beside its own: two lines",
-            ),
-        ),
-        (["--duration", "-1"], ("--duration -1",)),
+        (["--sample-rate", "5000"], ("--sample-rate: 5000: must exceed twice",)),
+        (["--duration", "-1"], ("--duration: -1: must be >= 0",)),
+        (["--accuracy-grade", "3", "--seed", "-4"], ("--seed: -4: must be >= 0",)),
         (["--config-typo"], ("unrecognized arguments", "--config-typo")),
     ],
 )
 def test_bad_parameters_give_one_error_line_and_exit_status_2(tmp_path, processes, args, words):
     """A bad parameter is a usage error: exit status 2 and one line on stderr that names it
-    (argparse's own for an option it does not know), not a traceback or a node's log. The
-    rate is named loosely: where it is refused, and so the wording, may move."""
+    (argparse's own for an option it does not know), not a traceback or a node's log: the
+    run request is checked whole before any node starts."""
     proc = processes.cli("up", "rig", "--record", str(tmp_path / "b"), *args)
     _, err = proc.communicate(timeout=120)
     lines = err.strip().splitlines()
@@ -181,12 +185,15 @@ def test_an_unknown_config_is_refused_before_any_node_starts(tmp_path):
 
 
 def test_a_node_that_refuses_its_parameters_stops_the_others():
+    """The run request is checked before any node starts; a parameter of the simulator's
+    own (its history) is the node's to refuse, and the graph stops."""
     from planetary_ros.nodes.up import run_up
 
-    result = run_up("rig", 5.0, None, sample_rate_hz=4000.0, live=False)
+    request = RunRequest(load_config("rig"), duration_s=5.0)
+    result = run_up(request, None, live=False, simulator_params={"history_s": -1.0})
     assert result.failed_node == "rig_simulator"
     assert result.exit_code == 2
-    assert "sample_rate_hz 4000" in result.failure
+    assert "parameter history_s: -1: must be in (0, 600]" in result.failure
     # The others were stopped cleanly by SIGINT (exit 0), not killed.
     assert {k: v for k, v in result.node_exit.items() if k != "rig_simulator"} == {
         "spectrum_analyser": 0

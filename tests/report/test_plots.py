@@ -19,6 +19,7 @@ from planetary_ros.report.html_report import render
 from planetary_ros.report.mark_style import MARK_COLOUR, UNJUDGED_COLOUR
 from planetary_ros.report.plots import compare_figure, figures, spectrum_panels
 from planetary_ros.runs.analyse import analyse_bag
+from planetary_ros.runs.request import RunRequest
 from planetary_ros.runs.simulate import simulate_to_bag
 from tests.helpers.cli import REPO, run_cli
 
@@ -29,7 +30,7 @@ LABEL = re.compile(r"^\d+f_m\d([+-]f_c\d)? \d+ Hz$")
 @pytest.fixture(scope="module")
 def run(tmp_path_factory):
     path = tmp_path_factory.mktemp("plots") / "rig"
-    simulate_to_bag(load_config("rig"), 2.2, path)
+    simulate_to_bag(RunRequest(load_config("rig"), duration_s=2.2), path)
     return path
 
 

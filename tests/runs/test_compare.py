@@ -7,6 +7,7 @@ import pytest
 
 from planetary_ros.gears.config import load_config
 from planetary_ros.runs.compare import compare_bags
+from planetary_ros.runs.request import RunRequest
 from planetary_ros.runs.simulate import simulate_to_bag
 from tests.helpers.cli import run_cli
 
@@ -15,7 +16,7 @@ from tests.helpers.cli import run_cli
 def runs(tmp_path_factory):
     d = tmp_path_factory.mktemp("cmp")
     for name in ("model1", "model3"):
-        simulate_to_bag(load_config(name), 2.2, d / name)
+        simulate_to_bag(RunRequest(load_config(name), duration_s=2.2), d / name)
     return d / "model1", d / "model3"
 
 

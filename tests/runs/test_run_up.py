@@ -11,16 +11,16 @@ from planetary_ros.gears.config import load_config
 from planetary_ros.gears.kinematics import kinematics
 from planetary_ros.gears.modes import natural_modes
 from planetary_ros.gears.profile import constant, ramp
-from planetary_ros.gears.sensors import SensorConfig
 from planetary_ros.report.run_up import campbell_figure, levels_figure, waterfall_figure
 from planetary_ros.runs.analyse import analyse_bag
 from planetary_ros.runs.analyse_all import analyse_whole_bag
 from planetary_ros.runs.campbell import campbell
+from planetary_ros.runs.request import RunRequest
 from planetary_ros.runs.simulate import simulate_to_bag
 
 CFG = load_config("rig")
 LOAD = CFG.operating.load_torque_nm
-SENSORS = SensorConfig(sample_rate_hz=12800)
+RATE_HZ = 12800.0
 CHANNELS = ["sun1_acc_x", "sun1_acc_y", "sun2_acc_x", "sun2_acc_y", "input_torque", "output_torque"]
 #: The run-up: 1 s at 1000 rpm, then 100 rpm/s to 2500 rpm.
 RUN_UP = ramp(1000, 2500, 15.0, LOAD, hold_s=1.0)
@@ -31,7 +31,8 @@ NEAR_MODE = 0.10
 @pytest.fixture(scope="module")
 def run_up(tmp_path_factory):
     path = tmp_path_factory.mktemp("runup") / "up"
-    simulate_to_bag(CFG, 16.0, path, sensors=SENSORS, profile=RUN_UP, channels=CHANNELS)
+    request = RunRequest(CFG, duration_s=16.0, profile=RUN_UP, sample_rate_hz=RATE_HZ)
+    simulate_to_bag(request, path, channels=CHANNELS)
     return path
 
 
@@ -69,8 +70,10 @@ def test_run_up_levels_follow_constant_speed_runs_away_from_resonances(run, tmp_
     compared = skipped = 0
     for speed in (1400, 1800, 2200):
         bag = tmp_path / f"c{speed}"
-        simulate_to_bag(CFG, 2.2, bag, sensors=SENSORS, profile=constant(speed, LOAD),
-                        channels=CHANNELS)  # fmt: skip
+        steady_run = RunRequest(
+            CFG, duration_s=2.2, profile=constant(speed, LOAD), sample_rate_hz=RATE_HZ
+        )
+        simulate_to_bag(steady_run, bag, channels=CHANNELS)
         steady = {(e.stage, e.harmonic, e.member): e for e in analyse_bag(bag).result.entries}
         w = min(run.records, key=lambda w: abs(w.input_speed_rpm - speed))
         assert w.input_speed_rpm == pytest.approx(speed, abs=1.0)

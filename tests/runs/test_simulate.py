@@ -12,6 +12,7 @@ from planetary_ros.gears.phasing import law
 from planetary_ros.gears.simulator import Simulator
 from planetary_ros.msgs import topics
 from planetary_ros.msgs.blocks import EncoderBlockData, SignalBlockData
+from planetary_ros.runs.request import RunRequest
 from planetary_ros.runs.simulate import simulate_to_bag
 from tests.helpers.cli import REPO, run_cli
 
@@ -23,7 +24,7 @@ T0 = 1_750_000_000_000_000_000
 @pytest.fixture(scope="module")
 def bag(tmp_path_factory):
     path = tmp_path_factory.mktemp("sim") / "run"
-    simulate_to_bag(load_config("model3"), 0.5, path, start_ns=T0)
+    simulate_to_bag(RunRequest(load_config("model3"), duration_s=0.5), path, start_ns=T0)
     return path
 
 
@@ -89,19 +90,11 @@ def test_simulate_cli_and_its_errors(tmp_path):
 
 
 def test_measured_like_runs_repeat_for_a_seed_and_record_their_settings(tmp_path):
-    from planetary_ros.gears.presets import measured_like
     from planetary_ros.runs.simulate import RUN_RECORD
 
     def run(name, seed):
-        sensors, imp = measured_like(seed)
-        simulate_to_bag(
-            load_config("rig"),
-            0.2,
-            tmp_path / name,
-            sensors=sensors,
-            imperfections=imp,
-            start_ns=T0,
-        )
+        request = RunRequest(load_config("rig"), duration_s=0.2, measured_like=True, seed=seed)
+        simulate_to_bag(request, tmp_path / name, start_ns=T0)
         reader = BagReader(tmp_path / name)
         data = np.concatenate(
             [
@@ -134,7 +127,7 @@ def test_analyse_a_simulated_bag_gives_the_design_json(tmp_path):
     import json
 
     out = tmp_path / "run"
-    simulate_to_bag(load_config("rig"), 2.2, out, start_ns=T0)
+    simulate_to_bag(RunRequest(load_config("rig"), duration_s=2.2), out, start_ns=T0)
     result = run_cli("analyse", str(out), "--json", timeout=300)
     assert result.returncode == 0, result.stderr
     report = json.loads(result.stdout)
@@ -164,16 +157,13 @@ def test_analyse_a_simulated_bag_gives_the_design_json(tmp_path):
 
 def test_analyse_order_tracks_a_wobbling_run(tmp_path):
     from planetary_ros.gears.imperfections import Imperfections
+    from planetary_ros.gears.simulator import Simulator
     from planetary_ros.runs.analyse import analyse_bag
+    from planetary_ros.runs.simulate import write_run
 
     out = tmp_path / "wobble"
-    simulate_to_bag(
-        load_config("rig"),
-        2.2,
-        out,
-        start_ns=T0,
-        imperfections=Imperfections(speed_ripple=0.01, speed_ripple_hz=1.3),
-    )
+    wobble = Imperfections(speed_ripple=0.01, speed_ripple_hz=1.3)
+    write_run(Simulator(load_config("rig"), imperfections=wobble), 2.2, out, start_ns=T0)
     analysis = analyse_bag(out)
     assert analysis.result.disagreements == 0
     assert analysis.result.indeterminate <= 2
@@ -190,3 +180,16 @@ def test_the_committed_sample_bags_are_small_and_analysable():
     assert clean.result.all_agree and not clean.warnings
     noisy = analyse_bag(bags[1])
     assert noisy.result.entries and noisy.config_name == "rig"
+
+
+def test_a_simulated_bag_offers_its_blocks_as_the_live_simulator_does(tmp_path):
+    """A replay of a simulated bag is the live stream again: reliable, keeping the
+    simulator's 20 s of 50 ms blocks."""
+    from planetary_ros.msgs.qos import block_stream
+
+    out = tmp_path / "qos"
+    simulate_to_bag(RunRequest(load_config("rig"), duration_s=0.2), out, start_ns=T0)
+    reader = BagReader(out)
+    for topic in (SIGNALS, ENCODERS):
+        assert reader.topics[topic].offered_qos_profiles == [block_stream(20.0, 0.05)]
+    assert block_stream(20.0, 0.05).depth == 400

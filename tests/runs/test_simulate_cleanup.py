@@ -7,6 +7,7 @@ import pytest
 from planetary_ros.errors import InputError
 from planetary_ros.gears.config import load_config
 from planetary_ros.gears.simulator import Simulator
+from planetary_ros.runs.request import RunRequest
 from planetary_ros.runs.simulate import simulate_to_bag
 
 
@@ -24,8 +25,8 @@ def test_a_failed_run_removes_its_bag(tmp_path, monkeypatch, error):
     monkeypatch.setattr(Simulator, "next_block", fail)
     out = tmp_path / "run"
     with pytest.raises(type(error)):
-        simulate_to_bag(load_config("rig"), 1.0, out)
+        simulate_to_bag(RunRequest(load_config("rig"), duration_s=1.0), out)
     assert not out.exists()
     monkeypatch.setattr(Simulator, "next_block", real)
-    simulate_to_bag(load_config("rig"), 0.2, out)  # the rerun is not refused
+    simulate_to_bag(RunRequest(load_config("rig"), duration_s=0.2), out)  # the rerun is not refused
     assert (out / "metadata.yaml").is_file()

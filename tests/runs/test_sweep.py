@@ -12,11 +12,11 @@ import pyarrow.parquet as pq
 import pytest
 
 from planetary_ros.runs import sweep as sweep_module
-from planetary_ros.runs.sweep import RunSettings, run_sweep, sweep_points
+from planetary_ros.runs.sweep import SweepSettings, run_sweep, sweep_points
 
 pytestmark = pytest.mark.timeout(600)
 
-SETTINGS = RunSettings(duration_s=2.1, sample_rate_hz=12_800.0, window_s=2.0)
+SETTINGS = SweepSettings(duration_s=2.1, sample_rate_hz=12_800.0, window_s=2.0)
 
 
 def _points(speeds=(1800.0, 2000.0, 2200.0), seeds=(0, 1)):
@@ -140,10 +140,10 @@ def test_a_failing_point_is_a_row_with_its_error_and_the_rest_go_on(tmp_path, mo
 
     real = simulate.simulate_to_bag
 
-    def flaky(cfg, *args, **kwargs):
-        if kwargs["profile"].speed_rpm[0] == 2000.0:
+    def flaky(request, *args, **kwargs):
+        if request.profile.speed_rpm[0] == 2000.0:
             raise RuntimeError("the rig caught fire")
-        return real(cfg, *args, **kwargs)
+        return real(request, *args, **kwargs)
 
     monkeypatch.setattr(simulate, "simulate_to_bag", flaky)
     result = run_sweep(_points(seeds=(0,)), tmp_path, serial=True)
@@ -164,9 +164,9 @@ def test_a_range_and_a_bad_one(tmp_path):
 
     assert sweep_module.parse_range("1000:2000:500", "--speeds") == [1000.0, 1500.0, 2000.0]
     assert sweep_module.parse_range("1,2.5", "--loads") == [1.0, 2.5]
-    with pytest.raises(InputError, match=r"--speeds 2000:1000:5: A:B:STEP needs STEP > 0"):
+    with pytest.raises(InputError, match=r"--speeds: '2000:1000:5': A:B:STEP needs STEP > 0"):
         sweep_module.parse_range("2000:1000:5", "--speeds")
-    with pytest.raises(InputError, match=r"speed_rpm 20000: must be in"):
+    with pytest.raises(InputError, match=r"speed_rpm: 20000: must be in"):
         sweep_points(["rig"], [20000.0], None, [0], SETTINGS)
     assert os.cpu_count()
 

@@ -10,6 +10,7 @@ import pytest
 from planetary_ros.dsp.verdict import VerdictSettings
 from planetary_ros.gears.config import load_config
 from planetary_ros.runs.analyse import analyse_bag
+from planetary_ros.runs.request import RunRequest
 from planetary_ros.runs.simulate import simulate_to_bag
 from tests.helpers.cli import REPO
 
@@ -107,7 +108,7 @@ def test_a_run_analysed_against_another_designs_config(tmp_path):
     """model1's signals with --config model3: the shared first stage (27/77/25) is
     confirmed, the second (39/77/19 against 36/76/20) never is."""
     bag = tmp_path / "model1"
-    simulate_to_bag(load_config("model1"), 2.5, bag)
+    simulate_to_bag(RunRequest(load_config("model1"), duration_s=2.5), bag)
     result = analyse_bag(bag, config="model3").result
     verdict = {(v.stage, str(v.direction)): str(v.verdict) for v in result.verdicts}
     assert verdict[1, "translational"] == verdict[1, "rotational"] == "confirmed"

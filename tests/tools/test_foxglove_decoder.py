@@ -10,10 +10,10 @@ import yaml
 from planetary_ros.bag import BagReader, BagWriter
 from planetary_ros.bag.recover import recover_bag
 from planetary_ros.gears.config import load_config
-from planetary_ros.gears.presets import accuracy_grade
 from planetary_ros.msgs.blocks import SignalBlockData
 from planetary_ros.runs.daq_import import import_file
 from planetary_ros.runs.import_map import load_map
+from planetary_ros.runs.request import RunRequest
 from planetary_ros.runs.simulate import simulate_to_bag
 from tests.helpers.cli import REPO
 from tests.helpers.foxglove import assert_foxglove_reads, foxglove_decode
@@ -42,8 +42,7 @@ def test_the_sample_bags_and_every_message_type_decode(tmp_path):
 
 def test_a_simulated_bag_decodes_with_the_values_written(tmp_path):
     bag = tmp_path / "sim"
-    sensors, imp = accuracy_grade(6, 1)
-    simulate_to_bag(load_config("rig"), 0.3, bag, sensors=sensors, imperfections=imp)
+    simulate_to_bag(RunRequest(load_config("rig"), duration_s=0.3, accuracy_grade=6, seed=1), bag)
     got = assert_foxglove_reads(bag)
     info = got["topics"]["/rig/rig_info"]["first"]
     assert info["config_name"] == "rig"
