@@ -1,2 +1,43 @@
 """Signal processing (no ROS): calibrated spectra, harmonic amplitudes, order tracking,
 torsional vibration from encoder edges, tuning classification, streaming analysis."""
+
+from planetary_ros.exports import lazy_exports
+
+__all__, __getattr__, __dir__ = lazy_exports(
+    __name__,
+    {
+        "AnalysisSettings": "settings",
+        "Thresholds": "settings",
+        "DEFAULT": "settings",
+        "SignalError": "errors",
+        "WindowError": "errors",
+        "AmplitudeSpectrum": "spectrum",
+        "amplitude_spectrum": "spectrum",
+        "zoom_spectrum": "spectrum",
+        "ToneFit": "harmonics",
+        "tone_amplitudes": "harmonics",
+        "TorsionalSignal": "torsional",
+        "torsional_vibration": "torsional",
+        "quantisation_floor_rad": "torsional",
+        "AngleGrid": "order_tracking",
+        "angle_grid": "order_tracking",
+        "resample": "order_tracking",
+        "LineLevel": "classify",
+        "LineState": "classify",
+        "classify_channel": "classify",
+        "Cause": "causes",
+        "Verdict": "verdict",
+        "StageVerdict": "verdict",
+        "VerdictSettings": "verdict",
+        "judge": "verdict",
+        "Encoder": "analysis",
+        "Entry": "analysis",
+        "RigLines": "analysis",
+        "StageLines": "analysis",
+        "WindowResult": "analysis",
+        "analyse_window": "analysis",
+        "compare": "analysis",
+        "StreamingAnalyser": "streaming",
+        "StreamReport": "streaming",
+    },
+)

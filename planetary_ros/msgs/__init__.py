@@ -11,3 +11,27 @@
 The nodes publish these bytes, the bag layer stores them, and the runs read them back; the
 same code serves all three, so a recorded bag holds exactly what went over the wire.
 """
+
+from planetary_ros.exports import lazy_exports
+
+__all__, __getattr__, __dir__ = lazy_exports(
+    __name__,
+    {
+        "MessageError": "errors",
+        "SignalBlockData": "blocks",
+        "EncoderBlockData": "blocks",
+        "EncoderEdgesData": "blocks",
+        "RigDescription": "riginfo",
+        "rig_description": "riginfo",
+        "rig_info_message": "riginfo",
+        "rig_from_info": "riginfo",
+        "QosProfile": "qos",
+        "Topic": "topics",
+        "SIGNALS": "topics",
+        "ENCODERS": "topics",
+        "RIG_INFO": "topics",
+        "TUNING_REPORT": "topics",
+        "DIAGNOSTICS": "topics",
+        "installed": "definitions",
+    },
+)
