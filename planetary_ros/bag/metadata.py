@@ -104,11 +104,20 @@ class BagMetadata:
         return yaml.safe_dump(self.to_dict(), sort_keys=False)
 
     def write(self, directory: Path) -> None:
-        """Write ``metadata.yaml`` atomically (a reader never sees half a file)."""
+        """Write ``metadata.yaml`` atomically (a reader never sees half a file); a write that
+        fails (a full disk) leaves no temporary file beside the bag.
+
+        Raises:
+            OSError: the file could not be written.
+        """
         text = yaml.safe_dump({"rosbag2_bagfile_information": self.to_dict()}, sort_keys=False)
         tmp = directory / (METADATA_FILE + ".tmp")
-        tmp.write_text(text, encoding="utf-8")
-        tmp.replace(directory / METADATA_FILE)
+        try:
+            tmp.write_text(text, encoding="utf-8")
+            tmp.replace(directory / METADATA_FILE)
+        except OSError:
+            tmp.unlink(missing_ok=True)
+            raise
 
     @classmethod
     def from_dict(cls, info: dict[str, Any], source: str) -> BagMetadata:

@@ -211,3 +211,26 @@ def test_a_bag_that_cannot_be_started_leaves_no_directory(tmp_path, monkeypatch)
     with pytest.raises(BagError, match=r"cannot write the bag \(No space left"):
         BagWriter(tmp_path / "b")
     assert not (tmp_path / "b").exists()
+
+
+def test_metadata_written_to_a_full_disk_leaves_no_temporary_file(tmp_path, sample):
+    """``metadata.yaml`` is written through ``metadata.yaml.tmp`` and a rename; on a full
+    disk the temporary file is made (an inode) but its text is not, and it must not stay
+    beside the bag."""
+    import errno
+
+    from planetary_ros.bag.metadata import METADATA_FILE, BagMetadata
+    from tests.helpers.full_disk import small_disk
+
+    meta = BagMetadata.from_dict(
+        yaml.safe_load((sample / METADATA_FILE).read_text())["rosbag2_bagfile_information"],
+        str(sample),
+    )
+    with small_disk(tmp_path, 1) as disk:
+        if not disk.mounted:
+            pytest.skip("a full filesystem needs a tmpfs mount (root)")
+        disk.fill()
+        with pytest.raises(OSError) as caught:
+            meta.write(disk.path)
+        assert caught.value.errno == errno.ENOSPC
+        assert sorted(p.name for p in disk.path.iterdir()) == ["filler"]
