@@ -36,6 +36,7 @@ __all__ = [
     "MEMBERS",
     "Encoder",
     "Entry",
+    "Judgement",
     "RigLines",
     "StageLines",
     "WindowResult",
@@ -110,54 +111,92 @@ class Encoder:
     edges_per_revolution: int
 
 
+@dataclass(frozen=True)
+class Judgement:
+    """One direction of one (mesh family, harmonic, member): the class the signals show, the
+    channel and line it was read from, and, once held against the law (:func:`compare`), the
+    law's class, the cause and the depth.
+
+    A direction is judged as a whole, so code about "a direction" takes one of these instead
+    of picking a field of each kind by name. It is frozen so that an analysed window keeps its
+    measurement while a comparison builds its own."""
+
+    measured: TuningClass
+    #: The channel the class was read from ("" where the window has none: no encoder).
+    channel: str
+    line: LineLevel
+    #: The law's class; None where no law was compared or it does not cover the harmonic.
+    predicted: TuningClass | None = None
+    cause: Cause | None = None
+    #: dB under the family's tuning-excited lines in the same channel (dsp.causes); None
+    #: where the channel has none, or no law was compared.
+    depth_db: float | None = None
+
+    @classmethod
+    def of_line(cls, direction: Direction, channel: str, line: LineLevel) -> Judgement:
+        """The measured judgement of ``line``: its class in ``direction``, not yet compared."""
+        return cls(TuningClass.of(direction, line.state.excited), channel, line)
+
+    def held_against(self, predicted: TuningClass | None) -> Judgement:
+        """This measurement with the law's class and the cause they make (the depth waits
+        for every line of the channel: :func:`compare`)."""
+        cause = cause_of(self.measured, predicted)
+        return replace(self, predicted=predicted, cause=cause, depth_db=None)
+
+    @property
+    def agrees(self) -> bool:
+        """Indeterminate (neither agrees nor disagrees), or the class the law predicts."""
+        return not self.measured.determinate or self.measured == self.predicted
+
+
 @dataclass
 class Entry:
-    """One (mesh family, harmonic, member) judgement; the predictions are None where the
-    law was not given or does not cover the harmonic."""
+    """One (mesh family, harmonic, member): its translational and rotational judgement."""
 
     stage: int
     harmonic: int
     member: str
-    translational: TuningClass
-    rotational: TuningClass
-    translational_channel: str
-    rotational_channel: str
-    translational_line: LineLevel
-    rotational_line: LineLevel
-    predicted_translational: TuningClass | None = None
-    predicted_rotational: TuningClass | None = None
+    translational: Judgement
+    rotational: Judgement
+    #: Every determinate class is the predicted one (:func:`compare`; True where the law
+    #: does not cover the harmonic, False before any law is compared).
     agree: bool = False
-    translational_cause: Cause | None = None
-    rotational_cause: Cause | None = None
-    #: dB under the family's tuning-excited lines in the same channel (dsp.causes).
-    translational_depth_db: float | None = None
-    rotational_depth_db: float | None = None
+
+    def judgement(self, direction: Direction) -> Judgement:
+        """The judgement of ``direction``."""
+        return self.translational if direction == Direction.TRANSLATIONAL else self.rotational
+
+    def judgements(self) -> tuple[tuple[Direction, Judgement], tuple[Direction, Judgement]]:
+        """(direction, judgement), translational then rotational."""
+        t, r = Direction.TRANSLATIONAL, Direction.ROTATIONAL
+        return (t, self.translational), (r, self.rotational)
 
     def to_dict(self) -> dict[str, object]:
         def num(x: float | None) -> float | None:  # JSON has no NaN: unmeasured is null
             return None if x is None or x != x else x
 
+        t, r = self.translational, self.rotational
         return {
             "stage": self.stage,
             "harmonic": self.harmonic,
             "member": self.member,
-            "translational": str(self.translational),
-            "rotational": str(self.rotational),
-            "predicted_translational": str(self.predicted_translational or ""),
-            "predicted_rotational": str(self.predicted_rotational or ""),
+            "translational": str(t.measured),
+            "rotational": str(r.measured),
+            "predicted_translational": str(t.predicted or ""),
+            "predicted_rotational": str(r.predicted or ""),
             "agree": self.agree,
-            "translational_cause": str(self.translational_cause or ""),
-            "rotational_cause": str(self.rotational_cause or ""),
-            "translational_depth_db": num(self.translational_depth_db),
-            "rotational_depth_db": num(self.rotational_depth_db),
-            "translational_channel": self.translational_channel,
-            "rotational_channel": self.rotational_channel,
-            "translational_frequency_hz": num(self.translational_line.frequency_hz),
-            "translational_amplitude": num(self.translational_line.amplitude),
-            "translational_snr_db": num(self.translational_line.snr_db),
-            "rotational_frequency_hz": num(self.rotational_line.frequency_hz),
-            "rotational_amplitude": num(self.rotational_line.amplitude),
-            "rotational_snr_db": num(self.rotational_line.snr_db),
+            "translational_cause": str(t.cause or ""),
+            "rotational_cause": str(r.cause or ""),
+            "translational_depth_db": num(t.depth_db),
+            "rotational_depth_db": num(r.depth_db),
+            "translational_channel": t.channel,
+            "rotational_channel": r.channel,
+            "translational_frequency_hz": num(t.line.frequency_hz),
+            "translational_amplitude": num(t.line.amplitude),
+            "translational_snr_db": num(t.line.snr_db),
+            "rotational_frequency_hz": num(r.line.frequency_hz),
+            "rotational_amplitude": num(r.line.amplitude),
+            "rotational_snr_db": num(r.line.snr_db),
         }
 
 
@@ -187,11 +226,12 @@ class WindowResult:
         """Every judged line of every channel, once (the verdict's evidence)."""
         out: dict[tuple[int, int, str, str], Observation] = {}
         for e in self.entries:
-            key = (e.stage, e.harmonic, Direction.TRANSLATIONAL, e.translational_channel)
-            out[key] = Observation(*key, e.translational_line, SIGNIFICANCE["acceleration"])
-            if e.rotational_channel and e.rotational_channel not in self.rotation_levels:
-                key = (e.stage, e.harmonic, Direction.ROTATIONAL, e.rotational_channel)
-                out[key] = Observation(*key, e.rotational_line, _significance(key[3]))
+            t, r = e.translational, e.rotational
+            key = (e.stage, e.harmonic, Direction.TRANSLATIONAL, t.channel)
+            out[key] = Observation(*key, t.line, SIGNIFICANCE["acceleration"])
+            if r.channel and r.channel not in self.rotation_levels:
+                key = (e.stage, e.harmonic, Direction.ROTATIONAL, r.channel)
+                out[key] = Observation(*key, r.line, _significance(key[3]))
         for channel, levels in self.rotation_levels.items():
             for (stage, harmonic), line in levels.items():
                 key = (stage, harmonic, Direction.ROTATIONAL, channel)
@@ -209,7 +249,7 @@ class WindowResult:
     @property
     def causes(self) -> list[Cause | None]:
         """Every judged class's cause, translational then rotational, entry by entry."""
-        return [c for e in self.entries for c in (e.translational_cause, e.rotational_cause)]
+        return [j.cause for e in self.entries for _, j in e.judgements()]
 
     def verdict_json(self) -> dict[str, object]:
         """Causes and verdicts as ``analyse --json`` and ``compare --json`` give them."""
@@ -232,9 +272,7 @@ class WindowResult:
 
     @property
     def indeterminate(self) -> int:
-        return sum(
-            (not e.translational.determinate) + (not e.rotational.determinate) for e in self.entries
-        )
+        return sum(not j.measured.determinate for e in self.entries for _, j in e.judgements())
 
 
 @dataclass(frozen=True)
@@ -374,7 +412,7 @@ def analyse_window(
 
     Without an input encoder (accelerometers alone, as many measured files are), lines are
     read at the rig's nominal speed, unsmeared only if the speed held steady, and every
-    rotational class is indeterminate (no torsion measured; ``rotational_channel`` "").
+    rotational class is indeterminate (no torsion measured; its channel "").
 
     Raises:
         SignalError: a member without its accelerometer channel, or encoders without the
@@ -581,12 +619,12 @@ def _entries(
                 stage=f_.stage,
                 harmonic=f_.harmonic,
                 member=member,
-                translational=TuningClass.of(Direction.TRANSLATIONAL, t_line.state.excited),
-                rotational=TuningClass.of(Direction.ROTATIONAL, r_levels[k].state.excited),
-                translational_channel=translational_channel(member),
-                rotational_channel=rotational_channels[k],
-                translational_line=t_line,
-                rotational_line=r_levels[k],
+                translational=Judgement.of_line(
+                    Direction.TRANSLATIONAL, translational_channel(member), t_line
+                ),
+                rotational=Judgement.of_line(
+                    Direction.ROTATIONAL, rotational_channels[k], r_levels[k]
+                ),
             )
         )
     return out
@@ -643,41 +681,31 @@ def compare(
     disagrees."""
     for e in result.entries:
         p = predicted.get((e.stage, e.harmonic))
-        if p is None:
-            e.predicted_translational = e.predicted_rotational = None
-            e.translational_cause = e.rotational_cause = None
-            e.agree = True
-            continue
-        e.predicted_translational, e.predicted_rotational = p
-        e.agree = all(
-            not measured.determinate or measured == want
-            for measured, want in ((e.translational, p.translational), (e.rotational, p.rotational))
-        )
-        e.translational_cause = cause_of(e.translational, p.translational)
-        e.rotational_cause = cause_of(e.rotational, p.rotational)
+        e.translational = e.translational.held_against(p.translational if p else None)
+        e.rotational = e.rotational.held_against(p.rotational if p else None)
+        e.agree = p is None or (e.translational.agrees and e.rotational.agrees)
     # Depths over every judged line of a channel once: an entry whose rotation the torque
     # decided is measured against the torque channel's own tuning-excited lines.
     lines: dict[tuple[str, str, int, int], _DepthLine] = {}
     for e in result.entries:
-        for d in Direction:
-            ch = getattr(e, f"{d}_channel")
-            line = _DepthLine(
-                ch, e.stage, getattr(e, f"{d}_line").amplitude, getattr(e, f"{d}_cause")
+        for d, j in e.judgements():
+            lines[d, j.channel, e.stage, e.harmonic] = _DepthLine(
+                j.channel, e.stage, j.line.amplitude, j.cause
             )
-            lines[d, ch, e.stage, e.harmonic] = line
     for ch, levels in result.rotation_levels.items():
         for (stage, harmonic), ln in levels.items():
             p = predicted.get((stage, harmonic))
-            measured = TuningClass.of(Direction.ROTATIONAL, ln.state.excited)
-            cause = cause_of(measured, p.rotational if p else None)
+            j = Judgement.of_line(Direction.ROTATIONAL, ch, ln)
+            cause = j.held_against(p.rotational if p else None).cause
             lines[Direction.ROTATIONAL, ch, stage, harmonic] = _DepthLine(
                 ch, stage, ln.amplitude, cause
             )
     depth = dict(zip(lines, depths_db(list(lines.values())), strict=True))
     for e in result.entries:
-        for d in Direction:
-            key = (d, getattr(e, f"{d}_channel"), e.stage, e.harmonic)
-            setattr(e, f"{d}_depth_db", depth[key])
+        t, r = e.translational, e.rotational
+        key = (e.stage, e.harmonic)
+        e.translational = replace(t, depth_db=depth[Direction.TRANSLATIONAL, t.channel, *key])
+        e.rotational = replace(r, depth_db=depth[Direction.ROTATIONAL, r.channel, *key])
     result.verdicts = judge(result.observations(), predicted, verdict_settings, planets)
 
 

@@ -141,25 +141,21 @@ def mark_of(cause: Cause | str | None) -> str:
 
 
 def _line(e: Entry, direction: Direction) -> JudgedLine:
-    t = direction is Direction.TRANSLATIONAL
-    level = e.translational_line if t else e.rotational_line
-    cause = e.translational_cause if t else e.rotational_cause
-    predicted = e.predicted_translational if t else e.predicted_rotational
-    channel = e.translational_channel if t else e.rotational_channel
-    amplitude = level.amplitude
+    j = e.judgement(direction)
+    level, amplitude = j.line, j.line.amplitude
     return JudgedLine(
         stage=e.stage,
         harmonic=e.harmonic,
         frequency_hz=level.frequency_hz,
         amplitude=amplitude,
         amplitude_db=float(level_db(amplitude)) if math.isfinite(amplitude) else math.nan,
-        unit="m/s^2" if t else rotational_unit(channel),
-        channel=channel,
+        unit="m/s^2" if direction is Direction.TRANSLATIONAL else rotational_unit(j.channel),
+        channel=j.channel,
         snr_db=level.snr_db,
-        measured=str(e.translational if t else e.rotational),
-        predicted=str(predicted or ""),
-        cause=str(cause or ""),
-        mark=mark_of(cause),
+        measured=str(j.measured),
+        predicted=str(j.predicted or ""),
+        cause=str(j.cause or ""),
+        mark=mark_of(j.cause),
     )
 
 

@@ -332,29 +332,30 @@ def report_message(report: StreamReport, config_name: str) -> TuningReport:
     msg.config_name = config_name
     result = report.result
     for e in result.entries:
+        t, r = e.translational, e.rotational
         msg.entries.append(
             HarmonicEntry(
                 stage=e.stage,
                 harmonic=e.harmonic,
                 member=e.member,
-                frequency_hz=e.rotational_line.frequency_hz,
-                translational_channel=e.translational_channel,
-                rotational_channel=e.rotational_channel,
-                translational=str(e.translational),
-                rotational=str(e.rotational),
-                predicted_translational=str(e.predicted_translational or ""),
-                predicted_rotational=str(e.predicted_rotational or ""),
-                translational_amplitude=e.translational_line.amplitude,
+                frequency_hz=r.line.frequency_hz,
+                translational_channel=t.channel,
+                rotational_channel=r.channel,
+                translational=str(t.measured),
+                rotational=str(r.measured),
+                predicted_translational=str(t.predicted or ""),
+                predicted_rotational=str(r.predicted or ""),
+                translational_amplitude=t.line.amplitude,
                 translational_unit="m/s^2",
-                rotational_amplitude=e.rotational_line.amplitude,
-                rotational_unit=rotational_unit(e.rotational_channel),
-                translational_snr_db=e.translational_line.snr_db,
-                rotational_snr_db=e.rotational_line.snr_db,
+                rotational_amplitude=r.line.amplitude,
+                rotational_unit=rotational_unit(r.channel),
+                translational_snr_db=t.line.snr_db,
+                rotational_snr_db=r.line.snr_db,
                 agree=e.agree,
-                translational_cause=str(e.translational_cause or ""),
-                rotational_cause=str(e.rotational_cause or ""),
-                translational_depth_db=_nan(e.translational_depth_db),
-                rotational_depth_db=_nan(e.rotational_depth_db),
+                translational_cause=str(t.cause or ""),
+                rotational_cause=str(r.cause or ""),
+                translational_depth_db=_nan(t.depth_db),
+                rotational_depth_db=_nan(r.depth_db),
             )
         )
     msg.indeterminate_count = result.indeterminate

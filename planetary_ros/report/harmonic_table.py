@@ -109,25 +109,26 @@ class Row:
         def depth(x: float | None) -> float:
             return math.nan if x is None else x
 
+        t, r = e.translational, e.rotational
         return cls(
             stage=e.stage,
             harmonic=e.harmonic,
-            frequency_hz=e.rotational_line.frequency_hz,
+            frequency_hz=r.line.frequency_hz,
             member=e.member,
-            predicted=_pair(e.predicted_translational, e.predicted_rotational),
-            measured=_pair(e.translational, e.rotational),
-            cause_t=str(e.translational_cause or ""),
-            cause_r=str(e.rotational_cause or ""),
-            t_amplitude=e.translational_line.amplitude,
+            predicted=_pair(t.predicted, r.predicted),
+            measured=_pair(t.measured, r.measured),
+            cause_t=str(t.cause or ""),
+            cause_r=str(r.cause or ""),
+            t_amplitude=t.line.amplitude,
             t_unit="m/s^2",
-            t_snr_db=e.translational_line.snr_db,
-            r_amplitude=e.rotational_line.amplitude,
-            r_unit=rotational_unit(e.rotational_channel),
-            r_snr_db=e.rotational_line.snr_db,
+            t_snr_db=t.line.snr_db,
+            r_amplitude=r.line.amplitude,
+            r_unit=rotational_unit(r.channel),
+            r_snr_db=r.line.snr_db,
             agree=e.agree,
-            t_depth_db=depth(e.translational_depth_db),
-            r_depth_db=depth(e.rotational_depth_db),
-            channels=", ".join(c for c in (e.translational_channel, e.rotational_channel) if c),
+            t_depth_db=depth(t.depth_db),
+            r_depth_db=depth(r.depth_db),
+            channels=", ".join(c for c in (t.channel, r.channel) if c),
         )
 
     @classmethod

@@ -149,7 +149,7 @@ def _judged_markers(spec: MemberSpectrum, analysis: BagAnalysis) -> list[Marker]
     """A marker per judged line, at the table's amplitude where this spectrum's channel
     judged it, else (a rotational line judged from the torque sensor) on the spectrum."""
     rot_hz = {
-        (e.stage, e.harmonic): e.rotational_line.frequency_hz
+        (e.stage, e.harmonic): e.rotational.line.frequency_hz
         for e in analysis.result.entries
         if e.member == spec.member
     }
@@ -279,10 +279,10 @@ def spectrum_panels(analysis: BagAnalysis) -> list[Panel]:
 def time_panels(analysis: BagAnalysis, periods: int = 6) -> list[Panel]:
     """The first ``periods`` periods of the slowest mesh of each judged accelerometer."""
     entries = analysis.result.entries
-    f_mesh = min(e.rotational_line.frequency_hz for e in entries if e.harmonic == 1)
+    f_mesh = min(e.rotational.line.frequency_hz for e in entries if e.harmonic == 1)
     n = int(periods / f_mesh * analysis.sample_rate_hz)
     panels = []
-    for channel in dict.fromkeys(e.translational_channel for e in entries):
+    for channel in dict.fromkeys(e.translational.channel for e in entries):
         whole = analysis.signals[channel]
         x = whole[:n]
         t_ms = 1e3 * np.arange(x.size) / analysis.sample_rate_hz
@@ -682,11 +682,12 @@ def _differences(
         eb = by_key.get((ea.stage, ea.harmonic, ea.member))
         if eb is None:
             continue
-        dt = db(ea.translational_line.amplitude, eb.translational_line.amplitude)
-        same = ea.rotational_channel and ea.rotational_channel == eb.rotational_channel
-        dr = db(ea.rotational_line.amplitude, eb.rotational_line.amplitude) if same else None
-        t_floor = str(ea.translational).endswith("S") and str(eb.translational).endswith("S")
-        r_floor = str(ea.rotational).endswith("S") and str(eb.rotational).endswith("S")
+        ta, tb, ra, rb = ea.translational, eb.translational, ea.rotational, eb.rotational
+        dt = db(ta.line.amplitude, tb.line.amplitude)
+        same = ra.channel and ra.channel == rb.channel
+        dr = db(ra.line.amplitude, rb.line.amplitude) if same else None
+        t_floor = str(ta.measured).endswith("S") and str(tb.measured).endswith("S")
+        r_floor = str(ra.measured).endswith("S") and str(rb.measured).endswith("S")
         out.append((f"{ea.member} {ea.stage}.{ea.harmonic}", dt, dr, t_floor, r_floor))
     return out
 

@@ -132,17 +132,17 @@ def _record(report: StreamReport, origin_ns: int, keep: tuple[float, int] | None
             e.stage,
             e.harmonic,
             e.member,
-            e.rotational_line.frequency_hz,
-            str(e.translational),
-            str(e.rotational),
-            str(e.translational_cause or ""),
-            str(e.rotational_cause or ""),
-            e.translational_line.frequency_hz,
-            e.translational_line.amplitude,
-            e.translational_line.snr_db,
-            e.rotational_line.amplitude,
-            e.rotational_line.snr_db,
-            e.rotational_channel,
+            e.rotational.line.frequency_hz,
+            str(e.translational.measured),
+            str(e.rotational.measured),
+            str(e.translational.cause or ""),
+            str(e.rotational.cause or ""),
+            e.translational.line.frequency_hz,
+            e.translational.line.amplitude,
+            e.translational.line.snr_db,
+            e.rotational.line.amplitude,
+            e.rotational.line.snr_db,
+            e.rotational.channel,
         )
         for e in r.entries
     )
@@ -228,16 +228,15 @@ class RunAnalysis:
         self.windows_all_agree += report.result.all_agree
         for entry in report.result.entries:
             key = (entry.stage, entry.harmonic, entry.member)
+            tr, ro = entry.translational, entry.rotational
             t = self.tallies.get(key)
             if t is None:
-                t = self.tallies[key] = EntryTally(
-                    *key, entry.predicted_translational, entry.predicted_rotational
-                )
-            t.translational[entry.translational] += 1
-            t.rotational[entry.rotational] += 1
+                t = self.tallies[key] = EntryTally(*key, tr.predicted, ro.predicted)
+            t.translational[tr.measured] += 1
+            t.rotational[ro.measured] += 1
             t.agree += entry.agree
-            t.translational_causes[str(entry.translational_cause or "")] += 1
-            t.rotational_causes[str(entry.rotational_cause or "")] += 1
+            t.translational_causes[str(tr.cause or "")] += 1
+            t.rotational_causes[str(ro.cause or "")] += 1
         for v in report.result.verdicts:
             self.verdicts.setdefault((v.stage, str(v.direction)), Counter())[str(v.verdict)] += 1
 

@@ -43,16 +43,17 @@ class PairedEntry:
         """No class differs where both runs determined it (an indeterminate class, e.g. the
         rotation of a run without encoders, is not a difference)."""
         pairs = (
-            (self.a.translational, self.b.translational),
-            (self.a.rotational, self.b.rotational),
+            (self.a.translational.measured, self.b.translational.measured),
+            (self.a.rotational.measured, self.b.rotational.measured),
         )
         return all(x == y for x, y in pairs if x.determinate and y.determinate)
 
     @property
     def predicted_equal(self) -> bool:
-        return (self.a.predicted_translational, self.a.predicted_rotational) == (
-            self.b.predicted_translational,
-            self.b.predicted_rotational,
+        a, b = self.a, self.b
+        return (a.translational.predicted, a.rotational.predicted) == (
+            b.translational.predicted,
+            b.rotational.predicted,
         )
 
     @property
@@ -62,31 +63,28 @@ class PairedEntry:
 
     def to_dict(self) -> dict[str, Any]:
         a, b = self.a, self.b
+        at, ar, bt, br = a.translational, a.rotational, b.translational, b.rotational
         return {
             "stage": a.stage,
             "harmonic": a.harmonic,
             "member": a.member,
-            "a_translational": str(a.translational),
-            "a_rotational": str(a.rotational),
-            "b_translational": str(b.translational),
-            "b_rotational": str(b.rotational),
-            "a_predicted_translational": str(a.predicted_translational or ""),
-            "a_predicted_rotational": str(a.predicted_rotational or ""),
-            "b_predicted_translational": str(b.predicted_translational or ""),
-            "b_predicted_rotational": str(b.predicted_rotational or ""),
-            "a_translational_frequency_hz": a.translational_line.frequency_hz,
-            "b_translational_frequency_hz": b.translational_line.frequency_hz,
-            "a_rotational_frequency_hz": a.rotational_line.frequency_hz,
-            "b_rotational_frequency_hz": b.rotational_line.frequency_hz,
-            "translational_db_difference": _db(
-                b.translational_line.amplitude, a.translational_line.amplitude
-            ),
+            "a_translational": str(at.measured),
+            "a_rotational": str(ar.measured),
+            "b_translational": str(bt.measured),
+            "b_rotational": str(br.measured),
+            "a_predicted_translational": str(at.predicted or ""),
+            "a_predicted_rotational": str(ar.predicted or ""),
+            "b_predicted_translational": str(bt.predicted or ""),
+            "b_predicted_rotational": str(br.predicted or ""),
+            "a_translational_frequency_hz": at.line.frequency_hz,
+            "b_translational_frequency_hz": bt.line.frequency_hz,
+            "a_rotational_frequency_hz": ar.line.frequency_hz,
+            "b_rotational_frequency_hz": br.line.frequency_hz,
+            "translational_db_difference": _db(bt.line.amplitude, at.line.amplitude),
             # Only levels of one channel compare (an encoder's rad/s^2 against a torque's
             # N m says nothing).
-            "rotational_db_difference": _db(
-                b.rotational_line.amplitude, a.rotational_line.amplitude
-            )
-            if a.rotational_channel == b.rotational_channel
+            "rotational_db_difference": _db(br.line.amplitude, ar.line.amplitude)
+            if ar.channel == br.channel
             else None,
             "classes_equal": self.classes_equal,
             "predicted_equal": self.predicted_equal,
@@ -117,10 +115,7 @@ class Comparison:
         """Every pair agrees with its own law in both runs, with determinate classes where
         the laws differ: the runs differ exactly where, and how, the laws say."""
         return all(p.as_predicted for p in self.pairs) and all(
-            all(
-                c.determinate
-                for c in (p.a.translational, p.a.rotational, p.b.translational, p.b.rotational)
-            )
+            all(j.measured.determinate for e in (p.a, p.b) for _, j in e.judgements())
             for p in self.pairs
             if not p.predicted_equal
         )

@@ -86,7 +86,7 @@ def identify_bag(
     """
     analysis = analyse_bag(path, settings, config=config)
     vs = VerdictSettings.from_thresholds(settings.thresholds, max_planets=max_planets)
-    mesh = {e.stage: e.rotational_line.frequency_hz / e.harmonic for e in analysis.result.entries}
+    mesh = {e.stage: e.rotational.line.frequency_hz / e.harmonic for e in analysis.result.entries}
     stages = [
         StageIdentity(ev.stage, mesh.get(ev.stage, float("nan")), ranked(ev, max_planets))
         for ev in evidence(analysis.result.observations(), vs)

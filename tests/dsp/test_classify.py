@@ -48,12 +48,12 @@ def test_clean_runs_agree_with_the_law_from_accelerometers_and_encoders(name):
     compare(result, predicted(name))
     assert len(result.entries) == 20  # 2 families x 5 harmonics x 2 suns
     assert result.disagreements == 0
-    assert all(e.translational in ("TE", "TS") for e in result.entries)
+    assert all(e.translational.measured in ("TE", "TS") for e in result.entries)
     # The input torque decides the lines the encoder's floor hides (3.3 kHz and above).
     assert result.indeterminate == 0
-    assert {e.translational_channel for e in result.entries} == {"sun1_acc_x", "sun2_acc_x"}
-    assert {e.rotational_channel for e in result.entries} <= {"input_encoder", "input_torque"}
-    assert "input_encoder" in {e.rotational_channel for e in result.entries}
+    assert {e.translational.channel for e in result.entries} == {"sun1_acc_x", "sun2_acc_x"}
+    assert {e.rotational.channel for e in result.entries} <= {"input_encoder", "input_torque"}
+    assert "input_encoder" in {e.rotational.channel for e in result.entries}
     assert [str(v.verdict) for v in result.verdicts] == ["confirmed"] * 4
     assert abs(result.measured_input_hz - rig.input_hz) < 1e-4 * rig.input_hz
 
@@ -113,9 +113,9 @@ def test_noise_at_20_db_snr_on_the_weakest_excited_harmonic_calls_no_suppressed_
     _, signals, encoders, rig = window("model3")
     clean = analyse_window(signals, 25600.0, encoders, rig)
     weakest = min(
-        e.translational_line.amplitude
+        e.translational.line.amplitude
         for e in clean.entries
-        if e.member == "sun1" and e.translational == "TE"
+        if e.member == "sun1" and e.translational.measured == "TE"
     )
     n = signals["sun1_acc_x"].size
     sigma = weakest / 10 / (2 * np.sqrt(1.5 / n))
@@ -123,11 +123,13 @@ def test_noise_at_20_db_snr_on_the_weakest_excited_harmonic_calls_no_suppressed_
     result = analyse_window(noisy, 25600.0, enc, rig)
     compare(result, predicted("model3"))
     wrong_excited = [
-        e for e in result.entries if e.predicted_translational == "TS" and e.translational == "TE"
+        e
+        for e in result.entries
+        if (e.translational.predicted, e.translational.measured) == ("TS", "TE")
     ]
     assert wrong_excited == []
-    sun1 = [e for e in result.entries if e.member == "sun1" and e.predicted_translational == "TE"]
-    assert all(e.translational == "TE" for e in sun1)  # still seen at 20 dB SNR
+    sun1 = [e for e in result.entries if e.member == "sun1" and e.translational.predicted == "TE"]
+    assert all(e.translational.measured == "TE" for e in sun1)  # still seen at 20 dB SNR
     assert result.indeterminate >= 0  # reported, allowed
 
 

@@ -91,14 +91,16 @@ def stream(sig, enc, rig, pred, sizes, drop=None, lead_s=0.0, drop_encoder=None,
 
 
 def _same(a, b):
-    assert [(e.stage, e.harmonic, e.member, e.translational, e.rotational) for e in a.entries] == [
-        (e.stage, e.harmonic, e.member, e.translational, e.rotational) for e in b.entries
-    ]
+    def classes(r):
+        return [
+            (e.stage, e.harmonic, e.member, e.translational.measured, e.rotational.measured)
+            for e in r.entries
+        ]
+
+    assert classes(a) == classes(b)
     for x, y in zip(a.entries, b.entries, strict=True):
-        assert x.translational_line.amplitude == pytest.approx(
-            y.translational_line.amplitude, rel=1e-9
-        )
-        assert x.rotational_line.amplitude == pytest.approx(y.rotational_line.amplitude, rel=1e-9)
+        for (_, jx), (_, jy) in zip(x.judgements(), y.judgements(), strict=True):
+            assert jx.line.amplitude == pytest.approx(jy.line.amplitude, rel=1e-9)
 
 
 @pytest.mark.parametrize("sizes", [[25, 26], [5120]], ids=["1ms", "200ms"])

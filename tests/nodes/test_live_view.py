@@ -147,9 +147,7 @@ def test_every_excited_line_has_a_trend():
     lines = _render(screen, 120, 40)
     shown = _row_lines(lines)
     for e in analysis.result.entries:
-        excited = "E" in f"{e.translational}{e.rotational}{e.predicted_translational}" + str(
-            e.predicted_rotational
-        )
+        excited = any("E" in f"{j.measured}{j.predicted}" for j in (e.translational, e.rotational))
         line = shown[(str(e.stage), str(e.harmonic), e.member)]
         spark = re.search(r"[TR] ([▁▂▃▄▅▆▇█]+)\s*$", line)
         assert bool(spark) == excited, line

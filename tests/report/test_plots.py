@@ -54,7 +54,7 @@ def _entry_level(analysis, member, direction, stage, harmonic):
         for e in analysis.result.entries
         if (e.member, e.stage, e.harmonic) == (member, stage, harmonic)
     )
-    return e.translational_line if direction == "translational" else e.rotational_line
+    return e.judgement(direction).line
 
 
 @pytest.mark.parametrize("which", ["analysed", "measured_like"])

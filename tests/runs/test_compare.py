@@ -29,11 +29,9 @@ def test_model1_against_model3_differs_where_the_laws_do(runs):
             assert p.predicted_equal
         if not p.predicted_equal:
             # Measured classes flip as the laws do: model1 tuned, model3 in phase.
-            assert (p.a.translational, p.a.rotational) == (
-                p.a.predicted_translational,
-                p.a.predicted_rotational,
-            )
-            assert (p.b.translational, p.b.rotational) == ("TS", "RE")
+            for _, j in p.a.judgements():
+                assert j.measured == j.predicted
+            assert (p.b.translational.measured, p.b.rotational.measured) == ("TS", "RE")
             assert not p.classes_equal
     # Stage 2, l = 1, 3, 5: translation in model1 (TE), rotation in model3 (RE).
     flipped = {p.key[:2] for p in cmp.pairs if not p.predicted_equal}

@@ -80,9 +80,9 @@ def _check(bag):
     for e in result.result.entries:
         truth = TRUTH.get((e.member, e.stage, e.harmonic))
         if truth is not None:
-            db = 20 * math.log10(e.translational_line.amplitude / truth)
+            db = 20 * math.log10(e.translational.line.amplitude / truth)
             assert abs(db) < 0.1, (e.member, e.stage, e.harmonic, db)
-            assert e.translational == "TE"
+            assert e.translational.measured == "TE"
     return result
 
 
@@ -101,7 +101,7 @@ def test_csv_with_a_time_column_in_g(tmp_path):
     assert reader.config[0] == "rig"
     result = _check(out)
     assert any("no encoder blocks" in w for w in result.warnings)
-    assert all(e.rotational == "R?" for e in result.result.entries)
+    assert all(e.rotational.measured == "R?" for e in result.result.entries)
 
 
 @pytest.mark.parametrize("pcm", [False, True])
@@ -148,8 +148,8 @@ def test_npz_with_encoder_edges_is_order_tracked_and_judges_rotation(tmp_path):
     # A steady shaft: no torsional line at all, and none is invented (a channel with no line
     # reads suppressed only where its floor is below significance; the quantisation floor of
     # an 80 MHz counter is not, so indeterminate).
-    assert all(e.rotational in ("RS", "R?") for e in result.result.entries)
-    assert all(e.rotational_channel == "input_encoder" for e in result.result.entries)
+    assert all(e.rotational.measured in ("RS", "R?") for e in result.result.entries)
+    assert all(e.rotational.channel == "input_encoder" for e in result.result.entries)
 
 
 @pytest.mark.parametrize(
@@ -577,9 +577,9 @@ def test_data_without_encoders_is_read_at_the_speed_given(tmp_path):
     for e_at, e_nom in zip(at.result.entries, nominal.result.entries, strict=True):
         truth = TRUTH.get((e_at.member, e_at.stage, e_at.harmonic))
         if truth is not None:
-            db = 20 * math.log10(e_at.translational_line.amplitude / truth)
+            db = 20 * math.log10(e_at.translational.line.amplitude / truth)
             assert abs(db) < 0.1, (e_at.member, e_at.stage, e_at.harmonic, db)
-            assert e_nom.translational_line.amplitude < 0.1 * truth  # missed at 2000 rpm
+            assert e_nom.translational.line.amplitude < 0.1 * truth  # missed at 2000 rpm
     with pytest.raises(InputError, match=r"^speed_rpm: 0: must be in \[10, 10000\] rpm$"):
         analyse_bag(tmp_path / "b", speed_rpm=0.0)
 

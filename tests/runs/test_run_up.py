@@ -87,9 +87,9 @@ def test_run_up_levels_follow_constant_speed_runs_away_from_resonances(run, tmp_
             e = steady[key]
             for direction, amp, snr, cls, ref in (
                 ("translational", r.translational_amplitude, r.translational_snr_db,
-                 r.translational, e.translational_line.amplitude),
+                 r.translational, e.translational.line.amplitude),
                 ("rotational", r.rotational_amplitude, r.rotational_snr_db, r.rotational,
-                 e.rotational_line.amplitude),
+                 e.rotational.line.amplitude),
             ):  # fmt: skip
                 if not cls.endswith("E") or snr < 20:
                     continue

@@ -71,11 +71,9 @@ def test_the_l1_lines_that_errors_excite_are_named_error_excited(rig_runs):
     disagreeing = Counter()
     for run in rig_runs["measured_like"]:
         for e in run["entries"]:
-            for d in ("translational", "rotational"):
-                measured = getattr(e, d)
-                predicted = getattr(e, f"predicted_{d}")
-                if measured.determinate and measured != predicted:
-                    disagreeing[e.harmonic, str(getattr(e, f"{d}_cause"))] += 1
+            for _, j in e.judgements():
+                if j.measured.determinate and j.measured != j.predicted:
+                    disagreeing[e.harmonic, str(j.cause)] += 1
     assert disagreeing, "measured-like runs show error-excited lines"
     assert {cause for _, cause in disagreeing} == {"error"}
     per_harmonic = Counter()
