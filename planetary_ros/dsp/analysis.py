@@ -149,9 +149,10 @@ class Judgement:
         return not self.measured.determinate or self.measured == self.predicted
 
 
-@dataclass
+@dataclass(frozen=True)
 class Entry:
-    """One (mesh family, harmonic, member): its translational and rotational judgement."""
+    """One (mesh family, harmonic, member): its translational and rotational judgement.
+    Frozen: an analysis builds it measured, a comparison builds a compared one beside it."""
 
     stage: int
     harmonic: int
@@ -209,7 +210,7 @@ class WindowResult:
     #: Further accelerometers read at the translational lines (l f_m + f_c, |l f_m - f_c|
     #: for each stage and harmonic in turn), for display.
     channel_levels: dict[str, list[LineLevel]] = field(default_factory=dict)
-    #: The verdict on the law per stage and direction (filled by :func:`compare`).
+    #: The verdict on the law per stage and direction (in the result :func:`compare` gives).
     verdicts: list[StageVerdict] = field(default_factory=list)
     #: Every rotational channel's judged lines, by (stage, harmonic): the verdict weighs
     #: them all, while an entry shows the one its class came from.
@@ -669,26 +670,29 @@ def compare(
     predicted: PredictedLaw,
     verdict_settings: VerdictSettings | None = None,
     planets: dict[int, int] | None = None,
-) -> None:
-    """Fill in the predicted classes, agreement, causes and depths of every entry, and the
-    verdict per stage and direction (:mod:`planetary_ros.dsp.verdict`; ``planets``, stage ->
-    N, lets its candidates reach the law's own planet count).
+) -> WindowResult:
+    """``result`` held against the law: a new result whose entries carry the predicted
+    classes, agreement, causes and depths, with the verdict per stage and direction
+    (:mod:`planetary_ros.dsp.verdict`; ``planets``, stage -> N, lets its candidates reach the
+    law's own planet count). ``result`` stays as analysed (the two share its levels and
+    spectra), so one analysis can be held against more than one law.
 
     An entry agrees when every determinate measured class equals its prediction (an
     indeterminate class neither agrees nor disagrees; :attr:`WindowResult.indeterminate`
     counts them). A harmonic the law does not cover (a rig info of fewer harmonics) is not
-    predicted: its predicted classes and causes stay None and it neither agrees nor
+    predicted: its predicted classes and causes are None and it neither agrees nor
     disagrees."""
+    held = []
     for e in result.entries:
         p = predicted.get((e.stage, e.harmonic))
-        e.translational = e.translational.held_against(p.translational if p else None)
-        e.rotational = e.rotational.held_against(p.rotational if p else None)
-        e.agree = p is None or (e.translational.agrees and e.rotational.agrees)
+        t = e.translational.held_against(p.translational if p else None)
+        r = e.rotational.held_against(p.rotational if p else None)
+        held.append((e, t, r, p is None or (t.agrees and r.agrees)))
     # Depths over every judged line of a channel once: an entry whose rotation the torque
     # decided is measured against the torque channel's own tuning-excited lines.
     lines: dict[tuple[str, str, int, int], _DepthLine] = {}
-    for e in result.entries:
-        for d, j in e.judgements():
+    for e, t, r, _ in held:
+        for d, j in ((Direction.TRANSLATIONAL, t), (Direction.ROTATIONAL, r)):
             lines[d, j.channel, e.stage, e.harmonic] = _DepthLine(
                 j.channel, e.stage, j.line.amplitude, j.cause
             )
@@ -701,12 +705,21 @@ def compare(
                 ch, stage, ln.amplitude, cause
             )
     depth = dict(zip(lines, depths_db(list(lines.values())), strict=True))
-    for e in result.entries:
-        t, r = e.translational, e.rotational
-        key = (e.stage, e.harmonic)
-        e.translational = replace(t, depth_db=depth[Direction.TRANSLATIONAL, t.channel, *key])
-        e.rotational = replace(r, depth_db=depth[Direction.ROTATIONAL, r.channel, *key])
-    result.verdicts = judge(result.observations(), predicted, verdict_settings, planets)
+
+    def with_depth(d: Direction, j: Judgement, e: Entry) -> Judgement:
+        return replace(j, depth_db=depth[d, j.channel, e.stage, e.harmonic])
+
+    entries = [
+        replace(
+            e,
+            translational=with_depth(Direction.TRANSLATIONAL, t, e),
+            rotational=with_depth(Direction.ROTATIONAL, r, e),
+            agree=agree,
+        )
+        for e, t, r, agree in held
+    ]
+    verdicts = judge(result.observations(), predicted, verdict_settings, planets)
+    return replace(result, entries=entries, verdicts=verdicts)
 
 
 @dataclass(frozen=True)

@@ -438,7 +438,7 @@ class StreamingAnalyser:
             keep_spectra=self.keep_spectra,
         )
         if self.predicted is not None:
-            compare(result, self.predicted, self._verdict_settings)
+            result = compare(result, self.predicted, self._verdict_settings)
         return StreamReport(start_ns, end_ns, result, self.gaps)
 
 

@@ -153,7 +153,7 @@ def analyse_bag(
         keep_spectra=True,
         angle_channels=tuple(f"{m}_theta" for m in settings.members),
     )
-    compare(result, rig.law, VerdictSettings.from_thresholds(settings.thresholds))
+    result = compare(result, rig.law, VerdictSettings.from_thresholds(settings.thresholds))
     if window.restarts:
         warnings.append(
             f"{window.restarts} gap(s) or restart(s) in the signal blocks before a full window: "

@@ -45,7 +45,7 @@ def predicted(name: str) -> dict:
 def test_clean_runs_agree_with_the_law_from_accelerometers_and_encoders(name):
     _, signals, encoders, rig = window(name)
     result = analyse_window(signals, 25600.0, encoders, rig)
-    compare(result, predicted(name))
+    result = compare(result, predicted(name))
     assert len(result.entries) == 20  # 2 families x 5 harmonics x 2 suns
     assert result.disagreements == 0
     assert all(e.translational.measured in ("TE", "TS") for e in result.entries)
@@ -62,7 +62,7 @@ def test_signals_contradicting_the_law_disagree():
     # model1's signals (both stages tuned) held against model2's law (both in phase).
     _, signals, encoders, rig = window("model1")
     result = analyse_window(signals, 25600.0, encoders, rig)
-    compare(result, predicted("model2"))
+    result = compare(result, predicted("model2"))
     assert result.disagreements >= 10
     assert not result.all_agree
     # Both stages of model1 are tuned (k = 3, 2, 1, 0, 3), model2's in phase (k = 0): every
@@ -121,7 +121,7 @@ def test_noise_at_20_db_snr_on_the_weakest_excited_harmonic_calls_no_suppressed_
     sigma = weakest / 10 / (2 * np.sqrt(1.5 / n))
     _, noisy, enc, rig = window("model3", accel_noise=float(sigma))
     result = analyse_window(noisy, 25600.0, enc, rig)
-    compare(result, predicted("model3"))
+    result = compare(result, predicted("model3"))
     wrong_excited = [
         e
         for e in result.entries
@@ -159,8 +159,8 @@ def test_order_tracking_keeps_the_judgement_under_a_1_percent_speed_wobble(name)
     signals, encoders, rig, start_s = rippled(name)
     fixed = analyse_window(signals, 25600.0, encoders, rig)
     tracked = analyse_window(signals, 25600.0, encoders, rig, signal_start_s=start_s)
-    compare(fixed, predicted(name))
-    compare(tracked, predicted(name))
+    fixed = compare(fixed, predicted(name))
+    tracked = compare(tracked, predicted(name))
     assert tracked.disagreements == 0
     assert tracked.indeterminate == 0
     assert fixed.indeterminate >= 5  # smeared lines read at fixed frequencies

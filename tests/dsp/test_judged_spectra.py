@@ -110,8 +110,8 @@ def test_causes_map_onto_the_marks_against_a_contradicting_law():
         for key, p in pred.items()
     }
     result = reports(True)[0].result
-    compare(result, swapped)
-    for s in member_spectra(result, MEMBERS, 5000.0):
+    as_analysed = [e.to_dict() for e in result.entries]
+    for s in member_spectra(compare(result, swapped), MEMBERS, 5000.0):
         for line in s.lines:
             if line.measured.endswith("E"):
                 assert (line.cause, line.mark) == ("error", "error")
@@ -119,7 +119,7 @@ def test_causes_map_onto_the_marks_against_a_contradicting_law():
                 assert (line.cause, line.mark) == ("missing", "missing")
             else:
                 assert line.mark == "undecided"
-    compare(result, pred)  # the cached result back as it was
+    assert [e.to_dict() for e in result.entries] == as_analysed  # a new result: this one kept
 
 
 def test_without_an_encoder_only_translation_is_drawn():

@@ -49,8 +49,7 @@ def offline(sig, enc, rig, pred, start_ns, end_ns):
         encoders[shaft] = window_edges(buf, start_ns, end_ns, 25600.0)
     start_s = (start_ns - enc[0].counter_epoch_ns) / 1e9
     result = analyse_window(signals, 25600.0, encoders, rig, signal_start_s=start_s)
-    compare(result, pred)
-    return result
+    return compare(result, pred)
 
 
 def stream(sig, enc, rig, pred, sizes, drop=None, lead_s=0.0, drop_encoder=None, channels=None):

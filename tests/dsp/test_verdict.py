@@ -91,8 +91,7 @@ def _judge_synthetic(config: str, true_laws, claimed_laws, seed: int):
         for s, (n, r) in enumerate(claimed_laws)
         for h, p in enumerate(pattern(n, r, 5))
     }
-    compare(result, law)
-    return result
+    return compare(result, law)
 
 
 @pytest.mark.parametrize("seed", [1, 2, 3])
@@ -133,7 +132,7 @@ def test_a_three_planet_pattern_judged_as_four_planets_is_contradicted():
 def test_clean_runs_confirm_their_law_with_no_error_excited_line(name):
     _, signals, encoders, rig = window(name)
     result = analyse_window(signals, 25600.0, encoders, rig)
-    compare(result, phasing.predicted(load_config(name), 5))
+    result = compare(result, phasing.predicted(load_config(name), 5))
     assert [str(v.verdict) for v in result.verdicts] == ["confirmed"] * 4
     assert Cause.ERROR not in result.causes and Cause.MISSING not in result.causes
     assert result.indeterminate <= 4  # at most 5 % of the 80 classes
