@@ -37,13 +37,28 @@ def test_the_layout_lists_the_layers_in_the_order_the_contracts_enforce():
     assert [f for f in listed if f in folders] == folders
 
 
+def _notebook() -> str:
+    return _section("In a notebook, without ROS").split("```python\n", 1)[1].split("```", 1)[0]
+
+
 def test_the_notebook_example_runs():
-    code = _section("In a notebook, without ROS").split("```python\n", 1)[1].split("```", 1)[0]
+    code = _notebook()
     out = subprocess.run(
         [sys.executable, "-c", code], capture_output=True, text=True, cwd=REPO, timeout=300
     )
     assert out.returncode == 0, out.stderr
     assert "True" in out.stdout.splitlines()[-1]
+
+
+def test_the_notebook_example_imports_each_package_by_its_face():
+    """A user imports ``from planetary_ros.gears import ...``, never a module deeper."""
+    ours = [
+        ln.split()[1]
+        for ln in _notebook().splitlines()
+        if ln.startswith("from planetary_ros") or ln.startswith("import planetary_ros")
+    ]
+    assert ours, "the example imports nothing of ours"
+    assert all(m.count(".") == 1 for m in ours), ours
 
 
 def test_no_document_holds_an_unfilled_template():
