@@ -12,6 +12,7 @@ from planetary_ros.gears.config import load_config
 from planetary_ros.msgs.blocks import SignalBlockData
 from planetary_ros.msgs.topics import SIGNALS
 from planetary_ros.runs.analyse_all import analyse_whole_bag
+from planetary_ros.runs.request import RunRequest
 from planetary_ros.runs.simulate import simulate_to_bag
 from tests.helpers.sample_bag import corrupt_middle_chunk
 
@@ -49,7 +50,7 @@ def test_analyse_all_counts_the_blocks_a_corrupt_chunk_took(tmp_path):
     chunk, and missing from what the damaged bag still gives), and only the windows that
     fit between the gaps analysed."""
     bag = tmp_path / "run"
-    simulate_to_bag(load_config("rig"), 4.0, bag)  # two 2 s windows, many chunks
+    simulate_to_bag(RunRequest(load_config("rig"), duration_s=4.0), bag)  # two windows
     mcap = next(bag.glob("*.mcap"))
     intact_bytes = mcap.read_bytes()
     reader = BagReader(bag)
