@@ -32,9 +32,15 @@ from planetary_ros.runs.request import RunRequest
 from planetary_ros.runs.simulate import simulate_to_bag
 
 DAQ = [
-    "sun1_acc_x", "sun1_acc_y", "sun2_acc_x", "sun2_acc_y", "carrier2_acc_x",
-    "carrier2_acc_y", "input_torque", "output_torque",
-]  # fmt: skip
+    "sun1_acc_x",
+    "sun1_acc_y",
+    "sun2_acc_x",
+    "sun2_acc_y",
+    "carrier2_acc_x",
+    "carrier2_acc_y",
+    "input_torque",
+    "output_torque",
+]
 
 
 def main() -> None:

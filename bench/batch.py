@@ -226,8 +226,9 @@ def main() -> None:
             q, v = sim.q.copy(), sim.v.copy()
             nm = sim.model.meshes.shape[0]
             contact = Contact(np.ones(nm, dtype=np.bool_), np.zeros(nm, dtype=np.int64))
-            integrate_block(step0, h, steps, q, v, sim._system, no_probes,
-                            np.zeros((0, steps)), contact, False)  # fmt: skip
+            integrate_block(
+                step0, h, steps, q, v, sim._system, no_probes, np.zeros((0, steps)), contact, False
+            )
             ends.append(q)
         return time.process_time() - start, ends
 

@@ -66,10 +66,15 @@ def run(seconds: float, with_client: bool) -> dict:
         bridge = graph.start(NodeSpec("foxglove_bridge", {"port": port}))
         if with_client:
             client = subprocess.Popen(
-                [shutil.which("node") or "node", str(CLIENT), f"ws://127.0.0.1:{port}",
-                 str(seconds - 4)],
-                stdout=subprocess.PIPE, text=True,
-            )  # fmt: skip
+                [
+                    shutil.which("node") or "node",
+                    str(CLIENT),
+                    f"ws://127.0.0.1:{port}",
+                    str(seconds - 4),
+                ],
+                stdout=subprocess.PIPE,
+                text=True,
+            )
         sim = graph.start(
             NodeSpec(
                 "rig_simulator",
@@ -108,8 +113,9 @@ def main() -> None:
             f"client {r['client']}: bridge {r['bridge_cpu_percent']} % of a core, dropped "
             f"{r['bridge_dropped']}, lost blocks {r['lost_blocks']}"
         )
-    print(json.dumps({"seconds": seconds, "sample_rate_hz": 25600.0, "channels": 26,
-                      "runs": results}))  # fmt: skip
+    print(
+        json.dumps({"seconds": seconds, "sample_rate_hz": 25600.0, "channels": 26, "runs": results})
+    )
 
 
 if __name__ == "__main__":

@@ -148,8 +148,7 @@ def check_reference(
     integrator, substeps = CONVERGED
     ours = from_state(sim, SensorConfig(integrator=integrator, substeps=substeps))
     ours.next_block(round(CHECK_S * sim.sensors.sample_rate_hz))
-    sol = solve_ivp(rig, (t0, t0 + CHECK_S), y0, "RK45", rtol=CHECK_RTOL,
-                    atol=CHECK_RTOL * scale)  # fmt: skip
+    sol = solve_ivp(rig, (t0, t0 + CHECK_S), y0, "RK45", rtol=CHECK_RTOL, atol=CHECK_RTOL * scale)
     q = sol.y[: rig.n, -1]
     diff = float(np.max(np.abs(ours.q - q)) / np.max(np.abs(q)))
     print(
@@ -180,8 +179,10 @@ def main() -> None:
         amps, _, wall = run_from(sim, sensors, seconds, lines)
         err = float(np.max(np.abs(amps / reference - 1)))
         ours[key] = {"worst_excited_error_pct": round(100 * err, 4), "wall_s": round(wall, 3)}
-        print(f"simulator {integrator}, {substeps} steps a sample: worst excited line "
-              f"{100 * err:.3f} %, {wall:.3f} s")  # fmt: skip
+        print(
+            f"simulator {integrator}, {substeps} steps a sample: worst excited line "
+            f"{100 * err:.3f} %, {wall:.3f} s"
+        )
     our_wall = ours[default]["wall_s"]
     rig = NumpyRig(sim)
     # The peer's equations against the compiled ones at the simulator's state.

@@ -67,8 +67,19 @@ def main() -> None:
     minutes = float(os.environ.get("SOAK_MIN", "5"))
     seconds = minutes * 60
     bag = Path(tempfile.mkdtemp(prefix="soak-")) / "bag"
-    cmd = [sys.executable, "-m", "planetary_ros", "up", "rig", "--duration", f"{seconds:g}",
-           "--sample-rate", f"{RATE_HZ:g}", "--record", str(bag)]  # fmt: skip
+    cmd = [
+        sys.executable,
+        "-m",
+        "planetary_ros",
+        "up",
+        "rig",
+        "--duration",
+        f"{seconds:g}",
+        "--sample-rate",
+        f"{RATE_HZ:g}",
+        "--record",
+        str(bag),
+    ]
     up = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     samples: dict[str, list[tuple[float, int]]] = {n: [] for n in NODES}
     t0 = time.monotonic()
@@ -94,9 +105,11 @@ def main() -> None:
             continue
         t, kb = np.array(late, dtype=float).T
         slope = float(np.polyfit(t, kb, 1)[0])
-        memory[name] = {"rss_mb_first_minute": round(late[0][1] / 1024, 1),
-                        "rss_mb_end": round(late[-1][1] / 1024, 1),
-                        "growth_kb_per_s": round(slope, 2)}  # fmt: skip
+        memory[name] = {
+            "rss_mb_first_minute": round(late[0][1] / 1024, 1),
+            "rss_mb_end": round(late[-1][1] / 1024, 1),
+            "growth_kb_per_s": round(slope, 2),
+        }
     size_mb = sum(f.stat().st_size for f in bag.glob("*.mcap")) / 1e6
     result = {
         "minutes": minutes,

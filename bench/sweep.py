@@ -57,8 +57,13 @@ def main() -> None:
 
     for workers in (1, 2):
         t0 = time.perf_counter()
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                               dashboard_address=None, host="127.0.0.1")  # fmt: skip
+        cluster = LocalCluster(
+            n_workers=workers,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=None,
+            host="127.0.0.1",
+        )
         with Client(cluster) as c:
             c.run(lambda: __import__("planetary_ros.runs.sweep"))
         out[f"cluster_start_s_{workers}"] = round(time.perf_counter() - t0, 2)
@@ -78,8 +83,11 @@ def main() -> None:
         for r in rows:
             peak[r["pid"]] = max(peak.get(r["pid"], 0.0), float(r["peak_rss_mb"]))
         out[f"peak_rss_mb_per_worker_{workers}"] = sorted(round(v) for v in peak.values())
-        print(f"{workers} worker(s): {len(points)} points in {wall:.1f} s "
-              f"({out[f'points_per_minute_{workers}']} a minute)", flush=True)  # fmt: skip
+        print(
+            f"{workers} worker(s): {len(points)} points in {wall:.1f} s "
+            f"({out[f'points_per_minute_{workers}']} a minute)",
+            flush=True,
+        )
     out["speedup_2_over_1"] = round(
         out["points_per_minute_2"] / out["points_per_minute_1"],
         2,  # type: ignore[operator]

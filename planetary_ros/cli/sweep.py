@@ -30,8 +30,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     from planetary_ros.runs.sweep import SweepSettings
 
     p.add_argument("config", help=CONFIG_HELP)
-    p.add_argument("--designs", nargs="+", metavar="CONFIG", default=[],
-                   help="further gear sets, each swept alike")  # fmt: skip
+    p.add_argument(
+        "--designs",
+        nargs="+",
+        metavar="CONFIG",
+        default=[],
+        help="further gear sets, each swept alike",
+    )
     p.add_argument(
         "--speeds",
         metavar="A:B:STEP",
@@ -68,9 +73,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--out", required=True, help="folder of the results (made; a rerun resumes)")
     where = p.add_mutually_exclusive_group()
-    where.add_argument("--scheduler", metavar="ADDRESS",
-                       help="a running Dask scheduler (tcp://host:8786); default: an embedded "
-                       "local cluster")  # fmt: skip
+    where.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="a running Dask scheduler (tcp://host:8786); default: an embedded local cluster",
+    )
     where.add_argument("--serial", action="store_true", help="in this process, no Dask")
     p.add_argument(
         "--workers", type=int, help="local cluster's worker processes (default: one per core)"
@@ -106,8 +113,14 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out)
     where = "in this process" if args.serial else args.scheduler or "an embedded local cluster"
     print(f"sweep: {len(points)} points on {where}; results in {out}", file=sys.stderr)
-    result = run_sweep(points, out, scheduler=args.scheduler, workers=args.workers,
-                       serial=args.serial, progress=_progress())  # fmt: skip
+    result = run_sweep(
+        points,
+        out,
+        scheduler=args.scheduler,
+        workers=args.workers,
+        serial=args.serial,
+        progress=_progress(),
+    )
     from planetary_ros.report.sweep_plots import sweep_figures, write_sweep_figures
 
     figures = write_sweep_figures(sweep_figures(result.table), out / "figures")
@@ -137,13 +150,16 @@ def _progress():
     width = 30
 
     def show(done: int, total: int, point, error: str) -> None:
-        what = (f"{point.design} {point.speed_rpm:g} rpm {point.load_nm:g} N m seed "
-                f"{point.seed}")  # fmt: skip
+        what = f"{point.design} {point.speed_rpm:g} rpm {point.load_nm:g} N m seed {point.seed}"
         if sys.stderr.isatty():
             bar = "#" * round(width * done / total)
             end = "\n" if done == total or error else ""
-            print(f"\r[{bar:<{width}}] {done}/{total} {what}" + (f": {error}" if error else ""),
-                  end=end, file=sys.stderr, flush=True)  # fmt: skip
+            print(
+                f"\r[{bar:<{width}}] {done}/{total} {what}" + (f": {error}" if error else ""),
+                end=end,
+                file=sys.stderr,
+                flush=True,
+            )
         else:
             status = f"FAILED: {error}" if error else "done"
             print(f"sweep: {done}/{total} {what} {status}", file=sys.stderr, flush=True)

@@ -184,9 +184,14 @@ def angle_grid(
         # shorter), where pocketfft's rFFT is as fast at the 7- and 11-smooth ones (51030).
         count = sp_fft.prev_fast_len(count, real=False)
     time_s = _grid_instants(
-        ticks, float(first_edge_index), float(edges_per_revolution), start, spr, count,
+        ticks,
+        float(first_edge_index),
+        float(edges_per_revolution),
+        start,
+        spr,
+        count,
         counter_clock_hz,
-    )  # fmt: skip
+    )
     return AngleGrid(spr, start, time_s, float(mean_speed_hz))
 
 

@@ -688,9 +688,23 @@ def integrate_block(
                     g0m[j, G_K] = gmm[j, G_K]
                     g1m[j, G_K] = gmm[j, G_K]
             state_forces(
-                tdd, q, v, mc, bearings, springs, force_dof, fv0, inertial, False,
-                g0m, g0b, f, load, defl, ia,
-            )  # fmt: skip
+                tdd,
+                q,
+                v,
+                mc,
+                bearings,
+                springs,
+                force_dof,
+                fv0,
+                inertial,
+                False,
+                g0m,
+                g0b,
+                f,
+                load,
+                defl,
+                ia,
+            )
             if c == 0:
                 for j in range(nm):
                     now = abs(defl[j]) > meshes[j, M_BACKLASH]
@@ -703,27 +717,69 @@ def integrate_block(
                 qt[i] = q[i] + 0.5 * hc * k1q[i]
                 vt[i] = v[i] + 0.5 * hc * k1v[i]
             state_forces(
-                tdd_m, qt, vt, mc, bearings, springs, force_dof, fvm, inertial, False,
-                gmm, gmb, f, load, defl, ia,
-            )  # fmt: skip
+                tdd_m,
+                qt,
+                vt,
+                mc,
+                bearings,
+                springs,
+                force_dof,
+                fvm,
+                inertial,
+                False,
+                gmm,
+                gmb,
+                f,
+                load,
+                defl,
+                ia,
+            )
             for i in range(n):
                 k2q[i] = vt[i]
                 k2v[i] = f[i] * inv_mass[i]
                 qt[i] = q[i] + 0.5 * hc * k2q[i]
                 vt[i] = v[i] + 0.5 * hc * k2v[i]
             state_forces(
-                tdd_m, qt, vt, mc, bearings, springs, force_dof, fvm, inertial, False,
-                gmm, gmb, f, load, defl, ia,
-            )  # fmt: skip
+                tdd_m,
+                qt,
+                vt,
+                mc,
+                bearings,
+                springs,
+                force_dof,
+                fvm,
+                inertial,
+                False,
+                gmm,
+                gmb,
+                f,
+                load,
+                defl,
+                ia,
+            )
             for i in range(n):
                 k3q[i] = vt[i]
                 k3v[i] = f[i] * inv_mass[i]
                 qt[i] = q[i] + hc * k3q[i]
                 vt[i] = v[i] + hc * k3v[i]
             state_forces(
-                tdd_e, qt, vt, mc, bearings, springs, force_dof, fve, inertial, False,
-                g1m, g1b, f, load, defl, ia,
-            )  # fmt: skip
+                tdd_e,
+                qt,
+                vt,
+                mc,
+                bearings,
+                springs,
+                force_dof,
+                fve,
+                inertial,
+                False,
+                g1m,
+                g1b,
+                f,
+                load,
+                defl,
+                ia,
+            )
             for i in range(n):
                 k4v[i] = f[i] * inv_mass[i]
                 q[i] += hc / 6.0 * (k1q[i] + 2.0 * k2q[i] + 2.0 * k3q[i] + vt[i])

@@ -195,9 +195,14 @@ def graded_terms(model: Model, errors: GearSetErrors) -> np.ndarray:
         w_c = 2 * math.pi * at.carrier_hz
         rows = (
             (central, 2 * math.pi * at.central_hz - w_c, 0.0, 1.0, 0),
-            (planet, 2 * math.pi * at.planet_hz - w_c, math.pi if at.kind == "sun" else 0.0,
-             sign, k_orders),
-        )  # fmt: skip
+            (
+                planet,
+                2 * math.pi * at.planet_hz - w_c,
+                math.pi if at.kind == "sun" else 0.0,
+                sign,
+                k_orders,
+            ),
+        )
         for gear, w_rel, offset, s, col in rows:
             for k, (a, phi) in enumerate(
                 zip(gear.order_amplitude_m, gear.order_phase_rad, strict=True), start=1

@@ -77,8 +77,10 @@ def _excited_level_db(row: Row) -> tuple[str, float] | None:
     """The direction a row's line is excited in (measured, else predicted) and its level."""
     t, r = row.measured.split()
     pt, pr = row.predicted.split()
-    for excited, amplitude, tag in ((t == "TE" or pt == "TE", row.t_amplitude, "T"),
-                                    (r == "RE" or pr == "RE", row.r_amplitude, "R")):  # fmt: skip
+    for excited, amplitude, tag in (
+        (t == "TE" or pt == "TE", row.t_amplitude, "T"),
+        (r == "RE" or pr == "RE", row.r_amplitude, "R"),
+    ):
         if excited:
             db = 20 * math.log10(amplitude) if amplitude > 0 else math.nan
             return tag, db
@@ -240,8 +242,10 @@ class LiveScreen:
         return f"{found[0]} {sparkline(list(found[1]), width)}"
 
     def renderable(self, console: Console, width: int, height: int) -> Group:
-        parts: list[object] = [Text(self.timeline(), overflow="fold"),
-                               Text(self.headline(), style="dim", overflow="fold")]  # fmt: skip
+        parts: list[object] = [
+            Text(self.timeline(), overflow="fold"),
+            Text(self.headline(), style="dim", overflow="fold"),
+        ]
         if self.last is None:
             parts += [Text(""), Text(self.waiting(), style="bold yellow", overflow="fold")]
             return Group(*parts)
@@ -258,8 +262,13 @@ class LiveScreen:
         if hidden:
             bad = sum(not r.agree for r in hidden)
             what = f"{bad} disagreeing" if bad else "as predicted"
-            parts.append(Text(_hidden_note(hidden, what, width),
-                              style="bold red" if bad else "dim", no_wrap=True))  # fmt: skip
+            parts.append(
+                Text(
+                    _hidden_note(hidden, what, width),
+                    style="bold red" if bad else "dim",
+                    no_wrap=True,
+                )
+            )
         parts += [verdicts, legend]
         return Group(*parts)
 

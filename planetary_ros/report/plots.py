@@ -408,8 +408,9 @@ def _mark_up(
         colour = UNJUDGED_COLOUR if m.mark == "unjudged" else MARK_COLOUR[m.mark]
         shape = "x" if m.mark == "unjudged" else "v"
         y = _level(m.level, db)
-        ax.plot([m.frequency_hz], [y], shape, ms=6, color=colour, transform=above, zorder=4,
-                mew=1.5)  # fmt: skip
+        ax.plot(
+            [m.frequency_hz], [y], shape, ms=6, color=colour, transform=above, zorder=4, mew=1.5
+        )
         m.pixel = _to_png_px(fig, above.transform((m.frequency_hz, y)))
         m.anchor = _to_png_px(fig, ax.transData.transform((m.frequency_hz, y)))
         if row < 0:
@@ -418,14 +419,34 @@ def _mark_up(
         cx = (left + right) / 2
         x_data = ax.transData.inverted().transform((cx, 0))[0]
         # On white: a leader that passes behind another row's label does not cross its text.
-        text = ax.text(x_data, y_frac, m.label, transform=to_axes, fontsize=LABEL_FONT_PT,
-                       color=colour, ha="center", va="bottom", zorder=5,
-                       bbox={"facecolor": "white", "edgecolor": "none", "pad": 0.3})  # fmt: skip
+        text = ax.text(
+            x_data,
+            y_frac,
+            m.label,
+            transform=to_axes,
+            fontsize=LABEL_FONT_PT,
+            color=colour,
+            ha="center",
+            va="bottom",
+            zorder=5,
+            bbox={"facecolor": "white", "edgecolor": "none", "pad": 0.3},
+        )
         # A leader from the label down to its marker.
-        ax.annotate("", xy=(m.frequency_hz, y), xycoords=above,
-                    xytext=(x_data, y_frac), textcoords=to_axes,
-                    arrowprops={"arrowstyle": "-", "color": colour, "lw": 0.4, "alpha": 0.6,
-                                "shrinkA": 0, "shrinkB": 4})  # fmt: skip
+        ax.annotate(
+            "",
+            xy=(m.frequency_hz, y),
+            xycoords=above,
+            xytext=(x_data, y_frac),
+            textcoords=to_axes,
+            arrowprops={
+                "arrowstyle": "-",
+                "color": colour,
+                "lw": 0.4,
+                "alpha": 0.6,
+                "shrinkA": 0,
+                "shrinkB": 4,
+            },
+        )
         box = text.get_window_extent(renderer)
         x0, y0 = _to_png_px(fig, (box.x0, box.y1))
         x1, y1 = _to_png_px(fig, (box.x1, box.y0))
@@ -454,8 +475,14 @@ def _legend(
         handles.append(
             Line2D([], [], color=UNJUDGED_COLOUR, marker="x", lw=0, label=UNJUDGED_LABEL)
         )
-    fig.legend(handles=handles, loc="upper center", ncol=len(handles), fontsize=8,
-               bbox_to_anchor=(0.5, 1 - 0.35 / fig.get_figheight()), frameon=False)  # fmt: skip
+    fig.legend(
+        handles=handles,
+        loc="upper center",
+        ncol=len(handles),
+        fontsize=8,
+        bbox_to_anchor=(0.5, 1 - 0.35 / fig.get_figheight()),
+        frameon=False,
+    )
 
 
 def png_bytes(fig: matplotlib.figure.Figure) -> bytes:
@@ -501,8 +528,9 @@ def harmonics_figure(analysis: BagAnalysis) -> Figure:
     suppressed, the measured class written on the bar, the detection threshold dashed."""
     entries = analysis.result.entries
     stages = sorted({e.stage for e in entries})
-    fig, grid = plt.subplots(len(stages), 2, figsize=(FIG_WIDTH_IN, 3.2 * len(stages) + 1.0),
-                             dpi=DPI, squeeze=False)  # fmt: skip
+    fig, grid = plt.subplots(
+        len(stages), 2, figsize=(FIG_WIDTH_IN, 3.2 * len(stages) + 1.0), dpi=DPI, squeeze=False
+    )
     panels: list[Panel] = []
     specs = judged_spectra(analysis)
     threshold = DEFAULT.thresholds.snr_db
@@ -524,12 +552,21 @@ def harmonics_figure(analysis: BagAnalysis) -> Figure:
         fontsize=10,
     )
     handles = [Patch(color=c, label=MARK_LABEL[m]) for m, c, _ in MARK_STYLE]
-    handles.append(Patch(facecolor="white", edgecolor="black", hatch="///",
-                         label="predicted suppressed"))  # fmt: skip
-    handles.append(Line2D([], [], color="black", ls="--", lw=0.8,
-                          label=f"SNR {threshold:g} dB: excited needs this and a level within "
-                          f"{DEFAULT.thresholds.excited_within_db:g} dB of the channel's "
-                          "strongest line"))  # fmt: skip
+    handles.append(
+        Patch(facecolor="white", edgecolor="black", hatch="///", label="predicted suppressed")
+    )
+    handles.append(
+        Line2D(
+            [],
+            [],
+            color="black",
+            ls="--",
+            lw=0.8,
+            label=f"SNR {threshold:g} dB: excited needs this and a level within "
+            f"{DEFAULT.thresholds.excited_within_db:g} dB of the channel's "
+            "strongest line",
+        )
+    )
     fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=7, frameon=False)
     fig.tight_layout(rect=(0, 0.06, 1, 0.96))
     size = (round(fig.bbox.width), round(fig.bbox.height))
@@ -552,9 +589,16 @@ def _bars(
         x = np.array([ln.harmonic for ln in ls]) + (k - (len(series) - 1) / 2) * width
         levels = np.array([ln.snr_db if math.isfinite(ln.snr_db) else bottom for ln in ls])
         for xi, lv, ln in zip(x, levels, ls, strict=True):
-            ax.bar(xi, lv - bottom, width * 0.9, bottom=bottom, color=MARK_COLOUR[ln.mark],
-                   hatch="///" if ln.predicted.endswith("S") else "", edgecolor="black",
-                   lw=0.4)  # fmt: skip
+            ax.bar(
+                xi,
+                lv - bottom,
+                width * 0.9,
+                bottom=bottom,
+                color=MARK_COLOUR[ln.mark],
+                hatch="///" if ln.predicted.endswith("S") else "",
+                edgecolor="black",
+                lw=0.4,
+            )
             ax.text(xi, lv + 1, ln.measured, ha="center", va="bottom", fontsize=6)
         channels = ", ".join(dict.fromkeys(ln.channel for ln in ls))
         panels.append(
@@ -581,8 +625,18 @@ def _bars(
 
 def _bar_marker(ln: JudgedLine) -> Marker:
     name = f"{ln.harmonic}f_m{ln.stage}"
-    return Marker(ln.frequency_hz, ln.snr_db, name, name, ln.mark, ln.stage, ln.harmonic,
-                  ln.measured, ln.predicted, True)  # fmt: skip
+    return Marker(
+        ln.frequency_hz,
+        ln.snr_db,
+        name,
+        name,
+        ln.mark,
+        ln.stage,
+        ln.harmonic,
+        ln.measured,
+        ln.predicted,
+        True,
+    )
 
 
 def time_figure(analysis: BagAnalysis) -> Figure:
@@ -645,8 +699,14 @@ def compare_figure(
         # A line suppressed in both runs compares floor with floor: drawn pale.
         floor = np.array([d[3 + k] for d in diff])
         ax.bar(x[~floor] + (k - 0.5) * 0.4, values[~floor], 0.4, color=colour, label=name)
-        ax.bar(x[floor] + (k - 0.5) * 0.4, values[floor], 0.4, color=colour, alpha=0.25,
-               label=f"{name}, suppressed in both (floor against floor)")  # fmt: skip
+        ax.bar(
+            x[floor] + (k - 0.5) * 0.4,
+            values[floor],
+            0.4,
+            color=colour,
+            alpha=0.25,
+            label=f"{name}, suppressed in both (floor against floor)",
+        )
     ax.axhline(0, color="black", lw=0.6)
     ax.set_xticks(x, [d[0] for d in diff], rotation=90, fontsize=6)
     ax.set_ylabel("B - A [dB]", fontsize=8)
@@ -659,10 +719,14 @@ def compare_figure(
     ax.legend(fontsize=7)
     ax.grid(axis="y", alpha=0.25)
     panels.append(Panel("differences", x.astype(float), np.zeros(len(diff)), "dB"))
-    fig.suptitle(f"compare  A: {label_a}   B: {label_b}", fontsize=10,
-                 y=1 - 0.12 / fig.get_figheight())  # fmt: skip
-    _legend(fig, panels, traces={f"A: {label_a}": COMPARE_COLOUR["A"],
-                                 f"B: {label_b}": COMPARE_COLOUR["B"]})  # fmt: skip
+    fig.suptitle(
+        f"compare  A: {label_a}   B: {label_b}", fontsize=10, y=1 - 0.12 / fig.get_figheight()
+    )
+    _legend(
+        fig,
+        panels,
+        traces={f"A: {label_a}": COMPARE_COLOUR["A"], f"B: {label_b}": COMPARE_COLOUR["B"]},
+    )
     size = (round(fig.bbox.width), round(fig.bbox.height))
     return Figure("compare.png", png_bytes(fig), panels, size)
 

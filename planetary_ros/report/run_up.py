@@ -62,16 +62,36 @@ def campbell_figure(data: CampbellData) -> RunUpFigure:
         if m.frequency_hz - labelled < 0.012 * data.frequency_limit_hz:
             continue
         labelled = m.frequency_hz
-        ax.text(x1, m.frequency_hz, f" {m.frequency_hz:.0f} Hz {m.kind}", fontsize=6,
-                va="center", ha="left", color="0.35", clip_on=False)  # fmt: skip
+        ax.text(
+            x1,
+            m.frequency_hz,
+            f" {m.frequency_hz:.0f} Hz {m.kind}",
+            fontsize=6,
+            va="center",
+            ha="left",
+            color="0.35",
+            clip_on=False,
+        )
     xs = np.array([x0, x1])
     for ln in data.lines:
-        ax.plot(xs, ln.hz_per_rpm * xs, color=STAGE_COLOUR[(ln.stage - 1) % 4],
-                lw=1.0 if ln.sideband == 0 else 0.6, ls="-" if ln.sideband == 0 else "--",
-                zorder=2)  # fmt: skip
+        ax.plot(
+            xs,
+            ln.hz_per_rpm * xs,
+            color=STAGE_COLOUR[(ln.stage - 1) % 4],
+            lw=1.0 if ln.sideband == 0 else 0.6,
+            ls="-" if ln.sideband == 0 else "--",
+            zorder=2,
+        )
         if ln.sideband == 0:  # the sidebands run beside it, unlabelled
-            ax.text(x1, ln.hz_per_rpm * x1, f"{ln.name} ", fontsize=7, ha="right",
-                    va="bottom", color=STAGE_COLOUR[(ln.stage - 1) % 4])  # fmt: skip
+            ax.text(
+                x1,
+                ln.hz_per_rpm * x1,
+                f"{ln.name} ",
+                fontsize=7,
+                ha="right",
+                va="bottom",
+                color=STAGE_COLOUR[(ln.stage - 1) % 4],
+            )
     points: dict[str, list[tuple[float, float, str]]] = {}
     for w in data.records:
         first = w.lines[0].member if w.lines else ""
@@ -79,18 +99,38 @@ def campbell_figure(data: CampbellData) -> RunUpFigure:
             name = f"{r.harmonic}f_m{r.stage}"
             side = r.translational_frequency_hz - r.frequency_hz
             t_name = name + (f"+f_c{r.stage}" if side > 0 else f"-f_c{r.stage}" if side < 0 else "")
-            dots = [(f"{t_name} {r.member}", r.translational_frequency_hz, r.translational_cause,
-                     r.translational_snr_db)]  # fmt: skip
+            dots = [
+                (
+                    f"{t_name} {r.member}",
+                    r.translational_frequency_hz,
+                    r.translational_cause,
+                    r.translational_snr_db,
+                )
+            ]
             if r.member == first:  # the suns share the input shaft's rotation: once
                 dots.append((name, r.frequency_hz, r.rotational_cause, r.rotational_snr_db))
             for key, f, cause, snr in dots:
                 points.setdefault(key, []).append((w.input_speed_rpm, f, mark_of(cause)))
                 size = 4 + 0.6 * max(0.0, snr if math.isfinite(snr) else 0.0)
-                ax.scatter([w.input_speed_rpm], [f], s=size, color=MARK_COLOUR[mark_of(cause)],
-                           zorder=3, edgecolors="none")  # fmt: skip
+                ax.scatter(
+                    [w.input_speed_rpm],
+                    [f],
+                    s=size,
+                    color=MARK_COLOUR[mark_of(cause)],
+                    zorder=3,
+                    edgecolors="none",
+                )
     for c in data.crossings:
-        ax.scatter([c.speed_rpm], [c.frequency_hz], s=90, facecolors="black" if c.resonant
-                   else "none", edgecolors="black", lw=1.0, zorder=4, alpha=0.6)  # fmt: skip
+        ax.scatter(
+            [c.speed_rpm],
+            [c.frequency_hz],
+            s=90,
+            facecolors="black" if c.resonant else "none",
+            edgecolors="black",
+            lw=1.0,
+            zorder=4,
+            alpha=0.6,
+        )
     ax.axvspan(lo, hi, color="0.95", zorder=0)
     ax.set_xlim(x0, x1)
     ax.set_ylim(0, data.frequency_limit_hz)
@@ -99,11 +139,27 @@ def campbell_figure(data: CampbellData) -> RunUpFigure:
     ax.grid(alpha=0.2)
     handles = [Line2D([], [], color=c, marker="o", lw=0, label=label) for m, c, label in MARK_STYLE]
     handles += [
-        Line2D([], [], color="black", marker="o", lw=0, alpha=0.6, ms=9,
-               label="crossing, excited in the mode's direction"),
-        Line2D([], [], color="black", marker="o", lw=0, mfc="none", ms=9,
-               label="crossing, suppressed by the tuning"),
-    ]  # fmt: skip
+        Line2D(
+            [],
+            [],
+            color="black",
+            marker="o",
+            lw=0,
+            alpha=0.6,
+            ms=9,
+            label="crossing, excited in the mode's direction",
+        ),
+        Line2D(
+            [],
+            [],
+            color="black",
+            marker="o",
+            lw=0,
+            mfc="none",
+            ms=9,
+            label="crossing, suppressed by the tuning",
+        ),
+    ]
     ax.legend(handles=handles, fontsize=7, loc="upper left", ncol=2)
     ax.set_title(
         f"{data.config_name}: Campbell diagram, {lo:.0f}-{hi:.0f} rpm (shaded); mesh orders "
@@ -117,8 +173,9 @@ def campbell_figure(data: CampbellData) -> RunUpFigure:
 def levels_figure(data: CampbellData) -> RunUpFigure:
     """Each judged line's level over its floor against speed, per stage and direction."""
     stages = sorted({r.stage for w in data.records for r in w.lines})
-    fig, grid = plt.subplots(len(stages), 2, figsize=(FIG_WIDTH_IN, 3.4 * len(stages) + 0.6),
-                             dpi=DPI, squeeze=False)  # fmt: skip
+    fig, grid = plt.subplots(
+        len(stages), 2, figsize=(FIG_WIDTH_IN, 3.4 * len(stages) + 0.6), dpi=DPI, squeeze=False
+    )
     points: dict[str, list[tuple[float, float, str]]] = {}
     for row, stage in enumerate(stages):
         for col, direction in enumerate(("translational", "rotational")):
@@ -149,46 +206,64 @@ def levels_figure(data: CampbellData) -> RunUpFigure:
                 ax.plot(x, y, lw=0.6, color="0.6", zorder=1)
                 ax.scatter(x, y, s=12, c=[MARK_COLOUR[p[2]] for p in pts], zorder=2)
                 tag = "" if direction == "rotational" else f" {member}"
-                ax.annotate(f"l={harmonic}{tag}", (x[-1], y[-1]), fontsize=6,
-                            xytext=(3, 0), textcoords="offset points")  # fmt: skip
+                ax.annotate(
+                    f"l={harmonic}{tag}",
+                    (x[-1], y[-1]),
+                    fontsize=6,
+                    xytext=(3, 0),
+                    textcoords="offset points",
+                )
                 points[f"stage {stage} {direction} l={harmonic}{tag}"] = pts
             for c in data.crossings:
                 if c.line.stage == stage and c.line.direction == direction and c.resonant:
                     ax.axvline(c.speed_rpm, color="black", ls=":", lw=0.7)
-            ax.set_title(f"stage {stage}, {direction}: level of each harmonic against speed "
-                         "(dotted: resonant crossings)", fontsize=8)  # fmt: skip
+            ax.set_title(
+                f"stage {stage}, {direction}: level of each harmonic against speed "
+                "(dotted: resonant crossings)",
+                fontsize=8,
+            )
             ax.set_xlabel("input speed [rpm]", fontsize=8)
             ax.set_ylabel("SNR [dB over the local floor]", fontsize=8)
             ax.tick_params(labelsize=7)
             ax.grid(alpha=0.25)
-    fig.suptitle(f"{data.config_name}: judged lines through the run, coloured by cause",
-                 fontsize=10)  # fmt: skip
+    fig.suptitle(
+        f"{data.config_name}: judged lines through the run, coloured by cause", fontsize=10
+    )
     fig.tight_layout(rect=(0, 0, 1, 0.96))
     return RunUpFigure("levels.png", png_bytes(fig), list(data.crossings), points)
 
 
 def waterfall_figure(data: CampbellData) -> RunUpFigure | None:
     """The judged spectra against speed (needs the records' spectra)."""
-    channels = [c for c in ("sun1_acc_x", "input_encoder") if data.records
-                and c in data.records[0].spectra]  # fmt: skip
+    channels = [
+        c for c in ("sun1_acc_x", "input_encoder") if data.records and c in data.records[0].spectra
+    ]
     if not channels:
         return None
-    fig, axes = plt.subplots(1, len(channels), figsize=(FIG_WIDTH_IN, 6.0), dpi=DPI,
-                             squeeze=False)  # fmt: skip
+    fig, axes = plt.subplots(1, len(channels), figsize=(FIG_WIDTH_IN, 6.0), dpi=DPI, squeeze=False)
     images: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
     for ax, channel in zip(axes[0], channels, strict=True):
         rows = [w for w in data.records if channel in w.spectra]
         # Each window's bins are orders scaled by its own speed: its own Hz axis, brought
         # onto one grid (to the lowest top of them, and the diagram's band).
-        tops = [w.spectra[channel][0] + w.spectra[channel][1] * (w.spectra[channel][2].size - 1)
-                for w in rows]  # fmt: skip
+        tops = [
+            w.spectra[channel][0] + w.spectra[channel][1] * (w.spectra[channel][2].size - 1)
+            for w in rows
+        ]
         f = np.linspace(0.0, min(min(tops), data.frequency_limit_hz), WATERFALL_BINS)
         z = np.array([_on_grid(f, *w.spectra[channel]) for w in rows])
         speeds = np.array([w.input_speed_rpm for w in rows])
         images[channel] = (f, speeds, z)
         order = np.argsort(speeds)
-        mesh = ax.pcolormesh(f, speeds[order], z[order], shading="nearest", cmap="viridis",
-                             vmin=np.percentile(z, 5), vmax=z.max())  # fmt: skip
+        mesh = ax.pcolormesh(
+            f,
+            speeds[order],
+            z[order],
+            shading="nearest",
+            cmap="viridis",
+            vmin=np.percentile(z, 5),
+            vmax=z.max(),
+        )
         fig.colorbar(mesh, ax=ax, label="dB re 1 " + ("m/s^2" if "acc" in channel else "rad/s^2"))
         for ln in data.lines:
             if ln.direction == ("translational" if "acc" in channel else "rotational"):

@@ -55,8 +55,9 @@ def levels_figure(table: pa.Table) -> tuple[str, bytes, dict]:
                     speeds = sorted(by_speed)
                     mean = [float(np.mean(by_speed[s])) for s in speeds]
                     tag = f"{design}" + (f" {load:g} N m" if len(loads) > 1 else "")
-                    ax.plot(speeds, mean, styles[d_i % 4], marker="o", ms=3,
-                            label=f"{tag} l={harmonic}")  # fmt: skip
+                    ax.plot(
+                        speeds, mean, styles[d_i % 4], marker="o", ms=3, label=f"{tag} l={harmonic}"
+                    )
                     drawn[(design, load, stage, direction, harmonic)] = list(
                         zip(speeds, mean, strict=True)
                     )
@@ -86,8 +87,11 @@ def tuning_map_figure(table: pa.Table) -> tuple[str, bytes, dict]:
     for i, (design, stage) in enumerate(keys):
         for col, direction in enumerate(("translational", "rotational")):
             ax = axes[i, col]
-            mine = [r for r in rows if r["design"] == design and r["stage"] == stage
-                    and r["member"] == "sun1"]  # fmt: skip
+            mine = [
+                r
+                for r in rows
+                if r["design"] == design and r["stage"] == stage and r["member"] == "sun1"
+            ]
             speeds = sorted({r["speed_rpm"] for r in mine})
             harmonics = sorted({r["harmonic"] for r in mine})
             for r in mine:

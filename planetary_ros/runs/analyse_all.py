@@ -150,8 +150,13 @@ def _record(report: StreamReport, origin_ns: int, keep: tuple[float, int] | None
     if keep is not None:
         max_hz, bins = keep
         for name, spec in r.spectra.items():
-            spectra[name] = _pooled(spec.frequency_start_hz, spec.frequency_step_hz,
-                                    np.asarray(spec.amplitude), max_hz, bins)  # fmt: skip
+            spectra[name] = _pooled(
+                spec.frequency_start_hz,
+                spec.frequency_step_hz,
+                np.asarray(spec.amplitude),
+                max_hz,
+                bins,
+            )
     return WindowRecord(
         (report.window_start_ns - origin_ns) / 1e9,
         (report.window_end_ns - origin_ns) / 1e9,

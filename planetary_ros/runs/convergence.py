@@ -103,9 +103,16 @@ def law_lines(sim: Simulator) -> list[Line]:
                 excited = any(abs(side - f) < 1e-9 for f in te)
                 lines.append(Line(member, "T", e.stage, e.harmonic, side, excited, f"{member}_x"))
             lines.append(
-                Line(member, "R", e.stage, e.harmonic, f_line, e.rotational == "RE",
-                     f"{member}_theta")
-            )  # fmt: skip
+                Line(
+                    member,
+                    "R",
+                    e.stage,
+                    e.harmonic,
+                    f_line,
+                    e.rotational == "RE",
+                    f"{member}_theta",
+                )
+            )
     return lines
 
 
@@ -165,22 +172,33 @@ def study(
     lines = law_lines(start)
     integrator, substeps = CONVERGED
     converged, converged_losses, _ = run_from(
-        start, replace(sensors, integrator=integrator, substeps=substeps), seconds, lines,
+        start,
+        replace(sensors, integrator=integrator, substeps=substeps),
+        seconds,
+        lines,
         imperfections,
-    )  # fmt: skip
+    )
     excited = np.array([line.excited for line in lines])
     out = []
     for integrator, substeps in runs:
         amps, losses, wall = run_from(
-            start, replace(sensors, integrator=integrator, substeps=substeps), seconds, lines,
+            start,
+            replace(sensors, integrator=integrator, substeps=substeps),
+            seconds,
+            lines,
             imperfections,
-        )  # fmt: skip
+        )
         ratio = amps / converged
         db = np.abs(20 * np.log10(ratio[~excited]))
         out.append(
             Comparison(
-                integrator, substeps, float(100 * np.max(np.abs(ratio[excited] - 1))),
-                float(db.max()), float(np.median(db)), losses, wall,
+                integrator,
+                substeps,
+                float(100 * np.max(np.abs(ratio[excited] - 1))),
+                float(db.max()),
+                float(np.median(db)),
+                losses,
+                wall,
             )
-        )  # fmt: skip
+        )
     return out, converged_losses

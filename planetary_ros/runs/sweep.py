@@ -128,10 +128,19 @@ class SweepPoint:
     def key(self) -> str:
         r = self.request
         text = json.dumps(
-            [_package_version(), r.config.to_yaml(), self.speed_rpm, self.load_nm,
-             r.seed, r.measured_like, r.duration_s, r.sample_rate_hz, self.window_s,
-             r.integrator],
-        )  # fmt: skip
+            [
+                _package_version(),
+                r.config.to_yaml(),
+                self.speed_rpm,
+                self.load_nm,
+                r.seed,
+                r.measured_like,
+                r.duration_s,
+                r.sample_rate_hz,
+                self.window_s,
+                r.integrator,
+            ],
+        )
         return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
@@ -313,8 +322,10 @@ def combine(out: Path, keys: Iterable[str]) -> pa.Table:
     """The sweep's points as one sorted table, written as sweep.parquet and sweep.csv, and
     their costs as timing.csv."""
     keys = list(keys)
-    paths = [point_path(out, k) if point_path(out, k).exists() else point_path(out, k, True)
-             for k in keys]  # fmt: skip
+    paths = [
+        point_path(out, k) if point_path(out, k).exists() else point_path(out, k, True)
+        for k in keys
+    ]
     tables = [pq.read_table(p, schema=SCHEMA) for p in paths if p.exists()]
     table = pa.concat_tables(tables) if tables else _table([])
     table = table.sort_by([(k, "ascending") for k in SORT_KEYS])
@@ -401,8 +412,13 @@ def _run_on_dask(
             n = workers or len(os.sched_getaffinity(0)) or 1
             # Worker processes, one thread each: the integrator holds a core; the GIL and
             # numba's threads would only contend.
-            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                   dashboard_address=None, host="127.0.0.1")  # fmt: skip
+            cluster = LocalCluster(
+                n_workers=n,
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=None,
+                host="127.0.0.1",
+            )
             client = Client(cluster)
         else:
             try:

@@ -11,8 +11,19 @@ from tests.helpers.cli import run_cli
 
 def test_a_grade_6_run_reports_and_records_its_contact_losses(tmp_path):
     out = tmp_path / "g6"
-    done = run_cli("simulate", "rig", "--duration", "0.5", "--out", str(out),
-                   "--accuracy-grade", "6", "--seed", "2", timeout=300)  # fmt: skip
+    done = run_cli(
+        "simulate",
+        "rig",
+        "--duration",
+        "0.5",
+        "--out",
+        str(out),
+        "--accuracy-grade",
+        "6",
+        "--seed",
+        "2",
+        timeout=300,
+    )
     assert done.returncode == 0, done.stderr
     printed = int(re.search(r"(\d+) mesh contact losses", done.stdout).group(1))
     reader = BagReader(out)
@@ -42,8 +53,9 @@ def test_measured_like_and_a_grade_are_mutually_exclusive(tmp_path, command):
     assert not (tmp_path / "x").exists()
 
 
-@pytest.mark.parametrize(("command", "grade"), [("simulate", "0"), ("simulate", "12"),
-                                                ("simulate", "x"), ("up", "12")])  # fmt: skip
+@pytest.mark.parametrize(
+    ("command", "grade"), [("simulate", "0"), ("simulate", "12"), ("simulate", "x"), ("up", "12")]
+)
 def test_a_bad_grade_is_one_line_naming_the_option_and_value(tmp_path, command, grade):
     args = ["rig", "--accuracy-grade", grade]
     if command == "simulate":

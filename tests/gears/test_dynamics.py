@@ -390,10 +390,17 @@ def test_contact_losses_are_counted_per_mesh():
     q, v = ref.q.copy(), ref.v.copy()
     ends = np.empty((n, steps))
     integrate_block(
-        0, ref.h, steps, q, v, model.system(), every_dof, ends,
+        0,
+        ref.h,
+        steps,
+        q,
+        v,
+        model.system(),
+        every_dof,
+        ends,
         Contact(ref.in_contact.copy(), np.zeros(model.meshes.shape[0], np.int64)),
         ref.sensors.integrator == "rk4-switch",
-    )  # fmt: skip
+    )
     starts = np.column_stack([ref.q, ends[:, :-1]])  # the state at each step's start
     deflection, backlash = _mesh_deflections(model, starts, np.arange(steps) * ref.h)
     margin = np.abs(deflection) - backlash[:, None]

@@ -193,8 +193,11 @@ def _entry_delay_from_tooth_flanks(zs, zr, zp, module, alpha):
         # s = 0 at the planet's tangent point, 1 at the pitch point, s_other at the other
         # gear's: the sun pair enters beyond the pitch point, the ring pair before it.
         lo, hi = (1.0, s_other) if mesh == "sun" else (0.0, 1.0)
-        at = [s for s in _circle_crossings(driven_centre, driven_tip, touch, pitch_point)
-              if lo <= s <= hi]  # fmt: skip
+        at = [
+            s
+            for s in _circle_crossings(driven_centre, driven_tip, touch, pitch_point)
+            if lo <= s <= hi
+        ]
         if len(at) != 1:
             return None
         entry = touch + at[0] * (pitch_point - touch)

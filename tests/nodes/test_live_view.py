@@ -29,8 +29,13 @@ def _screen(bag: str, reports: int = 8, simulated_s: float = 9.0):
     screen = LiveScreen("rig", 60.0, 2.0)
     t0 = 1_700_000_000 * SECOND_NS
     # Values as wide as a long run makes them.
-    sim = {"simulated_s": f"{simulated_s:.3f}", "stream_start_ns": str(t0),
-           "real_time_factor": "0.999", "lag_s": "0.004", "blocks_published": "172800"}  # fmt: skip
+    sim = {
+        "simulated_s": f"{simulated_s:.3f}",
+        "stream_start_ns": str(t0),
+        "real_time_factor": "0.999",
+        "lag_s": "0.004",
+        "blocks_published": "172800",
+    }
     ana = {"report_latency_ms": "151.3", "gaps": "12", "bad_blocks": "3"}
     status = [
         DiagnosticStatus(name=name, values=[KeyValue(key=k, value=v) for k, v in d.items()])

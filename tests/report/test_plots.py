@@ -204,8 +204,12 @@ def test_the_harmonic_bars_show_every_stage_direction_and_harmonic(measured_like
         ("stage 2 translational", 5), ("stage 2 translational", 5),
         ("stage 2 rotational", 5),
     ]  # fmt: skip
-    error = {(m.stage, m.harmonic, p.direction) for p in bars.panels for m in p.markers
-             if m.mark == "error"}  # fmt: skip
+    error = {
+        (m.stage, m.harmonic, p.direction)
+        for p in bars.panels
+        for m in p.markers
+        if m.mark == "error"
+    }
     assert error == {(1, 1, "rotational"), (2, 1, "translational")}
 
 

@@ -43,8 +43,15 @@ def _chromium() -> str:
 
 def _run(args: list[str], tmp_path) -> subprocess.CompletedProcess:
     profile = f"--user-data-dir={tmp_path / 'profile'}"
-    base = [_chromium(), "--headless", "--no-sandbox", "--disable-gpu", "--hide-scrollbars",
-            profile, "--allow-file-access-from-files"]  # fmt: skip
+    base = [
+        _chromium(),
+        "--headless",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--hide-scrollbars",
+        profile,
+        "--allow-file-access-from-files",
+    ]
     return subprocess.run(base + args, capture_output=True, text=True, timeout=120, check=False)
 
 
@@ -62,9 +69,12 @@ def _layout(page, tmp_path) -> dict:
 def report(tmp_path_factory):
     out = tmp_path_factory.mktemp("report")
     done = run_cli(
-        "analyse", str(REPO / "bags" / "rig_measured_like"), "--report", str(out / "r.html"),
+        "analyse",
+        str(REPO / "bags" / "rig_measured_like"),
+        "--report",
+        str(out / "r.html"),
         timeout=180,
-    )  # fmt: skip
+    )
     assert done.returncode == 0, done.stderr
     return out / "r.html"
 

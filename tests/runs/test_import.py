@@ -130,8 +130,9 @@ def test_npz_with_encoder_edges_is_order_tracked_and_judges_rotation(tmp_path):
     edges_in = (np.arange(1, n_edges) / epr) / KIN.input_hz
     edges_out = (np.arange(1, int(SECONDS * KIN.output_hz * epr)) / epr) / KIN.output_hz
     npz = tmp_path / "run.npz"
-    np.savez(npz, a1=x["sun1"] / G, a2=x["sun2"] / G, sample_rate_hz=FS, e_in=edges_in,
-             e_out=edges_out)  # fmt: skip
+    np.savez(
+        npz, a1=x["sun1"] / G, a2=x["sun2"] / G, sample_rate_hz=FS, e_in=edges_in, e_out=edges_out
+    )
     m = _map(
         tmp_path,
         ["a1", "a2"],
@@ -179,8 +180,9 @@ def test_a_bad_map_names_the_file_key_and_value(tmp_path, content, needle):
 def test_a_source_missing_from_the_file_names_the_map_key(tmp_path):
     _t, x = _signals()
     csv = tmp_path / "run.csv"
-    np.savetxt(csv, np.column_stack([x["sun1"], x["sun2"]]), delimiter=",", header="a1,a2",
-               comments="")  # fmt: skip
+    np.savetxt(
+        csv, np.column_stack([x["sun1"], x["sun2"]]), delimiter=",", header="a1,a2", comments=""
+    )
     m = _map(tmp_path, ["a1", "acc_sun2"], sample_rate_hz=FS)
     with pytest.raises(RunError, match=r"channels\[1\]\.source: 'acc_sun2': not in"):
         import_file(csv, CFG, m, tmp_path / "bag")
@@ -276,8 +278,14 @@ def test_foreign_topics_of_a_rosbags_bag_imu_per_sample_and_multiarray_blocks(tm
 def test_times_printed_to_the_microsecond_are_uniform_and_a_gap_is_not(tmp_path):
     t, x = _signals()
     csv = tmp_path / "run.csv"
-    np.savetxt(csv, np.column_stack([t, x["sun1"], x["sun2"]]), delimiter=",",
-               header="time_s,a1,a2", comments="", fmt=["%.6f", "%.9g", "%.9g"])  # fmt: skip
+    np.savetxt(
+        csv,
+        np.column_stack([t, x["sun1"], x["sun2"]]),
+        delimiter=",",
+        header="time_s,a1,a2",
+        comments="",
+        fmt=["%.6f", "%.9g", "%.9g"],
+    )
     import_file(csv, CFG, _map(tmp_path, ["a1", "a2"], time_column="time_s"), tmp_path / "b1")
     gap = np.delete(np.column_stack([t, x["sun1"], x["sun2"]]), 1000, axis=0)
     np.savetxt(csv, gap, delimiter=",", header="time_s,a1,a2", comments="", fmt="%.9g")

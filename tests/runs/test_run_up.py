@@ -86,11 +86,21 @@ def test_run_up_levels_follow_constant_speed_runs_away_from_resonances(run, tmp_
             ), (speed, key)
             e = steady[key]
             for direction, amp, snr, cls, ref in (
-                ("translational", r.translational_amplitude, r.translational_snr_db,
-                 r.translational, e.translational.line.amplitude),
-                ("rotational", r.rotational_amplitude, r.rotational_snr_db, r.rotational,
-                 e.rotational.line.amplitude),
-            ):  # fmt: skip
+                (
+                    "translational",
+                    r.translational_amplitude,
+                    r.translational_snr_db,
+                    r.translational,
+                    e.translational.line.amplitude,
+                ),
+                (
+                    "rotational",
+                    r.rotational_amplitude,
+                    r.rotational_snr_db,
+                    r.rotational,
+                    e.rotational.line.amplitude,
+                ),
+            ):
                 if not cls.endswith("E") or snr < 20:
                     continue
                 if _near_resonance(data, r.stage, r.harmonic, direction, speed):
@@ -133,15 +143,22 @@ def test_campbell_crossings_are_where_an_order_line_meets_a_natural_frequency(ru
                     resonant = (
                         (kind == "rotational" and k == 0)
                         or (kind == "planet" and n >= 4 and k not in (0, 1, n - 1))
-                        or (kind == "translational" and ((k == 1 and side == 1)
-                                                          or (k == n - 1 and side == -1)))
-                    )  # fmt: skip
+                        or (
+                            kind == "translational"
+                            and ((k == 1 and side == 1) or (k == n - 1 and side == -1))
+                        )
+                    )
                     expected[(s, harmonic, side, round(m.frequency_hz, 1), kind)] = resonant
     got = {
-        (c.line.stage, c.line.harmonic, c.line.sideband, round(c.mode.frequency_hz, 1),
-         c.mode.kind.split(",")[0]): c.resonant
+        (
+            c.line.stage,
+            c.line.harmonic,
+            c.line.sideband,
+            round(c.mode.frequency_hz, 1),
+            c.mode.kind.split(",")[0],
+        ): c.resonant
         for c in data.crossings
-    }  # fmt: skip
+    }
     assert got == expected and len(got) > 20
     assert sum(got.values()) >= 10 and not all(got.values())
     for c in data.crossings:

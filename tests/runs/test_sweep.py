@@ -128,8 +128,9 @@ def test_an_interrupted_sweep_computes_only_the_missing_points(serial, tmp_path)
         run_sweep(_points(), tmp_path, serial=True, progress=stop_after_two)
     assert len(list((tmp_path / "points").glob("*.parquet"))) == 2
     seen = []
-    again = run_sweep(_points(), tmp_path, serial=True,
-                      progress=lambda d, t, p, e: seen.append(p.key))  # fmt: skip
+    again = run_sweep(
+        _points(), tmp_path, serial=True, progress=lambda d, t, p, e: seen.append(p.key)
+    )
     assert (again.computed, again.already_done) == (4, 2)
     assert len(seen) == 4
     assert again.table.equals(serial.table)
