@@ -24,6 +24,7 @@ from planetary_ros.dsp.analysis import (
     WindowResult,
     analyse_window,
     compare,
+    translational_channel,
 )
 from planetary_ros.dsp.errors import SignalError, WindowError
 from planetary_ros.dsp.settings import DEFAULT, AnalysisSettings
@@ -233,6 +234,8 @@ class StreamingAnalyser:
         self.channels = None if channels is None else frozenset(channels)
         self.predicted = predicted
         self.settings = settings
+        # The channels every window reads (the torque sensors only where a stream has them).
+        self._needed = tuple(translational_channel(m) for m in settings.members)
         self._verdict_settings = VerdictSettings.from_thresholds(settings.thresholds)
         self.gaps = 0
         self.bad_blocks = 0
@@ -275,8 +278,10 @@ class StreamingAnalyser:
 
         Raises:
             SignalError: a rate that is not finite and positive, or too low for a window and
-                a hop of at least one sample each, or data that are not channels x samples
-                (the block is refused; the stream's state is untouched).
+                a hop of at least one sample each, data that are not channels x samples, or
+                a block without a judged member's accelerometer, which no window of the
+                stream could be judged without (the block is refused; the stream's state is
+                untouched).
         """
         data = np.asarray(data)
         if data.ndim != 2 or data.shape[0] != len(names):
@@ -291,6 +296,11 @@ class StreamingAnalyser:
         if not (math.isfinite(sample_rate_hz) and sample_rate_hz > 0):
             raise SignalError.at(
                 f"signal block {sequence}: sample rate [Hz]", sample_rate_hz, "must be > 0"
+            )
+        missing = [c for c in self._needed if c not in names]
+        if missing:
+            raise SignalError.at(
+                f"signal block {sequence}: channel", missing[0], "not in the block: it is judged"
             )
         if round(self.hop_s * sample_rate_hz) < 1:
             raise SignalError.at(
@@ -371,12 +381,18 @@ class StreamingAnalyser:
         counter, a replay) start the shaft's buffer anew.
 
         Raises:
-            SignalError: a counter clock that is not finite and positive.
+            SignalError: a counter clock that is not finite and positive, or a block without
+                the input shaft, against which every window is order-tracked (the block is
+                refused; the stream's state is untouched).
         """
         if not (math.isfinite(counter_clock_hz) and counter_clock_hz > 0):
             raise SignalError.at(
                 "encoder block: counter clock [Hz]", counter_clock_hz, "must be > 0"
             )
+        shafts = list(shafts)
+        if "input" not in {e.shaft for e in shafts}:
+            names = [e.shaft for e in shafts]
+            raise SignalError.at("encoder block: shafts", names, "none is the 'input' shaft")
         for edges in shafts:
             had = edges.shaft in self._edges
             restarted = add_edges(

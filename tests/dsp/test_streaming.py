@@ -130,6 +130,39 @@ def test_a_gap_is_counted_and_the_analysis_restarts_after_a_full_window():
     )
 
 
+def test_a_block_without_a_judged_channel_is_refused_and_the_stream_goes_on():
+    """A block that lacks a judged member's accelerometer could never be judged: it is
+    refused whole, naming the channel, before any of it is taken, so the stream carries on
+    from the next good block as if the bad one had not come (no gap, the same reports)."""
+    from planetary_ros.dsp.errors import SignalError
+
+    sig, enc, rig, pred = run()
+    _, clean = stream(sig, enc, rig, pred, [2560])
+    analyser = StreamingAnalyser(rig, pred)
+    names = list(sig[0].channel_names)
+    keep = [i for i, n in enumerate(names) if n != "sun2_acc_x"]
+    reports = []
+    for k, (s, e) in enumerate(zip(sig, enc, strict=True)):
+        data = s.data.astype(np.float64)
+        if k == 4:  # the same block without one channel, then the block itself
+            with pytest.raises(SignalError, match=r"^signal block 4: channel: 'sun2_acc_x': "):
+                analyser.add_signals(4, s.stamp_ns, 25600.0, [names[i] for i in keep], data[keep])
+        reports += analyser.add_signals(k, s.stamp_ns, 25600.0, names, data)
+        reports += analyser.add_encoders(
+            e.counter_clock_hz, e.counter_epoch_ns, e.window_end_ticks, e.shafts
+        )
+    assert analyser.gaps == 0 and analyser.failed_windows == 0
+    assert [r.window_start_ns for r in reports] == [r.window_start_ns for r in clean]
+    for got, want in zip(reports, clean, strict=True):
+        _same(got.result, want.result)
+    # Encoders without the input shaft, which every window is tracked against: refused too.
+    with pytest.raises(SignalError, match=r"^encoder block: shafts: \['output'\]: none is"):
+        e = enc[0]
+        analyser.add_encoders(
+            e.counter_clock_hz, e.counter_epoch_ns, e.window_end_ticks, e.shafts[1:]
+        )
+
+
 def test_encoders_running_ahead_of_the_signals_change_nothing():
     sig, enc, rig, pred = run()
     _, reports = stream(sig, enc, rig, pred, [2560], lead_s=1.5)
