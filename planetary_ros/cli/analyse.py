@@ -23,7 +23,14 @@ if TYPE_CHECKING:
 NAME = "analyse"
 HELP = "which mesh harmonics excite which motion, against the law"
 #: The library's fields as the options that set them (errors name the option).
-OPTIONS = {"window_s": "--window", "speed_rpm": "--speed-rpm", "config": "--config"}
+OPTIONS = {
+    "window_s": "--window",
+    "speed_rpm": "--speed-rpm",
+    "config": "--config",
+    "plots": "--plots",
+    "report": "--report",
+    "campbell": "--campbell",
+}
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:

@@ -13,7 +13,7 @@ from planetary_ros.dsp.settings import AnalysisSettings
 NAME = "compare"
 HELP = "two runs side by side: classes and levels per harmonic"
 #: The library's fields as the options that set them (errors name the option).
-OPTIONS = {"window_s": "--window"}
+OPTIONS = {"window_s": "--window", "plots": "--plots"}
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:

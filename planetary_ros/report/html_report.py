@@ -175,5 +175,5 @@ def write_report(
         ReportError: ``path`` exists (without ``force``) or cannot be written.
     """
     out = Path(path)
-    check_new(out, "--report", force)
-    return write_file(out, render(analysis, figs, source).encode("utf-8"), "--report")
+    check_new(out, "report", force)
+    return write_file(out, render(analysis, figs, source).encode("utf-8"), "report")

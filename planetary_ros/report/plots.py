@@ -763,4 +763,4 @@ def write_figures(figs: list[Figure], directory: str | Path, force: bool = False
     Raises:
         ReportError: an existing file (without ``force``), or one that cannot be written.
     """
-    return write_pngs([(f.name, f.png) for f in figs], directory, "--plots", force)
+    return write_pngs([(f.name, f.png) for f in figs], directory, "plots", force)

@@ -297,4 +297,4 @@ def write_run_up(figs: list[RunUpFigure], directory: str | Path, force: bool = F
     Raises:
         ReportError: an existing file (without ``force``), or one that cannot be written.
     """
-    return write_pngs([(f.name, f.png) for f in figs], directory, "--campbell", force)
+    return write_pngs([(f.name, f.png) for f in figs], directory, "campbell", force)

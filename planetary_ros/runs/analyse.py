@@ -248,7 +248,7 @@ def _first_window(reader: BagReader, topic: str, window_s: float) -> _SignalWind
         why = f" ({reader.warnings[-1]})" if reader.warnings else ""
         have = data.shape[1] / fs
         hint = (
-            "; a shorter --window fits (at least 1 s)"
+            "; a shorter window fits (at least 1 s)"
             if have >= 1.0
             else "; a window is at least 1 s (1 Hz lines): record or simulate a longer run"
         )

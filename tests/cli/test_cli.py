@@ -170,7 +170,8 @@ def test_a_report_or_plot_never_replaces_a_file_unasked(tmp_path):
     meta = (bag / "metadata.yaml").read_bytes()
     out = run_cli("analyse", str(bag), "--report", str(bag / "metadata.yaml"))
     assert (
-        out.returncode == 2 and "already exists; refusing to overwrite it (--force)" in out.stderr
+        out.returncode == 2
+        and "already exists; refusing to overwrite it unless forced" in out.stderr
     )
     assert (bag / "metadata.yaml").read_bytes() == meta
     report = tmp_path / "new" / "sub" / "r.html"
@@ -194,5 +195,5 @@ def test_version_and_a_run_too_short_for_the_window_are_said(tmp_path):
     short = tmp_path / "short"
     assert run_cli("simulate", "rig", "--duration", "1.5", "--out", str(short)).returncode == 0
     out = run_cli("analyse", str(short))  # 1.5 s against the default 2 s window
-    assert out.returncode == 2 and "a shorter --window fits (at least 1 s)" in out.stderr
+    assert out.returncode == 2 and "a shorter window fits (at least 1 s)" in out.stderr
     assert run_cli("analyse", str(short), "--window", "1.2").returncode == 0
