@@ -27,7 +27,7 @@ OPTIONS = {
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     from planetary_ros.cli.simulate import add_integrator_argument
-    from planetary_ros.runs.sweep import SweepSettings
+    from planetary_ros.runs.sweep_settings import SweepSettings
 
     p.add_argument("config", help=CONFIG_HELP)
     p.add_argument(
@@ -97,7 +97,8 @@ def _seeds(text: str) -> list[int]:
 def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
-    from planetary_ros.runs.sweep import SweepSettings, parse_range, run_sweep, sweep_points
+    from planetary_ros.runs.sweep import parse_range, run_sweep, sweep_points
+    from planetary_ros.runs.sweep_settings import SweepSettings
 
     if args.workers is not None and not 1 <= args.workers <= 256:
         raise InputError.at("--workers", args.workers, "must be in 1..256")

@@ -27,7 +27,7 @@ __all__, __getattr__, __dir__ = lazy_exports(
         "load_map": "import_map",
         "ImportResult": "daq_import",
         "import_file": "daq_import",
-        "SweepSettings": "sweep",
+        "SweepSettings": "sweep_settings",
         "SweepPoint": "sweep",
         "SweepResult": "sweep",
         "sweep_points": "sweep",

@@ -36,11 +36,11 @@ import pyarrow as pa
 import pyarrow.csv as pacsv
 import pyarrow.parquet as pq
 
-from planetary_ros.dsp.settings import DEFAULT
 from planetary_ros.gears.config import GearConfig, load_config
 from planetary_ros.gears.profile import constant
 from planetary_ros.runs.errors import RunError
 from planetary_ros.runs.request import RunRequest
+from planetary_ros.runs.sweep_settings import SweepSettings
 
 #: The table's columns, in order, with their Arrow types.
 COLUMNS: tuple[tuple[str, pa.DataType], ...] = (
@@ -76,25 +76,6 @@ SCHEMA = pa.schema(list(COLUMNS))
 SORT_KEYS = ("design", "speed_rpm", "load_nm", "seed", "stage", "harmonic", "member")
 #: How long a sweep on a running cluster waits for its first worker [s].
 WORKER_WAIT_S = 60.0
-
-
-@dataclass(frozen=True)
-class SweepSettings:
-    """How every point is run besides its design, operating point and seed: simulated
-    seconds, DAQ rate, the analysis window and the integrator (fixed RK4 by default: at
-    12.8 kHz a step is 39 us, where both integrators are about 1 % off the converged lines
-    and rk4-switch costs 1.34x; docs/sweep.md)."""
-
-    duration_s: float = 2.2
-    sample_rate_hz: float = 12_800.0
-    window_s: float = DEFAULT.window_s
-    integrator: str = "rk4"
-
-    def __post_init__(self) -> None:
-        if not self.duration_s >= self.window_s > 0:
-            raise RunError.at(
-                "duration_s", self.duration_s, f"must cover the window ({self.window_s:g} s)"
-            )
 
 
 @dataclass(frozen=True)

@@ -13,6 +13,7 @@ import pytest
 
 from planetary_ros.runs import sweep as sweep_module
 from planetary_ros.runs.sweep import SweepSettings, run_sweep, sweep_points
+from tests.helpers.cli import run_cli
 
 pytestmark = pytest.mark.timeout(600)
 
@@ -198,3 +199,22 @@ def test_the_sweep_figures_draw_the_table(serial):
     assert got == excited
     for pts in drawn.values():
         assert [s for s, _ in pts] == [1800.0, 2000.0, 2200.0]
+
+
+@pytest.mark.parametrize(
+    ("args", "line"),
+    [
+        (["--window", "0"], "planetary-rig: error: --window: 0: must be > 0 s"),
+        (["--duration", "1"], "planetary-rig: error: --duration: 1: must cover the window (2 s)"),
+        (
+            ["--sample-rate", "5000"],
+            "planetary-rig: error: --sample-rate: 5000: must exceed twice the highest analysed",
+        ),
+    ],
+)
+def test_a_sweep_that_cannot_run_is_one_line_naming_the_option(tmp_path, args, line):
+    out = run_cli("sweep", "rig", "--serial", "--out", str(tmp_path / "s"), *args, timeout=120)
+    assert out.returncode == 2
+    (got,) = out.stderr.strip().splitlines()
+    assert got.startswith(line), got
+    assert not (tmp_path / "s").exists()
