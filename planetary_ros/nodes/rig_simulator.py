@@ -42,7 +42,7 @@ from planetary_ros.nodes.gate import SubscriberGate, stop_when_acked
 from planetary_ros.nodes.parameters import Param, declare
 from planetary_ros.nodes.process import Stop, run_node
 from planetary_ros.nodes.qos import LATCHED, RELIABLE, to_rclpy
-from planetary_ros.runs.request import RunRequest
+from planetary_ros.runs.request import MAX_DURATION_S, RunRequest
 
 NAME = "rig_simulator"
 _NS = 1_000_000_000
@@ -59,7 +59,11 @@ PARAMETERS = (
     Param("block_duration_s", BLOCK_S, "block length [s]", at_most=1.0, above=0.0),
     Param("real_time", True, "paced to the wall clock; false: as fast as possible"),
     Param("publish_clock", False, "publish /clock (sim time; data stamps then start at 0)"),
-    Param("measured_like", False, "gear errors, drive speed ripple, sensor noise (seeded)"),
+    Param(
+        "measured_like",
+        RunRequest.measured_like,
+        "gear errors, drive speed ripple, sensor noise (seeded)",
+    ),
     Param(
         "accuracy_grade",
         0,
@@ -69,7 +73,13 @@ PARAMETERS = (
         at_most=11,
     ),
     Param("seed", RunRequest.seed, "seed of noise and errors", 0),
-    Param("duration_s", 0.0, "stop after this many seconds [s] (0: run until stopped)", 0.0),
+    Param(
+        "duration_s",
+        0.0,
+        "stop after this many seconds [s] (0: run until stopped)",
+        0.0,
+        MAX_DURATION_S,
+    ),
     Param(
         "harmonics", RunRequest.harmonics, "analysed harmonics: the sample rate must cover them", 1
     ),
@@ -98,18 +108,13 @@ PARAMETERS = (
 )
 
 
-#: The run request's fields that are this node's parameters of the same name; a field's
-#: error names its parameter.
-_REQUEST_PARAMETERS = (
-    "duration_s",
-    "measured_like",
-    "accuracy_grade",
-    "seed",
-    "sample_rate_hz",
-    "integrator",
-    "harmonics",
+#: The run request's fields that are parameters of the same name and value: all but the
+#: config and the profile, which the node reads from their files. A field's error names its
+#: parameter.
+_REQUEST_PARAMETERS = tuple(
+    f.name for f in dataclasses.fields(RunRequest) if f.name not in ("config", "profile")
 )
-_AS_PARAMETERS = {f: f"parameter {f}" for f in (*_REQUEST_PARAMETERS, "config", "profile")}
+_AS_PARAMETERS = {f.name: f"parameter {f.name}" for f in dataclasses.fields(RunRequest)}
 
 
 def request_of(p: dict[str, Any]) -> RunRequest:
@@ -129,8 +134,15 @@ def simulator_parameters(request: RunRequest) -> dict[str, Any]:
     """The node's parameters that run ``request`` (``up`` hands a request on with them).
 
     Raises:
-        InputError: a profile made in code, which the node cannot be handed (it reads a file).
+        InputError: a config or a profile made in code, which the node cannot be handed (it
+            reads files; a relative path is made absolute, so the node need not share the
+            caller's working directory).
     """
+    config = Path(request.config.source)
+    if not config.is_file():
+        raise InputError.at(
+            "config", request.config.name, "made in code: the node reads it from a file"
+        )
     profile = ""
     if request.profile is not None:
         if request.profile.path is None:
@@ -140,7 +152,7 @@ def simulator_parameters(request: RunRequest) -> dict[str, Any]:
         profile = str(Path(request.profile.path).resolve())
     fields = {f: getattr(request, f) for f in _REQUEST_PARAMETERS}
     return fields | {
-        "config": request.config.source,
+        "config": str(config.resolve()),
         "profile": profile,
         "duration_s": float(request.duration_s or 0.0),
         "sample_rate_hz": float(request.sample_rate_hz),

@@ -80,17 +80,16 @@ def node_specs(
     """The graph's nodes, in start order: the simulator last, once its audience is up.
     ``foxglove`` (host, port) adds the Foxglove bridge; ``simulator_params`` are the
     simulator node's own parameters beside the request's (``history_s``, ...)."""
+    params = simulator_parameters(request)  # refused here, before any node starts
     # Started again, the analyser skips its namesake check: its dead predecessor stays on
     # the graph for the DDS lease.
     specs = [NodeSpec("spectrum_analyser", respawn=True, restart_params={"name_check": False})]
     if record is not None:
-        specs.append(
-            NodeSpec("bag_recorder", {"out": str(record), "config": request.config.source})
-        )
+        specs.append(NodeSpec("bag_recorder", {"out": str(record), "config": params["config"]}))
     if foxglove is not None:
         bridge = {"host": foxglove[0], "port": foxglove[1]}
         specs.append(NodeSpec("foxglove_bridge", bridge, respawn=True))
-    params = simulator_parameters(request) | {"wait_for_subscribers": len(specs)}
+    params |= {"wait_for_subscribers": len(specs)}
     specs.append(NodeSpec("rig_simulator", params | (simulator_params or {})))
     return specs
 

@@ -22,33 +22,20 @@ from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
 from planetary_ros.dsp.settings import DEFAULT
-from planetary_ros.gears.accuracy import check_class
-from planetary_ros.gears.config import GearConfig
-from planetary_ros.gears.kinematics import highest_analysed_line_hz, kinematics
-from planetary_ros.gears.profile import Profile
 from planetary_ros.gears.sensors import SensorConfig, check_integrator, check_sample_rate
 from planetary_ros.runs.errors import RunError
 
+# The rest of the physics is imported where it is used: every command line reads the
+# request's defaults when it starts, and needs neither the configs' YAML nor the model.
 if TYPE_CHECKING:
+    from planetary_ros.gears.config import GearConfig
     from planetary_ros.gears.presets import RunSettings
+    from planetary_ros.gears.profile import Profile
     from planetary_ros.gears.simulator import Simulator
 
 #: The longest run one request asks for [s]: a day at 25.6 kHz is about 0.4 TB of bag (a
 #: live run without a duration goes on until stopped).
 MAX_DURATION_S = 86_400.0
-
-#: The request's fields, in order: the names its errors speak of.
-FIELDS = (
-    "config",
-    "duration_s",
-    "profile",
-    "measured_like",
-    "accuracy_grade",
-    "seed",
-    "sample_rate_hz",
-    "integrator",
-    "harmonics",
-)
 
 
 @dataclass(frozen=True)
@@ -87,6 +74,8 @@ class RunRequest:
     harmonics: int = DEFAULT.harmonics
 
     def __post_init__(self) -> None:
+        from planetary_ros.gears.accuracy import check_class
+
         if self.duration_s is not None and not 0 < self.duration_s <= MAX_DURATION_S:
             raise RunError.at(
                 "duration_s",
@@ -130,6 +119,8 @@ class RunRequest:
     @property
     def highest_line_hz(self) -> float:
         """The highest analysed line at the run's fastest speed [Hz]: lines scale with speed."""
+        from planetary_ros.gears.kinematics import highest_analysed_line_hz, kinematics
+
         nominal = self.config.operating.input_speed_rpm
         top = highest_analysed_line_hz(kinematics(self.config), self.harmonics)
         return top * self.fastest_rpm / nominal
@@ -138,7 +129,7 @@ class RunRequest:
         """The sensors and gear errors the run is simulated with: measured-like, an accuracy
         class, else the config's ``errors`` section, else perfect gears and clean sensors;
         at the request's sample rate and integrator."""
-        from planetary_ros.gears import presets  # with the gear errors' compiled kernels
+        from planetary_ros.gears import presets
 
         errors = self.config.errors
         if self.measured_like:
@@ -158,7 +149,6 @@ class RunRequest:
 
     def simulator(self) -> Simulator:
         """The run's simulator, at time 0 of the run."""
-        # Here, not at the top: the model's compiled kernels are not needed to check a run.
         from planetary_ros.gears.simulator import Simulator
 
         sensors, imperfections = self.settings()

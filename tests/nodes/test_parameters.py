@@ -68,7 +68,11 @@ def test_every_parameter_is_documented_with_its_default_and_range(node):
             "sample_rate_hz:=4000.0",
             "parameter sample_rate_hz: 4000: must exceed twice the highest analysed line",
         ),
-        ("rig_simulator", "duration_s:=1e6", "parameter duration_s: 1000000: must be in (0,"),
+        (
+            "rig_simulator",
+            "duration_s:=1e6",
+            "parameter duration_s: 1000000: must be in [0, 86400]",
+        ),
         ("rig_simulator", "config:=nosuch", "parameter config: 'nosuch': not a bundled config"),
     ],
 )
