@@ -12,6 +12,7 @@ STAMP_CHECK := $(VENV)/.stamp-check
 STAMP_ROS := $(VENV)/.stamp-ros
 STAMP_MSGS := $(VENV)/.stamp-msgs
 STAMP_PROJECT := $(VENV)/.stamp-project
+STAMP_DEV := $(VENV)/.stamp-dev
 STAMP_NODE := $(VENV)/.stamp-node
 STAMP_BROWSER := $(VENV)/.stamp-browser
 
@@ -24,9 +25,10 @@ RUN_OUT ?= bags/runs
 # The main job: the venv with ROS 2, the interface package and the project.
 setup: $(STAMP_PROJECT) $(STAMP_MSGS)
 
-# The tests also decode bags with Foxglove's own libraries (Node.js) and open the HTML
-# report in a headless browser; neither is needed to run the rig.
-setup-test: setup $(STAMP_NODE) $(STAMP_BROWSER)
+# The tests also need pytest and the other dev extras, decode bags with Foxglove's own
+# libraries (Node.js) and open the HTML report in a headless browser; none of it is needed
+# to run the rig.
+setup-test: setup $(STAMP_DEV) $(STAMP_NODE) $(STAMP_BROWSER)
 
 $(STAMP_CHECK): tools/setup.sh
 	@tools/setup.sh check
@@ -52,6 +54,10 @@ $(STAMP_PROJECT): $(STAMP_ROS) pyproject.toml setup.py requirements/constraints.
 	tools/setup.sh project $(VENV)
 	@touch $@
 
+$(STAMP_DEV): $(STAMP_PROJECT)
+	tools/setup.sh dev $(VENV)
+	@touch $@
+
 test: setup-test
 	@$(ENV) python -m pytest $(PYTEST_ARGS)
 
@@ -59,7 +65,7 @@ run: setup
 	@mkdir -p $(RUN_OUT) && $(ENV) planetary-rig up $(CONFIG) --duration $(DURATION) \
 		--record $(RUN_OUT)/$(CONFIG)-$$(date +%Y%m%d-%H%M%S)
 
-lint: setup
+lint: setup $(STAMP_DEV)
 	@$(ENV) ruff check . && ruff format --check . && lint-imports
 
 # bench/foxglove.py drives Foxglove's own client (Node.js); the other benches need setup only.
@@ -67,7 +73,7 @@ bench: setup $(STAMP_NODE)
 	@$(ENV) for b in bench/*.py; do python "$$b" || exit $$?; done
 
 # Regenerate the pins from the current venv (after a deliberate upgrade).
-lock: setup
+lock: setup $(STAMP_DEV)
 	@{ head -n 2 requirements/constraints.txt; $(PY) -m pip freeze --exclude-editable | grep -iv "^planetary"; } > requirements/constraints.tmp && mv requirements/constraints.tmp requirements/constraints.txt
 
 clean:
