@@ -7,9 +7,9 @@
   errors (eccentricities, profile error), a 0.5 % drive speed ripple and sensor noise
   (``planetary_ros.gears.presets.measured_like``, seed 7). It is simulated, not measured.
 
-Both at 12.8 kHz (4 fixed RK4 steps a sample: the model's internal rate is the default's,
-and the integrator the bags were first made with, before ``rk4-switch``; a regenerated
-bag's run record names it, the committed ones' predate the key) with the DAQ's six
+Both at 12.8 kHz (4 fixed RK4 steps a sample: the model's internal rate is the default's;
+fixed RK4 rather than the default ``rk4-switch`` keeps a regenerated bag's signals equal to
+the committed ones', whose run record has no integrator key) with the DAQ's six
 channels (housing accelerometers x, y of both suns, input and output torque) and
 256-line encoders on both shafts, to stay small; the analyser's default 2 s window fits.
 """

@@ -26,7 +26,10 @@ _MISSING = object()
 
 def shown(value: object) -> str:
     """A value as the error line shows it: strings and paths quoted, a whole float without
-    its ``.0`` (``25600``), every other number exactly as Python writes it (``1e-300``)."""
+    its ``.0`` (``25600``), every other number exactly as Python writes it (``1e-300``), a
+    numpy scalar as the number it holds."""
+    if type(value).__module__ == "numpy" and getattr(value, "ndim", None) == 0:
+        value = value.item()  # np.float64(5.5) as 5.5; numpy is not imported here for it
     if isinstance(value, PurePath):
         return repr(str(value))
     if isinstance(value, float) and value.is_integer() and abs(value) < 1e15:

@@ -121,9 +121,8 @@ class BagWriter:
         if chunk_size <= 0:
             raise BagError.at("bag chunk_size", chunk_size, "must be > 0")
         if split_size_bytes < 0 or split_duration_ns < 0:
-            raise BagError(
-                f"bag split ({split_size_bytes} bytes, {split_duration_ns} ns): must be >= 0"
-            )
+            split = (split_size_bytes, split_duration_ns)
+            raise BagError.at("bag split [bytes, ns]", split, "must be >= 0")
         if self.path.exists() or self.path.is_symlink():
             raise BagError(f"{self.path}: already exists; refusing to overwrite a bag")
         self._defs = definitions or installed()

@@ -15,18 +15,22 @@ HELP = "run the rig offline and write the run as a bag"
 
 
 def accuracy_grade(text: str) -> int:
-    """``--accuracy-grade``'s type: an ISO 1328-1 flank tolerance class 1..11."""
+    """``--accuracy-grade``'s type: an ISO 1328-1 flank tolerance class, by the rule of
+    :func:`planetary_ros.gears.accuracy.check_class` (here, not in the run request, where 0
+    means no class: given, the option must name one).
+
+    Raises:
+        argparse.ArgumentTypeError: not an integer in 1..11.
+    """
+    from planetary_ros.gears.accuracy import check_class
+    from planetary_ros.gears.errors import ModelError
+
     try:
-        value = int(text)
-    except ValueError:
+        return check_class(int(text))
+    except (ValueError, ModelError):
         raise argparse.ArgumentTypeError(
             f"{text!r}: must be an ISO 1328-1 flank tolerance class 1..11"
         ) from None
-    if not 1 <= value <= 11:
-        raise argparse.ArgumentTypeError(
-            f"{value}: must be an ISO 1328-1 flank tolerance class 1..11"
-        )
-    return value
 
 
 def add_error_arguments(p: argparse.ArgumentParser) -> None:

@@ -32,6 +32,7 @@ __all__, __getattr__, __dir__ = lazy_exports(
         "judge": "verdict",
         "Encoder": "analysis",
         "Entry": "analysis",
+        "Judgement": "analysis",
         "RigLines": "analysis",
         "StageLines": "analysis",
         "WindowResult": "analysis",

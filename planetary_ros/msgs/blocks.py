@@ -87,9 +87,10 @@ class SignalBlockData:
         self.data = np.asarray(self.data, dtype=np.float32)
         n = len(self.channel_names)
         if self.data.ndim != 2 or self.data.shape[0] != n:
-            raise MessageError(
-                f"signal block {self.sequence}: data shape {self.data.shape} does not match "
-                f"{n} channels x samples"
+            raise MessageError.at(
+                f"signal block {self.sequence}: data shape",
+                self.data.shape,
+                f"does not match {n} channels x samples",
             )
         if len(self.units) != n or len(self.quantities) != n:
             raise MessageError(
@@ -97,12 +98,12 @@ class SignalBlockData:
                 f"and {len(self.quantities)} quantities"
             )
         if len(set(self.channel_names)) != n:
-            raise MessageError(
-                f"signal block {self.sequence}: channel names {self.channel_names} repeat"
+            raise MessageError.at(
+                f"signal block {self.sequence}: channel names", self.channel_names, "repeat"
             )
         if not self.sample_rate_hz > 0:
-            raise MessageError(
-                f"signal block {self.sequence}: sample_rate_hz {self.sample_rate_hz} must be > 0"
+            raise MessageError.at(
+                f"signal block {self.sequence}: sample_rate_hz", self.sample_rate_hz, "must be > 0"
             )
 
     @property
