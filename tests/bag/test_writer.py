@@ -134,7 +134,7 @@ def test_unknown_type_is_a_clear_error(tmp_path):
 
 def test_block_data_length_mismatch_is_a_clear_error(tmp_path):
     good = signal_block(0)
-    with pytest.raises(MessageError, match=r"data shape \(2, 1280\) does not match 3 channels"):
+    with pytest.raises(MessageError, match=r"data shape: \(2, 1280\): does not match 3 channels"):
         SignalBlockData(**{**good.__dict__, "data": good.data[:2]})
     msg = good.to_message()
     msg.data = msg.data[:-1]

@@ -45,7 +45,7 @@ def test_every_parameter_is_documented_with_its_default_and_range(node):
     ("node", "param", "line"),
     [
         ("spectrum_analyser", "window_s:=0.5", "parameter window_s: 0.5: must be >= 1"),
-        ("rig_simulator", "duration_s:=-1.0", "parameter duration_s: -1: must be >= 0"),
+        ("rig_simulator", "duration_s:=-1.0", "parameter duration_s: -1: must be in [0, 86400]"),
         ("bag_player", "rate:=0.0", "parameter rate: 0: must be > 0"),
         ("bag_player", "rate:=-1.0", "parameter rate: -1: must be > 0"),
         (
@@ -55,7 +55,7 @@ def test_every_parameter_is_documented_with_its_default_and_range(node):
         ),
         ("bag_recorder", "flush_period_s:=10", "parameter flush_period_s: expected a float"),
         # NaN passes every range comparison: refused by name.
-        ("rig_simulator", "duration_s:=.nan", "parameter duration_s: nan: must be >= 0"),
+        ("rig_simulator", "duration_s:=.nan", "parameter duration_s: nan: must be in [0, 86400]"),
         ("bag_player", "rate:=.inf", "parameter rate: inf: must be"),
         (
             "rig_simulator",
