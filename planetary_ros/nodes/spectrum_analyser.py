@@ -24,6 +24,7 @@ from collections import deque
 
 import numpy as np
 import rclpy
+from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray
 from planetary_rig_msgs.msg import (
     EncoderBlock,
@@ -75,8 +76,8 @@ PARAMETERS = (
     Param(
         "name_check",
         True,
-        "stop if another node of this name is on the graph (off for a node started again: "
-        "its dead predecessor stays listed for the DDS lease, 20 s)",
+        "stop if another node of this name started before this one (off for a node started "
+        "again, which takes over from its dead predecessor)",
     ),
     Param(
         "spectrum_interval_s",
@@ -94,8 +95,12 @@ HELD_BLOCKS = 160
 WALL_CLOCK_NS = 1_000_000_000 * 1_000_000_000
 #: A report later than this after its window is not live data (a replayed bag) [ns].
 LIVE_NS = 60 * _NS
-#: When the analyser looks for another node of its own name on the graph [s].
-NAME_CHECK_S = 2.0
+#: The analyser's start time, latched on a topic of its own name: a namesake that finds an
+#: earlier start there is the newcomer and stops. Discovery on a loaded machine can take
+#: seconds, so a look at the graph at one moment missed a namesake found later; a latched
+#: start time reaches the newcomer whenever discovery completes, and only the newcomer
+#: stops. (Across hosts the wall clocks must agree to better than the two starts' gap.)
+STARTED = "~/started"
 
 
 def _nan(x: float | None) -> float:
@@ -146,8 +151,11 @@ class SpectrumAnalyser(Node):
             for t in (spectrum_topic(m, d) for m in self.settings.members for d in Direction)
         }
         self._diag = self.create_publisher(DiagnosticArray, DIAGNOSTICS.name, RELIABLE)
+        self._started_ns = time.time_ns()
+        self._started = self.create_publisher(Time, STARTED, LATCHED)
+        self._started.publish(Time(sec=self._started_ns // _NS, nanosec=self._started_ns % _NS))
         if p["name_check"]:
-            self._name_check = self.create_timer(NAME_CHECK_S, self._check_name)
+            self.create_subscription(Time, STARTED, self._check_name, LATCHED)
         self.create_timer(1.0, self._diagnose)
 
     def _start(self, rig: RigDescription, source: str) -> None:
@@ -273,12 +281,11 @@ class SpectrumAnalyser(Node):
             topic = spectrum_topic(spec.member, spec.direction)
             self._spectra[topic].publish(_spectrum_msg(spec, report.window_end_ns))
 
-    def _check_name(self) -> None:
+    def _check_name(self, started: Time) -> None:
         """A second analyser of the same name doubles every report in a bag and in `up`'s
-        count: the one that finds the other on the graph stops, saying how to name it."""
-        self._name_check.cancel()
-        me = (self.get_name(), self.get_namespace())
-        if self.get_node_names_and_namespaces().count(me) > 1:
+        count: the one that finds an earlier namesake's start stops, saying how to name it
+        (its own start, and a later one's, leave it running)."""
+        if started.sec * _NS + started.nanosec < self._started_ns:
             self.get_logger().error(
                 f"another node {self.get_fully_qualified_name()} is on the graph (ROS domain "
                 f"{self.context.get_domain_id()}): stopping; give a second analyser its own "
