@@ -216,21 +216,41 @@ def test_a_bag_that_cannot_be_started_leaves_no_directory(tmp_path, monkeypatch)
 def test_metadata_written_to_a_full_disk_leaves_no_temporary_file(tmp_path, sample):
     """``metadata.yaml`` is written through ``metadata.yaml.tmp`` and a rename; on a full
     disk the temporary file is made (an inode) but its text is not, and it must not stay
-    beside the bag."""
+    beside the bag. The disk is a filled tmpfs where the test may mount one, else the
+    writing process may write no byte (RLIMIT_FSIZE 0: EFBIG, the same path)."""
     import errno
+    import resource
+    import signal
+    import subprocess
+    import sys
 
-    from planetary_ros.bag.metadata import METADATA_FILE, BagMetadata
     from tests.helpers.full_disk import small_disk
 
-    meta = BagMetadata.from_dict(
-        yaml.safe_load((sample / METADATA_FILE).read_text())["rosbag2_bagfile_information"],
-        str(sample),
+    code = (
+        "import sys, yaml\n"
+        "from pathlib import Path\n"
+        "from planetary_ros.bag.metadata import METADATA_FILE, BagMetadata\n"
+        "src, out = Path(sys.argv[1]), Path(sys.argv[2])\n"
+        "info = yaml.safe_load((src / METADATA_FILE).read_text())['rosbag2_bagfile_information']\n"
+        "try:\n"
+        "    BagMetadata.from_dict(info, str(src)).write(out)\n"
+        "except OSError as exc:\n"
+        "    sys.exit(exc.errno)\n"
     )
+
+    def no_bytes() -> None:
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+        resource.setrlimit(resource.RLIMIT_FSIZE, (0, 0))
+
     with small_disk(tmp_path, 1) as disk:
-        if not disk.mounted:
-            pytest.skip("a full filesystem needs a tmpfs mount (root)")
-        disk.fill()
-        with pytest.raises(OSError) as caught:
-            meta.write(disk.path)
-        assert caught.value.errno == errno.ENOSPC
-        assert sorted(p.name for p in disk.path.iterdir()) == ["filler"]
+        if disk.mounted:
+            disk.fill()
+        before = {p.name for p in disk.path.iterdir()}
+        done = subprocess.run(
+            [sys.executable, "-c", code, str(sample), str(disk.path)],
+            preexec_fn=None if disk.mounted else no_bytes,
+            timeout=120,
+            check=False,
+        )
+        assert done.returncode == (errno.ENOSPC if disk.mounted else errno.EFBIG)
+        assert {p.name for p in disk.path.iterdir()} == before
