@@ -52,15 +52,18 @@ class InputError(ValueError):
     @classmethod
     def at(cls, where: str, value: object, why: str) -> InputError:
         """The error ``where: value: why`` (the value as :func:`shown` writes it)."""
-        err = cls(f"{where}: {shown(value)}: {why}")
-        err.where, err.value, err.why = where, value, why
-        return err
+        return cls._of_parts(where, value, why)
 
     @classmethod
     def of(cls, where: str, why: str) -> InputError:
         """The error ``where: why``, of something missing rather than a value refused."""
-        err = cls(f"{where}: {why}")
-        err.where, err.value, err.why = where, _MISSING, why
+        return cls._of_parts(where, _MISSING, why)
+
+    @classmethod
+    def _of_parts(cls, where: str, value: object, why: str) -> InputError:
+        shown_value = "" if value is _MISSING else f"{shown(value)}: "
+        err = cls(f"{where}: {shown_value}{why}")
+        err.where, err.value, err.why = where, value, why
         return err
 
     def renamed(self, where: str) -> InputError:
@@ -68,10 +71,7 @@ class InputError(ValueError):
         it was raised for; itself where it has no parts."""
         if not self.where:
             return self
-        if self.value is _MISSING:
-            err = type(self).of(where, self.why)
-        else:
-            err = type(self).at(where, self.value, self.why)
+        err = type(self)._of_parts(where, self.value, self.why)
         err.__cause__ = self.__cause__
         return err
 
