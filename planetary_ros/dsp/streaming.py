@@ -297,8 +297,8 @@ class StreamingAnalyser:
             raise SignalError.at(
                 f"signal block {sequence}: sample rate [Hz]", sample_rate_hz, "must be > 0"
             )
-        missing = [c for c in self._needed if c not in names]
-        if missing:
+        missing = [c for c in self._needed if c not in names] if names != self._names else []
+        if missing:  # (a layout already taken had them all)
             raise SignalError.at(
                 f"signal block {sequence}: channel", missing[0], "not in the block: it is judged"
             )
@@ -390,8 +390,8 @@ class StreamingAnalyser:
                 "encoder block: counter clock [Hz]", counter_clock_hz, "must be > 0"
             )
         shafts = list(shafts)
-        if "input" not in {e.shaft for e in shafts}:
-            names = [e.shaft for e in shafts]
+        names = [e.shaft for e in shafts]
+        if "input" not in names:
             raise SignalError.at("encoder block: shafts", names, "none is the 'input' shaft")
         for edges in shafts:
             had = edges.shaft in self._edges
