@@ -56,7 +56,7 @@ def simulate_to_bag(
         RunError: a request without a duration, or :func:`write_run`'s errors.
     """
     if request.duration_s is None:
-        raise RunError.at("duration_s", None, "an offline run needs a duration")
+        raise RunError.of("duration_s", "an offline run needs one")
     return write_run(
         request.simulator(),
         request.duration_s,
