@@ -26,7 +26,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from planetary_ros.runs.sweep import SweepSettings, run_sweep, sweep_points
+from planetary_ros.runs.sweep import SweepSettings, local_cluster, run_sweep, sweep_points
 
 SPEEDS = [1400.0 + 100.0 * i for i in range(16)]
 
@@ -53,17 +53,11 @@ def main() -> None:
     # Warm numba's on-disk cache once, so neither run pays the compile.
     with tempfile.TemporaryDirectory() as tmp:
         run_sweep(points[:1], tmp, serial=True)
-    from distributed import Client, LocalCluster
+    from distributed import Client
 
     for workers in (1, 2):
         t0 = time.perf_counter()
-        cluster = LocalCluster(
-            n_workers=workers,
-            threads_per_worker=1,
-            processes=True,
-            dashboard_address=None,
-            host="127.0.0.1",
-        )
+        cluster = local_cluster(workers)
         with Client(cluster) as c:
             c.run(lambda: __import__("planetary_ros.runs.sweep"))
         out[f"cluster_start_s_{workers}"] = round(time.perf_counter() - t0, 2)

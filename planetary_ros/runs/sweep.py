@@ -379,27 +379,33 @@ def run_sweep(
     return SweepResult(table, len(points), len(todo), len(done), failed, out)
 
 
+def local_cluster(workers: int) -> Any:
+    """The embedded Dask cluster a sweep runs on: ``workers`` worker processes of one thread
+    each (the integrator holds a core; the GIL and numba's threads would only contend), on
+    loopback, without a dashboard. The caller closes it."""
+    from distributed import LocalCluster
+
+    return LocalCluster(
+        n_workers=workers,
+        threads_per_worker=1,
+        processes=True,
+        dashboard_address=None,
+        host="127.0.0.1",
+    )
+
+
 def _run_on_dask(
     todo: list[SweepPoint],
     scheduler: str | None,
     workers: int | None,
     finished: Callable[[int, SweepPoint, list[dict], dict[str, float]], None],
 ) -> None:
-    from distributed import Client, LocalCluster, as_completed
+    from distributed import Client, as_completed
 
     cluster = None
     try:
         if scheduler is None:
-            n = workers or len(os.sched_getaffinity(0)) or 1
-            # Worker processes, one thread each: the integrator holds a core; the GIL and
-            # numba's threads would only contend.
-            cluster = LocalCluster(
-                n_workers=n,
-                threads_per_worker=1,
-                processes=True,
-                dashboard_address=None,
-                host="127.0.0.1",
-            )
+            cluster = local_cluster(workers or len(os.sched_getaffinity(0)) or 1)
             client = Client(cluster)
         else:
             try:
