@@ -699,8 +699,8 @@ def compare(
     for ch, levels in result.rotation_levels.items():
         for (stage, harmonic), ln in levels.items():
             p = predicted.get((stage, harmonic))
-            j = Judgement.of_line(Direction.ROTATIONAL, ch, ln)
-            cause = j.held_against(p.rotational if p else None).cause
+            measured = TuningClass.of(Direction.ROTATIONAL, ln.state.excited)
+            cause = cause_of(measured, p.rotational if p else None)
             lines[Direction.ROTATIONAL, ch, stage, harmonic] = _DepthLine(
                 ch, stage, ln.amplitude, cause
             )
