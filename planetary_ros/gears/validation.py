@@ -191,7 +191,7 @@ def _errors(cfg: GearConfig) -> None:
 
 
 def validate(cfg: GearConfig) -> None:
-    """Raise the first violated rule as an ModelError naming key and value."""
+    """Raise the first violated rule as a ModelError naming key and value."""
     if not 1 <= len(cfg.stages) <= 2:
         raise _fail(cfg, "stages", f"{len(cfg.stages)} stages", "one or two stages are supported")
     for i, stage in enumerate(cfg.stages):
