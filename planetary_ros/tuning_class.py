@@ -69,10 +69,32 @@ _CLASS_OF = {
 
 
 class Prediction(NamedTuple):
-    """The law's classes of one harmonic of one mesh frequency."""
+    """The law's classes of one harmonic of one mesh frequency, with the tuning factor and
+    planet count they come from (so the law also says on which fixed-frame sideband a
+    translational excitation appears: :attr:`sidebands`)."""
 
     translational: TuningClass
     rotational: TuningClass
+    #: k = mod(l r, N) [-].
+    k: int = 0
+    #: N [-]; 0 where the law's source does not say (no sideband is then predicted).
+    planets: int = 0
+
+    @property
+    def classes(self) -> tuple[TuningClass, TuningClass]:
+        """(translational, rotational): what the paper's tables list."""
+        return self.translational, self.rotational
+
+    @property
+    def sidebands(self) -> frozenset[int]:
+        """The fixed-frame sideband(s) of a translationally excited harmonic: +1 for
+        l f_m + f_c, -1 for |l f_m - f_c| (:func:`translational_sidebands`); both where the
+        planet count is not known, none where the harmonic is suppressed in translation."""
+        if not self.translational.excited:
+            return frozenset()
+        if not self.planets:
+            return frozenset((1, -1))
+        return frozenset(translational_sidebands(self.k, self.planets))
 
 
 #: The law as the analysis is compared against it: (stage, harmonic) -> prediction.
@@ -93,6 +115,8 @@ def classify(k: int, planets: int) -> Prediction:
     return Prediction(
         TuningClass.of(Direction.TRANSLATIONAL, translational),
         TuningClass.of(Direction.ROTATIONAL, k % planets == 0),
+        k % planets,
+        planets,
     )
 
 

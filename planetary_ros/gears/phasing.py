@@ -72,10 +72,11 @@ class LawEntry:
     k: int
     translational: TuningClass  # TE or TS
     rotational: TuningClass  # RE or RS
+    planets: int = 0
 
     @property
     def prediction(self) -> Prediction:
-        return Prediction(self.translational, self.rotational)
+        return Prediction(self.translational, self.rotational, self.k, self.planets)
 
     def to_dict(self) -> dict[str, object]:
         return {
@@ -116,7 +117,8 @@ def law(cfg: GearConfig, harmonics: int) -> list[LawEntry]:
     for i, stage in enumerate(cfg.stages, start=1):
         for order in range(1, harmonics + 1):
             k = tuning_factor(order, stage.zs, stage.planets)
-            entries.append(LawEntry(i, order, k, *classify(k, stage.planets)))
+            p = classify(k, stage.planets)
+            entries.append(LawEntry(i, order, k, p.translational, p.rotational, stage.planets))
     return entries
 
 

@@ -54,7 +54,7 @@ IN_PHASE_LAW = dict.fromkeys(range(1, 6), ("TS", "RE"))
     ],
 )
 def test_tuning_law_tables(name, table, stage1, stage2):
-    got = predicted(load_config(name), 5)
+    got = {key: p.classes for key, p in predicted(load_config(name), 5).items()}
     want = {(1, h): v for h, v in stage1.items()} | {(2, h): v for h, v in stage2.items()}
     assert got == want, table
 
@@ -79,8 +79,8 @@ def test_coupled_law_is_table_1(planets):
     for (c1, c2), (t1, t2, r1, r2) in TABLE_1.items():
         for k1 in examples[c1]:
             for k2 in examples[c2]:
-                assert classify(k1, planets) == (t1, r1)
-                assert classify(k2, planets) == (t2, r2)
+                assert classify(k1, planets).classes == (t1, r1)
+                assert classify(k2, planets).classes == (t2, r2)
 
 
 def _phasor_law(zs: int, planets: int, harmonic: int) -> tuple[str, str]:
@@ -120,7 +120,7 @@ def test_law_equals_phasor_sums_for_any_valid_stage(stage, harmonic):
         return
     k = tuning_factor(harmonic, zs, planets)
     assert k == (-harmonic * zr) % planets  # equivalent form under assembly
-    assert classify(k, planets) == _phasor_law(zs, planets, harmonic)
+    assert classify(k, planets).classes == tuple(_phasor_law(zs, planets, harmonic))
     # Sun and ring phases of each planet coincide under assembly (Parker & Lin sign).
     for n in range(planets):
         assert (zs * n / planets + zr * n / planets) % 1 == pytest.approx(0, abs=1e-9) or (
