@@ -12,7 +12,7 @@ import textwrap
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from planetary_ros.cli.common import add_window_argument, finite_float, warn
+from planetary_ros.cli.common import add_harmonics_argument, add_window_argument, finite_float, warn
 from planetary_ros.dsp.causes import count
 from planetary_ros.dsp.settings import AnalysisSettings
 
@@ -37,6 +37,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("bag", help="bag directory or .mcap file (e.g. from simulate)")
     p.add_argument("--json", action="store_true", help="print JSON")
     add_window_argument(p)
+    add_harmonics_argument(p)
     p.add_argument(
         "--all", action="store_true", help="every window of the run (a tally), in constant memory"
     )
@@ -63,7 +64,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    settings = AnalysisSettings(window_s=args.window)
+    settings = AnalysisSettings(window_s=args.window, harmonics=args.harmonics)
     if args.campbell:
         return _campbell(args, settings)
     if args.all:
@@ -112,15 +113,26 @@ def print_content(analysis: BagAnalysis) -> None:
 DEPTH_LEGEND = "depth: dB under the family's tuning-excited lines in the same channel."
 
 
-def print_table(r: WindowResult, width: int | None = None) -> None:
+#: Rows the text table shows at most: every harmonic in band makes 50-70 rows, so the
+#: rows as predicted are left out first (``--json`` has them all).
+MAX_ROWS = 40
+
+
+def print_table(r: WindowResult, width: int | None = None, max_rows: int = MAX_ROWS) -> None:
     """The judged lines (one table layout: report.harmonic_table) and their legend; the
-    depths and channels where the terminal is wide."""
-    from planetary_ros.report.harmonic_table import LEGEND, Row, text_lines
+    depths and channels where the terminal is wide. Beyond ``max_rows`` the rows as
+    predicted are left out first, as the live view does, and a line names them."""
+    from planetary_ros.report.harmonic_table import LEGEND, Row, fit, hidden_note, text_lines
 
     width = shutil.get_terminal_size().columns if width is None else width
     wide = width >= 120
-    for line in text_lines([Row.from_entry(e) for e in r.entries], wide=wide):
+    shown, hidden = fit([Row.from_entry(e) for e in r.entries], max_rows)
+    for line in text_lines(shown, wide=wide):
         print(line)
+    if hidden:
+        bad = sum(not row.agree for row in hidden)
+        what = f"{bad} disagreeing" if bad else "as predicted"
+        print(hidden_note(hidden, what, max(width, 80)) + " (--json: all)")
     print(textwrap.fill(LEGEND + (" " + DEPTH_LEGEND if wide else ""), min(width, 100)))
 
 
@@ -135,16 +147,24 @@ def print_verdicts(r: WindowResult) -> None:
     if not r.verdicts:
         return
     print(
-        "verdict per stage and direction (score: how well the stage's levels separate as the "
-        "law says, 1 perfect, 0.5 no evidence; against the best other law N planets, residue r):"
+        "verdict per stage and direction (score: how well the direction's levels separate as "
+        "the law says, 1 perfect, 0.5 no evidence; against the best rival: another residue r "
+        "of the N planets, or errors alone; levels in dB under the channel's strongest line):"
     )
     for v in r.verdicts:
         alt = v.best_alternative
-        other = f"N={alt.planets} r={alt.residue} {alt.score:.2f}" if alt else "none"
+        if alt is None:
+            other = "none"
+        elif alt.errors_alone:
+            other = f"errors alone {alt.direction_scores.get(v.direction, alt.score):.2f}"
+        else:
+            other = f"N={alt.planets} r={alt.residue} {alt.direction_scores[v.direction]:.2f}"
         print(
-            f"  stage {v.stage} {v.direction:<13} {v.verdict:<12} score {v.score:.2f}  "
-            f"best other law {other:<16} margin {v.margin:+.2f}"
+            f"  stage {v.stage} {v.direction:<13} {v.verdict:<12} score "
+            f"{v.direction_score:.2f}  best rival {other:<17} margin {v.margin:+.2f}"
         )
+        if v.deciding:
+            print("      decided by: " + "; ".join(d.describe() for d in v.deciding))
     print(f"verdict: {r.verdict}")
 
 

@@ -47,6 +47,30 @@ def add_window_argument(p: argparse.ArgumentParser, default_s: float | None = No
     )
 
 
+def harmonics(text: str) -> int:
+    """``--harmonics``'s type: a cap L >= 1 on the harmonics judged."""
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{text!r}: must be an integer >= 1")
+    return value
+
+
+def add_harmonics_argument(p: argparse.ArgumentParser) -> None:
+    """``--harmonics L``: judge harmonics 1..L of each mesh frequency at most (default:
+    every harmonic whose lines lie in the analysed band)."""
+    p.add_argument(
+        "--harmonics",
+        type=harmonics,
+        default=0,
+        metavar="L",
+        help="judge harmonics 1..L of each mesh frequency at most (default: every harmonic "
+        "whose lines lie under 0.4 of the sample rate)",
+    )
+
+
 def new_bag_path(path: str) -> Path:
     """A bag path that does not exist yet, its parent directories made.
 

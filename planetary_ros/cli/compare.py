@@ -7,7 +7,7 @@ import json
 import sys
 import textwrap
 
-from planetary_ros.cli.common import add_window_argument, warn
+from planetary_ros.cli.common import add_harmonics_argument, add_window_argument, warn
 from planetary_ros.dsp.settings import AnalysisSettings
 
 NAME = "compare"
@@ -21,6 +21,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("b", help="bag B")
     p.add_argument("--json", action="store_true", help="print JSON")
     add_window_argument(p)
+    add_harmonics_argument(p)
     p.add_argument("--plots", metavar="DIR", help="write both runs' spectra (compare.png) here")
     p.add_argument(
         "--db", action="store_true", help="plot spectra in dB re 1 unit (default: linear)"
@@ -35,7 +36,9 @@ def _db(x: float | None) -> str:
 def run(args: argparse.Namespace) -> int:
     from planetary_ros.runs.compare import compare_bags
 
-    cmp = compare_bags(args.a, args.b, AnalysisSettings(window_s=args.window))
+    cmp = compare_bags(
+        args.a, args.b, AnalysisSettings(window_s=args.window, harmonics=args.harmonics)
+    )
     warn([f"{side}: {w}" for side, r in (("A", cmp.a), ("B", cmp.b)) for w in r.warnings])
     out = cmp.to_json()
     if args.plots:

@@ -19,7 +19,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "--harmonics",
         type=int,
         default=DEFAULT.harmonics,
-        help=f"harmonics 1..L the analyser judges ({DEFAULT.harmonics})",
+        help="harmonics 1..L the analyser judges (default: every one in band at the "
+        "simulator's 25.6 kHz)",
     )
     p.add_argument("--out", type=Path, help="write the layout to this file instead of printing it")
     p.add_argument("--force", action="store_true", help="let --out replace an existing file")
@@ -30,8 +31,8 @@ def run(args: argparse.Namespace) -> int:
     from planetary_ros.report.foxglove_layout import layout_json
     from planetary_ros.report.output_files import check_new, write_file
 
-    if args.harmonics < 1:
-        raise InputError.at("--harmonics", args.harmonics, "must be >= 1")
+    if args.harmonics < 0:
+        raise InputError.at("--harmonics", args.harmonics, "must be >= 1 (0: every one in band)")
     if args.out is not None:  # refused before anything is built
         check_new(args.out, "--out", args.force)
     text = layout_json(load_config(args.config), args.harmonics)

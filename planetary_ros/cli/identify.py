@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from planetary_ros.cli.common import add_window_argument, warn
+from planetary_ros.cli.common import add_harmonics_argument, add_window_argument, warn
 from planetary_ros.dsp.settings import AnalysisSettings
 from planetary_ros.errors import InputError
 
@@ -19,6 +19,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("bag", help="bag directory or .mcap file")
     p.add_argument("--json", action="store_true", help="print JSON")
     add_window_argument(p)
+    add_harmonics_argument(p)
     p.add_argument(
         "--config", help="gear set whose mesh frequencies to use, where the bag has no rig info"
     )
@@ -36,7 +37,10 @@ def run(args: argparse.Namespace) -> int:
     if args.top < 1:
         raise InputError.at("--top", args.top, "must be >= 1")
     ident = identify_bag(
-        args.bag, AnalysisSettings(window_s=args.window), args.config, args.max_planets
+        args.bag,
+        AnalysisSettings(window_s=args.window, harmonics=args.harmonics),
+        args.config,
+        args.max_planets,
     )
     warn(ident.warnings)
     if args.json:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from typing import TYPE_CHECKING
 
-from planetary_ros.cli.common import CONFIG_HELP, finite_float, new_bag_path
+from planetary_ros.cli.common import CONFIG_HELP, add_harmonics_argument, finite_float, new_bag_path
 
 if TYPE_CHECKING:
     from planetary_ros.runs.request import RunRequest
@@ -90,6 +90,7 @@ def add_run_arguments(p: argparse.ArgumentParser) -> None:
     add_error_arguments(p)
     add_profile_argument(p)
     add_integrator_argument(p)
+    add_harmonics_argument(p)
 
 
 def add_profile_argument(p: argparse.ArgumentParser) -> None:
@@ -110,6 +111,7 @@ OPTIONS = {
     "seed": "--seed",
     "sample_rate_hz": "--sample-rate",
     "integrator": "--integrator",
+    "harmonics": "--harmonics",
 }
 
 
@@ -130,6 +132,7 @@ def request_of(args: argparse.Namespace, duration_s: float | None) -> RunRequest
         seed=args.seed,
         sample_rate_hz=args.sample_rate,
         integrator=args.integrator,
+        harmonics=args.harmonics,
     )
 
 

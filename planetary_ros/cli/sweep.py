@@ -7,7 +7,12 @@ import argparse
 import json
 import sys
 
-from planetary_ros.cli.common import CONFIG_HELP, add_window_argument, finite_float
+from planetary_ros.cli.common import (
+    CONFIG_HELP,
+    add_harmonics_argument,
+    add_window_argument,
+    finite_float,
+)
 from planetary_ros.errors import InputError
 
 NAME = "sweep"
@@ -20,13 +25,15 @@ OPTIONS = {
     "sample_rate_hz": "--sample-rate",
     "window_s": "--window",
     "integrator": "--integrator",
+    "harmonics": "--harmonics",
     "seed": "--seeds",
+    "accuracy_grade": "--accuracy-grade",
     "scheduler": "--scheduler",
 }
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    from planetary_ros.cli.simulate import add_integrator_argument
+    from planetary_ros.cli.simulate import add_error_arguments, add_integrator_argument
     from planetary_ros.runs.sweep_settings import SweepSettings
 
     p.add_argument("config", help=CONFIG_HELP)
@@ -46,11 +53,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "--loads", metavar="A:B:STEP", help="load torques [N m] (default: each config's)"
     )
     p.add_argument("--seeds", metavar="A:B:STEP", default="0", help="noise and error seeds (0)")
-    p.add_argument(
-        "--measured-like",
-        action="store_true",
-        help="seeded gear errors, drive ripple and sensor noise in every run",
-    )
+    add_error_arguments(p)
     d = SweepSettings
     p.add_argument(
         "--duration",
@@ -65,6 +68,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         help=f"DAQ rate [Hz] ({d.sample_rate_hz:g})",
     )
     add_window_argument(p, d.window_s)
+    add_harmonics_argument(p)
     add_integrator_argument(
         p,
         d.integrator,
@@ -102,7 +106,9 @@ def run(args: argparse.Namespace) -> int:
 
     if args.workers is not None and not 1 <= args.workers <= 256:
         raise InputError.at("--workers", args.workers, "must be in 1..256")
-    settings = SweepSettings(args.duration, args.sample_rate, args.window, args.integrator)
+    settings = SweepSettings(
+        args.duration, args.sample_rate, args.window, args.integrator, args.harmonics
+    )
     points = sweep_points(
         [args.config, *args.designs],
         parse_range(args.speeds, "--speeds") if args.speeds else None,
@@ -110,6 +116,7 @@ def run(args: argparse.Namespace) -> int:
         _seeds(args.seeds),
         settings,
         args.measured_like,
+        args.accuracy_grade or 0,
     )
     out = Path(args.out)
     where = "in this process" if args.serial else args.scheduler or "an embedded local cluster"

@@ -6,11 +6,12 @@ import argparse
 import json
 
 from planetary_ros.cli.common import CONFIG_HELP
-from planetary_ros.dsp.settings import DEFAULT
 from planetary_ros.errors import InputError
 
 NAME = "tuning"
 HELP = "kinematics, mesh phases and the predicted tuning law"
+#: The harmonics the law is listed to by default: the paper's tables run to l = 5.
+TABLE_HARMONICS = 5
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -18,8 +19,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--harmonics",
         type=int,
-        default=DEFAULT.harmonics,
-        help=f"harmonics 1..L ({DEFAULT.harmonics})",
+        default=TABLE_HARMONICS,
+        help=f"harmonics 1..L ({TABLE_HARMONICS})",
     )
     p.add_argument("--json", action="store_true", help="print JSON")
 

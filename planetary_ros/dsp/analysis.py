@@ -54,6 +54,11 @@ SIGNIFICANCE = {"acceleration": 1e-4, "angular_acceleration": 1e-2, "torque": 1e
 UNIT = {"acceleration": "m/s^2", "angular_acceleration": "rad/s^2", "torque": "N m"}
 #: Resolution of a clean numerical channel (a real sensor's floor is far above).
 RESOLUTION = {"acceleration": 1e-9, "torque": 1e-9}
+#: How far a translational line's other sideband must stand over the one the law drives for
+#: the line to count as error-excited [dB]: on the bundled rig a tuning-excited line's
+#: driven side leads by 64-117 dB clean, 12-72 dB measured-like and -7 to +34 dB at ISO
+#: classes 5-8, while error-excited lines differ by a median of 3-5 dB (docs/analysis.md).
+SIDEBAND_DB = 10.0
 #: Which encoder carries each central member's rotation.
 SHAFT_OF = {"sun1": "input", "sun2": "input"}
 #: The torque sensor on each encoder's shaft: a second reading of the shaft's torsional
@@ -131,16 +136,47 @@ class Judgement:
     #: dB under the family's tuning-excited lines in the same channel (dsp.causes); None
     #: where the channel has none, or no law was compared.
     depth_db: float | None = None
+    #: A translational judgement's two fixed-frame lines (l f_m + f_c, |l f_m - f_c|), of
+    #: which ``line`` is the stronger; None for rotation, which has no carrier sideband.
+    sidebands: tuple[LineLevel, LineLevel] | None = None
 
     @classmethod
-    def of_line(cls, direction: Direction, channel: str, line: LineLevel) -> Judgement:
+    def of_line(
+        cls,
+        direction: Direction,
+        channel: str,
+        line: LineLevel,
+        sidebands: tuple[LineLevel, LineLevel] | None = None,
+    ) -> Judgement:
         """The measured judgement of ``line``: its class in ``direction``, not yet compared."""
-        return cls(TuningClass.of(direction, line.state.excited), channel, line)
+        return cls(
+            TuningClass.of(direction, line.state.excited), channel, line, sidebands=sidebands
+        )
 
-    def held_against(self, predicted: TuningClass | None) -> Judgement:
+    @property
+    def sideband_db(self) -> float | None:
+        """How far the upper sideband stands over the lower [dB] (the sign says which side
+        the line is on); None without two measured sidebands."""
+        if self.sidebands is None:
+            return None
+        up, low = (ln.amplitude for ln in self.sidebands)
+        if not (up > 0 and low > 0):
+            return None
+        return 20 * float(np.log10(up / low))
+
+    def held_against(
+        self, predicted: TuningClass | None, sidebands: frozenset[int] = frozenset()
+    ) -> Judgement:
         """This measurement with the law's class and the cause they make (the depth waits
-        for every line of the channel: :func:`compare`)."""
+        for every line of the channel: :func:`compare`). ``sidebands``: the side(s) the law
+        puts a translational excitation on; an excited line whose other side stands over
+        the predicted one by :data:`SIDEBAND_DB` is not the tuning's excitation, whatever
+        its level: gear errors (docs/analysis.md, "Sidebands")."""
         cause = cause_of(self.measured, predicted)
+        if cause == Cause.TUNING and len(sidebands) == 1 and self.sideband_db is not None:
+            (side,) = sidebands
+            if side * self.sideband_db < -SIDEBAND_DB:
+                cause = Cause.ERROR
         return replace(self, predicted=predicted, cause=cause, depth_db=None)
 
     @property
@@ -195,6 +231,7 @@ class Entry:
             "translational_frequency_hz": num(t.line.frequency_hz),
             "translational_amplitude": num(t.line.amplitude),
             "translational_snr_db": num(t.line.snr_db),
+            "translational_sideband_db": num(t.sideband_db),
             "rotational_frequency_hz": num(r.line.frequency_hz),
             "rotational_amplitude": num(r.line.amplitude),
             "rotational_snr_db": num(r.line.snr_db),
@@ -225,18 +262,20 @@ class WindowResult:
 
     def observations(self) -> list[Observation]:
         """Every judged line of every channel, once (the verdict's evidence)."""
-        out: dict[tuple[int, int, str, str], Observation] = {}
+        out: dict[tuple[int, int, str, str, int], Observation] = {}
         for e in self.entries:
             t, r = e.translational, e.rotational
-            key = (e.stage, e.harmonic, Direction.TRANSLATIONAL, t.channel)
-            out[key] = Observation(*key, t.line, SIGNIFICANCE["acceleration"])
+            # Both sidebands where they were read: the side a line is on is evidence too.
+            for side, line in zip((1, -1), t.sidebands or (), strict=False):
+                key = (e.stage, e.harmonic, Direction.TRANSLATIONAL, t.channel)
+                out[*key, side] = Observation(*key, line, SIGNIFICANCE["acceleration"], side)
             if r.channel and r.channel not in self.rotation_levels:
                 key = (e.stage, e.harmonic, Direction.ROTATIONAL, r.channel)
-                out[key] = Observation(*key, r.line, _significance(key[3]))
+                out[*key, 0] = Observation(*key, r.line, _significance(key[3]))
         for channel, levels in self.rotation_levels.items():
             for (stage, harmonic), line in levels.items():
                 key = (stage, harmonic, Direction.ROTATIONAL, channel)
-                out[key] = Observation(*key, line, _significance(channel))
+                out[*key, 0] = Observation(*key, line, _significance(channel))
         return list(out.values())
 
     @property
@@ -285,9 +324,27 @@ class _Family:
     lines: StageLines
 
 
-def _families(rig: RigLines, harmonics: int) -> list[_Family]:
+def judged_harmonics(
+    rig: RigLines, sample_rate_hz: float, settings: AnalysisSettings = DEFAULT
+) -> tuple[int, ...]:
+    """How many harmonics of each stage's mesh frequency are judged: every l whose highest
+    line, l f_m + f_c at the rig's nominal speed, lies under the band's edge
+    (``settings.band_fraction`` of the sample rate), at most ``settings.harmonics`` where
+    that caps them, and at least the first (a window whose speed puts a line above the edge
+    reads it as indeterminate: :func:`_judge`)."""
+    edge_hz = settings.band_fraction * sample_rate_hz
+    out = []
+    for st in rig.stages:
+        n = max(1, int((edge_hz - abs(st.carrier_hz)) // st.mesh_hz))
+        out.append(min(n, settings.harmonics) if settings.harmonics else n)
+    return tuple(out)
+
+
+def _families(rig: RigLines, harmonics: tuple[int, ...]) -> list[_Family]:
     return [
-        _Family(i + 1, h, st) for i, st in enumerate(rig.stages) for h in range(1, harmonics + 1)
+        _Family(i + 1, h, st)
+        for i, (st, top) in enumerate(zip(rig.stages, harmonics, strict=True))
+        for h in range(1, top + 1)
     ]
 
 
@@ -308,12 +365,15 @@ def _judge(
     channels: _Channels,
     quantity: str,
     thresholds: Thresholds,
+    edge_hz: float,
     differentiate: int = 0,
     keep: tuple[dict[str, AmplitudeSpectrum], list[str]] | None = None,
 ) -> list[list[LineLevel]]:
     """Decide the lines of each channel (row): one tone fit, one spectrum and one choice of
     floor bins for them all. ``differentiate`` = 2 turns an angle into an angular
     acceleration (amplitudes and floors times (2 pi f)^2). Reported frequencies are in Hz.
+    A line above ``edge_hz`` (the band's edge, or the encoder's Nyquist) is measured but
+    indeterminate: the anti-alias filter has attenuated it by an amount not known here.
     ``keep`` = (spectra, row names) stores each row's spectrum in Hz and the judged unit."""
     x = np.atleast_2d(channels.x)
     lines, hz_per_unit = channels.lines, channels.hz_per_unit
@@ -337,10 +397,11 @@ def _judge(
             thresholds,
         )
         # Lines too close to tell apart in this window: their amplitude is shared, not known.
+        judged = fit.resolved & (hz <= edge_hz)
         out.append(
             [
                 level if ok else replace(level, state=LineState.INDETERMINATE)
-                for level, ok in zip(levels, fit.resolved, strict=True)
+                for level, ok in zip(levels, judged, strict=True)
             ]
         )
     return out
@@ -426,7 +487,8 @@ def analyse_window(
     if enc_in is None:
         return _translation_only(signals, sample_rate_hz, rig, settings, keep_spectra)
     _check_members(signals, encoders, members)
-    fam = _families(rig, settings.harmonics)
+    fam = _families(rig, judged_harmonics(rig, sample_rate_hz, settings))
+    edge_hz = settings.band_fraction * sample_rate_hz
     # Every line as an order of the input shaft (fixed ratios): the same numbers every
     # window, whatever the speed.
     t_orders = []
@@ -474,20 +536,23 @@ def analyse_window(
     def keep(names: list[str]) -> tuple[dict[str, AmplitudeSpectrum], list[str]] | None:
         return None if spectra is None else (spectra, names)
 
-    t_of = dict(zip(accel, _judge(translation, "acceleration", th, keep=keep(accel)), strict=True))
+    t_levels = _judge(translation, "acceleration", th, edge_hz, keep=keep(accel))
+    t_of = dict(zip(accel, t_levels, strict=True))
     result.channel_levels = {c: t_of[c] for c in level_channels if c in t_of}
     rot_of = {
         shaft: _judge(
             rotation[shaft],
             "angular_acceleration",
             th,
+            # Edges sample the torsion at their count a revolution: Nyquist is half of it.
+            min(edge_hz, 0.5 * encoders[shaft].edges_per_revolution * speed_hz),
             differentiate=2,
             keep=keep([f"{shaft}_encoder"]),
         )[0]
         for shaft in shafts
     }
     torque_of = (
-        dict(zip(torques, _judge(torque, "torque", th, keep=keep(torques)), strict=True))
+        dict(zip(torques, _judge(torque, "torque", th, edge_hz, keep=keep(torques)), strict=True))
         if torques
         else {}
     )
@@ -621,7 +686,7 @@ def _entries(
                 harmonic=f_.harmonic,
                 member=member,
                 translational=Judgement.of_line(
-                    Direction.TRANSLATIONAL, translational_channel(member), t_line
+                    Direction.TRANSLATIONAL, translational_channel(member), t_line, (plus, minus)
                 ),
                 rotational=Judgement.of_line(
                     Direction.ROTATIONAL, rotational_channels[k], r_levels[k]
@@ -639,7 +704,7 @@ def _translation_only(
     keep_spectra: bool = False,
 ) -> WindowResult:
     """The judgement of accelerometers alone, at the nominal lines (see analyse_window)."""
-    fam = _families(rig, settings.harmonics)
+    fam = _families(rig, judged_harmonics(rig, sample_rate_hz, settings))
     t_lines = []
     for f_ in fam:
         f = f_.harmonic * f_.lines.mesh_hz
@@ -655,7 +720,8 @@ def _translation_only(
     )
     result = WindowResult(measured_input_hz=rig.input_hz)
     keep = (result.spectra, accel) if keep_spectra else None
-    levels = _judge(channels, "acceleration", settings.thresholds, keep=keep)
+    edge_hz = settings.band_fraction * sample_rate_hz
+    levels = _judge(channels, "acceleration", settings.thresholds, edge_hz, keep=keep)
     unmeasured = [
         LineLevel(f_.harmonic * f_.lines.mesh_hz, 0.0, 0.0, float("nan"), LineState.INDETERMINATE)
         for f_ in fam
@@ -669,12 +735,11 @@ def compare(
     result: WindowResult,
     predicted: PredictedLaw,
     verdict_settings: VerdictSettings | None = None,
-    planets: dict[int, int] | None = None,
 ) -> WindowResult:
     """``result`` held against the law: a new result whose entries carry the predicted
     classes, agreement, causes and depths, with the verdict per stage and direction
-    (:mod:`planetary_ros.dsp.verdict`; ``planets``, stage -> N, lets its candidates reach the
-    law's own planet count). ``result`` stays as analysed (the two share its levels and
+    (:mod:`planetary_ros.dsp.verdict`, against the rivals of the law's own planet count).
+    ``result`` stays as analysed (the two share its levels and
     spectra), so one analysis can be held against more than one law.
 
     An entry agrees when every determinate measured class equals its prediction (an
@@ -685,7 +750,9 @@ def compare(
     held = []
     for e in result.entries:
         p = predicted.get((e.stage, e.harmonic))
-        t = e.translational.held_against(p.translational if p else None)
+        t = e.translational.held_against(
+            p.translational if p else None, p.sidebands if p else frozenset()
+        )
         r = e.rotational.held_against(p.rotational if p else None)
         held.append((e, t, r, p is None or (t.agrees and r.agrees)))
     # Depths over every judged line of a channel once: an entry whose rotation the torque
@@ -718,7 +785,7 @@ def compare(
         )
         for e, t, r, agree in held
     ]
-    verdicts = judge(result.observations(), predicted, verdict_settings, planets)
+    verdicts = judge(result.observations(), predicted, verdict_settings)
     return replace(result, entries=entries, verdicts=verdicts)
 
 

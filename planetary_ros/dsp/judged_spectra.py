@@ -159,12 +159,23 @@ def _line(e: Entry, direction: Direction) -> JudgedLine:
     )
 
 
+def band_edge_hz(result: WindowResult, band_fraction: float) -> float:
+    """The analysed band's edge of a result analysed with ``keep_spectra`` [Hz]:
+    ``band_fraction`` of its sample rate, read off its spectra's Nyquist (0 without any)."""
+    spec = next(iter(result.spectra.values()), None)
+    if spec is None:
+        return 0.0
+    nyquist_hz = spec.frequency_start_hz + spec.frequency_step_hz * (spec.amplitude.shape[-1] - 1)
+    return 2.0 * band_fraction * nyquist_hz
+
+
 def member_spectra(
     result: WindowResult, members: tuple[str, ...], max_hz: float
 ) -> list[MemberSpectrum]:
     """Each member's translational and rotational spectrum with its judged lines, to
-    ``max_hz``, from a result analysed with ``keep_spectra``; a direction whose signal the
-    window lacks (no encoder: no rotation) is left out."""
+    ``max_hz`` (the lines beyond it are left out with the bins), from a result analysed
+    with ``keep_spectra``; a direction whose signal the window lacks (no encoder: no
+    rotation) is left out."""
     out = []
     for member in members:
         entries = [e for e in result.entries if e.member == member]
@@ -178,6 +189,10 @@ def member_spectra(
             # From bin 1: the mean is removed, and a differentiated spectrum's 0 Hz is 0 (a
             # plot's autoscale would follow its level down to the floor).
             keep = int((max_hz - spec.frequency_start_hz) / spec.frequency_step_hz) + 1
+            lines = [_line(e, direction) for e in entries]
+            top_hz = spec.frequency_start_hz + (min(keep, spec.amplitude.size) - 1) * (
+                spec.frequency_step_hz
+            )
             out.append(
                 MemberSpectrum(
                     member=member,
@@ -190,7 +205,7 @@ def member_spectra(
                     window=spec.window,
                     order_tracked=result.order_tracked,
                     speed_hz=result.measured_input_hz,
-                    lines=tuple(_line(e, direction) for e in entries),
+                    lines=tuple(ln for ln in lines if ln.frequency_hz <= top_hz),
                 )
             )
     return out

@@ -30,14 +30,20 @@ class AnalysisSettings:
     """Attributes:
     window_s: analysis window [s] (its resolution is 1 / window_s).
     hop_s: interval between live reports [s].
-    harmonics: harmonics 1..L of every stage's mesh frequency.
+    harmonics: the cap L on the harmonics judged of every stage's mesh frequency
+        (1..L); 0 judges every harmonic in band.
+    band_fraction: the analysed band's edge as a fraction of the sample rate [-]: a
+        harmonic is judged where its lines (l f_m + f_c the highest) lie under it. A
+        DAQ's anti-alias filter attenuates what lies above (the emulator's corner is
+        0.4 of its rate; delta-sigma DAQs pass to 0.45).
     members: central members judged.
     thresholds: the classifier's decision thresholds.
     """
 
     window_s: float = 2.0
     hop_s: float = 0.25
-    harmonics: int = 5
+    harmonics: int = 0
+    band_fraction: float = 0.4
     members: tuple[str, ...] = MEMBERS
     thresholds: Thresholds = field(default_factory=Thresholds)
 

@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from planetary_ros.dsp.analysis import RigLines, StageLines
+from planetary_ros.dsp.analysis import RigLines, StageLines, judged_harmonics
 from planetary_ros.dsp.settings import DEFAULT
 from planetary_ros.errors import InputError
 from planetary_ros.gears.config import GearConfig, from_dict
@@ -47,8 +47,22 @@ class RigDescription:
     config: GearConfig | None = field(default=None, compare=False, repr=False)
 
 
-def rig_info_message(cfg: GearConfig, stamp_ns: int, harmonics: int = DEFAULT.harmonics) -> Any:
-    """The RigInfo message (a rosbags object) of ``cfg`` at its operating point."""
+#: The harmonics a law covers where the caller names no cap (0): every harmonic a band of
+#: up to 40 kHz holds for mesh frequencies down to 625 Hz, and more for the lower ones the
+#: analyser judges as measured and leaves uncompared.
+LAW_HARMONICS = 64
+
+
+def rig_info_message(
+    cfg: GearConfig,
+    stamp_ns: int,
+    harmonics: int = DEFAULT.harmonics,
+    sample_rate_hz: float | None = None,
+) -> Any:
+    """The RigInfo message (a rosbags object) of ``cfg`` at its operating point, its law
+    over harmonics 1..``harmonics``; 0: every harmonic the analyser judges at
+    ``sample_rate_hz`` (:func:`planetary_ros.dsp.analysis.judged_harmonics`), or
+    :data:`LAW_HARMONICS` without a rate."""
     types = installed().typestore(RIG_INFO_TYPE).types
     kin = kinematics(cfg)
     stages = []
@@ -81,7 +95,7 @@ def rig_info_message(cfg: GearConfig, stamp_ns: int, harmonics: int = DEFAULT.ha
             translational=str(e.translational),
             rotational=str(e.rotational),
         )
-        for e in law(cfg, harmonics)
+        for e in law(cfg, harmonics or _in_band(cfg, sample_rate_hz))
     ]
     return types[RIG_INFO_TYPE](
         header=types["std_msgs/msg/Header"](stamp=stamp_message(types, stamp_ns), frame_id=""),
@@ -97,6 +111,13 @@ def rig_info_message(cfg: GearConfig, stamp_ns: int, harmonics: int = DEFAULT.ha
     )
 
 
+def _in_band(cfg: GearConfig, sample_rate_hz: float | None) -> int:
+    """The most harmonics of a stage the analyser judges at ``sample_rate_hz``."""
+    if sample_rate_hz is None:
+        return LAW_HARMONICS
+    return max(judged_harmonics(rig_description(cfg).lines, sample_rate_hz))
+
+
 def rig_from_info(info: Any) -> RigDescription:
     """The description a RigInfo message (rosbags or rclpy object) carries.
 
@@ -109,9 +130,13 @@ def rig_from_info(info: Any) -> RigDescription:
         tuple(StageLines(s.mesh_frequency_hz, s.carrier_frequency_hz) for s in info.stages),
         info.input_speed_rpm / 60.0,
     )
+    planets = {int(s.stage): int(s.planets) for s in info.stages}
     law_ = {
         (int(e.stage), int(e.harmonic)): Prediction(
-            _law_class(e, "translational", _TRANSLATIONAL), _law_class(e, "rotational", _ROTATIONAL)
+            _law_class(e, "translational", _TRANSLATIONAL),
+            _law_class(e, "rotational", _ROTATIONAL),
+            int(e.k),
+            planets.get(int(e.stage), 0),
         )
         for e in info.law
         if e.translational
@@ -168,4 +193,4 @@ def rig_description(
     """The description of a loaded gear set (named ``name``, default its own name)."""
     kin = kinematics(cfg)
     lines = RigLines(tuple(StageLines(s.mesh_hz, s.carrier_hz) for s in kin.stages), kin.input_hz)
-    return RigDescription(name or cfg.name, lines, predicted(cfg, harmonics), cfg)
+    return RigDescription(name or cfg.name, lines, predicted(cfg, harmonics or LAW_HARMONICS), cfg)

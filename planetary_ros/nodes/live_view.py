@@ -29,6 +29,8 @@ from planetary_ros.report.harmonic_table import (
     Row,
     cells,
     columns,
+    fit,
+    hidden_note,
     r_unit,
 )
 
@@ -257,14 +259,14 @@ class LiveScreen:
         # What the table leaves: its header takes a line.
         fixed = sum(_lines(console, x, width) for x in (*parts, verdicts, legend)) + 1
         rows = self.rows()
-        shown, hidden = _fit(rows, max(height - fixed, 1))
+        shown, hidden = fit(rows, max(height - fixed, 1))
         parts.append(self.table(shown, width))
         if hidden:
             bad = sum(not r.agree for r in hidden)
             what = f"{bad} disagreeing" if bad else "as predicted"
             parts.append(
                 Text(
-                    _hidden_note(hidden, what, width),
+                    hidden_note(hidden, what, width),
                     style="bold red" if bad else "dim",
                     no_wrap=True,
                 )
@@ -274,18 +276,6 @@ class LiveScreen:
 
     def __rich_console__(self, console: Console, options: ConsoleOptions) -> RenderResult:
         yield self.renderable(console, options.max_width, options.height or console.size.height)
-
-
-def _hidden_note(hidden: list[Row], what: str, width: int) -> str:
-    """One line naming the rows left out, as many as fit, and how many more."""
-    head = f"+{len(hidden)} rows ({what}) not shown:"
-    names = [f"{r.member} {r.stage}.{r.harmonic}" for r in hidden]
-    for n in range(len(names), -1, -1):
-        more = f", +{len(names) - n} more" if n < len(names) else ""
-        line = f"{head} {', '.join(names[:n])}{more}" if n else f"{head} +{len(names)}"
-        if len(line) <= width:
-            return line
-    return head[:width]
 
 
 def _num(values: dict[str, str], key: str, fmt: str) -> str:
@@ -307,25 +297,6 @@ def _table_width(rows: list[Row], wide: bool, unit: str) -> int:
 def _lines(console: Console, text: Text, width: int) -> int:
     """Lines ``text`` takes on ``console`` wrapped at ``width``."""
     return len(text.wrap(console, max(width, 1)))
-
-
-def _relevance(row: Row) -> int:
-    """Which rows a short terminal keeps: disagreements, then excited lines, then the rest."""
-    if not row.agree:
-        return 0
-    return 1 if "E" in (row.measured + row.predicted) else 2
-
-
-def _fit(rows: list[Row], room: int) -> tuple[list[Row], list[Row]]:
-    """The rows that fit in ``room`` lines (one kept for the line naming the others), in
-    table order, the least relevant left out first."""
-    if len(rows) <= room:
-        return rows, []
-    keep = sorted(range(len(rows)), key=lambda i: (_relevance(rows[i]), rows[i].harmonic))
-    kept = set(keep[: max(room - 1, 0)])
-    return [r for i, r in enumerate(rows) if i in kept], [
-        r for i, r in enumerate(rows) if i not in kept
-    ]
 
 
 class LiveView:

@@ -81,7 +81,10 @@ PARAMETERS = (
         MAX_DURATION_S,
     ),
     Param(
-        "harmonics", RunRequest.harmonics, "analysed harmonics: the sample rate must cover them", 1
+        "harmonics",
+        RunRequest.harmonics,
+        "analysed harmonics: the sample rate must cover them (0: every one in band)",
+        0,
     ),
     Param("wait_for_subscribers", 0, "hold the stream until this many subscribers matched", 0),
     Param("reference_channels", True, "also publish the model's own member motions"),
@@ -196,7 +199,7 @@ class RigSimulator(Node):
             self.create_publisher(Clock, CLOCK.name, RELIABLE) if self.publish_clock else None
         )
         store = installed().typestore(RIG_INFO_TYPE)
-        info = rig_info_message(cfg, time.time_ns(), request.harmonics)
+        info = rig_info_message(cfg, time.time_ns(), request.harmonics, request.sample_rate_hz)
         self._info.publish(bytes(store.serialize_cdr(info, RIG_INFO_TYPE)))
         self.published = 0
         self.late = 0

@@ -39,7 +39,7 @@ from planetary_rig_msgs.msg import (
 from rclpy.node import Node
 
 from planetary_ros.dsp.analysis import rotational_unit
-from planetary_ros.dsp.judged_spectra import MemberSpectrum, member_spectra
+from planetary_ros.dsp.judged_spectra import MemberSpectrum, band_edge_hz, member_spectra
 from planetary_ros.dsp.settings import DEFAULT, AnalysisSettings
 from planetary_ros.dsp.streaming import StreamingAnalyser, StreamReport
 from planetary_ros.gears.config import load_config
@@ -71,8 +71,18 @@ PARAMETERS = (
     Param("config", "", "gear set used only where no rig info arrives"),
     Param("window_s", DEFAULT.window_s, "analysis window [s] (>= 1 s for 1 Hz lines)", 1.0),
     Param("hop_s", DEFAULT.hop_s, "report interval [s], in (0, window_s]"),
-    Param("harmonics", DEFAULT.harmonics, "harmonics 1..L of each mesh frequency", 1),
-    Param("spectrum_max_hz", 5000.0, "band of the published spectra [Hz]", 0.0),
+    Param(
+        "harmonics",
+        DEFAULT.harmonics,
+        "judge harmonics 1..L of each mesh frequency at most (0: every one in band)",
+        0,
+    ),
+    Param(
+        "spectrum_max_hz",
+        0.0,
+        "band of the published spectra [Hz] (0: the analysed band, 0.4 of the sample rate)",
+        0.0,
+    ),
     Param(
         "name_check",
         True,
@@ -277,7 +287,8 @@ class SpectrumAnalyser(Node):
             return
         self._last_spectrum_ns = report.window_end_ns
         members = self.settings.members
-        for spec in member_spectra(report.result, members, self.spectrum_max_hz):
+        max_hz = self.spectrum_max_hz or band_edge_hz(report.result, self.settings.band_fraction)
+        for spec in member_spectra(report.result, members, max_hz):
             topic = spectrum_topic(spec.member, spec.direction)
             self._spectra[topic].publish(_spectrum_msg(spec, report.window_end_ns))
 

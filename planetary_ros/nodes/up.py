@@ -83,7 +83,10 @@ def node_specs(
     params = simulator_parameters(request)  # refused here, before any node starts
     # Started again, the analyser skips its namesake check: its dead predecessor stays on
     # the graph for the DDS lease.
-    specs = [NodeSpec("spectrum_analyser", respawn=True, restart_params={"name_check": False})]
+    analyser = {"harmonics": request.harmonics}
+    specs = [
+        NodeSpec("spectrum_analyser", analyser, respawn=True, restart_params={"name_check": False})
+    ]
     if record is not None:
         specs.append(NodeSpec("bag_recorder", {"out": str(record), "config": params["config"]}))
     if foxglove is not None:

@@ -24,8 +24,12 @@ import json
 from dataclasses import dataclass
 from typing import Any
 
+from planetary_ros.dsp.analysis import judged_harmonics
+from planetary_ros.dsp.settings import AnalysisSettings
 from planetary_ros.gears.config import GearConfig
 from planetary_ros.gears.phasing import predicted
+from planetary_ros.gears.sensors import SensorConfig
+from planetary_ros.msgs.riginfo import rig_description
 from planetary_ros.msgs.topics import DIAGNOSTICS, TUNING_REPORT, spectrum_topic
 from planetary_ros.report.mark_style import MARK_STYLE, SPECTRUM_COLOUR
 from planetary_ros.tuning_class import Direction
@@ -98,9 +102,16 @@ def _spectrum_panel(member: str, direction: Direction) -> dict[str, Any]:
     return _plot(title, paths, f"{topic}.frequencies_hz[:]")
 
 
-def _trend_panel(cfg: GearConfig, harmonics: int, direction: Direction) -> dict[str, Any]:
-    """The law's excited harmonics of each stage in its own sun, level against time."""
-    law = predicted(cfg, harmonics)
+def _trend_panel(
+    cfg: GearConfig, harmonics: tuple[int, ...], direction: Direction
+) -> dict[str, Any]:
+    """The law's excited harmonics of each stage in its own sun, level against time
+    (``harmonics``: how many each stage's analyser judges)."""
+    law = {
+        key: p
+        for key, p in predicted(cfg, max(harmonics)).items()
+        if key[1] <= harmonics[key[0] - 1]
+    }
     colours = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2")
     paths = []
     for (stage, harmonic), p in sorted(law.items()):
@@ -142,13 +153,19 @@ def _split(first: Any, second: Any, direction: str, percent: float) -> dict[str,
 
 
 def foxglove_layout(cfg: GearConfig, harmonics: int) -> dict[str, Any]:
-    """The layout of a live run of ``cfg`` judging harmonics 1..``harmonics``."""
+    """The layout of a live run of ``cfg`` judging harmonics 1..``harmonics`` (0: every
+    one in band at the simulator's default rate, as the analyser judges them)."""
+    judged = judged_harmonics(
+        rig_description(cfg).lines,
+        SensorConfig.sample_rate_hz,
+        AnalysisSettings(harmonics=harmonics),
+    )
     panels: dict[str, dict[str, Any]] = {}
     for member in ("sun1", "sun2"):
         for direction in Direction:
             panels[f"Plot!{member}-{direction}"] = _spectrum_panel(member, direction)
     for direction in Direction:
-        panels[f"Plot!trend-{direction}"] = _trend_panel(cfg, harmonics, direction)
+        panels[f"Plot!trend-{direction}"] = _trend_panel(cfg, judged, direction)
     panels["Table!entries"] = {
         **_title("Tuning report"),
         "topicPath": f"{TUNING_REPORT.name}.entries",

@@ -243,3 +243,34 @@ def text_lines(rows: list[Row], wide: bool = False) -> list[str]:
         ).rstrip()
 
     return [line([c.header for c in cols])] + [line(b) for b in body]
+
+
+def _relevance(row: Row) -> int:
+    """Which rows a short terminal keeps: disagreements, then excited lines, then the rest."""
+    if not row.agree:
+        return 0
+    return 1 if "E" in (row.measured + row.predicted) else 2
+
+
+def fit(rows: list[Row], room: int) -> tuple[list[Row], list[Row]]:
+    """The rows that fit in ``room`` lines (one kept for the line naming the others), in
+    table order, the least relevant left out first."""
+    if len(rows) <= room:
+        return rows, []
+    keep = sorted(range(len(rows)), key=lambda i: (_relevance(rows[i]), rows[i].harmonic))
+    kept = set(keep[: max(room - 1, 0)])
+    return [r for i, r in enumerate(rows) if i in kept], [
+        r for i, r in enumerate(rows) if i not in kept
+    ]
+
+
+def hidden_note(hidden: list[Row], what: str, width: int) -> str:
+    """One line naming the rows left out, as many as fit, and how many more."""
+    head = f"+{len(hidden)} rows ({what}) not shown:"
+    names = [f"{r.member} {r.stage}.{r.harmonic}" for r in hidden]
+    for n in range(len(names), -1, -1):
+        more = f", +{len(names) - n} more" if n < len(names) else ""
+        line = f"{head} {', '.join(names[:n])}{more}" if n else f"{head} +{len(names)}"
+        if len(line) <= width:
+            return line
+    return head[:width]

@@ -169,7 +169,7 @@ def _write(
     bag.add_topic(SIGNALS.name, SIGNALS.msgtype, SENSOR_DATA)
     if counter.ticks:
         bag.add_topic(ENCODERS.name, ENCODERS.msgtype, SENSOR_DATA)
-    bag.write(RIG_INFO.name, rig_info_message(cfg, t0_ns), t0_ns)
+    bag.write(RIG_INFO.name, rig_info_message(cfg, t0_ns, sample_rate_hz=s.rate_hz), t0_ns)
     blocks = 0
     for seq, start in enumerate(range(0, n, block)):
         stop = min(n, start + block)

@@ -56,7 +56,8 @@ class RunRequest:
             at the fastest speed of the run.
         integrator: ``rk4-switch`` or ``rk4`` (docs/model.md, "Integrators").
         harmonics: the harmonics 1..L of each mesh frequency the run must carry below the
-            Nyquist frequency (the analyser's by default).
+            Nyquist frequency; 0 (the analyser's default) judges every harmonic the band
+            holds, so only the first must fit.
 
     Raises:
         RunError: the first field that cannot be run, by name, with its value and why (or
@@ -92,8 +93,8 @@ class RunRequest:
             raise RunError.at("seed", self.seed, "must be >= 0")
         check_integrator(self.integrator)
         check_sample_rate(self.sample_rate_hz)
-        if self.harmonics < 1:
-            raise RunError.at("harmonics", self.harmonics, "must be >= 1")
+        if self.harmonics < 0:
+            raise RunError.at("harmonics", self.harmonics, "must be >= 1 (0: every one in band)")
         top = self.highest_line_hz
         if not self.sample_rate_hz > 2 * top:
             at = f", at {self.fastest_rpm:g} rpm" if self.profile is not None else ""
@@ -101,7 +102,7 @@ class RunRequest:
                 "sample_rate_hz",
                 self.sample_rate_hz,
                 f"must exceed twice the highest analysed line, {top:.1f} Hz (harmonic "
-                f"{self.harmonics} of the mesh frequency + carrier{at})",
+                f"{max(self.harmonics, 1)} of the mesh frequency + carrier{at})",
             )
 
     @property
@@ -122,7 +123,7 @@ class RunRequest:
         from planetary_ros.gears.kinematics import highest_analysed_line_hz, kinematics
 
         nominal = self.config.operating.input_speed_rpm
-        top = highest_analysed_line_hz(kinematics(self.config), self.harmonics)
+        top = highest_analysed_line_hz(kinematics(self.config), max(self.harmonics, 1))
         return top * self.fastest_rpm / nominal
 
     def settings(self) -> RunSettings:

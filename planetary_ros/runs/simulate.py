@@ -64,6 +64,7 @@ def simulate_to_bag(
         block_s=block_s,
         start_ns=start_ns,
         channels=channels,
+        harmonics=request.harmonics,
     )
 
 
@@ -75,13 +76,15 @@ def write_run(
     block_s: float = 0.1,
     start_ns: int | None = None,
     channels: list[str] | None = None,
+    harmonics: int = 0,
 ) -> SimulationResult:
     """Run ``sim`` for ``duration_s`` and write the run as a bag (with the sensor and
     imperfection settings and the profile as a metadata record, so the run can be repeated,
     and its contact losses as another, :data:`RUN_RESULT`). ``channels`` keeps only those
     (default: every simulated channel). The bag's config and rig info are the simulator's:
-    with a profile, its first operating point. A simulator built by hand (other sensors than
-    a run request makes) is written the same way.
+    with a profile, its first operating point; the rig info's law covers harmonics
+    1..``harmonics``, 0 every one the analyser judges at the run's rate. A simulator built
+    by hand (other sensors than a run request makes) is written the same way.
 
     Raises:
         RunError: a non-positive duration or block length, or a channel not simulated.
@@ -105,7 +108,8 @@ def write_run(
             # Offered as the live simulator offers them: a replay is the live stream again.
             bag.add_topic(SIGNALS.name, SIGNALS.msgtype, BLOCKS)
             bag.add_topic(ENCODERS.name, ENCODERS.msgtype, BLOCKS)
-            bag.write(RIG_INFO.name, rig_info_message(cfg, t0_ns), t0_ns)
+            info = rig_info_message(cfg, t0_ns, harmonics, sim.sensors.sample_rate_hz)
+            bag.write(RIG_INFO.name, info, t0_ns)
             samples = max(1, round(block_s * sim.sensors.sample_rate_hz))
             total = round(duration_s * sim.sensors.sample_rate_hz)
             seq = 0

@@ -116,10 +116,12 @@ class SweepPoint:
                 self.load_nm,
                 r.seed,
                 r.measured_like,
+                r.accuracy_grade,
                 r.duration_s,
                 r.sample_rate_hz,
                 self.window_s,
                 r.integrator,
+                r.harmonics,
             ],
         )
         return hashlib.sha256(text.encode()).hexdigest()[:16]
@@ -168,10 +170,12 @@ def sweep_points(
     seeds: list[int],
     settings: SweepSettings,
     measured_like: bool = False,
+    accuracy_grade: int = 0,
 ) -> list[SweepPoint]:
     """Every combination, each point's run request made (and so checked) here: a point that
     cannot run refuses the sweep in one line before any runs. Speeds or loads left out are
-    each design's own."""
+    each design's own; ``measured_like`` or ``accuracy_grade`` (ISO 1328 class, 0: none)
+    give every point the errors they name, each seed its own draw."""
     out = []
     for design in designs:
         cfg = load_config(design)
@@ -184,9 +188,11 @@ def sweep_points(
                         duration_s=settings.duration_s,
                         profile=profile,
                         measured_like=measured_like,
+                        accuracy_grade=accuracy_grade,
                         seed=seed,
                         sample_rate_hz=settings.sample_rate_hz,
                         integrator=settings.integrator,
+                        harmonics=settings.harmonics,
                     )
                     out.append(SweepPoint(design, request, settings.window_s))
     return out
@@ -248,7 +254,8 @@ def run_point(point: SweepPoint) -> tuple[list[dict], dict[str, float]]:
         with tempfile.TemporaryDirectory(prefix="planetary-sweep-") as tmp:
             sim = simulate_to_bag(point.request, Path(tmp) / "run", start_ns=0)
             losses = sim.contact_losses
-            result = analyse_bag(Path(tmp) / "run", AnalysisSettings(window_s=point.window_s))
+            settings = AnalysisSettings(window_s=point.window_s, harmonics=point.request.harmonics)
+            result = analyse_bag(Path(tmp) / "run", settings)
     except Exception as exc:  # a point's failure is its result, not the sweep's
         error = f"{type(exc).__name__}: {exc}"
     costs = {

@@ -15,12 +15,14 @@ class SweepSettings:
     """How every point is run besides its design, operating point and seed: simulated
     seconds, DAQ rate, the analysis window and the integrator (fixed RK4 by default: at
     12.8 kHz a step is 39 us, where both integrators are about 1 % off the converged lines
-    and rk4-switch costs 1.34x; docs/sweep.md)."""
+    and rk4-switch costs 1.34x; docs/sweep.md), and the cap on the harmonics judged (0:
+    every one in band)."""
 
     duration_s: float = 2.2
     sample_rate_hz: float = 12_800.0
     window_s: float = DEFAULT.window_s
     integrator: str = "rk4"
+    harmonics: int = DEFAULT.harmonics
 
     def __post_init__(self) -> None:
         if not self.window_s > 0:

@@ -10,15 +10,16 @@ def test_identify_names_each_stage_of_the_measured_like_sample_bag():
     assert out.returncode == 0, out.stderr
     got = json.loads(out.stdout)
     best = [(s["best"]["planets"], s["best"]["residue"]) for s in got["stages"]]
-    # Stage 1: N = 4, Zs = 27 (r = 3, named by its mirror r = 1); stage 2 in phase (r = 0,
-    # the same classes for every N: named by the smallest).
-    assert best[0] in {(4, 1), (4, 3)}
+    # Stage 1: N = 4, Zs = 27: r = 3, told from its mirror r = 1 by the sidebands its
+    # translational lines sit on; stage 2 in phase (r = 0, the same lines for every N:
+    # named by the smallest).
+    assert best[0] == (4, 3)
     assert best[1][1] == 0
     assert [4, 0] in got["stages"][1]["candidates"][0]["equivalent"]
     assert "N - r" in got["note"]
     text = run_cli("identify", "bags/rig_measured_like", "--top", "2", timeout=180)
     assert text.returncode == 0, text.stderr
-    assert "stage 1 (mesh 666.27 Hz): N=4 r=1" in text.stdout
+    assert "stage 1 (mesh 666.27 Hz): N=4 r=3" in text.stdout
     assert "tooth counts not read" in text.stdout
 
 
@@ -35,8 +36,12 @@ def test_analyse_prints_causes_and_the_verdict():
     assert out.returncode == 0, out.stderr
     assert "err/tun" in out.stdout  # the stage 2 l = 1 translation, error-excited
     assert "4 entries differ; classes: 4 error-excited, 0 missing" in out.stdout
-    assert out.stdout.count(" confirmed ") == 4
-    assert out.stdout.rstrip().endswith("verdict: confirmed")
+    # Stage 2's in-phase translation: its one loud line is the l = 1 one errors excite,
+    # where a tuned rival puts excitation; the rest confirm, and each verdict says why.
+    assert out.stdout.count(" confirmed ") >= 3
+    assert " contradicted " not in out.stdout
+    assert out.stdout.count("decided by: ") == 4
+    assert "1f_m input_torque 0 dB (law E, rival S: law)" in out.stdout
 
 
 def test_identify_a_three_and_five_planet_set_from_its_signals(tmp_path):

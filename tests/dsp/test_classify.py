@@ -6,15 +6,24 @@ from functools import cache
 import numpy as np
 import pytest
 
-from planetary_ros.dsp.analysis import Encoder, RigLines, StageLines, analyse_window, compare
+from planetary_ros.dsp.analysis import (
+    Encoder,
+    RigLines,
+    StageLines,
+    analyse_window,
+    compare,
+    judged_harmonics,
+)
+from planetary_ros.dsp.causes import Cause
 from planetary_ros.dsp.classify import LineState, Thresholds, classify_channel, robust_floor
 from planetary_ros.dsp.harmonics import tone_amplitudes
-from planetary_ros.dsp.settings import DEFAULT
+from planetary_ros.dsp.settings import AnalysisSettings
 from planetary_ros.dsp.spectrum import amplitude_spectrum
 from planetary_ros.gears import phasing
 from planetary_ros.gears.config import load_config
 from planetary_ros.gears.sensors import SensorConfig
 from planetary_ros.gears.simulator import Simulator
+from planetary_ros.msgs.riginfo import LAW_HARMONICS
 
 BUNDLED = ["model1", "model2", "model3", "rig"]
 WINDOW_BLOCKS = 20  # 2 s in 100 ms blocks
@@ -38,13 +47,14 @@ def window(name: str, accel_noise: float = 0.0):
 
 
 def predicted(name: str) -> dict:
-    return phasing.predicted(load_config(name), DEFAULT.harmonics)
+    return phasing.predicted(load_config(name), LAW_HARMONICS)
 
 
 @pytest.mark.parametrize("name", BUNDLED)
 def test_clean_runs_agree_with_the_law_from_accelerometers_and_encoders(name):
+    """Harmonics 1..5 (the paper's Tables 4-8): every class as the law says."""
     _, signals, encoders, rig = window(name)
-    result = analyse_window(signals, 25600.0, encoders, rig)
+    result = analyse_window(signals, 25600.0, encoders, rig, AnalysisSettings(harmonics=5))
     result = compare(result, predicted(name))
     assert len(result.entries) == 20  # 2 families x 5 harmonics x 2 suns
     assert result.disagreements == 0
@@ -54,8 +64,31 @@ def test_clean_runs_agree_with_the_law_from_accelerometers_and_encoders(name):
     assert {e.translational.channel for e in result.entries} == {"sun1_acc_x", "sun2_acc_x"}
     assert {e.rotational.channel for e in result.entries} <= {"input_encoder", "input_torque"}
     assert "input_encoder" in {e.rotational.channel for e in result.entries}
-    assert [str(v.verdict) for v in result.verdicts] == ["confirmed"] * 4
+    # model2's stage 1 rotation (in phase: RE at every l) meets a rival calling only l = 4
+    # excited, and l = 4 is its loudest line: that rival's order holds, so it may stay
+    # inconclusive; nothing is ever contradicted.
+    verdicts = [str(v.verdict) for v in result.verdicts]
+    assert verdicts.count("confirmed") >= 3 and "contradicted" not in verdicts
     assert abs(result.measured_input_hz - rig.input_hz) < 1e-4 * rig.input_hz
+
+
+@pytest.mark.parametrize("name", BUNDLED)
+def test_clean_runs_judged_to_the_band_s_edge_show_no_error_excited_line(name):
+    """Every harmonic in band (15-17 a family at 25.6 kHz): no line excited against the law;
+    a few high harmonics whose tuned lines lie more than 50 dB under the channel's
+    strongest read as suppressed (missing), and nothing contradicts the law."""
+    _, signals, encoders, rig = window(name)
+    result = compare(analyse_window(signals, 25600.0, encoders, rig), predicted(name))
+    counts = judged_harmonics(rig, 25600.0)
+    assert min(counts) >= 15
+    assert len(result.entries) == 2 * sum(counts)
+    assert max(e.harmonic for e in result.entries) == max(counts)
+    # Every judged line, l f_m + f_c the highest, lies under 0.4 of the rate.
+    assert all(e.translational.line.frequency_hz <= 10240.0 for e in result.entries)
+    assert Cause.ERROR not in result.causes
+    assert result.causes.count(Cause.MISSING) <= 0.05 * len(result.causes)
+    assert result.indeterminate <= 0.06 * len(result.causes)
+    assert "contradicted" not in {str(v.verdict) for v in result.verdicts}
 
 
 def test_signals_contradicting_the_law_disagree():
@@ -157,11 +190,16 @@ def rippled(name: str):
 @pytest.mark.parametrize("name", ["model1", "rig"])
 def test_order_tracking_keeps_the_judgement_under_a_1_percent_speed_wobble(name):
     signals, encoders, rig, start_s = rippled(name)
-    fixed = analyse_window(signals, 25600.0, encoders, rig)
-    tracked = analyse_window(signals, 25600.0, encoders, rig, signal_start_s=start_s)
+    five = AnalysisSettings(harmonics=5)
+    fixed = analyse_window(signals, 25600.0, encoders, rig, five)
+    tracked = analyse_window(signals, 25600.0, encoders, rig, five, signal_start_s=start_s)
     fixed = compare(fixed, predicted(name))
     tracked = compare(tracked, predicted(name))
     assert tracked.disagreements == 0
     assert tracked.indeterminate == 0
     assert fixed.indeterminate >= 5  # smeared lines read at fixed frequencies
     assert {str(v.verdict) for v in tracked.verdicts} == {"confirmed"}
+    # To the band's edge, where a 1 % wobble smears a 10 kHz line over 100 Hz.
+    fixed = analyse_window(signals, 25600.0, encoders, rig)
+    tracked = analyse_window(signals, 25600.0, encoders, rig, signal_start_s=start_s)
+    assert tracked.indeterminate < fixed.indeterminate / 2

@@ -54,7 +54,12 @@ def test_each_member_gets_a_translational_and_a_rotational_spectrum_to_the_band(
         # The tracked grid is uniform in orders: in Hz its step is the speed over revolutions.
         revolutions = s.speed_hz / s.frequency_step_hz
         assert revolutions == pytest.approx(2.0 * s.speed_hz, rel=0.02)
-        assert len(s.lines) == 10  # 2 stages x 5 harmonics
+        # The judged lines to 4 kHz: 2 stages x their harmonics under it.
+        assert len(s.lines) == sum(
+            e.member == s.member and _line_hz(e, s.direction) <= s.frequency_hz[-1]
+            for e in result.entries
+        )
+        assert all(line.frequency_hz <= 4000.0 for line in s.lines)
 
 
 def test_clear_lines_sit_on_the_spectrum_at_their_fitted_level():
@@ -140,3 +145,7 @@ def test_without_an_encoder_only_translation_is_drawn():
 def test_levels_are_db_re_one_unit_and_an_empty_bin_is_finite():
     np.testing.assert_allclose(level_db(np.array([1.0, 0.1, 1e-3])), [0.0, -20.0, -60.0], atol=1e-5)
     assert level_db(0.0) == FLOOR_DB
+
+
+def _line_hz(entry, direction) -> float:
+    return entry.judgement(direction).line.frequency_hz

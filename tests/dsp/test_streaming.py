@@ -6,11 +6,13 @@ import numpy as np
 import pytest
 
 from planetary_ros.dsp.analysis import RigLines, StageLines, analyse_window, compare
-from planetary_ros.dsp.settings import DEFAULT, AnalysisSettings
+from planetary_ros.dsp.causes import Cause
+from planetary_ros.dsp.settings import AnalysisSettings
 from planetary_ros.dsp.streaming import EdgeBuffer, StreamingAnalyser, window_edges
 from planetary_ros.gears.config import load_config
 from planetary_ros.gears.phasing import predicted
 from planetary_ros.gears.simulator import Simulator
+from planetary_ros.msgs.riginfo import LAW_HARMONICS
 from planetary_ros.msgs.sim_blocks import encoder_block, signal_block
 
 T0 = 1_760_000_000_000_000_000
@@ -24,7 +26,7 @@ def run(name="model3", seconds=2.6):
     enc = [encoder_block(b, i, T0, sim) for i, b in enumerate(blocks)]
     kin = sim.model.kin
     rig = RigLines(tuple(StageLines(s.mesh_hz, s.carrier_hz) for s in kin.stages), kin.input_hz)
-    pred = predicted(sim.cfg, DEFAULT.harmonics)
+    pred = predicted(sim.cfg, LAW_HARMONICS)
     return sig, enc, rig, pred
 
 
@@ -111,7 +113,7 @@ def test_streaming_matches_offline_whatever_the_block_size(sizes):
     assert first.window_start_ns == T0
     assert first.window_end_ns == T0 + 2_000_000_000
     _same(first.result, offline(sig, enc, rig, pred, first.window_start_ns, first.window_end_ns))
-    assert first.result.disagreements == 0
+    assert Cause.ERROR not in first.result.causes
     second = reports[1]
     assert second.window_start_ns - first.window_start_ns == 250_000_000  # the 0.25 s hop
     _same(second.result, offline(sig, enc, rig, pred, second.window_start_ns, second.window_end_ns))
@@ -179,7 +181,7 @@ def test_a_lost_encoder_block_restarts_the_edges_without_a_crash():
     assert "cover only" in analyser.last_error
     assert reports and all(r.window_start_ns >= T0 + 600_000_000 for r in reports)
     for r in reports:
-        assert r.result.disagreements == 0
+        assert Cause.ERROR not in r.result.causes
 
 
 def test_back_to_back_windows_keep_the_edges_they_need():
@@ -200,7 +202,7 @@ def test_back_to_back_windows_keep_the_edges_they_need():
         )
     assert analyser.failed_windows == 0, analyser.last_error
     assert len(reports) == 2  # 2.6 s: windows [0, 1) and [1, 2) s
-    assert all(r.result.all_agree for r in reports)
+    assert all(Cause.ERROR not in r.result.causes for r in reports)
 
 
 def test_the_edge_buffer_hands_out_slices_that_stay_valid_and_trims_by_time():

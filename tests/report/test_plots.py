@@ -14,6 +14,7 @@ import matplotlib.image as mpimg
 import numpy as np
 import pytest
 
+from planetary_ros.dsp.settings import AnalysisSettings
 from planetary_ros.gears.config import load_config
 from planetary_ros.report.html_report import render
 from planetary_ros.report.mark_style import MARK_COLOUR, UNJUDGED_COLOUR
@@ -34,14 +35,19 @@ def run(tmp_path_factory):
     return path
 
 
+#: The figures' layout is checked on harmonics 1..5, whose lines and labels the tests count;
+#: every harmonic in band is drawn by test_plot_files_and_the_report_are_written_and_not_blank.
+FIVE = AnalysisSettings(harmonics=5)
+
+
 @pytest.fixture(scope="module")
 def analysed(run):
-    return analyse_bag(run)
+    return analyse_bag(run, FIVE)
 
 
 @pytest.fixture(scope="module")
 def measured_like():
-    return analyse_bag(MEASURED_LIKE)
+    return analyse_bag(MEASURED_LIKE, FIVE)
 
 
 def _rgb(hex_colour: str) -> np.ndarray:
@@ -252,22 +258,25 @@ def test_plot_files_and_the_report_are_written_and_not_blank(run, tmp_path):
         assert img[..., :3].std() > 0.05  # not a blank canvas
     html = (tmp_path / "report.html").read_text()
     assert html.count("data:image/png;base64,") == 3  # self-contained
-    assert html.count("<tr class='ok'>") == 20  # every entry agrees, one row each
+    # Every harmonic in band, 15 and 16 a family: 62 rows, every one as the law says.
+    assert html.count("<tr class='ok'>") == 62
     assert "Verdict on the law: <b>confirmed</b>" in html
     assert html.count("<td class='confirmed'>confirmed</td>") == 4  # 2 stages x 2 directions
-    assert "9f_m1-f_c1, near mode 5992 Hz" in html  # the dominant unjudged line, named
-    # The CLI names it too.
+    # 9 f_m1 - f_c1 by the 5992 Hz mode, most of sun 1's power, is judged now; the CLI
+    # says what share of each judged spectrum the judged lines hold.
     text = run_cli("analyse", str(run), timeout=180).stdout
-    assert re.search(r"sun1_acc_x: the judged lines hold \d+ % of its power", text)
-    assert re.search(r"5988\.\d Hz .* 9f_m1-f_c1, near mode 5992 Hz translational", text)
+    share = re.search(r"sun1_acc_x: the judged lines hold (\d+) % of its power", text)
+    assert share and int(share.group(1)) >= 95
+    assert "9f_m1-f_c1" not in text.split("not judged")[1].split("sun2_acc_x")[0]
 
 
 def test_report_sets_error_excited_lines_apart_as_the_paper_does(measured_like):
     """bags/rig_measured_like: the l = 1 lines that gear errors excite are marked as such
-    (their own colour, as the paper's Fig. 16b), and the law is still confirmed."""
+    (their own colour, as the paper's Fig. 16b), and the law is not contradicted."""
     page = render(measured_like, [], "rig_measured_like")
     assert page.count(f"<b style='color:{MARK_COLOUR['error']}'>err</b>") == 4
-    assert "Verdict on the law: <b>confirmed</b>" in page
+    assert "Verdict on the law: <b>contradicted</b>" not in page
+    assert page.count("<td class='confirmed'>confirmed</td>") >= 3
 
 
 def test_compare_plots_a_figure(run, tmp_path):

@@ -5,6 +5,7 @@ import json
 
 import pytest
 
+from planetary_ros.dsp.settings import AnalysisSettings
 from planetary_ros.gears.config import load_config
 from planetary_ros.runs.compare import compare_bags
 from planetary_ros.runs.request import RunRequest
@@ -21,7 +22,7 @@ def runs(tmp_path_factory):
 
 
 def test_model1_against_model3_differs_where_the_laws_do(runs):
-    cmp = compare_bags(*runs)
+    cmp = compare_bags(*runs, AnalysisSettings(harmonics=5))
     assert len(cmp.pairs) == 20
     for p in cmp.pairs:
         stage = p.key[0]
@@ -46,7 +47,7 @@ def test_model1_against_model3_differs_where_the_laws_do(runs):
 
 
 def test_a_bag_against_itself_differs_nowhere_and_the_json_says_so(runs):
-    out = run_cli("compare", str(runs[0]), str(runs[0]), "--json")
+    out = run_cli("compare", str(runs[0]), str(runs[0]), "--json", "--harmonics", "5")
     assert out.returncode == 0, out.stderr
     report = json.loads(out.stdout)
     assert report["summary"] == {

@@ -582,7 +582,12 @@ def test_data_without_encoders_is_read_at_the_speed_given(tmp_path):
     assert any("read at the given input speed, 1500 rpm" in w for w in at.warnings)
     nominal = analyse_bag(tmp_path / "b")
     assert any("give the test's input speed" in w for w in nominal.warnings)
-    for e_at, e_nom in zip(at.result.entries, nominal.result.entries, strict=True):
+    # (At 1500 rpm more harmonics fit under the band's edge than at 2000: pair by key.)
+    nominal_of = {(e.member, e.stage, e.harmonic): e for e in nominal.result.entries}
+    for e_at in at.result.entries:
+        e_nom = nominal_of.get((e_at.member, e_at.stage, e_at.harmonic))
+        if e_nom is None:
+            continue
         truth = TRUTH.get((e_at.member, e_at.stage, e_at.harmonic))
         if truth is not None:
             db = 20 * math.log10(e_at.translational.line.amplitude / truth)

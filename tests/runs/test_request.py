@@ -69,7 +69,7 @@ def test_a_configs_errors_section_applies_when_the_request_names_none():
         ({"integrator": "euler"}, "integrator: 'euler': must be one of rk4, rk4-switch"),
         ({"sample_rate_hz": 2e6}, "sample_rate_hz: 2000000: must be in (0, 1e+06] Hz"),
         ({"sample_rate_hz": -1.0}, "sample_rate_hz: -1: must be in (0, 1e+06] Hz"),
-        ({"harmonics": 0}, "harmonics: 0: must be >= 1"),
+        ({"harmonics": -1}, "harmonics: -1: must be >= 1 (0: every one in band)"),
     ],
 )
 def test_a_field_that_cannot_run_is_refused_by_name_with_its_value(fields, line):
@@ -80,26 +80,31 @@ def test_a_field_that_cannot_run_is_refused_by_name_with_its_value(fields, line)
 
 
 def test_the_rate_must_carry_every_analysed_line_at_the_fastest_speed():
+    # Every harmonic in band (the default): only the first must fit.
+    first = highest_analysed_line_hz(kinematics(RIG), 1)
+    RunRequest(RIG, sample_rate_hz=2 * first + 1)
+    with pytest.raises(InputError, match=r"\(harmonic 1 of the mesh frequency"):
+        RunRequest(RIG, sample_rate_hz=2 * first)
+    # A cap L asks the rate to carry harmonic L.
     top = highest_analysed_line_hz(kinematics(RIG), 5)
-    RunRequest(RIG, sample_rate_hz=2 * top + 1)  # carries harmonic 5 at the rig's speed
+    RunRequest(RIG, sample_rate_hz=2 * top + 1, harmonics=5)  # carries harmonic 5
     at_limit = rf"^sample_rate_hz: {re.escape(shown(2 * top))}: must exceed twice"
     with pytest.raises(InputError, match=at_limit):
-        RunRequest(RIG, sample_rate_hz=2 * top)
+        RunRequest(RIG, sample_rate_hz=2 * top, harmonics=5)
     # A run-up to twice the speed doubles every line: the same rate no longer carries them.
     speed = RIG.operating.input_speed_rpm
     up = ramp(speed, 2 * speed, 5.0, RIG.operating.load_torque_nm)
     with pytest.raises(InputError, match=rf"at {2 * speed:g} rpm\)$"):
-        RunRequest(RIG, profile=up, sample_rate_hz=2 * top + 1)
-    RunRequest(RIG, profile=up, sample_rate_hz=4 * top + 1)
+        RunRequest(RIG, profile=up, sample_rate_hz=2 * top + 1, harmonics=5)
+    RunRequest(RIG, profile=up, sample_rate_hz=4 * top + 1, harmonics=5)
     # Fewer analysed harmonics ask less of the rate.
-    RunRequest(RIG, sample_rate_hz=2 * top + 1, harmonics=5)
     RunRequest(RIG, sample_rate_hz=top, harmonics=2)
 
 
 def test_a_layer_above_names_the_field_as_its_user_typed_it():
     with pytest.raises(InputError) as caught, named_as({"sample_rate_hz": "--sample-rate"}):
-        RunRequest(RIG, sample_rate_hz=4000.0)
-    assert str(caught.value).startswith("--sample-rate: 4000: must exceed twice")
+        RunRequest(RIG, sample_rate_hz=1000.0)
+    assert str(caught.value).startswith("--sample-rate: 1000: must exceed twice")
     # An error of another field passes through as it was.
     with pytest.raises(InputError, match=r"^seed: -2:"), named_as({"sample_rate_hz": "x"}):
         RunRequest(RIG, seed=-2)

@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 
+from planetary_ros.dsp.settings import AnalysisSettings
 from planetary_ros.gears.config import load_config
 from planetary_ros.gears.kinematics import kinematics
 from planetary_ros.gears.modes import natural_modes
@@ -24,6 +25,7 @@ RATE_HZ = 12800.0
 CHANNELS = ["sun1_acc_x", "sun1_acc_y", "sun2_acc_x", "sun2_acc_y", "input_torque", "output_torque"]
 #: The run-up: 1 s at 1000 rpm, then 100 rpm/s to 2500 rpm.
 RUN_UP = ramp(1000, 2500, 15.0, LOAD, hold_s=1.0)
+FIVE = AnalysisSettings(harmonics=5)
 #: A line within this fraction of a natural frequency of its direction is at a resonance.
 NEAR_MODE = 0.10
 
@@ -38,7 +40,9 @@ def run_up(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def run(run_up):
-    return analyse_whole_bag(run_up, keep_spectra=(math.inf, 500))
+    # Harmonics 1..5: above the nominal 2000 rpm the highest harmonics in band leave it
+    # (indeterminate there), and the crossings below are counted on these five.
+    return analyse_whole_bag(run_up, FIVE, keep_spectra=(math.inf, 500))
 
 
 def test_each_window_is_read_at_the_speed_the_profile_set(run):
@@ -74,7 +78,7 @@ def test_run_up_levels_follow_constant_speed_runs_away_from_resonances(run, tmp_
             CFG, duration_s=2.2, profile=constant(speed, LOAD), sample_rate_hz=RATE_HZ
         )
         simulate_to_bag(steady_run, bag, channels=CHANNELS)
-        steady = {(e.stage, e.harmonic, e.member): e for e in analyse_bag(bag).result.entries}
+        steady = {(e.stage, e.harmonic, e.member): e for e in analyse_bag(bag, FIVE).result.entries}
         w = min(run.records, key=lambda w: abs(w.input_speed_rpm - speed))
         assert w.input_speed_rpm == pytest.approx(speed, abs=1.0)
         for r in w.lines:

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from planetary_ros.bag import BagReader
+from planetary_ros.dsp.settings import AnalysisSettings
 from planetary_ros.gears.config import load_config
 from planetary_ros.gears.phasing import law
 from planetary_ros.gears.simulator import Simulator
@@ -35,7 +36,8 @@ def test_bag_holds_rig_info_with_the_law(bag):
     assert [s.mesh_frequency_hz for s in msg.stages] == pytest.approx([666.346, 602.885], abs=1e-3)
     want = [
         (e.stage, e.harmonic, e.k, e.translational, e.rotational)
-        for e in law(load_config("model3"), 5)  # the rig info carries harmonics 1..5
+        # The rig info's law: every harmonic the analyser judges at the run's 25.6 kHz.
+        for e in law(load_config("model3"), 16)
     ]
     got = [(e.stage, e.harmonic, e.k, e.translational, e.rotational) for e in msg.law]
     assert got == want
@@ -131,8 +133,10 @@ def test_analyse_a_simulated_bag_gives_the_design_json(tmp_path):
     result = run_cli("analyse", str(out), "--json", timeout=300)
     assert result.returncode == 0, result.stderr
     report = json.loads(result.stdout)
-    assert report["all_agree"] is True and report["disagreements"] == 0
-    assert len(report["harmonics"]) == 20
+    # Every harmonic in band: 15 and 16 a family, both suns; none against the law.
+    assert len(report["harmonics"]) == 62
+    assert report["causes"]["error"] == 0
+    assert max(h["harmonic"] for h in report["harmonics"]) == 16
     first = report["harmonics"][0]
     for key in (
         "stage",
@@ -164,7 +168,7 @@ def test_analyse_order_tracks_a_wobbling_run(tmp_path):
     out = tmp_path / "wobble"
     wobble = Imperfections(speed_ripple=0.01, speed_ripple_hz=1.3)
     write_run(Simulator(load_config("rig"), imperfections=wobble), 2.2, out, start_ns=T0)
-    analysis = analyse_bag(out)
+    analysis = analyse_bag(out, AnalysisSettings(harmonics=5))
     assert analysis.result.disagreements == 0
     assert analysis.result.indeterminate <= 2
     assert analysis.gaps == 0

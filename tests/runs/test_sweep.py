@@ -17,7 +17,8 @@ from tests.helpers.cli import run_cli
 
 pytestmark = pytest.mark.timeout(600)
 
-SETTINGS = SweepSettings(duration_s=2.1, sample_rate_hz=12_800.0, window_s=2.0)
+# Harmonics 1..5: the table's rows are counted (every harmonic in band would give 7-8).
+SETTINGS = SweepSettings(duration_s=2.1, sample_rate_hz=12_800.0, window_s=2.0, harmonics=5)
 
 
 def _points(speeds=(1800.0, 2000.0, 2200.0), seeds=(0, 1)):
@@ -41,8 +42,11 @@ def test_a_serial_sweep_gives_one_sorted_table_of_every_point(serial):
         abs(m - s) < 0.5 for m, s in zip(speeds, t.column("speed_rpm").to_pylist(), strict=True)
     )
     # No point contradicts the law (gear errors excite l = 1 against it here and there).
-    verdicts = set(t.column("run_verdict").to_pylist())
-    assert "confirmed" in verdicts and "contradicted" not in verdicts
+    assert "contradicted" not in set(t.column("run_verdict").to_pylist())
+    stage = set(t.column("stage_translational_verdict").to_pylist()) | set(
+        t.column("stage_rotational_verdict").to_pylist()
+    )
+    assert "confirmed" in stage and "contradicted" not in stage
 
 
 def test_an_embedded_cluster_of_two_workers_gives_the_same_table(serial, tmp_path):
@@ -207,9 +211,14 @@ def test_the_sweep_figures_draw_the_table(serial):
         (["--window", "0"], "planetary-rig: error: --window: 0: must be > 0 s"),
         (["--duration", "1"], "planetary-rig: error: --duration: 1: must cover the window (2 s)"),
         (
-            ["--sample-rate", "5000"],
+            ["--sample-rate", "1000"],
+            "planetary-rig: error: --sample-rate: 1000: must exceed twice the highest analysed",
+        ),
+        (
+            ["--sample-rate", "5000", "--harmonics", "5"],
             "planetary-rig: error: --sample-rate: 5000: must exceed twice the highest analysed",
         ),
+        (["--harmonics", "0"], "planetary-rig sweep: error: argument --harmonics: '0': must be"),
     ],
 )
 def test_a_sweep_that_cannot_run_is_one_line_naming_the_option(tmp_path, args, line):
