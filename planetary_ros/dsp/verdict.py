@@ -3,14 +3,24 @@
 Line-by-line agreement cannot answer that on data from a real gear set: gear errors excite
 lines the tuning suppresses (the paper's Section 4.4), so a good law disagrees somewhere on
 every measured run. The question a careful engineer asks instead is comparative: do the
-measured levels follow this law better than they follow any law the stage could have had?
+measured levels follow this law better than they follow the laws the stage could have had?
 
-Candidates. Every stage of N' planets whose sun has Zs = r (mod N') follows the pattern of
-k_l = mod(l r, N') (the paper's Eq. 8, Table 1; :func:`planetary_ros.tuning_class.pattern`);
-the candidates are every r = 0..N'-1 for N' = 2..``max_planets``. Candidates with equal
-classes over the judged harmonics cannot be told apart by any measurement (r and N' - r
-always, and many more over five harmonics), so they are one candidate, named by its
-smallest (N', r).
+Lines. Translation is weighed at both fixed-frame lines of every harmonic, l f_m + f_c and
+|l f_m - f_c|, as two lines: a tuning-excited harmonic puts its net force on one of them
+(k = 1: + f_c, k = N - 1: - f_c; :func:`planetary_ros.tuning_class.translational_sidebands`),
+gear errors modulate both. A law therefore calls one sideband excited and the other
+suppressed, which is what tells r from N - r (the same classes, mirrored sides) and an
+error-excited line (both sides alike) from a tuned one. Rotation has one line a harmonic.
+
+Rivals: the question each answer asks. A stage's planet count N is known (the law carries
+it, from the config or the rig info), so the verdict answers "does this gear set's phasing
+hold?" against the laws a user can mean: every other residue r' = 0..N-1 of that N
+(k = mod(l r', N), the paper's Eq. 8, Table 1), and errors alone, the pattern of a stage
+without phasing (one planet: every line of every harmonic excited, k = 0). Rivals with equal
+lines over the judged harmonics cannot be told apart by any measurement and are one rival,
+named by its smallest (N', r). Only where a law does not carry its planet count are the
+rivals every (N', r) for N' = 2..``max_planets``; that blind search is what ``identify``
+does (:func:`ranked`).
 
 Evidence. A judged line's level is its amplitude in dB under the strongest detected line of
 its channel. A line under the detection limit (SNR < ``snr_db``) is known only to lie under
@@ -24,20 +34,30 @@ suppressed in which a lies above b, a tie counting one half. An anchor at ``anch
 (the level under which nothing is called excitation) joins both sides, so a pattern that
 calls everything excited (or suppressed) is scored too: its excited lines must lie above
 the anchor, its suppressed ones under it. 1 is a perfect separation, 0.5 no evidence either
-way. A stage's score averages its measured directions: the classes of both directions come
-from the one k, so a translational line that gear errors excite is outweighed by a rotation
-that shows every harmonic in phase.
+way: what errors alone give any pattern, lines unordered by the phasing. A stage's score
+averages its measured directions; it ranks the blind search, while a verdict weighs each
+direction on its own lines (calibration: averaging lets a rotation that errors have blurred
+drag down a translation that shows the law plainly, and the reverse).
 
-Verdict per stage and direction. The competitors are the candidates whose classes in that
-direction differ from the law's; the best of them by stage score is reported with the
-margin = law's stage score - its stage score. ``confirmed`` when the margin is at least
-``confirm_margin``, the law separates its own direction's lines at least ``confirm_score``
-and the stage's lines at least ``confirm_stage_score``; ``contradicted`` when a competitor
-explains the signals better by ``contradict_margin`` and well (``contradict_score``: on data
-that gear errors dominate every law explains them poorly, and the least poor is no
-evidence); otherwise ``inconclusive`` (too little measured, or errors as strong as the
-tuning). The thresholds are calibrated by Monte Carlo (docs/analysis.md,
-bench/verdict_calibration.py).
+Law against rival (head to head). The pairs both patterns order alike say nothing between
+them; what tells a law from a rival are the pairs one orders and the other does not. Their
+balance, 2 h - 1 of the fraction h that favour the law, is +1 where every such pair bears
+the law out and -1 where every one bears out the rival, so it does not shrink as harmonics
+they agree on are added. Pairs of a line against a line and of a line against the anchor
+are two kinds, averaged alike: a law that calls no line excited (an in-phase stage's
+translation) has pairs of the second kind only, its rival dozens of the first.
+
+Verdict per stage and direction. The competitors are the rivals whose lines in that
+direction differ from the law's. ``confirmed`` when the law's balance against every one of
+them (errors alone included) is at least ``confirm_margin`` and it separates the
+direction's lines at least ``confirm_score``; ``contradicted`` when another residue of the
+planet count has a balance of ``contradict_margin`` over the law, separates the lines well
+(``contradict_score``), and has that balance over errors alone too. Errors alone never
+contradict a law: data that gear errors dominate hide the phasing, they do not disprove it,
+and such a run is ``inconclusive``, as is one with too little measured. The thresholds are
+calibrated by Monte Carlo on held-out runs (docs/analysis.md, bench/verdict_calibration.py).
+The lines that decided (:attr:`StageVerdict.deciding`) are those where the law and its
+closest rival differ, the most telling first.
 """
 
 from __future__ import annotations
@@ -52,7 +72,7 @@ import numpy as np
 
 from planetary_ros.dsp.classify import LineLevel
 from planetary_ros.dsp.settings import Thresholds
-from planetary_ros.tuning_class import Direction, PredictedLaw, Prediction, TuningClass, pattern
+from planetary_ros.tuning_class import Direction, PredictedLaw, Prediction, classify, pattern
 
 
 class Verdict(StrEnum):
@@ -72,12 +92,12 @@ class VerdictSettings:
         anchor_db: level under the channel's strongest line that separates excitation from
             its absence [dB].
         tie_db: levels closer than this are not told apart [dB].
-        confirm_margin, contradict_margin: stage-score margins [-].
-        confirm_score: the least separation of the law's own direction to confirm it [-].
-        contradict_score: the least stage score of a rival that contradicts the law: it
-            must explain the signals well, not merely less badly [-].
-        confirm_stage_score: the least stage score of the law to confirm it [-].
-        max_planets: the largest planet count among the candidates.
+        confirm_margin, contradict_margin: margins of the direction's score [-].
+        confirm_score: the least separation of the direction's lines to confirm the law [-].
+        contradict_score: the least score of a rival that contradicts the law: it must
+            explain the signals well, not merely less badly [-].
+        max_planets: the largest planet count of the blind search (a law without its
+            planet count; ``identify``).
     """
 
     snr_db: float = 10.0
@@ -87,7 +107,6 @@ class VerdictSettings:
     contradict_margin: float = 0.1
     confirm_score: float = 0.6
     contradict_score: float = 0.8
-    confirm_stage_score: float = 0.7
     max_planets: int = 8
 
     @classmethod
@@ -95,6 +114,11 @@ class VerdictSettings:
         """The verdict's settings on the classifier's thresholds: the same detection limit,
         and the anchor where an excited line is expected (``expected_within_db``)."""
         return cls(snr_db=thresholds.snr_db, anchor_db=-thresholds.expected_within_db, **overrides)
+
+
+#: The rival "errors alone": a stage without phasing (one planet, k = 0 for every l), whose
+#: gear errors excite every line of every harmonic.
+ERRORS_ALONE = (1, 0)
 
 
 @dataclass(frozen=True)
@@ -105,20 +129,69 @@ class Candidate:
     residue: int
     score: float
     direction_scores: dict[Direction, float]
-    #: Equivalent candidates (equal classes over the judged harmonics), as (N', r).
+    #: Equivalent candidates (equal lines over the judged harmonics), as (N', r).
     equivalent: tuple[tuple[int, int], ...] = ()
-    #: Its excited flags over the judged harmonics, per direction.
+    #: Its excited flags over the evidence's lines, per direction.
     pattern: Pattern = ((), ())
+
+    @property
+    def errors_alone(self) -> bool:
+        """The rival without phasing (every line excited), or one no line tells from it."""
+        return ERRORS_ALONE in ((self.planets, self.residue), *self.equivalent)
 
     def to_dict(self) -> dict[str, Any]:
         return {
             "planets": self.planets,
             "residue": self.residue,
+            "errors_alone": self.errors_alone,
             "score": _num(self.score),
             "translational_score": _num(self.direction_scores.get(Direction.TRANSLATIONAL)),
             "rotational_score": _num(self.direction_scores.get(Direction.ROTATIONAL)),
             "equivalent": [list(x) for x in self.equivalent],
         }
+
+
+@dataclass(frozen=True)
+class DecidingLine:
+    """A line on which the law and its closest rival differ: its level and which of the two
+    it bears out."""
+
+    harmonic: int
+    #: +1: l f_m + f_c, -1: |l f_m - f_c|, 0: rotation's line l f_m.
+    side: int
+    channel: str
+    #: Level under the channel's strongest detected line [dB]: (low, high), low -inf for a
+    #: line under the detection limit.
+    level_db: tuple[float, float]
+    law_excited: bool
+    #: True: the level bears out the law; False: the rival; None: neither (near the anchor).
+    supports_law: bool | None
+
+    def to_dict(self) -> dict[str, Any]:
+        low, high = self.level_db
+        return {
+            "harmonic": self.harmonic,
+            "side": self.side,
+            "channel": self.channel,
+            "level_db": _num(high),
+            "detected": math.isfinite(low),
+            "law": "excited" if self.law_excited else "suppressed",
+            "rival": "suppressed" if self.law_excited else "excited",
+            "supports": ""
+            if self.supports_law is None
+            else "law"
+            if self.supports_law
+            else "rival",
+        }
+
+    def describe(self) -> str:
+        """``3f_m+f_c sun1_acc_x -12 dB (law E, rival S: law)``."""
+        line = f"{self.harmonic}f_m" + {1: "+f_c", -1: "-f_c", 0: ""}[self.side]
+        low, high = self.level_db
+        level = f"{high:.0f} dB" if math.isfinite(low) else f"<{high:.0f} dB"
+        law, rival = ("E", "S") if self.law_excited else ("S", "E")
+        who = {None: "neither", True: "law", False: "rival"}[self.supports_law]
+        return f"{line} {self.channel} {level} (law {law}, rival {rival}: {who})"
 
 
 @dataclass(frozen=True)
@@ -132,6 +205,8 @@ class StageVerdict:
     direction_score: float
     best_alternative: Candidate | None
     margin: float
+    #: The lines that separate the law from its closest rival the most (the verdict's why).
+    deciding: tuple[DecidingLine, ...] = ()
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -144,6 +219,7 @@ class StageVerdict:
             if self.best_alternative is None
             else self.best_alternative.to_dict(),
             "margin": _num(self.margin),
+            "deciding_lines": [d.to_dict() for d in self.deciding],
         }
 
 
@@ -162,30 +238,41 @@ class Observation(NamedTuple):
     line: LineLevel
     #: The smallest level worth calling vibration in this channel's quantity (0: none).
     significance: float = 0.0
+    #: A translational line's side: +1 l f_m + f_c, -1 |l f_m - f_c|; 0 for rotation, or a
+    #: translational line read without its side (the stronger of the two).
+    side: int = 0
 
 
-#: A pattern's excited flags over the judged harmonics, per direction.
+#: A pattern's excited flags over the evidence's lines, per direction.
 Pattern = tuple[tuple[bool, ...], tuple[bool, ...]]
 _DIRECTIONS = (Direction.TRANSLATIONAL, Direction.ROTATIONAL)
+#: A line of a stage's evidence: (harmonic, side).
+LineKey = tuple[int, int]
 
 
 @dataclass(frozen=True)
 class _Channel:
-    """One channel's lines of one stage in one direction: level intervals [dB] per harmonic
-    (index into the stage's harmonics), and the pairwise 'above' matrix with the anchor
+    """One channel's lines of one stage in one direction: level intervals [dB] per line
+    (index into the direction's line keys), and the pairwise 'above' matrix with the anchor
     appended as the last row and column."""
 
-    harmonic_index: tuple[int, ...]
+    name: str
+    line_index: tuple[int, ...]
+    levels: tuple[tuple[float, float], ...]
     above: np.ndarray
 
 
 @dataclass(frozen=True)
 class StageEvidence:
-    """Everything measured of one stage: its judged harmonics and, per direction, channels."""
+    """Everything measured of one stage: its judged harmonics and, per direction, the lines
+    (harmonic, side) and the channels that read them."""
 
     stage: int
     harmonics: tuple[int, ...]
     channels: dict[Direction, tuple[_Channel, ...]]
+    lines: dict[Direction, tuple[LineKey, ...]]
+    #: The level under which nothing is called excitation [dB] (the settings').
+    anchor_db: float = VerdictSettings.anchor_db
 
     def direction_score(self, direction: Direction, excited: tuple[bool, ...]) -> float | None:
         """Rank separation of ``excited`` over the rest in ``direction`` (None: unmeasured)."""
@@ -194,13 +281,46 @@ class StageEvidence:
             return None
         total = pairs = 0.0
         for ch in chans:
-            flags = np.array([excited[i] for i in ch.harmonic_index] + [True])
-            sup = np.array([not excited[i] for i in ch.harmonic_index] + [True])
+            flags = np.array([excited[i] for i in ch.line_index] + [True])
+            sup = np.array([not excited[i] for i in ch.line_index] + [True])
             block = ch.above[np.ix_(flags, sup)]
-            n = block.size - 1  # the anchor against itself is not a pair
-            total += block.sum() - 0.5
-            pairs += n
+            total += block.sum() - 0.5  # the anchor against itself is not a pair
+            pairs += block.size - 1
         return total / pairs if pairs else None
+
+    def head_to_head(
+        self, direction: Direction, law: tuple[bool, ...], rival: tuple[bool, ...]
+    ) -> tuple[float, int]:
+        """How the pairs that tell ``law`` from ``rival`` fall, in ``direction``: the fraction
+        that favour the law (a pair one of them predicts ordered and the other not, or the
+        other way round, whose order the levels tell), and how many there are (0: none, the
+        fraction 0.5). Pairs of a line against a line and of a line against the anchor are
+        two kinds, weighed alike: a law that calls no line excited (an in-phase stage's
+        translation) has pairs of the second kind only, while its rival has dozens of the
+        first, and counted together the many would drown the few."""
+        favour = np.zeros(2)
+        count = np.zeros(2)
+        for ch in self.channels.get(direction, ()):
+            n = len(ch.line_index) + 1
+            mine = np.array([law[i] for i in ch.line_index] + [True])
+            theirs = np.array([rival[i] for i in ch.line_index] + [True])
+            pairs_l = np.outer(mine, np.append(~mine[:-1], True))
+            pairs_r = np.outer(theirs, np.append(~theirs[:-1], True))
+            pairs_l[n - 1, n - 1] = pairs_r[n - 1, n - 1] = False
+            only_l, only_r = pairs_l & ~pairs_r, pairs_r & ~pairs_l
+            anchor = np.zeros((n, n), dtype=bool)
+            anchor[n - 1, :] = anchor[:, n - 1] = True
+            # A tie (0.5: levels too close, or both under the detection limit) tells
+            # neither: only the pairs whose order is known are counted.
+            known = ch.above != 0.5
+            for k, kind in enumerate((~anchor, anchor)):
+                mine_k, theirs_k = only_l & kind & known, only_r & kind & known
+                favour[k] += ch.above[mine_k].sum() + (1.0 - ch.above[theirs_k]).sum()
+                count[k] += mine_k.sum() + theirs_k.sum()
+        kinds = count > 0
+        if not kinds.any():
+            return 0.5, 0
+        return float((favour[kinds] / count[kinds]).mean()), int(count.sum())
 
     def score(self, pat: Pattern) -> tuple[float, dict[Direction, float]]:
         """The stage score of a pattern (mean over measured directions) and each direction's."""
@@ -210,6 +330,22 @@ class StageEvidence:
             if s is not None:
                 per[d] = s
         return (sum(per.values()) / len(per) if per else math.nan), per
+
+    def pattern(self, predictions: dict[int, Prediction]) -> Pattern:
+        """A law's excited flags over these lines (``predictions``: harmonic -> classes)."""
+        return tuple(  # type: ignore[return-value]
+            tuple(_excited(predictions[h], d, side) for h, side in self.lines[d])
+            for d in _DIRECTIONS
+        )
+
+
+def _excited(p: Prediction, direction: Direction, side: int) -> bool:
+    """Whether a law's prediction calls a line excited: rotation's by its class, a
+    translational sideband where the excitation lands on it, a translational line read
+    without its side by the class."""
+    if direction == Direction.ROTATIONAL:
+        return p.rotational.excited
+    return p.translational.excited if side == 0 else side in p.sidebands
 
 
 def _interval(line: LineLevel, strongest: float, snr_db: float) -> tuple[float, float] | None:
@@ -254,65 +390,60 @@ def evidence(observations: list[Observation], settings: VerdictSettings) -> list
     for stage in sorted({ob.stage for ob in observations}):
         mine = [ob for ob in observations if ob.stage == stage]
         harmonics = tuple(sorted({ob.harmonic for ob in mine}))
-        index = {h: i for i, h in enumerate(harmonics)}
         channels: dict[Direction, tuple[_Channel, ...]] = {}
+        lines: dict[Direction, tuple[LineKey, ...]] = {}
         for d in _DIRECTIONS:
+            keys = tuple(sorted({(ob.harmonic, ob.side) for ob in mine if ob.direction == d}))
+            index = {k: i for i, k in enumerate(keys)}
+            lines[d] = keys
             by_channel: dict[str, dict[int, tuple[float, float]]] = {}
             for ob in mine:
                 if ob.direction != d or ob.channel not in strongest:
                     continue
                 iv = _interval(ob.line, strongest[ob.channel], settings.snr_db)
                 if iv is not None:
-                    by_channel.setdefault(ob.channel, {})[index[ob.harmonic]] = iv
+                    by_channel.setdefault(ob.channel, {})[index[ob.harmonic, ob.side]] = iv
             chans = []
-            for lines in by_channel.values():
-                idx = tuple(sorted(lines))
-                levels = [lines[i] for i in idx] + [(settings.anchor_db, settings.anchor_db)]
-                chans.append(_Channel(idx, _above(levels, settings.tie_db)))
+            for name, got in by_channel.items():
+                idx = tuple(sorted(got))
+                levels = [got[i] for i in idx]
+                anchored = [*levels, (settings.anchor_db, settings.anchor_db)]
+                chans.append(_Channel(name, idx, tuple(levels), _above(anchored, settings.tie_db)))
             if chans:
                 channels[d] = tuple(chans)
-        out.append(StageEvidence(stage, harmonics, channels))
+        out.append(StageEvidence(stage, harmonics, channels, lines, settings.anchor_db))
     return out
 
 
-def _excited(classes: list[TuningClass]) -> tuple[bool, ...]:
-    return tuple(c.excited for c in classes)
+def _law_of(n: int, r: int, top: int) -> dict[int, Prediction]:
+    return {h + 1: p for h, p in enumerate(pattern(n, r, top))}
 
 
-def _pattern(predictions: list[Prediction]) -> Pattern:
-    """Excited flags per direction of a law's predictions, harmonic by harmonic."""
-    return (
-        _excited([p.translational for p in predictions]),
-        _excited([p.rotational for p in predictions]),
-    )
+def _errors_alone(top: int) -> dict[int, Prediction]:
+    return {h: classify(0, 1) for h in range(1, top + 1)}
 
 
-def candidates(
-    harmonics: tuple[int, ...], max_planets: int
-) -> dict[Pattern, tuple[tuple[int, int], ...]]:
-    """Every distinct pattern over ``harmonics`` with the (N', r) that give it, smallest
-    first."""
-    return dict(_candidates(harmonics, max_planets))
-
-
-@functools.lru_cache(maxsize=16)
-def _candidates(
-    harmonics: tuple[int, ...], max_planets: int
-) -> tuple[tuple[Pattern, tuple[tuple[int, int], ...]], ...]:
-    # Cached: every window of a stream asks for the same harmonics.
-    top = max(harmonics)
+def _grouped(
+    ev: StageEvidence, laws: list[tuple[tuple[int, int], dict[int, Prediction]]]
+) -> list[tuple[Pattern, tuple[tuple[int, int], ...]]]:
+    """The distinct patterns of ``laws`` over the evidence's lines, each with its names."""
     out: dict[Pattern, list[tuple[int, int]]] = {}
-    for n in range(2, max_planets + 1):
-        for r in range(n):
-            full = pattern(n, r, top)
-            out.setdefault(_pattern([full[h - 1] for h in harmonics]), []).append((n, r))
-    return tuple((pat, tuple(names)) for pat, names in out.items())
+    for name, law in laws:
+        out.setdefault(ev.pattern(law), []).append(name)
+    return [(pat, tuple(names)) for pat, names in out.items()]
 
 
-def ranked(ev: StageEvidence, max_planets: int) -> list[Candidate]:
-    """Every distinct candidate of a stage, best stage score first."""
+@functools.lru_cache(maxsize=64)
+def _blind_laws(top: int, max_planets: int) -> tuple[tuple[tuple[int, int], dict], ...]:
+    # Cached: every window of a stream asks for the same harmonics.
+    return tuple(((n, r), _law_of(n, r, top)) for n in range(2, max_planets + 1) for r in range(n))
+
+
+def _scored(
+    ev: StageEvidence, laws: list[tuple[tuple[int, int], dict[int, Prediction]]]
+) -> list[Candidate]:
     out = []
-    for pat, names in _candidates(ev.harmonics, max_planets):
+    for pat, names in _grouped(ev, laws):
         score, per = ev.score(pat)
         if score == score:
             out.append(Candidate(*names[0], score, per, names[1:], pat))
@@ -320,45 +451,188 @@ def ranked(ev: StageEvidence, max_planets: int) -> list[Candidate]:
     return out
 
 
-def judge(
+def candidates(ev: StageEvidence, max_planets: int) -> dict[Pattern, tuple[tuple[int, int], ...]]:
+    """Every distinct pattern over the evidence's lines of every (N', r), N' = 2..
+    ``max_planets``, with the (N', r) that give it, smallest first."""
+    return dict(_grouped(ev, list(_blind_laws(max(ev.harmonics), max_planets))))
+
+
+def ranked(ev: StageEvidence, max_planets: int) -> list[Candidate]:
+    """The blind search: every distinct (N', r) of N' = 2..``max_planets``, best stage score
+    first (``identify``)."""
+    return _scored(ev, list(_blind_laws(max(ev.harmonics), max_planets)))
+
+
+def rivals(ev: StageEvidence, planets: int, max_planets: int) -> list[Candidate]:
+    """The rivals of a law of ``planets`` planets, best first: every residue of that planet
+    count and errors alone; every (N', r) of the blind search where ``planets`` is 0."""
+    top = max(ev.harmonics)
+    laws = (
+        [((planets, r), _law_of(planets, r, top)) for r in range(planets)]
+        if planets
+        else list(_blind_laws(top, max_planets))
+    )
+    return _scored(ev, [*laws, (ERRORS_ALONE, _errors_alone(top))])
+
+
+def deciding_lines(
+    ev: StageEvidence, direction: Direction, law: Pattern, rival: Pattern, count: int = 4
+) -> tuple[DecidingLine, ...]:
+    """The lines of ``direction`` on which ``law`` and ``rival`` differ, the most telling
+    first: those whose level stands furthest from the anchor, where a line either side of
+    it bears out one of the two."""
+    i = _DIRECTIONS.index(direction)
+    keys = ev.lines[direction]
+    anchor_db = ev.anchor_db
+    out = []
+    for ch in ev.channels.get(direction, ()):
+        for j, (low, high) in zip(ch.line_index, ch.levels, strict=True):
+            if law[i][j] == rival[i][j]:
+                continue
+            excited = law[i][j]
+            if low - anchor_db > 0:
+                supports = excited
+                strength = low - anchor_db
+            elif high - anchor_db < 0:
+                supports = not excited
+                strength = anchor_db - high
+            else:
+                supports, strength = None, 0.0
+            h, side = keys[j]
+            out.append((strength, DecidingLine(h, side, ch.name, (low, high), excited, supports)))
+    out.sort(key=lambda x: -x[0])
+    return tuple(d for _, d in out[:count])
+
+
+@dataclass(frozen=True)
+class Assessment:
+    """What the evidence of one stage and direction says of a law before any threshold: the
+    law's scores, its closest rival (errors alone included) and its closest other residue,
+    with the lines that separate the law from each. :meth:`verdict` applies the thresholds,
+    so a calibration can try many on one assessment."""
+
+    stage: int
+    direction: Direction
+    score: float
+    direction_score: float
+    best: Candidate | None
+    #: The balance of the pairs that tell the law from its closest rival, 2 h - 1 of the
+    #: fraction h that favour the law (:meth:`StageEvidence.head_to_head`): +1 all favour the
+    #: law, -1 all the rival, 0 no evidence (inf: no rival differs).
+    margin: float
+    worst: Candidate | None
+    #: The same against the closest other residue (nan: none differs).
+    residue_margin: float
+    #: That residue's balance against errors alone: a residue that does not explain the
+    #: lines better than errors alone do is no evidence against the law (nan: it is errors
+    #: alone's pattern in this direction).
+    residue_over_errors: float
+    deciding: tuple[DecidingLine, ...]
+    deciding_residue: tuple[DecidingLine, ...]
+    #: Some line of the stage, in either direction, is detected above the anchor: the
+    #: stage's mesh is in the signals at all. Silence at every line (a config of another
+    #: gear set puts them where nothing is) confirms no law, not even one that calls every
+    #: line of this direction suppressed.
+    seen: bool = True
+
+    def verdict(self, st: VerdictSettings) -> Verdict:
+        if (
+            self.seen
+            and self.margin >= st.confirm_margin
+            and self.direction_score >= st.confirm_score
+        ):
+            return Verdict.CONFIRMED
+        if (
+            self.worst is not None
+            and self.residue_margin <= -st.contradict_margin
+            and self.worst.direction_scores[self.direction] >= st.contradict_score
+            and self.residue_over_errors >= st.contradict_margin
+        ):
+            return Verdict.CONTRADICTED
+        return Verdict.INCONCLUSIVE
+
+    def stage_verdict(self, st: VerdictSettings) -> StageVerdict:
+        """The verdict, with the rival it answers to: the other residue that contradicts
+        the law, else the closest rival."""
+        v = self.verdict(st)
+        if v == Verdict.CONTRADICTED:
+            best, margin, deciding = self.worst, self.residue_margin, self.deciding_residue
+        else:
+            best, margin, deciding = self.best, self.margin, self.deciding
+        return StageVerdict(
+            self.stage, self.direction, v, self.score, self.direction_score, best, margin, deciding
+        )
+
+
+def assess(
     observations: list[Observation],
     predicted: PredictedLaw,
     settings: VerdictSettings | None = None,
-    planets: dict[int, int] | None = None,
-) -> list[StageVerdict]:
-    """The verdict on ``predicted`` for every stage and measured direction.
-
-    ``planets`` (stage -> N) widens the candidates to the law's own planet count where it
-    exceeds ``max_planets``.
-    """
+) -> list[Assessment]:
+    """The assessment of ``predicted`` for every stage and measured direction, against the
+    rivals of the law's own planet count (the module docstring)."""
     st = settings or VerdictSettings()
     out = []
     # The harmonics the law covers are judged (a rig info of fewer harmonics: those).
     observations = [o for o in observations if (o.stage, o.harmonic) in predicted]
     for ev in evidence(observations, st):
-        law = _pattern([predicted[ev.stage, h] for h in ev.harmonics])
-        top = max(st.max_planets, (planets or {}).get(ev.stage, 0))
+        mine = {h: predicted[ev.stage, h] for h in ev.harmonics}
+        law = ev.pattern(mine)
+        planets = max(p.planets for p in mine.values())
         score, per = ev.score(law)
-        cands = ranked(ev, top)
+        cands = rivals(ev, planets, st.max_planets)
+        seen = any(
+            low > ev.anchor_db
+            for chans in ev.channels.values()
+            for ch in chans
+            for low, _ in ch.levels
+        )
         for i, d in enumerate(_DIRECTIONS):
             if d not in per:
                 continue
-            rivals = [c for c in cands if c.pattern[i] != law[i]]
-            best = rivals[0] if rivals else None
-            margin = score - best.score if best else math.inf
-            if (
-                margin >= st.confirm_margin
-                and per[d] >= st.confirm_score
-                and score >= st.confirm_stage_score
-            ):
-                verdict = Verdict.CONFIRMED
-            elif (
-                margin <= -st.contradict_margin
-                and best is not None
-                and (best.score >= st.contradict_score)
-            ):
-                verdict = Verdict.CONTRADICTED
-            else:
-                verdict = Verdict.INCONCLUSIVE
-            out.append(StageVerdict(ev.stage, d, verdict, score, per[d], best, margin))
+            versus = {
+                id(c): ev.head_to_head(d, law[i], c.pattern[i])[0]
+                for c in cands
+                if c.pattern[i] != law[i]
+            }
+            others = sorted(
+                (c for c in cands if id(c) in versus),
+                # Equally opposed rivals: the one that explains the lines best first.
+                key=lambda c, d=d: (versus[id(c)], -c.direction_scores[d], c.planets, c.residue),
+            )
+            best = others[0] if others else None
+            worst = next((c for c in others if not c.errors_alone), None)
+            every = (True,) * len(ev.lines[d])
+            over_errors = (
+                2 * ev.head_to_head(d, worst.pattern[i], every)[0] - 1
+                if worst is not None and worst.pattern[i] != every
+                else math.nan
+            )
+            out.append(
+                Assessment(
+                    ev.stage,
+                    d,
+                    score,
+                    per[d],
+                    best,
+                    2 * versus[id(best)] - 1 if best else math.inf,
+                    worst,
+                    2 * versus[id(worst)] - 1 if worst else math.nan,
+                    over_errors,
+                    deciding_lines(ev, d, law, best.pattern) if best else (),
+                    deciding_lines(ev, d, law, worst.pattern) if worst else (),
+                    seen,
+                )
+            )
     return out
+
+
+def judge(
+    observations: list[Observation],
+    predicted: PredictedLaw,
+    settings: VerdictSettings | None = None,
+) -> list[StageVerdict]:
+    """The verdict on ``predicted`` for every stage and measured direction (:func:`assess`,
+    then the thresholds)."""
+    st = settings or VerdictSettings()
+    return [a.stage_verdict(st) for a in assess(observations, predicted, st)]

@@ -3,8 +3,10 @@
 For foreign data and assembly checks: the bag is analysed as ``analyse`` does (its mesh and
 carrier frequencies from the rig info or ``--config``), and every law a stage could have
 had (k = mod(l r, N), :mod:`planetary_ros.dsp.verdict`) is scored on the signals alone;
-the tooth counts are never read. Laws with equal classes over the judged harmonics cannot
-be told apart by any measurement (r and N - r always): a candidate lists its equivalents.
+the tooth counts are never read. r and N - r give the same classes and are told apart by
+the side of their translational lines (l f_m + f_c or |l f_m - f_c|); laws with equal
+lines over the judged harmonics cannot be told apart by any measurement: a candidate lists
+its equivalents.
 """
 
 from __future__ import annotations
@@ -17,10 +19,11 @@ from planetary_ros.dsp.settings import DEFAULT, AnalysisSettings
 from planetary_ros.dsp.verdict import Candidate, VerdictSettings, evidence, ranked
 from planetary_ros.runs.analyse import analyse_bag
 
-#: What every identification says once: the classes cannot separate r from N - r.
+#: What every identification says once: r and N - r are told apart by sidebands alone.
 MIRROR_NOTE = (
-    "r and N - r give the same classes (a law's mirror image): the signals cannot tell them "
-    "apart, nor any laws listed as equivalent"
+    "r and N - r give the same classes (a law's mirror image) and are told apart only by "
+    "the sideband their translational lines sit on; laws listed as equivalent cannot be "
+    "told apart"
 )
 
 

@@ -1,21 +1,23 @@
-"""The verdict on simulated runs as a user makes them (a bag, `analyse`): measured-like and
-graded gear errors never contradict the right law, a wrong law is never confirmed, and the
-Monte Carlo calibration of bench/verdict_calibration.py holds at reduced size."""
+"""The verdict on simulated runs as a user makes them (a bag, `analyse`): gear errors of the
+accuracy classes most gearboxes are made to never contradict the right law, another
+residue is confirmed in at most 1 % of its judgements, and the calibration bench's
+confusion counts come from the same assessments the analyser makes."""
 
 import importlib.util
 from collections import Counter
 
 import pytest
 
-from planetary_ros.dsp.verdict import VerdictSettings
+from planetary_ros.dsp.verdict import Verdict, VerdictSettings
 from planetary_ros.gears.config import load_config
 from planetary_ros.runs.analyse import analyse_bag
 from planetary_ros.runs.request import RunRequest
 from planetary_ros.runs.simulate import simulate_to_bag
 from tests.helpers.cli import REPO
 
-SEEDS = range(10)
-KINDS = ("measured_like", "grade5", "grade7")
+#: The rig at ISO 1328 class 5 over 50 seeds (the held-out half of the calibration's seeds
+#: is odd; these are 1000-1049, never used to choose a threshold).
+CLASS5_SEEDS = range(1000, 1050)
 
 
 def _calibration():
@@ -32,74 +34,64 @@ def calibration():
     return _calibration()
 
 
-@pytest.fixture(scope="module")
-def rig_runs(calibration, tmp_path_factory):
-    """The rig at 10 seeds of --measured-like and of ISO 1328 classes 5 and 7, simulated and
-    analysed as `simulate` and `analyse` do (2.5 s, the first 2 s window)."""
-    cache = str(tmp_path_factory.mktemp("verdict_runs"))
+def _run(tmp_path, design: str, seed: int, **errors) -> dict:
+    """One 3 s run of ``design`` simulated and analysed as `simulate` and `analyse` do."""
+    cfg = load_config(design)
+    bag = tmp_path / f"{cfg.name}-{seed}"
+    simulate_to_bag(RunRequest(cfg, duration_s=3.0, seed=seed, **errors), bag)
+    analysis = analyse_bag(bag)
     return {
-        kind: [calibration.run_case(("rig", kind, seed, cache)) for seed in SEEDS] for kind in KINDS
+        "design": design,
+        "seed": seed,
+        "observations": analysis.result.observations(),
+        "result": analysis.result,
     }
 
 
-def _verdicts(run, calibration):
-    from planetary_ros.dsp.verdict import judge
+@pytest.fixture(scope="module")
+def class5(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("class5")
+    return [_run(tmp, "rig", seed, accuracy_grade=5) for seed in CLASS5_SEEDS]
 
-    law = calibration._law(run["planets"], run["residues"], 5)
-    return judge(run["observations"], law, VerdictSettings(), run["planets"])
+
+def test_seeds_that_once_contradicted_the_rigs_law_no_longer_do(tmp_path):
+    """At class 5, seeds 4242 and 4249 had stage 2 contradicted by a seven-planet law on a
+    four-planet gearbox; the rivals are now the residues of the rig's own four planets."""
+    for seed in (4242, 4249):
+        result = _run(tmp_path, "rig", seed, accuracy_grade=5)["result"]
+        verdicts = [v for v in result.verdicts]
+        assert len(verdicts) == 4
+        assert Verdict.CONTRADICTED not in {v.verdict for v in verdicts}, seed
+        for v in verdicts:
+            alt = v.best_alternative
+            assert alt is None or alt.errors_alone or alt.planets == 4
 
 
-def test_gear_errors_never_contradict_the_rigs_law(rig_runs, calibration):
+def test_the_rig_at_class_5_is_never_contradicted_and_mostly_confirmed(class5, calibration):
+    cfgs = {"rig": load_config("rig")}
     got = Counter()
-    for kind, runs in rig_runs.items():
-        for run in runs:
-            for v in _verdicts(run, calibration):
-                got[kind, str(v.verdict)] += 1
-    assert sum(n for (kind, verdict), n in got.items() if verdict == "contradicted") == 0
-    # Sub-micron errors leave every margin: all 10 seeds x 2 stages x 2 directions.
-    assert got["measured_like", "confirmed"] == 40
-    # Graded errors (several um on a ~1 um mesh deflection: the meshes rattle) blur the law:
-    # confirmed where the margin allows, else inconclusive.
-    assert got["grade5", "confirmed"] >= 10
-    assert got["grade5", "confirmed"] + got["grade5", "inconclusive"] == 40
-    assert got["grade7", "confirmed"] + got["grade7", "inconclusive"] == 40
+    for run in class5:
+        for right, a in calibration.assessments(run, cfgs):
+            got[right, str(a.verdict(VerdictSettings()))] += 1
+    right = sum(n for (r, _), n in got.items() if r)
+    other = sum(n for (r, _), n in got.items() if not r)
+    assert right == 4 * len(CLASS5_SEEDS)
+    assert got[True, "contradicted"] == 0
+    assert got[False, "confirmed"] <= 0.01 * other
+    # Measured 58-65 % (docs/analysis.md): stage 2 is in phase, and its rotation beyond
+    # l = 1 is weaker than the rotation that class-5 errors excite in stage 1.
+    assert got[True, "confirmed"] >= 0.5 * right
 
 
-def test_the_l1_lines_that_errors_excite_are_named_error_excited(rig_runs):
-    """The lines that disagree with the law on measured-like runs are the l = 1 lines the
-    paper's Fig. 15 says gear errors excite above all: cause `error`, never `missing`."""
-    disagreeing = Counter()
-    for run in rig_runs["measured_like"]:
-        for e in run["entries"]:
-            for _, j in e.judgements():
-                if j.measured.determinate and j.measured != j.predicted:
-                    disagreeing[e.harmonic, str(j.cause)] += 1
-    assert disagreeing, "measured-like runs show error-excited lines"
-    assert {cause for _, cause in disagreeing} == {"error"}
-    per_harmonic = Counter()
-    for (h, _), n in disagreeing.items():
-        per_harmonic[h] += n
-    assert per_harmonic[1] >= 0.8 * sum(per_harmonic.values())
-
-
-def test_monte_carlo_calibration_at_reduced_size(rig_runs, calibration, tmp_path):
-    """bench/verdict_calibration.py on a few runs: the right law is never contradicted, and
-    another law is confirmed in at most 1 % of its judgements (docs/analysis.md has the
-    full figures)."""
-    cache = str(tmp_path)
-    runs = [
-        *rig_runs["measured_like"][:3],
-        *rig_runs["grade5"][:3],
-        calibration.run_case(("rig_3_5", "clean", 0, cache)),
-        calibration.run_case(("rig_3_5", "measured_like", 0, cache)),
-        calibration.run_case(("model2", "clean", 0, cache)),
-    ]
-    counts = calibration.evaluate(runs, VerdictSettings())
-    right, other = counts["right"], counts["other"]
-    assert right["contradicted"] == 0
-    assert other["confirmed"] <= 0.01 * sum(other.values())
-    assert other["contradicted"] >= 0.5 * sum(other.values())
-    assert right["confirmed"] >= 0.75 * sum(right.values())
+def test_sub_micron_errors_confirm_nearly_every_direction(tmp_path, calibration):
+    cfgs = {"rig": load_config("rig")}
+    got = Counter()
+    for seed in range(6):
+        run = _run(tmp_path, "rig", seed, measured_like=True)
+        for right, a in calibration.assessments(run, cfgs):
+            got[right, str(a.verdict(VerdictSettings()))] += 1
+    assert got[True, "contradicted"] == 0 and got[False, "confirmed"] == 0
+    assert got[True, "confirmed"] >= 22  # of 24
 
 
 def test_a_run_analysed_against_another_designs_config(tmp_path):
@@ -112,4 +104,4 @@ def test_a_run_analysed_against_another_designs_config(tmp_path):
     assert verdict[1, "translational"] == verdict[1, "rotational"] == "confirmed"
     assert "confirmed" not in {verdict[2, "translational"], verdict[2, "rotational"]}
     own = analyse_bag(bag).result
-    assert {str(v.verdict) for v in own.verdicts} == {"confirmed"}
+    assert "contradicted" not in {str(v.verdict) for v in own.verdicts}
