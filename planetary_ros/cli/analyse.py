@@ -76,7 +76,14 @@ def run(args: argparse.Namespace) -> int:
     if args.plots or args.report:
         _write_figures(args, analysis)
     if args.json:
-        print(json.dumps(analysis.to_json(), indent=2))
+        from planetary_ros.report.energy import channel_contents
+
+        data = analysis.to_json()
+        data["judged_power"] = [
+            {"channel": c.channel, "judged_share": round(c.judged_share, 4)}
+            for c in channel_contents(analysis)
+        ]
+        print(json.dumps(data, indent=2))
         return 0
     r = analysis.result
     print(
