@@ -8,7 +8,8 @@ Streaming: one hop's update (one window analysed) with the same 8 channels. One 
 one BLAS thread, and the allocator kept from page-faulting every window's arrays, as the
 analyser node and the CLI run (planetary_ros/process_setup.py).
 
-    .venv/bin/python bench/analyser.py
+    .venv/bin/python bench/analyser.py                 # every harmonic in band (default)
+    BENCH_HARMONICS=5 .venv/bin/python bench/analyser.py   # harmonics 1..5
 
 The last line is a JSON object with "offline_speedup" (signal s per wall s, the median of
 five passes over the 60 s, best and worst beside it) and "hop_latency_ms" (the median of
@@ -27,6 +28,8 @@ import time
 
 import numpy as np
 
+import os
+
 from planetary_ros.dsp.analysis import (
     Encoder,
     RigLines,
@@ -34,9 +37,10 @@ from planetary_ros.dsp.analysis import (
     _Channels,
     _judge,
     analyse_window,
+    judged_harmonics,
 )
 from planetary_ros.dsp.classify import Thresholds
-from planetary_ros.dsp.settings import DEFAULT
+from planetary_ros.dsp.settings import DEFAULT, AnalysisSettings
 from planetary_ros.gears.config import load_config
 from planetary_ros.gears.simulator import Simulator
 from planetary_ros.process_setup import keep_window_arrays_in_heap
@@ -58,14 +62,16 @@ def main() -> None:
     ]
     kin = sim.model.kin
     rig = RigLines(tuple(StageLines(s.mesh_hz, s.carrier_hz) for s in kin.stages), kin.input_hz)
+    fs = sim.sensors.sample_rate_hz
+    settings = AnalysisSettings(harmonics=int(os.environ.get("BENCH_HARMONICS", "0")))
+    counts = judged_harmonics(rig, fs, settings)
     lines = []
-    for st in rig.stages:
-        for h in range(1, 6):
+    for st, top in zip(rig.stages, counts, strict=True):
+        for h in range(1, top + 1):
             f = h * st.mesh_hz
             lines += [f + st.carrier_hz, abs(f - st.carrier_hz)]
     edges = [e for b in blocks for e in b.encoders if e.shaft == "input"]
     ticks = np.concatenate([e.ticks for e in edges])
-    fs = sim.sensors.sample_rate_hz
     # Each window's edges, found before the clock starts (the analyser gets them per window).
     bounds = np.searchsorted(
         ticks.astype(np.int64),
@@ -86,11 +92,12 @@ def main() -> None:
             fs,
             enc,
             rig,
+            settings,
             signal_start_s=w * WINDOW_S - sim.counter_epoch_s,
             level_channels=tuple(n for n in channels if "_acc_" in n),
         )
         torques = np.stack([signals["input_torque"], signals["output_torque"]])
-        _judge(_Channels(torques, fs, lines, 1.0, 1e-9), "acceleration", th)
+        _judge(_Channels(torques, fs, lines, 1.0, 1e-9), "acceleration", th, 0.4 * fs)
 
     one_window(0)  # warm-up
     windows = int(SECONDS / WINDOW_S)
@@ -113,6 +120,7 @@ def main() -> None:
         "signal_s": SECONDS,
         "channels": len(channels),
         "window_s": WINDOW_S,
+        "harmonics_per_stage": list(counts),
         "passes": PASSES,
         "offline_wall_s": round(offline, 3),
         "offline_speedup": round(SECONDS / offline, 1),

@@ -63,7 +63,8 @@ def test_a_foxglove_client_decodes_every_rig_topic_at_its_rate(processes, tmp_pa
         assert (spectrum["member"], spectrum["direction"]) == tuple(
             t.name.rsplit("/")[-1].split("_")
         )
-        assert len(spectrum["lines"]) == 10 and spectrum["order_tracked"] is True
+        # Every judged line under the band's edge: 15 of stage 1, 16 of stage 2.
+        assert len(spectrum["lines"]) == 31 and spectrum["order_tracked"] is True
     assert up.wait(120) == 0, up.stderr.read()
     assert_foxglove_reads(bag)
 

@@ -63,13 +63,21 @@ def test_up_records_every_block_and_reports_that_agree_with_the_law(live_run):
     _, reports = _reports(bag)
     assert len(reports) >= 30  # (10 s - 2 s window) / 0.25 s hop
     for r in reports:
-        assert len(r.entries) == 20  # harmonics 1-5, both families, both suns
-        assert r.all_agree, [(e.stage, e.harmonic, e.member) for e in r.entries if not e.agree]
+        # Every harmonic in band (15 and 16 a family at 25.6 kHz), both suns; none excited
+        # against the law (a weak high harmonic may read as missing), no verdict against it.
+        assert len(r.entries) == 62
+        causes = {c for e in r.entries for c in (e.translational_cause, e.rotational_cause)}
+        assert "error" not in causes
+        assert "contradicted" not in {v.verdict for v in r.verdicts}
         assert r.gaps_detected == 0
     # Foxglove's own decoders read every message the recorder wrote (schemas as rosbag2's).
     assert_foxglove_reads(bag)
     channels = {(e.translational_channel, e.rotational_channel) for e in reports[-1].entries}
-    assert channels == {("sun1_acc_x", "input_encoder"), ("sun2_acc_x", "input_encoder")}
+    # The torque decides the high harmonics the encoder's floor leaves indeterminate.
+    assert {("sun1_acc_x", "input_encoder"), ("sun2_acc_x", "input_encoder")} <= channels
+    assert channels <= {
+        (f"sun{i}_acc_x", r) for i in (1, 2) for r in ("input_encoder", "input_torque")
+    }
 
 
 def test_live_bag_opens_with_rosbags_and_mcap_and_decodes_completely(live_run):
@@ -160,7 +168,11 @@ def test_a_recorder_killed_mid_run_leaves_a_bag_analyse_reads_with_a_warning(tmp
 @pytest.mark.parametrize(
     ("args", "words"),
     [
-        (["--sample-rate", "5000"], ("--sample-rate: 5000: must exceed twice",)),
+        (["--sample-rate", "1000"], ("--sample-rate: 1000: must exceed twice",)),
+        (
+            ["--sample-rate", "5000", "--harmonics", "5"],
+            ("--sample-rate: 5000: must exceed twice",),
+        ),
         (["--duration", "-1"], ("--duration: -1: must be >= 0",)),
         (["--accuracy-grade", "3", "--seed", "-4"], ("--seed: -4: must be >= 0",)),
         (["--config-typo"], ("unrecognized arguments", "--config-typo")),

@@ -65,8 +65,8 @@ def test_every_parameter_is_documented_with_its_default_and_range(node):
         # The node's run request names the parameter whose value the run cannot take.
         (
             "rig_simulator",
-            "sample_rate_hz:=4000.0",
-            "parameter sample_rate_hz: 4000: must exceed twice the highest analysed line",
+            "sample_rate_hz:=1000.0",
+            "parameter sample_rate_hz: 1000: must exceed twice the highest analysed line",
         ),
         (
             "rig_simulator",

@@ -56,8 +56,9 @@ async function main() {
       topic.count += 1;
     }
   }
-  process.stdout.write(JSON.stringify(out) + "\n");
-  process.exit(out.errors.length ? 1 : 0);
+  // Exit once the pipe has taken it all: an exit at once cuts a pipe's output at 64 KiB.
+  const code = out.errors.length ? 1 : 0;
+  process.stdout.write(JSON.stringify(out) + "\n", () => process.exit(code));
 }
 
 main();

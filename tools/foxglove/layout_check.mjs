@@ -85,8 +85,9 @@ async function main() {
       }
     }
   }
-  process.stdout.write(JSON.stringify(out) + "\n");
-  process.exit(out.errors.length ? 1 : 0);
+  // Exit once the pipe has taken it all: an exit at once cuts a pipe's output at 64 KiB.
+  const code = out.errors.length ? 1 : 0;
+  process.stdout.write(JSON.stringify(out) + "\n", () => process.exit(code));
 }
 
 main();

@@ -45,9 +45,12 @@ function plain(value) {
   return value;
 }
 
+let finished = false;
 function finish(code) {
-  process.stdout.write(JSON.stringify(out) + "\n");
-  process.exit(code);
+  if (finished) return; // the exit waits for the pipe: later events must not print again
+  finished = true;
+  // Exit once the pipe has taken it all: an exit at once cuts a pipe's output at 64 KiB.
+  process.stdout.write(JSON.stringify(out) + "\n", () => process.exit(code));
 }
 
 const bySubscription = new Map();
