@@ -24,11 +24,10 @@ from planetary_ros.process_setup import one_blas_thread
 one_blas_thread()
 
 import json
+import os
 import time
 
 import numpy as np
-
-import os
 
 from planetary_ros.dsp.analysis import (
     Encoder,
