@@ -112,7 +112,10 @@ def robust_floors(
         nbins,
         freqs.tobytes(),
         np.asarray(known_hz, dtype=np.float64).reshape(-1).tobytes(),
-        thresholds.floor_half_width_hz,
+        # In orders the half width is 40 Hz over the window's speed, which differs in its
+        # last digits from window to window: to 9 digits the cache holds (a bin that far
+        # within its edge is in either way).
+        float(f"{thresholds.floor_half_width_hz:.9g}"),
         thresholds.guard_bins,
     )
     values = np.where(use, amplitude[..., index], np.inf)
