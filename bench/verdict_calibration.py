@@ -240,7 +240,7 @@ GRID = {
     "confirm_margin": (0.1, 0.2, 0.3, 0.4, 0.5, 0.6),
     "confirm_score": (0.5, 0.55, 0.6, 0.65, 0.7),
     "contradict_margin": (0.2, 0.3, 0.4, 0.5, 0.6),
-    "contradict_score": (0.6, 0.7, 0.8),
+    "contradict_score": (0.8, 0.85, 0.9),
 }
 #: The most a choice may confirm of other laws on the seeds it is chosen on.
 MAX_OTHER_CONFIRMED = 0.005

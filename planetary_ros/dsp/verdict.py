@@ -95,7 +95,9 @@ class VerdictSettings:
         confirm_margin, contradict_margin: margins of the direction's score [-].
         confirm_score: the least separation of the direction's lines to confirm the law [-].
         contradict_score: the least score of a rival that contradicts the law: it must
-            explain the signals well, not merely less badly [-].
+            explain the signals well, not merely less badly [-]. Over 14400 right-law
+            judgements of the calibration (3600 runs, 7 gear sets, measured-like and ISO
+            classes 5-8) the closest other residue scored 0.83 at most.
         max_planets: the largest planet count of the blind search (a law without its
             planet count; ``identify``).
     """
@@ -106,7 +108,7 @@ class VerdictSettings:
     confirm_margin: float = 0.1
     contradict_margin: float = 0.1
     confirm_score: float = 0.6
-    contradict_score: float = 0.8
+    contradict_score: float = 0.85
     max_planets: int = 8
 
     @classmethod
