@@ -213,3 +213,26 @@ def test_a_stage_not_measured_in_one_direction_is_judged_in_the_other():
     tuned = {(1, h + 1): Prediction(*p) for h, p in enumerate(pattern(4, 3, 5))}
     (w,) = judge(obs, tuned)
     assert str(w.verdict) == "contradicted"
+
+
+@pytest.mark.parametrize("name", ["rig", REPO_3_5])
+def test_a_tuned_line_stands_on_the_side_its_k_drives(name):
+    """Clean runs: every detected tuning-excited translational line's driven sideband (k = 1:
+    l f_m + f_c, k = N - 1: |l f_m - f_c|) stands at least 20 dB over the other (64-117 dB
+    measured on the rig, docs/analysis.md, "Sidebands")."""
+    _, signals, encoders, rig = window(name)
+    result = compare(
+        analyse_window(signals, 25600.0, encoders, rig),
+        phasing.predicted(load_config(name), LAW_HARMONICS),
+    )
+    law = phasing.predicted(load_config(name), LAW_HARMONICS)
+    checked = 0
+    for e in result.entries:
+        p = law[e.stage, e.harmonic]
+        t = e.translational
+        if len(p.sidebands) != 1 or t.measured != "TE" or t.sideband_db is None:
+            continue
+        (side,) = p.sidebands
+        assert side * t.sideband_db >= 20.0, (e.stage, e.harmonic, e.member, t.sideband_db)
+        checked += 1
+    assert checked >= 10
