@@ -72,7 +72,7 @@ import numpy as np
 
 from planetary_ros.dsp.classify import LineLevel
 from planetary_ros.dsp.settings import Thresholds
-from planetary_ros.tuning_class import Direction, PredictedLaw, Prediction, classify, pattern
+from planetary_ros.tuning_class import Direction, PredictedLaw, Prediction, pattern
 
 
 class Verdict(StrEnum):
@@ -292,11 +292,11 @@ class StageEvidence:
 
     def head_to_head(
         self, direction: Direction, law: tuple[bool, ...], rival: tuple[bool, ...]
-    ) -> tuple[float, int]:
-        """How the pairs that tell ``law`` from ``rival`` fall, in ``direction``: the fraction
-        that favour the law (a pair one of them predicts ordered and the other not, or the
-        other way round, whose order the levels tell), and how many there are (0: none, the
-        fraction 0.5). Pairs of a line against a line and of a line against the anchor are
+    ) -> float:
+        """How the pairs that tell ``law`` from ``rival`` fall, in ``direction``: their
+        balance 2 h - 1 of the fraction h that favour the law (a pair one of them predicts
+        ordered and the other not, or the other way round, whose order the levels tell); 0
+        where there is none. Pairs of a line against a line and of a line against the anchor are
         two kinds, weighed alike: a law that calls no line excited (an in-phase stage's
         translation) has pairs of the second kind only, while its rival has dozens of the
         first, and counted together the many would drown the few."""
@@ -321,8 +321,8 @@ class StageEvidence:
                 count[k] += mine_k.sum() + theirs_k.sum()
         kinds = count > 0
         if not kinds.any():
-            return 0.5, 0
-        return float((favour[kinds] / count[kinds]).mean()), int(count.sum())
+            return 0.0
+        return 2.0 * float((favour[kinds] / count[kinds]).mean()) - 1.0
 
     def score(self, pat: Pattern) -> tuple[float, dict[Direction, float]]:
         """The stage score of a pattern (mean over measured directions) and each direction's."""
@@ -417,12 +417,10 @@ def evidence(observations: list[Observation], settings: VerdictSettings) -> list
     return out
 
 
+@functools.lru_cache(maxsize=256)
 def _law_of(n: int, r: int, top: int) -> dict[int, Prediction]:
+    # Cached: every window of a stream asks for the same laws. Read-only by its callers.
     return {h + 1: p for h, p in enumerate(pattern(n, r, top))}
-
-
-def _errors_alone(top: int) -> dict[int, Prediction]:
-    return {h: classify(0, 1) for h in range(1, top + 1)}
 
 
 def _grouped(
@@ -435,9 +433,7 @@ def _grouped(
     return [(pat, tuple(names)) for pat, names in out.items()]
 
 
-@functools.lru_cache(maxsize=64)
 def _blind_laws(top: int, max_planets: int) -> tuple[tuple[tuple[int, int], dict], ...]:
-    # Cached: every window of a stream asks for the same harmonics.
     return tuple(((n, r), _law_of(n, r, top)) for n in range(2, max_planets + 1) for r in range(n))
 
 
@@ -474,7 +470,8 @@ def rivals(ev: StageEvidence, planets: int, max_planets: int) -> list[Candidate]
         if planets
         else list(_blind_laws(top, max_planets))
     )
-    return _scored(ev, [*laws, (ERRORS_ALONE, _errors_alone(top))])
+    # Errors alone is the law of one planet: k = 0 for every l, every line excited.
+    return _scored(ev, [*laws, (ERRORS_ALONE, _law_of(*ERRORS_ALONE, top))])
 
 
 def deciding_lines(
@@ -593,7 +590,7 @@ def assess(
             if d not in per:
                 continue
             versus = {
-                id(c): ev.head_to_head(d, law[i], c.pattern[i])[0]
+                id(c): ev.head_to_head(d, law[i], c.pattern[i])
                 for c in cands
                 if c.pattern[i] != law[i]
             }
@@ -606,7 +603,7 @@ def assess(
             worst = next((c for c in others if not c.errors_alone), None)
             every = (True,) * len(ev.lines[d])
             over_errors = (
-                2 * ev.head_to_head(d, worst.pattern[i], every)[0] - 1
+                ev.head_to_head(d, worst.pattern[i], every)
                 if worst is not None and worst.pattern[i] != every
                 else math.nan
             )
@@ -617,9 +614,9 @@ def assess(
                     score,
                     per[d],
                     best,
-                    2 * versus[id(best)] - 1 if best else math.inf,
+                    versus[id(best)] if best else math.inf,
                     worst,
-                    2 * versus[id(worst)] - 1 if worst else math.nan,
+                    versus[id(worst)] if worst else math.nan,
                     over_errors,
                     deciding_lines(ev, d, law, best.pattern) if best else (),
                     deciding_lines(ev, d, law, worst.pattern) if worst else (),
