@@ -54,11 +54,6 @@ SIGNIFICANCE = {"acceleration": 1e-4, "angular_acceleration": 1e-2, "torque": 1e
 UNIT = {"acceleration": "m/s^2", "angular_acceleration": "rad/s^2", "torque": "N m"}
 #: Resolution of a clean numerical channel (a real sensor's floor is far above).
 RESOLUTION = {"acceleration": 1e-9, "torque": 1e-9}
-#: How far a translational line's other sideband must stand over the one the law drives for
-#: the line to count as error-excited [dB]: on the bundled rig a tuning-excited line's
-#: driven side leads by 64-117 dB clean, 12-72 dB measured-like and -7 to +34 dB at ISO
-#: classes 5-8, while error-excited lines differ by a median of 3-5 dB (docs/analysis.md).
-SIDEBAND_DB = 10.0
 #: Which encoder carries each central member's rotation.
 SHAFT_OF = {"sun1": "input", "sun2": "input"}
 #: The torque sensor on each encoder's shaft: a second reading of the shaft's torsional
@@ -168,15 +163,9 @@ class Judgement:
         self, predicted: TuningClass | None, sidebands: frozenset[int] = frozenset()
     ) -> Judgement:
         """This measurement with the law's class and the cause they make (the depth waits
-        for every line of the channel: :func:`compare`). ``sidebands``: the side(s) the law
-        puts a translational excitation on; an excited line whose other side stands over
-        the predicted one by :data:`SIDEBAND_DB` is not the tuning's excitation, whatever
-        its level: gear errors (docs/analysis.md, "Sidebands")."""
-        cause = cause_of(self.measured, predicted)
-        if cause == Cause.TUNING and len(sidebands) == 1 and self.sideband_db is not None:
-            (side,) = sidebands
-            if side * self.sideband_db < -SIDEBAND_DB:
-                cause = Cause.ERROR
+        for every line of the channel: :func:`compare`); ``sidebands``: the side(s) the law
+        puts a translational excitation on (:func:`planetary_ros.dsp.causes.cause_of`)."""
+        cause = cause_of(self.measured, predicted, sidebands, self.sideband_db)
         return replace(self, predicted=predicted, cause=cause, depth_db=None)
 
     @property

@@ -43,15 +43,37 @@ class Cause(StrEnum):
     INDETERMINATE = "indeterminate"
 
 
-def cause_of(measured: TuningClass, predicted: TuningClass | None) -> Cause | None:
-    """The cause of a measured class; None where the law does not predict the line."""
+#: How far a translational line's other sideband must stand over the one the law drives for
+#: the line to count as error-excited [dB]: on the bundled rig a tuning-excited line's
+#: driven side leads by 64-117 dB clean, 12-72 dB measured-like and -7 to +34 dB at ISO
+#: classes 5-8, while error-excited lines differ by a median of 3-5 dB (docs/analysis.md,
+#: "Sidebands").
+SIDEBAND_DB = 10.0
+
+
+def cause_of(
+    measured: TuningClass,
+    predicted: TuningClass | None,
+    sidebands: frozenset[int] = frozenset(),
+    sideband_db: float | None = None,
+) -> Cause | None:
+    """The cause of a measured class; None where the law does not predict the line. A
+    translational line the law drives on one side (``sidebands``: +1 l f_m + f_c, -1
+    |l f_m - f_c|) whose other side stands :data:`SIDEBAND_DB` over it (``sideband_db``: the
+    upper over the lower) is not the tuning's excitation, whatever its level: gear errors."""
     if predicted is None:
         return None
     if not measured.determinate:
         return Cause.INDETERMINATE
     excited = measured.excited
     if predicted.excited:
-        return Cause.TUNING if excited else Cause.MISSING
+        if not excited:
+            return Cause.MISSING
+        if len(sidebands) == 1 and sideband_db is not None:
+            (side,) = sidebands
+            if side * sideband_db < -SIDEBAND_DB:
+                return Cause.ERROR
+        return Cause.TUNING
     return Cause.ERROR if excited else Cause.SUPPRESSED
 
 
