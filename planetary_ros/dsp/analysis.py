@@ -248,6 +248,8 @@ class WindowResult:
     spectra: dict[str, AmplitudeSpectrum] = field(default_factory=dict)
     #: Whether the window was order-tracked (the spectra are then of the tracked signals).
     order_tracked: bool = False
+    #: The analysed band's edge [Hz]: a line above it is not judged (0: not analysed).
+    band_edge_hz: float = 0.0
 
     def observations(self) -> list[Observation]:
         """Every judged line of every channel, once (the verdict's evidence)."""
@@ -516,7 +518,11 @@ def analyse_window(
             )
             r_hz = [o * speed_hz for o in r_orders]
             rotation[shaft] = _Channels(sig.angle_rad, sig.sample_rate_hz, r_hz, 1.0, floor)
-    result = WindowResult(measured_input_hz=speed_hz, order_tracked=signal_start_s is not None)
+    result = WindowResult(
+        measured_input_hz=speed_hz,
+        order_tracked=signal_start_s is not None,
+        band_edge_hz=edge_hz,
+    )
     spectra = result.spectra if keep_spectra else None
     if angles:
         spec = amplitude_spectrum(shown, translation.rate)
@@ -707,9 +713,9 @@ def _translation_only(
         1.0,
         RESOLUTION["acceleration"],
     )
-    result = WindowResult(measured_input_hz=rig.input_hz)
-    keep = (result.spectra, accel) if keep_spectra else None
     edge_hz = settings.band_fraction * sample_rate_hz
+    result = WindowResult(measured_input_hz=rig.input_hz, band_edge_hz=edge_hz)
+    keep = (result.spectra, accel) if keep_spectra else None
     levels = _judge(channels, "acceleration", settings.thresholds, edge_hz, keep=keep)
     unmeasured = [
         LineLevel(f_.harmonic * f_.lines.mesh_hz, 0.0, 0.0, float("nan"), LineState.INDETERMINATE)

@@ -159,16 +159,6 @@ def _line(e: Entry, direction: Direction) -> JudgedLine:
     )
 
 
-def band_edge_hz(result: WindowResult, band_fraction: float) -> float:
-    """The analysed band's edge of a result analysed with ``keep_spectra`` [Hz]:
-    ``band_fraction`` of its sample rate, read off its spectra's Nyquist (0 without any)."""
-    spec = next(iter(result.spectra.values()), None)
-    if spec is None:
-        return 0.0
-    nyquist_hz = spec.frequency_start_hz + spec.frequency_step_hz * (spec.amplitude.shape[-1] - 1)
-    return 2.0 * band_fraction * nyquist_hz
-
-
 def member_spectra(
     result: WindowResult, members: tuple[str, ...], max_hz: float
 ) -> list[MemberSpectrum]:

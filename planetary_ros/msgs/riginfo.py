@@ -15,7 +15,7 @@ from planetary_ros.dsp.analysis import RigLines, StageLines, judged_harmonics
 from planetary_ros.dsp.settings import DEFAULT
 from planetary_ros.errors import InputError
 from planetary_ros.gears.config import GearConfig, from_dict
-from planetary_ros.gears.kinematics import kinematics
+from planetary_ros.gears.kinematics import Kinematics, kinematics
 from planetary_ros.gears.phasing import law, predicted, stage_phasing
 from planetary_ros.msgs.blocks import stamp_message
 from planetary_ros.msgs.definitions import installed
@@ -115,7 +115,7 @@ def _in_band(cfg: GearConfig, sample_rate_hz: float | None) -> int:
     """The most harmonics of a stage the analyser judges at ``sample_rate_hz``."""
     if sample_rate_hz is None:
         return LAW_HARMONICS
-    return max(judged_harmonics(rig_description(cfg).lines, sample_rate_hz))
+    return max(judged_harmonics(_lines(kinematics(cfg)), sample_rate_hz))
 
 
 def rig_from_info(info: Any) -> RigDescription:
@@ -191,6 +191,10 @@ def rig_description(
     cfg: GearConfig, harmonics: int = DEFAULT.harmonics, name: str | None = None
 ) -> RigDescription:
     """The description of a loaded gear set (named ``name``, default its own name)."""
-    kin = kinematics(cfg)
-    lines = RigLines(tuple(StageLines(s.mesh_hz, s.carrier_hz) for s in kin.stages), kin.input_hz)
-    return RigDescription(name or cfg.name, lines, predicted(cfg, harmonics or LAW_HARMONICS), cfg)
+    law = predicted(cfg, harmonics or LAW_HARMONICS)
+    return RigDescription(name or cfg.name, _lines(kinematics(cfg)), law, cfg)
+
+
+def _lines(kin: Kinematics) -> RigLines:
+    """What the analyser needs of a gear set's kinematics: its lines and input speed."""
+    return RigLines(tuple(StageLines(s.mesh_hz, s.carrier_hz) for s in kin.stages), kin.input_hz)

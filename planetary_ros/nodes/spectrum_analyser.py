@@ -39,7 +39,7 @@ from planetary_rig_msgs.msg import (
 from rclpy.node import Node
 
 from planetary_ros.dsp.analysis import rotational_unit
-from planetary_ros.dsp.judged_spectra import MemberSpectrum, band_edge_hz, member_spectra
+from planetary_ros.dsp.judged_spectra import MemberSpectrum, member_spectra
 from planetary_ros.dsp.settings import DEFAULT, AnalysisSettings
 from planetary_ros.dsp.streaming import StreamingAnalyser, StreamReport
 from planetary_ros.gears.config import load_config
@@ -287,7 +287,7 @@ class SpectrumAnalyser(Node):
             return
         self._last_spectrum_ns = report.window_end_ns
         members = self.settings.members
-        max_hz = self.spectrum_max_hz or band_edge_hz(report.result, self.settings.band_fraction)
+        max_hz = self.spectrum_max_hz or report.result.band_edge_hz
         for spec in member_spectra(report.result, members, max_hz):
             topic = spectrum_topic(spec.member, spec.direction)
             self._spectra[topic].publish(_spectrum_msg(spec, report.window_end_ns))
