@@ -23,6 +23,7 @@ The thresholds are chosen on the even seeds and reported on the odd ones (held o
     .venv/bin/python bench/verdict_calibration.py simulate      # bags (resumable)
     .venv/bin/python bench/verdict_calibration.py analyse       # evidence per bag
     .venv/bin/python bench/verdict_calibration.py report        # the confusion tables
+    .venv/bin/python bench/verdict_calibration.py contrast      # what separates the laws
     CAL_SEEDS=4 CAL_DESIGNS=rig CAL_GRADES=5 .venv/bin/python bench/verdict_calibration.py all
 
 Environment: CAL_SEEDS (200), CAL_FIRST_SEED (0), CAL_DESIGNS, CAL_GRADES (comma lists),
@@ -33,6 +34,7 @@ JSON object: per case, the confusion counts on the held-out seeds.
 from __future__ import annotations
 
 import json
+import math
 import os
 import pickle
 import sys
@@ -291,16 +293,113 @@ def confusion(rows, st) -> dict:
     return {case: {k: dict(c) for k, c in parts.items()} for case, parts in sorted(out.items())}
 
 
+def _level_db(line) -> float:
+    return 20 * math.log10(max(line.amplitude, 1e-300))
+
+
+def _law_contrast(
+    lines: list[tuple[int, int, float]], law: list, direction
+) -> tuple[tuple[bool, ...], float]:
+    """``law``'s excited flags over ``lines`` ((harmonic, side, level dB); a translational
+    line by its sideband) and the median level of the lines it calls excited over the
+    median of the rest [dB]."""
+    import numpy as np
+
+    def excited(h: int, side: int) -> bool:
+        p = law[h - 1]
+        if str(direction) == "rotational":
+            return p.rotational.excited
+        return p.translational.excited if side == 0 else side in p.sidebands
+
+    flags = [excited(h, s) for h, s, _ in lines]
+    e = [v for (_, _, v), f in zip(lines, flags, strict=True) if f]
+    s = [v for (_, _, v), f in zip(lines, flags, strict=True) if not f]
+    return tuple(flags), (float(np.median(e) - np.median(s)) if e and s else math.nan)
+
+
+def contrast(run: dict, configs: dict) -> list[tuple[int, str, str, float, float, float]]:
+    """What the levels of one run can tell, per stage, direction and channel, before any
+    statistic: (stage, direction, channel, the true law's contrast, the highest contrast of
+    another residue whose lines there differ, harmonic 1 over the median of the rest) [dB].
+    A law's contrast is the median level of the lines it calls excited over the median of
+    those it calls suppressed (nan where it calls all alike, as an in-phase rotation does).
+    Where another residue's contrast comes near the true law's, the levels follow a wrong
+    law about as well as the right one, and no ordering of lines tells them apart."""
+    import numpy as np
+
+    from planetary_ros.tuning_class import Direction, pattern
+
+    cfg = configs[run["design"]]
+    obs = run["observations"]
+    top = max(o.harmonic for o in obs)
+    out = []
+    for i, st in enumerate(cfg.stages, start=1):
+        laws = {r: pattern(st.planets, r, top) for r in range(st.planets)}
+        true_r = st.zs % st.planets
+        for d in (Direction.TRANSLATIONAL, Direction.ROTATIONAL):
+            mine = [o for o in obs if o.stage == i and o.direction == d and o.channel]
+            for ch in sorted({o.channel for o in mine}):
+                lines = [(o.harmonic, o.side, _level_db(o.line)) for o in mine if o.channel == ch]
+
+                rest = [v for h, _, v in lines if h > 1]
+                first = [v for h, _, v in lines if h == 1]
+                right, right_db = _law_contrast(lines, laws[true_r], d)
+                # Residues with the right law's lines in this direction are not rivals here.
+                others = [_law_contrast(lines, laws[r], d) for r in laws if r != true_r]
+                others = [db for flags, db in others if flags != right]
+                out.append(
+                    (
+                        i,
+                        str(d),
+                        ch,
+                        right_db,
+                        max((c for c in others if c == c), default=math.nan),
+                        max(first) - float(np.median(rest)) if first and rest else math.nan,
+                    )
+                )
+    return out
+
+
+def contrast_report(runs: list[dict], configs: dict) -> dict:
+    """Per case (design:grade), stage, direction and channel: the medians and the 10th and
+    90th percentiles over the runs of :func:`contrast`'s figures [dB]."""
+    import numpy as np
+
+    got: dict = {}
+    for r in runs:
+        for stage, d, ch, right, other, first in contrast(r, configs):
+            key = f"{r['design']}:{r['grade']} stage {stage} {d} {ch}"
+            got.setdefault(key, []).append((right, other, first))
+
+    def pct(xs: list[float]) -> list[float] | None:
+        xs = [x for x in xs if x == x]
+        return [round(float(np.percentile(xs, q)), 1) for q in (10, 50, 90)] if xs else None
+
+    return {
+        key: {
+            "right_law_contrast_db": pct([x[0] for x in v]),
+            "best_other_residue_contrast_db": pct([x[1] for x in v]),
+            "harmonic_1_over_rest_db": pct([x[2] for x in v]),
+        }
+        for key, v in sorted(got.items())
+    }
+
+
 def main() -> None:
     stage = sys.argv[1] if len(sys.argv) > 1 else "all"
     pts = points()
     if stage in ("simulate", "all"):
         cpu = _on_cluster(simulate, pts, "simulate")
         print(f"simulate: {len(pts)} runs, {sum(cpu) / 3600:.2f} CPU-hours", file=sys.stderr)
-    if stage in ("analyse", "report", "all"):
+    if stage in ("analyse", "report", "contrast", "all"):
         tag = _analyser_tag()
         have = [(d, g, p, tag) for d, g, p in pts if (bag_of((d, g, p)) / "done").exists()]
         runs = _on_cluster(analyse, have, "analyse")
+    if stage == "contrast":
+        from planetary_ros.gears.config import load_config
+
+        configs = {d: load_config(DESIGNS[d]) for d in {r["design"] for r in runs}}
+        print(json.dumps(contrast_report(runs, configs)))
     if stage in ("report", "all"):
         from planetary_ros.dsp.verdict import VerdictSettings
         from planetary_ros.gears.config import load_config
