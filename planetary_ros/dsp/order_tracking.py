@@ -125,7 +125,10 @@ def _span_revolutions(
     t_lo = max(start_s, float(ticks[0]) / clock)
     t_hi = min(end_s, float(ticks[-1]) / clock)
     span_s = end_s - start_s
-    if not t_hi > t_lo or (t_hi - t_lo) < MIN_COVERAGE * span_s:
+    # A window's first and last edges lie up to an edge interval inside it: microseconds
+    # for an encoder, a revolution for a once-a-revolution tacho.
+    interval_s = float(ticks[-1] - ticks[0]) / clock / (ticks.size - 1)
+    if not t_hi > t_lo or (t_hi - t_lo) < MIN_COVERAGE * span_s - 2 * interval_s:
         covered = max(0.0, t_hi - t_lo) / span_s
         raise WindowError(
             f"order tracking: the encoder edges cover only {100 * covered:.0f} % of the "
@@ -183,16 +186,49 @@ def angle_grid(
         # Not real=True: that gives 5-smooth lengths only (50625 for 51198, a percent
         # shorter), where pocketfft's rFFT is as fast at the 7- and 11-smooth ones (51030).
         count = sp_fft.prev_fast_len(count, real=False)
-    time_s = _grid_instants(
-        ticks,
-        float(first_edge_index),
-        float(edges_per_revolution),
-        start,
-        spr,
-        count,
-        counter_clock_hz,
-    )
+    if spr > SPARSE_EDGES * edges_per_revolution:
+        time_s = _sparse_instants(
+            ticks, first_edge_index, edges_per_revolution, start, spr, count, counter_clock_hz
+        )
+    else:
+        time_s = _grid_instants(
+            ticks,
+            float(first_edge_index),
+            float(edges_per_revolution),
+            start,
+            spr,
+            count,
+            counter_clock_hz,
+        )
     return AngleGrid(spr, start, time_s, float(mean_speed_hz))
+
+
+#: Grid points an edge interval over which the edges are a tacho's rather than an encoder's:
+#: between them the angle is a cubic spline of the edge times, not a straight line.
+SPARSE_EDGES = 4
+
+
+def _sparse_instants(
+    ticks: np.ndarray,
+    first_edge_index: int,
+    edges_per_revolution: int,
+    start_revolution: float,
+    samples_per_revolution: float,
+    count: int,
+    counter_clock_hz: float,
+) -> np.ndarray:
+    """The grid's instants [s] from edges far apart (a tacho of one or a few dozen pulses a
+    revolution): the interpolating cubic spline of edge time against edge number. A straight
+    line between pulses a revolution apart bends the angle of a shaft that speeds up by
+    about (acceleration x interval^2 / 8): on a run-up it moves order 300 by half a radian
+    once a revolution, and the spline's error is smaller by the square of the interval."""
+    from scipy.interpolate import CubicSpline
+
+    q = (start_revolution + np.arange(count) / samples_per_revolution) * edges_per_revolution
+    index = np.arange(ticks.size, dtype=np.float64) + first_edge_index
+    if ticks.size < 4:
+        return np.interp(q, index, ticks / counter_clock_hz)
+    return CubicSpline(index, ticks / counter_clock_hz)(q)
 
 
 @njit(cache=True, nogil=True)
