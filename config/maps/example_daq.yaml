@@ -7,7 +7,8 @@
 # integer PCM (8 to 32 bit) reads as a fraction of full scale, so its scale is the sensor's
 # full-scale value in the unit (e.g. 4 g full scale: 39.2266 for m/s^2). The analyser needs
 # sun1_acc_x and sun2_acc_x (housing accelerometers in the fixed frame, m/s^2); encoder
-# edges (NPZ only) add order tracking and the rotational judgement.
+# edges (NPZ only) add order tracking and the rotational judgement, a tacho's pulses order
+# tracking (and rotation under half its pulses a revolution).
 sample_rate_hz: 25600.0        # CSV without a time column, NPZ without a sample_rate_hz array
 time_column: time_s            # uniform sample times [s]; remove for a file without one
 start_time: 2026-05-04T10:00:00Z   # wall time of time 0 of the file (ISO 8601, UTC)
@@ -19,6 +20,10 @@ channels:
 # encoders:                    # NPZ arrays of edge times [s] (every edge, in order)
 #   - {source: input_edges_s, shaft: input, lines_per_revolution: 1024, edges_per_line: 4,
 #      counter_clock_hz: 80000000.0}
+# tachos:                      # a pulse channel (CSV column, WAV channel, NPZ array) per shaft
+#   - {source: tacho_in, shaft: input, pulses_per_revolution: 1, edge: rising}
+#     # threshold, hysteresis: in the file's values (a WAV's PCM as a fraction of full
+#     # scale); default halfway between the 1st and 99th percentiles, a fifth of that span
 
 # A bag of another writer instead of a file (planetary-rig import BAG ...): a `topics`
 # section replaces `channels`. Per-sample topics map fields (dotted paths); block topics

@@ -22,6 +22,8 @@ from typing import Any
 
 import numpy as np
 
+from planetary_ros.dsp.errors import SignalError
+from planetary_ros.dsp.tacho import pulse_times
 from planetary_ros.errors import not_text
 from planetary_ros.runs.errors import RunError
 from planetary_ros.runs.foreign_topics import read_topics
@@ -179,6 +181,35 @@ def _pick(
     return mapped
 
 
+def _tacho_edges(
+    path: str,
+    m: ImportMap,
+    columns: dict[Any, np.ndarray],
+    rate_hz: float,
+    first_time_s: float,
+    convert: Callable[[np.ndarray], np.ndarray] | None = None,
+) -> dict[str, np.ndarray]:
+    """Each tacho's pulse edges [s, the file's time] from its column (:mod:`.dsp.tacho`)."""
+    out = {}
+    for i, t in enumerate(m.tachos):
+        if t.source not in columns:
+            raise map_error(m.path, f"tachos[{i}].source", t.source, f"not in {path}")
+        raw = np.asarray(columns[t.source]).reshape(-1)
+        x = convert(raw) if convert is not None else np.asarray(raw, dtype=np.float64)
+        if not np.all(np.isfinite(x)):
+            raise map_error(m.path, f"tachos[{i}].source", t.source, "holds values not finite")
+        try:
+            edges = pulse_times(x, rate_hz, t.settings, first_time_s)
+        except SignalError as exc:
+            raise map_error(m.path, f"tachos[{i}]", t.source, str(exc)) from exc
+        if edges.size < 2:
+            raise map_error(
+                m.path, f"tachos[{i}]", t.source, f"{edges.size} pulse(s) in {path}: need 2"
+            )
+        out[t.shaft] = edges
+    return out
+
+
 def _check_rows(path: Path, header: list[str]) -> None:
     """A CSV that numpy refused: name its first row with another number of fields than the
     header (a ragged row, or decimal commas that quoting kept: ``"1,5"``).
@@ -246,7 +277,8 @@ def read_csv(path: Path, m: ImportMap) -> Samples:
     rate, first = _timing(path, m, columns, None)
     if m.encoders:
         raise map_error(m.path, "encoders", [e.source for e in m.encoders], "CSV carries no edges")
-    return Samples(rate, first, _pick(str(path), m, columns))
+    picked = _pick(str(path), m, columns)
+    return Samples(rate, first, picked, _tacho_edges(str(path), m, columns, rate, first))
 
 
 def _check_wav_length(path: Path) -> None:
@@ -323,7 +355,9 @@ def read_wav(path: Path, m: ImportMap) -> Samples:
         raise map_error(m.path, "sample_rate_hz", m.sample_rate_hz, f"{path} says {rate} Hz")
     if m.encoders:
         raise map_error(m.path, "encoders", [e.source for e in m.encoders], "WAV carries no edges")
-    return Samples(float(rate), 0.0, _pick(str(path), m, columns, convert))
+    picked = _pick(str(path), m, columns, convert)
+    edges = _tacho_edges(str(path), m, columns, float(rate), 0.0, convert)
+    return Samples(float(rate), 0.0, picked, edges)
 
 
 def read_npz(path: Path, m: ImportMap) -> Samples:
@@ -331,7 +365,7 @@ def read_npz(path: Path, m: ImportMap) -> Samples:
         arrays = dict(np.load(path, allow_pickle=False))
     except (OSError, ValueError, zipfile.BadZipFile, EOFError) as exc:
         raise RunError(f"{path}: not a readable .npz file ({exc})") from exc
-    used = [c.source for c in m.channels] + [e.source for e in m.encoders]
+    used = [c.source for c in m.channels] + [e.source for e in m.counters]
     used += [k for k in ("sample_rate_hz", m.time_column) if k is not None]
     for name in used:
         a = arrays.get(name)
@@ -349,6 +383,7 @@ def read_npz(path: Path, m: ImportMap) -> Samples:
         if e.source not in arrays:
             raise map_error(m.path, f"encoders[{i}].source", e.source, f"no such array in {path}")
         edges[e.shaft] = np.asarray(arrays[e.source], dtype=np.float64)
+    edges |= _tacho_edges(str(path), m, arrays, rate, first)
     return Samples(rate, first, _pick(str(path), m, arrays), edges)
 
 

@@ -57,8 +57,8 @@ class _Counter:
     """
 
     def __init__(self, path: Path, m: ImportMap, s: Samples) -> None:
-        self.encoders = {e.shaft: e for e in m.encoders}
-        clocks = {e.counter_clock_hz for e in m.encoders}
+        self.encoders = {e.shaft: e for e in m.counters}
+        clocks = {e.counter_clock_hz for e in m.counters}
         # Edges before sample 0 are dropped.
         self.ticks: dict[str, np.ndarray] = {}
         for shaft, t in s.edges_s.items():
@@ -70,7 +70,10 @@ class _Counter:
                 raise RunError(f"{path}: edges of the {shaft} encoder do not increase")
         if len(clocks) > 1:
             raise map_error(
-                m.path, "encoders[].counter_clock_hz", sorted(clocks), "must be one clock"
+                m.path,
+                "encoders[].counter_clock_hz, tachos[].counter_clock_hz",
+                sorted(clocks),
+                "must be one clock",
             )
         self.clock_hz = next(iter(clocks)) if clocks else 0.0
         self._seen = dict.fromkeys(self.ticks, 0)

@@ -1,17 +1,19 @@
 """The import map: which column, WAV channel, array or topic field of a measured file is
-which rig channel, with its unit, quantity and scale to SI, and which arrays hold encoder
-edge times (docs/import.md; ``config/maps/example_daq.yaml``). Every rule refuses a bad
-entry with the file, the key and the value.
+which rig channel, with its unit, quantity and scale to SI, which arrays hold encoder
+edge times, and which channels are a tacho's pulses (docs/import.md;
+``config/maps/example_daq.yaml``). Every rule refuses a bad entry with the file, the key and
+the value.
 """
 
 from __future__ import annotations
 
 import datetime as dt
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from planetary_ros.dsp.tacho import TachoSettings
 from planetary_ros.errors import InputError, not_text
 from planetary_ros.runs.errors import RunError
 from planetary_ros.runs.foreign_topics import FieldChannel, TopicMap
@@ -19,7 +21,24 @@ from planetary_ros.yaml_files import load_yaml
 
 _NS = 1_000_000_000
 QUANTITIES = ("acceleration", "torque", "displacement", "angle", "velocity", "other")
-_KEYS = ("channels", "encoders", "sample_rate_hz", "start_time", "time_column", "topics")
+_KEYS = (
+    "channels",
+    "encoders",
+    "sample_rate_hz",
+    "start_time",
+    "tachos",
+    "time_column",
+    "topics",
+)
+_TACHO_KEYS = (
+    "source",
+    "shaft",
+    "pulses_per_revolution",
+    "threshold",
+    "hysteresis",
+    "edge",
+    "counter_clock_hz",
+)
 _ENCODER_NUMBERS = (
     ("lines_per_revolution", int),
     ("edges_per_line", int),
@@ -50,6 +69,28 @@ class EncoderMap:
 
 
 @dataclass(frozen=True)
+class TachoMap:
+    """One shaft's tacho: a column, WAV channel or array of the file holding its pulses
+    (:mod:`planetary_ros.dsp.tacho`), in the file's own values (a WAV's integer PCM as a
+    fraction of full scale)."""
+
+    source: str | int
+    shaft: str
+    settings: TachoSettings = field(default_factory=TachoSettings)
+    counter_clock_hz: float = 80e6
+
+    def as_encoder(self) -> EncoderMap:
+        """The encoder its pulse edges make: one line a pulse, one edge a line."""
+        return EncoderMap(
+            str(self.source),
+            self.shaft,
+            self.settings.pulses_per_revolution,
+            1,
+            self.counter_clock_hz,
+        )
+
+
+@dataclass(frozen=True)
 class ImportMap:
     """A mapping file."""
 
@@ -60,6 +101,12 @@ class ImportMap:
     start_time_ns: int = 0
     path: str = "<map>"
     topics: tuple[TopicMap, ...] = ()
+    tachos: tuple[TachoMap, ...] = ()
+
+    @property
+    def counters(self) -> tuple[EncoderMap, ...]:
+        """Every shaft's edges as encoders: the encoders' own and the tachos' pulses."""
+        return self.encoders + tuple(t.as_encoder() for t in self.tachos)
 
 
 def map_error(path: str, key: str, value: Any, why: str) -> RunError:
@@ -118,14 +165,22 @@ def load_map(path: str | Path) -> ImportMap:
     if len(set(names)) != len(names):
         raise map_error(p, "channels[].name", names, "names repeat")
     time_column = raw.get("time_column")
+    encoders = _encoders(p, raw.get("encoders"))
+    tachos = _tachos(p, raw.get("tachos"))
+    shafts = [e.shaft for e in encoders] + [t.shaft for t in tachos]
+    if len(set(shafts)) != len(shafts):
+        raise map_error(p, "encoders[].shaft, tachos[].shaft", shafts, "a shaft has one")
+    if topics and tachos:
+        raise map_error(p, "tachos", "...", "a bag's topics carry no tacho channel here")
     return ImportMap(
         tuple(channels),
-        _encoders(p, raw.get("encoders")),
+        encoders,
         float(rate) if rate is not None else None,
         str(time_column) if time_column is not None else None,
         _start_time_ns(p, raw.get("start_time", 0)),
         p,
         topics,
+        tachos,
     )
 
 
@@ -205,6 +260,57 @@ def _encoders(p: str, entries: Any) -> tuple[EncoderMap, ...]:
             )
         encoders.append(enc)
     return tuple(encoders)
+
+
+def _number(p: str, key: str, value: Any, why: str, ok) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise map_error(p, key, value, why)
+    if not ok(value):
+        raise map_error(p, key, value, why)
+    return float(value)
+
+
+def _tachos(p: str, entries: Any) -> tuple[TachoMap, ...]:
+    """The ``tachos`` section: pulse channels, one per shaft."""
+    if not isinstance(entries or [], list):
+        raise map_error(p, "tachos", entries, "expected a list")
+    out = []
+    for i, t in enumerate(entries or []):
+        key = f"tachos[{i}]"
+        if not isinstance(t, dict) or "source" not in t or "shaft" not in t:
+            raise map_error(p, key, t, "expected a mapping with source and shaft")
+        for name in t:
+            if name not in _TACHO_KEYS:
+                raise map_error(
+                    p, f"{key}.{name}", t[name], f"unknown key (expected {', '.join(_TACHO_KEYS)})"
+                )
+        ppr = t.get("pulses_per_revolution", 1)
+        if isinstance(ppr, bool) or not isinstance(ppr, int) or not 1 <= ppr <= 2**16:
+            raise map_error(
+                p, f"{key}.pulses_per_revolution", ppr, "must be an integer in [1, 65536]"
+            )
+        levels = {}
+        if t.get("threshold") is not None:
+            levels["threshold"] = _number(
+                p, f"{key}.threshold", t["threshold"], "must be a finite number", lambda v: True
+            )
+        if t.get("hysteresis") is not None:
+            levels["hysteresis"] = _number(
+                p, f"{key}.hysteresis", t["hysteresis"], "must be a number >= 0", lambda v: v >= 0
+            )
+        edge = t.get("edge", "rising")
+        if edge not in ("rising", "falling"):
+            raise map_error(p, f"{key}.edge", edge, "expected rising or falling")
+        clock = _number(
+            p,
+            f"{key}.counter_clock_hz",
+            t.get("counter_clock_hz", 80e6),
+            "must be in (0, 1e12] Hz",
+            lambda v: 0 < v <= 1e12,
+        )
+        settings = TachoSettings(ppr, rising=edge == "rising", **levels)
+        out.append(TachoMap(t["source"], str(t["shaft"]), settings, clock))
+    return tuple(out)
 
 
 def _topics(p: str, entries: Any) -> tuple[TopicMap, ...]:
