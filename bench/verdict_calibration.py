@@ -8,9 +8,9 @@ run of ``DURATION_S`` at the simulate command's rate and integrator: a sweep poi
 is) simulated on the sweep's Dask cluster (:func:`planetary_ros.runs.sweep.local_cluster`)
 into a bag of the judged channels, kept under $CAL_CACHE/bags/ by the point's key.
 
-Each bag is then analysed as ``planetary-rig analyse`` does (its first window) and as
-``analyse --all`` does (every window, combined), also on the cluster, and every stage and
-direction is judged twice over:
+Each bag is then analysed as ``planetary-rig analyse`` does (its first window; a verdict
+that combines the windows of ``analyse --all`` is not calibrated here), also on the
+cluster, and every stage and direction is judged twice over:
 
 - against the run's own law (right law): ``contradicted`` must not occur, and the rate of
   ``confirmed`` is reported;
@@ -240,9 +240,10 @@ def _same_lines(law: dict, truth: dict, stage: int, top: int, direction) -> bool
 #: The thresholds tried: every combination (VerdictSettings' names).
 GRID = {
     "confirm_margin": (0.1, 0.2, 0.3, 0.4, 0.5, 0.6),
-    "confirm_score": (0.5, 0.55, 0.6, 0.65, 0.7),
+    "confirm_score": (0.5, 0.6, 0.7),
     "contradict_margin": (0.2, 0.3, 0.4, 0.5, 0.6),
     "contradict_score": (0.8, 0.85, 0.9),
+    "rival_separation": (0.55, 0.6, 0.65),
 }
 #: The most a choice may confirm of other laws on the seeds it is chosen on.
 MAX_OTHER_CONFIRMED = 0.005

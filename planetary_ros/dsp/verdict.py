@@ -58,6 +58,18 @@ and such a run is ``inconclusive``, as is one with too little measured. The thre
 calibrated by Monte Carlo on held-out runs (docs/analysis.md, bench/verdict_calibration.py).
 The lines that decided (:attr:`StageVerdict.deciding`) are those where the law and its
 closest rival differ, the most telling first.
+
+A law that calls every line excited (an in-phase stage's rotation) claims no order among
+its lines, so pairs of a line against a line cannot bear it out, and its pairs against the
+anchor measure the levels against the channel's strongest line, not against the law: on
+gears as made one line can stand far over the rest (the profile error lifts harmonic 1 of
+an in-phase rotation 25-51 dB over its other harmonics at ISO classes 5-8, on the rig), and
+every other line then falls under the anchor whatever the phasing. Such a law is weighed
+instead by what it does claim: its lines are there (its separation is the share of its
+lines detected), and the laws that would suppress some of them show that suppression in
+the levels. A rival stands against it only where its own lines separate, line against
+line, by at least ``rival_separation``; one whose claimed suppression the levels do not
+show is no alternative (docs/analysis.md, "What the levels can tell").
 """
 
 from __future__ import annotations
@@ -98,6 +110,9 @@ class VerdictSettings:
             explain the signals well, not merely less badly [-]. Over 14400 right-law
             judgements of the calibration (3600 runs, 7 gear sets, measured-like and ISO
             classes 5-8) the closest other residue scored 0.83 at most.
+        rival_separation: the least separation of its own lines, line against line, a
+            rival needs to stand against a law that calls every line of the direction
+            excited (module docstring, "A law that calls every line excited") [-].
         max_planets: the largest planet count of the blind search (a law without its
             planet count; ``identify``).
     """
@@ -109,6 +124,7 @@ class VerdictSettings:
     contradict_margin: float = 0.1
     confirm_score: float = 0.6
     contradict_score: float = 0.85
+    rival_separation: float = 0.6
     max_planets: int = 8
 
     @classmethod
@@ -204,6 +220,7 @@ class StageVerdict:
     direction: Direction
     verdict: Verdict
     score: float
+    #: :attr:`Assessment.direction_score`.
     direction_score: float
     best_alternative: Candidate | None
     margin: float
@@ -289,6 +306,25 @@ class StageEvidence:
             total += block.sum() - 0.5  # the anchor against itself is not a pair
             pairs += block.size - 1
         return total / pairs if pairs else None
+
+    def line_separation(self, direction: Direction, excited: tuple[bool, ...]) -> float:
+        """Rank separation of ``excited`` over the rest in ``direction``, line against line
+        only (no anchor): how plainly the levels show the suppression a pattern claims (nan
+        where it calls every line of each channel alike)."""
+        total = pairs = 0.0
+        for ch in self.channels.get(direction, ()):
+            flags = np.array([excited[i] for i in ch.line_index])
+            n = flags.size
+            block = ch.above[:n, :n][np.ix_(flags, ~flags)]
+            total += block.sum()
+            pairs += block.size
+        return total / pairs if pairs else math.nan
+
+    def detected_share(self, direction: Direction) -> float | None:
+        """The share of the direction's measured lines above the detection limit (None:
+        unmeasured)."""
+        lows = [low for ch in self.channels.get(direction, ()) for low, _ in ch.levels]
+        return sum(math.isfinite(x) for x in lows) / len(lows) if lows else None
 
     def head_to_head(
         self, direction: Direction, law: tuple[bool, ...], rival: tuple[bool, ...]
@@ -513,7 +549,10 @@ class Assessment:
     stage: int
     direction: Direction
     score: float
+    #: How well the law separates the direction's lines (:meth:`StageEvidence.direction_score`;
+    #: a law that calls every line excited: the share of its lines detected).
     direction_score: float
+    #: The closest rival that stands against the law (module docstring).
     best: Candidate | None
     #: The balance of the pairs that tell the law from its closest rival, 2 h - 1 of the
     #: fraction h that favour the law (:meth:`StageEvidence.head_to_head`): +1 all favour the
@@ -599,8 +638,17 @@ def assess(
                 # Equally opposed rivals: the one that explains the lines best first.
                 key=lambda c, d=d: (versus[id(c)], -c.direction_scores[d], c.planets, c.residue),
             )
-            best = others[0] if others else None
             worst = next((c for c in others if not c.errors_alone), None)
+            direction_score = per[d]
+            if all(law[i]):
+                # Every line excited (an in-phase rotation): the law claims no order among
+                # its lines, so what it is weighed by is whether they are there, and a
+                # rival counts only where its levels show the suppression it claims.
+                direction_score = ev.detected_share(d) or 0.0
+                others = [
+                    c for c in others if ev.line_separation(d, c.pattern[i]) >= st.rival_separation
+                ]
+            best = others[0] if others else None
             every = (True,) * len(ev.lines[d])
             over_errors = (
                 ev.head_to_head(d, worst.pattern[i], every)
@@ -612,7 +660,7 @@ def assess(
                     ev.stage,
                     d,
                     score,
-                    per[d],
+                    direction_score,
                     best,
                     versus[id(best)] if best else math.inf,
                     worst,

@@ -72,6 +72,38 @@ def test_the_anchor_scores_a_law_that_calls_every_line_suppressed():
     assert quiet.direction_score(Direction.TRANSLATIONAL, (True,) * 5) == 0.0
 
 
+def _rotation(levels_db: list[float]) -> list:
+    """One rotational channel's lines of stage 1, harmonics 1.. (an encoder's significance)."""
+    return [
+        Observation(1, h, Direction.ROTATIONAL, "enc", _line(db), 1e-9)
+        for h, db in enumerate(levels_db, start=1)
+    ]
+
+
+def test_an_in_phase_rotation_is_weighed_by_its_lines_not_by_its_strongest():
+    """An in-phase stage (N = 4, r = 0) calls every rotational line excited. Harmonic 1 lifted
+    35 dB over the rest (a profile error does that at ISO class 5) puts every other line
+    under the anchor; with no sign of the suppression a rival claims (odd harmonics as
+    strong as even ones), the law is confirmed. Where the odd harmonics do lie 20 dB under
+    the even ones, as r = 2 (k = mod(2 l, 4)) would have them, the rivals show the
+    suppression they claim, and the in-phase law is not confirmed."""
+    law = {(1, h + 1): p for h, p in enumerate(pattern(4, 0, 12))}
+    ripple = [0.0, -2.0, 1.5, -1.0, 0.5, -2.5, 1.0, 0.0, -1.5, 2.0, -0.5, 1.0]
+    flat = [-35.0 + x for x in ripple]
+    flat[0] = 0.0
+    (v,) = judge(_rotation(flat), law)
+    assert str(v.verdict) == "confirmed"
+    assert v.direction_score == 1.0  # every line detected
+    # The old reading, every line against the anchor 30 dB under the strongest, could not.
+    ev = evidence(_rotation(flat), VerdictSettings())[0]
+    assert ev.direction_score(Direction.ROTATIONAL, (True,) * 12) < 0.2
+    suppressed_odd = [x - (20.0 if h % 2 else 0.0) for h, x in enumerate(flat, start=1)]
+    suppressed_odd[0] = 0.0
+    (w,) = judge(_rotation(suppressed_odd), law)
+    assert str(w.verdict) != "confirmed"
+    assert w.best_alternative.planets == 4 and w.best_alternative.residue != 0
+
+
 def _sideband_observations(levels_db: dict[tuple[int, int], float]) -> list:
     """Translational lines of one channel by (harmonic, side); the rest undetected."""
     out = []

@@ -78,9 +78,9 @@ def test_the_rig_at_class_5_is_never_contradicted_and_mostly_confirmed(class5, c
     assert right == 4 * len(CLASS5_SEEDS)
     assert got[True, "contradicted"] == 0
     assert got[False, "confirmed"] <= 0.01 * other
-    # Measured 58-65 % (docs/analysis.md): stage 2 is in phase, and its rotation beyond
-    # l = 1 is weaker than the rotation that class-5 errors excite in stage 1.
-    assert got[True, "confirmed"] >= 0.5 * right
+    # Measured 74 % (148 of 200; docs/analysis.md): what stays inconclusive is mostly
+    # stage 2's translation, in phase, whose lines class-5 errors excite plainly.
+    assert got[True, "confirmed"] >= 0.7 * right
 
 
 def test_sub_micron_errors_confirm_nearly_every_direction(tmp_path, calibration):
