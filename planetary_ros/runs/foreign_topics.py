@@ -61,13 +61,15 @@ class TopicMap:
         return any(c.row >= 0 for c in self.channels)
 
 
-def _value(msg: Any, path: str) -> Any:
+def field_value(msg: Any, path: str) -> Any:
+    """The field at a dotted path (``linear_acceleration.x``)."""
     for part in path.split("."):
         msg = getattr(msg, part)
     return msg
 
 
-def _stamp_ns(msg: Any, log_time_ns: int) -> int:
+def stamp_ns_of(msg: Any, log_time_ns: int) -> int:
+    """A message's time [ns]: its ``header.stamp``, else ``log_time_ns``."""
     header = getattr(msg, "header", None)
     stamp = getattr(header, "stamp", None)
     if stamp is None:
@@ -75,8 +77,10 @@ def _stamp_ns(msg: Any, log_time_ns: int) -> int:
     return int(stamp.sec) * _NS + int(stamp.nanosec)
 
 
-def _rows(msg: Any, t: TopicMap, map_path: str) -> np.ndarray:
-    data = np.asarray(_value(msg, t.array_field), dtype=np.float64).reshape(-1)
+def block_rows(msg: Any, t: TopicMap, map_path: str) -> np.ndarray:
+    """A block message's samples, channels x samples (its ``layout.dim``, else
+    ``rows_total`` rows)."""
+    data = np.asarray(field_value(msg, t.array_field), dtype=np.float64).reshape(-1)
     dims = getattr(getattr(msg, "layout", None), "dim", None)
     if dims is not None and len(dims) >= 2 and int(dims[0].size) * int(dims[1].size) == data.size:
         return data.reshape(int(dims[0].size), int(dims[1].size))
@@ -150,13 +154,13 @@ def _read_topic(reader: BagReader, i: int, t: TopicMap, map_path: str) -> _Topic
     blocks: list[np.ndarray] = []
     for raw in reader.messages([t.topic]):
         msg = reader.decode(raw)
-        stamps.append(_stamp_ns(msg, raw.log_time_ns))
+        stamps.append(stamp_ns_of(msg, raw.log_time_ns))
         if t.blocks:
-            blocks.append(_rows(msg, t, map_path))
+            blocks.append(block_rows(msg, t, map_path))
             continue
         for k, c in enumerate(t.channels):
             try:
-                columns[k].append(float(_value(msg, c.field)))
+                columns[k].append(float(field_value(msg, c.field)))
             except AttributeError as exc:
                 msgtype = reader.topics[t.topic].msgtype
                 raise RunError(

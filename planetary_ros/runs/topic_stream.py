@@ -1,0 +1,300 @@
+"""Foreign topics, live, into signal blocks on the DAQ's clock: what a ROS source publishes
+in the simulator's place when the analysis watches a real rig.
+
+The import map's ``topics`` section (:mod:`.foreign_topics`, docs/import.md) says which
+topic and field is which channel. Live, messages arrive one at a time, the topics
+interleaved in any order, and a network may drop, delay or reorder them. So every message
+is placed on the DAQ's sample grid by its stamp (sample index = (stamp - origin) x rate,
+rounded; the origin is the latest of the topics' first stamps, as an import starts its
+topics together) rather than by its arrival, and a block of
+``block_samples`` samples of every channel is handed on, with the next sequence number,
+once every topic has filled it.
+
+Nothing missing is papered over. A block that some topic has left holes in, when a topic
+is already ``max_pending`` blocks further on, is given up: its sequence number is skipped
+(the analyser and the recorder see a gap, as in the simulator's stream), and what was
+missing is counted and named per topic (samples, messages, time ranges). A message for a
+block already handed on or given up is late; one whose samples are already held is a
+duplicate; one older than its topic's newest is out of order (kept where its block is
+still open).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from planetary_ros.msgs.blocks import SignalBlockData
+from planetary_ros.runs.errors import RunError
+from planetary_ros.runs.foreign_topics import TopicMap, block_rows, field_value, stamp_ns_of
+
+_NS = 1_000_000_000
+#: Blocks a topic may run ahead of the oldest open block before that block is given up.
+MAX_PENDING_BLOCKS = 8
+
+
+@dataclass
+class TopicLosses:
+    """What one topic's stream lacked or carried twice.
+
+    Attributes:
+        topic: its name.
+        messages: messages taken.
+        lost_samples: samples of blocks given up that it did not deliver.
+        lost_messages: those in messages (its samples a message; per-sample topics: one).
+        late: messages for blocks already handed on or given up.
+        duplicate: messages whose samples were already held.
+        out_of_order: messages older than the topic's newest, still in time.
+        gaps_ns: the time ranges it did not deliver, (first, last sample) [ns].
+    """
+
+    topic: str
+    messages: int = 0
+    lost_samples: int = 0
+    lost_messages: int = 0
+    late: int = 0
+    duplicate: int = 0
+    out_of_order: int = 0
+    gaps_ns: list[tuple[int, int]] = field(default_factory=list)
+
+    def describe(self) -> str:
+        """``/daq/block: 1 message (50 samples) lost at 1.200-1.249 s, 2 late``."""
+        parts = []
+        if self.lost_samples:
+            parts.append(
+                f"{self.lost_messages} message(s) ({self.lost_samples} samples) lost"
+                + (f" in {len(self.gaps_ns)} gap(s)" if len(self.gaps_ns) > 1 else "")
+            )
+        for name in ("late", "duplicate", "out_of_order"):
+            n = getattr(self, name)
+            if n:
+                parts.append(f"{n} {name.replace('_', ' ')}")
+        return f"{self.topic}: " + (", ".join(parts) if parts else "complete")
+
+
+@dataclass
+class _Block:
+    data: np.ndarray  # channels x samples
+    filled: list[np.ndarray]  # per topic: which samples it delivered
+
+
+def stream_rate(topics: tuple[TopicMap, ...], map_path: str) -> float:
+    """The one sample rate of a live stream's topics: every topic must say it (live, a rate
+    cannot wait for the stamps of the whole run).
+
+    Raises:
+        RunError: a topic without ``sample_rate_hz``, or topics of different rates.
+    """
+    rates = []
+    for i, t in enumerate(topics):
+        if t.sample_rate_hz is None:
+            raise RunError.of(
+                f"{map_path}: topics[{i}].sample_rate_hz", "missing: a live topic needs it"
+            )
+        rates.append(t.sample_rate_hz)
+    if max(rates) - min(rates) > 1e-9 * max(rates):
+        listed = ", ".join(f"{r:.6g}" for r in rates)
+        raise RunError(f"{map_path}: topics sample at different rates ({listed} Hz)")
+    return float(rates[0])
+
+
+class TopicStream:
+    """Messages of the map's topics in, signal blocks on the DAQ's clock out."""
+
+    def __init__(
+        self,
+        topics: tuple[TopicMap, ...],
+        map_path: str,
+        block_samples: int,
+        max_pending: int = MAX_PENDING_BLOCKS,
+    ) -> None:
+        self.topics = topics
+        self.map_path = map_path
+        self.rate_hz = stream_rate(topics, map_path)
+        self.block = int(block_samples)
+        self.max_pending = max_pending
+        rows, start = [], 0
+        for t in topics:
+            rows.append(range(start, start + len(t.channels)))
+            start += len(t.channels)
+        self._rows = rows
+        chans = [c for t in topics for c in t.channels]
+        self.channel_names = [c.name for c in chans]
+        self.units = [c.unit for c in chans]
+        self.quantities = [c.quantity for c in chans]
+        self._scales = [np.array([c.scale for c in t.channels])[:, None] for t in topics]
+        self.origin_ns: int | None = None
+        self.next_block = 0
+        self._pending: dict[int, _Block] = {}
+        self._newest = [-1] * len(topics)
+        self._per_message = [0] * len(topics)
+        self.losses = [TopicLosses(t.topic) for t in topics]
+        self.blocks_out = 0
+        self._held: list[tuple[int, np.ndarray, int]] = []
+
+    def _values(self, i: int, msg: Any) -> np.ndarray:
+        """A message's samples of topic ``i``'s channels, (channels, n), scaled."""
+        t = self.topics[i]
+        if t.blocks:
+            rows = block_rows(msg, t, self.map_path)
+            wanted = [c.row for c in t.channels]
+            if max(wanted) >= rows.shape[0]:
+                raise RunError.at(
+                    f"{self.map_path}: topics[{i}] row", max(wanted), f"blocks have {rows.shape[0]}"
+                )
+            return rows[wanted] * self._scales[i]
+        try:
+            values = [float(field_value(msg, c.field)) for c in t.channels]
+        except AttributeError as exc:
+            raise RunError(
+                f"{self.map_path}: topics[{i}] {t.topic}: {exc} (the map's field paths)"
+            ) from exc
+        return np.array(values)[:, None] * self._scales[i]
+
+    def add(self, i: int, msg: Any, receive_ns: int) -> list[SignalBlockData]:
+        """Take one message of topic ``i`` (received at ``receive_ns``, its time where it has
+        no header); the blocks it completes (or gives up and completes after)."""
+        values = self._values(i, msg)
+        stamp = stamp_ns_of(msg, receive_ns)
+        if self.origin_ns is None:
+            return self._start(i, values, stamp)
+        return self._take(i, values, stamp)
+
+    def _start(self, i: int, values: np.ndarray, stamp: int) -> list[SignalBlockData]:
+        """Hold messages until every topic has sent one; the stream then starts at the
+        latest of their first samples (as an import starts its topics together), and what
+        a topic sent before it is not part of the run."""
+        self._held.append((i, values, stamp))
+        first: dict[int, int] = {}
+        for j, _, t in self._held:
+            first[j] = min(first.get(j, t), t)
+        if len(first) < len(self.topics):
+            return []
+        self.origin_ns = max(first.values())
+        out = []
+        for j, v, t in sorted(self._held, key=lambda m: m[2]):
+            out += self._take(j, v, t)
+        self._held = []
+        return out
+
+    def _take(self, i: int, values: np.ndarray, stamp: int) -> list[SignalBlockData]:
+        assert self.origin_ns is not None
+        loss = self.losses[i]
+        loss.messages += 1
+        n = values.shape[1]
+        self._per_message[i] = self._per_message[i] or n
+        first = round((stamp - self.origin_ns) * self.rate_hz / _NS)
+        older = first + n - 1 <= self._newest[i]
+        if first < 0:  # before the stream's start
+            if first + n <= 0:
+                return []
+            values, first = values[:, -first:], 0
+            n = values.shape[1]
+        open_from = self.next_block * self.block
+        if first < open_from:
+            loss.late += 1
+            if first + n <= open_from:
+                return self._ready()
+            values, first = values[:, open_from - first :], open_from
+            n = values.shape[1]
+        repeated = False
+        at = 0
+        while at < n:
+            k, j = divmod(first + at, self.block)
+            take = min(n - at, self.block - j)
+            blk = self._pending.get(k) or self._open(k)
+            mask = blk.filled[i][j : j + take]
+            repeated |= bool(mask.any())
+            fresh = ~mask
+            rows = self._rows[i]
+            blk.data[rows.start : rows.stop, j : j + take][:, fresh] = values[:, at : at + take][
+                :, fresh
+            ]
+            blk.filled[i][j : j + take] = True
+            at += take
+        if repeated:
+            loss.duplicate += 1
+        elif older:
+            loss.out_of_order += 1
+        self._newest[i] = max(self._newest[i], first + n - 1)
+        return self._ready()
+
+    def _open(self, k: int) -> _Block:
+        blk = _Block(
+            np.full((len(self.channel_names), self.block), np.nan),
+            [np.zeros(self.block, dtype=bool) for _ in self.topics],
+        )
+        self._pending[k] = blk
+        return blk
+
+    def _ready(self) -> list[SignalBlockData]:
+        out = []
+        ahead = max(self._newest) // self.block if self._newest else -1
+        while True:
+            blk = self._pending.get(self.next_block)
+            if blk is not None and all(m.all() for m in blk.filled):
+                out.append(self._hand_on(self.next_block, blk))
+            elif ahead - self.next_block > self.max_pending:
+                self._give_up(self.next_block, blk)
+            else:
+                return out
+            self._pending.pop(self.next_block, None)
+            self.next_block += 1
+
+    def finish(self) -> list[SignalBlockData]:
+        """The stream has ended: the whole blocks still open handed on, the holes before
+        them given up; open blocks after the last whole one are where the stream stopped,
+        not losses."""
+        out = []
+        whole = [k for k, b in self._pending.items() if all(m.all() for m in b.filled)]
+        last = max(whole, default=self.next_block - 1)
+        while self.next_block <= last:
+            blk = self._pending.pop(self.next_block, None)
+            if blk is not None and all(m.all() for m in blk.filled):
+                out.append(self._hand_on(self.next_block, blk))
+            else:
+                self._give_up(self.next_block, blk)
+            self.next_block += 1
+        self._pending.clear()
+        return out
+
+    def _hand_on(self, k: int, blk: _Block) -> SignalBlockData:
+        self.blocks_out += 1
+        return SignalBlockData(
+            stamp_ns=self._time_ns(k * self.block),
+            sequence=k,
+            sample_rate_hz=self.rate_hz,
+            channel_names=list(self.channel_names),
+            units=list(self.units),
+            quantities=list(self.quantities),
+            data=blk.data,
+        )
+
+    def _give_up(self, k: int, blk: _Block | None) -> None:
+        """Count and name what each topic did not deliver of block ``k``."""
+        for i, loss in enumerate(self.losses):
+            mask = blk.filled[i] if blk is not None else np.zeros(self.block, dtype=bool)
+            missing = np.flatnonzero(~mask)
+            if missing.size == 0:
+                continue
+            loss.lost_samples += missing.size
+            loss.lost_messages = math.ceil(loss.lost_samples / max(self._per_message[i], 1))
+            # Contiguous runs of missing samples, joined to the previous gap where they
+            # continue it.
+            breaks = np.flatnonzero(np.diff(missing) > 1)
+            starts = np.concatenate(([missing[0]], missing[breaks + 1]))
+            ends = np.concatenate((missing[breaks], [missing[-1]]))
+            for a, b in zip(starts, ends, strict=True):
+                lo = self._time_ns(k * self.block + int(a))
+                hi = self._time_ns(k * self.block + int(b))
+                step = self._time_ns(1) - self._time_ns(0)
+                if loss.gaps_ns and lo - loss.gaps_ns[-1][1] <= step + 1:
+                    loss.gaps_ns[-1] = (loss.gaps_ns[-1][0], hi)
+                else:
+                    loss.gaps_ns.append((lo, hi))
+
+    def _time_ns(self, sample: int) -> int:
+        return (self.origin_ns or 0) + round(sample * _NS / self.rate_hz)

@@ -1,0 +1,154 @@
+"""Live foreign topics into signal blocks (runs.topic_stream): messages placed by their
+stamps whatever order they arrive in, blocks handed on whole and in sequence, and every
+lost, late, repeated or reordered message counted and named."""
+
+import math
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from planetary_ros.runs.errors import RunError
+from planetary_ros.runs.foreign_topics import FieldChannel, TopicMap
+from planetary_ros.runs.topic_stream import TopicStream
+
+RATE = 1000.0
+START_NS = 1_700_000_000 * 1_000_000_000
+BLOCK = 100  # samples a signal block
+CHUNK = 50  # samples a Float32MultiArray message
+TOPICS = (
+    TopicMap(
+        "/imu",
+        (FieldChannel("sun1_acc_x", "m/s^2", "acceleration", 1.0, "linear_acceleration.x"),),
+        sample_rate_hz=RATE,
+    ),
+    TopicMap(
+        "/daq/block",
+        (
+            FieldChannel("sun2_acc_x", "m/s^2", "acceleration", 9.80665, row=0),
+            FieldChannel("input_torque", "N*m", "torque", 1.0, row=2),
+        ),
+        sample_rate_hz=RATE,
+        rows_total=3,
+    ),
+)
+
+
+def _truth(n: int) -> np.ndarray:
+    t = np.arange(n) / RATE
+    return np.stack(
+        [np.sin(2 * math.pi * 37 * t), np.cos(2 * math.pi * 11 * t), 5 + 0.1 * t, 0.5 * t]
+    )  # imu x, block rows 0, 1, 2
+
+
+def _stamp(sample: int) -> SimpleNamespace:
+    ns = START_NS + round(sample * 1e9 / RATE)
+    return SimpleNamespace(stamp=SimpleNamespace(sec=ns // 10**9, nanosec=ns % 10**9))
+
+
+def _messages(n: int) -> list[tuple[int, int, object]]:
+    """(sample, topic, message): an Imu-like message a sample, a MultiArray-like block of
+    three rows (layout.dim 3 x 50) every 50 samples, in stamp order."""
+    x = _truth(n)
+    out = []
+    for k in range(n):
+        imu = SimpleNamespace(header=_stamp(k), linear_acceleration=SimpleNamespace(x=x[0, k]))
+        out.append((k, 0, imu))
+        if k % CHUNK == 0:
+            dims = [SimpleNamespace(size=3), SimpleNamespace(size=CHUNK)]
+            block = SimpleNamespace(
+                header=_stamp(k),
+                layout=SimpleNamespace(dim=dims),
+                data=(x[1:4, k : k + CHUNK] / [[9.80665], [1.0], [1.0]]).astype(np.float32),
+            )
+            out.append((k, 1, block))
+    return out
+
+
+def _run(stream: TopicStream, messages) -> list:
+    blocks = []
+    for _, topic, msg in messages:
+        blocks += stream.add(topic, msg, receive_ns=0)
+    return blocks + stream.finish()
+
+
+def test_messages_in_any_order_make_whole_blocks_in_sequence():
+    n = 1000
+    messages = _messages(n)
+    # Arrival reordered within 150 ms windows (a network's jitter), never further.
+    rng = np.random.default_rng(1)
+    order = np.argsort([s + rng.uniform(0, 150) for s, _, _ in messages], kind="stable")
+    stream = TopicStream(TOPICS, "map.yaml", BLOCK)
+    blocks = _run(stream, [messages[i] for i in order])
+    # The stream starts where every topic has sent its first message that arrived first
+    # (a block message that came late starts it at the next one, 50 samples on).
+    start = round((blocks[0].stamp_ns - START_NS) / 1e6)
+    assert start in (0, CHUNK)
+    assert [b.sequence for b in blocks] == list(range((n - start) // BLOCK))
+    data = np.concatenate([b.data for b in blocks], axis=1)
+    want = _truth(n)[[0, 1, 3], start : start + data.shape[1]]
+    assert np.max(np.abs(data - want)) < 1e-5  # float32 blocks
+    assert blocks[0].channel_names == ["sun1_acc_x", "sun2_acc_x", "input_torque"]
+    assert blocks[3].stamp_ns == blocks[0].stamp_ns + 3 * BLOCK * 1_000_000
+    assert sum(loss.out_of_order for loss in stream.losses) > 0
+    assert all(loss.lost_samples == loss.late == loss.duplicate == 0 for loss in stream.losses)
+
+
+def test_a_lost_message_skips_its_block_and_is_named():
+    n = 2000
+    messages = [m for m in _messages(n) if not (m[1] == 1 and m[0] == 1250)]
+    stream = TopicStream(TOPICS, "map.yaml", BLOCK)
+    blocks = _run(stream, messages)
+    seq = [b.sequence for b in blocks]
+    assert 12 not in seq and seq == [k for k in range(n // BLOCK) if k != 12]
+    imu, daq = stream.losses
+    assert imu.lost_samples == 0
+    assert (daq.lost_samples, daq.lost_messages) == (CHUNK, 1)
+    assert daq.gaps_ns == [(START_NS + 1_250_000_000, START_NS + 1_299_000_000)]
+    assert daq.describe() == "/daq/block: 1 message(s) (50 samples) lost"
+    # The blocks either side are whole and where they belong.
+    data = {b.sequence: b.data for b in blocks}
+    assert np.max(np.abs(data[13][1] - _truth(n)[1, 1300:1400])) < 1e-5
+
+
+def test_late_and_repeated_messages_are_counted_not_taken():
+    n = 2000
+    messages = _messages(n)
+    held = next(m for m in messages if m[1] == 1 and m[0] == 300)
+    messages = [m for m in messages if m is not held]
+    messages.append(held)  # arrives after its block was given up
+    messages.insert(40, messages[10])  # an Imu message twice
+    stream = TopicStream(TOPICS, "map.yaml", BLOCK)
+    blocks = _run(stream, messages)
+    imu, daq = stream.losses
+    assert imu.duplicate == 1 and imu.lost_samples == 0
+    assert daq.late == 1 and daq.lost_messages == 1
+    assert 3 not in {b.sequence for b in blocks}
+    assert "1 late" in daq.describe()
+
+
+def test_a_topic_that_stops_loses_every_block_after_it_named_as_one_gap():
+    n = 2000
+    messages = [m for m in _messages(n) if not (m[1] == 0 and 1000 <= m[0] < 1500)]
+    stream = TopicStream(TOPICS, "map.yaml", BLOCK)
+    blocks = _run(stream, messages)
+    imu, _ = stream.losses
+    assert imu.lost_samples == 500 and imu.lost_messages == 500
+    assert imu.gaps_ns == [(START_NS + 1_000_000_000, START_NS + 1_499_000_000)]
+    assert [b.sequence for b in blocks if 10 <= b.sequence < 15] == []
+
+
+@pytest.mark.parametrize(
+    ("topics", "needle"),
+    [
+        ((TopicMap("/imu", TOPICS[0].channels),), "topics[0].sample_rate_hz: missing"),
+        (
+            (TOPICS[0], TopicMap("/b", TOPICS[1].channels, sample_rate_hz=500.0, rows_total=3)),
+            "different rates (1000, 500 Hz)",
+        ),
+    ],
+)
+def test_a_live_topic_needs_its_rate_and_one_clock(topics, needle):
+    with pytest.raises(RunError) as err:
+        TopicStream(topics, "map.yaml", BLOCK)
+    assert needle in str(err.value) and "map.yaml" in str(err.value)
