@@ -228,8 +228,13 @@ class StreamingAnalyser:
         settings: AnalysisSettings = DEFAULT,
         channels: tuple[str, ...] | None = None,
         keep_spectra: bool = False,
+        encoders: bool = True,
     ) -> None:
         self.rig = rig
+        # False: the stream has no encoders (a rig without them); each window is read at
+        # the rig's nominal speed the moment it is full, as the offline analysis reads an
+        # imported file without edges.
+        self.encoders = encoders
         self.keep_spectra = keep_spectra
         self.channels = None if channels is None else frozenset(channels)
         self.predicted = predicted
@@ -421,7 +426,7 @@ class StreamingAnalyser:
         reports = []
         while (
             self._pending
-            and self._edges
+            and (self._edges or not self.encoders)
             and all(
                 b.covers(last_sample_ns(self._pending[0].end_ns, self._pending[0].sample_rate_hz))
                 for b in self._edges.values()

@@ -90,6 +90,12 @@ PARAMETERS = (
         "again, which takes over from its dead predecessor)",
     ),
     Param(
+        "encoders",
+        True,
+        "the stream carries encoder blocks (false: a rig without encoders; each window is "
+        "read at the rig info's speed when full, rotation not judged)",
+    ),
+    Param(
         "spectrum_interval_s",
         1.0,
         "least time between published spectra [s] of the data's time (0: every report)",
@@ -128,6 +134,7 @@ class SpectrumAnalyser(Node):
         self.stop = stop
         p = declare(self, PARAMETERS)
         self.spectrum_max_hz = p["spectrum_max_hz"]
+        self.encoders = p["encoders"]
         self.spectrum_interval_ns = round(p["spectrum_interval_s"] * _NS)
         self._last_spectrum_ns: int | None = None
         window_s, hop_s = p["window_s"], p["hop_s"]
@@ -170,7 +177,9 @@ class SpectrumAnalyser(Node):
 
     def _start(self, rig: RigDescription, source: str) -> None:
         self.config_name = rig.config_name
-        self.analyser = StreamingAnalyser(rig.lines, rig.law, self.settings, keep_spectra=True)
+        self.analyser = StreamingAnalyser(
+            rig.lines, rig.law, self.settings, keep_spectra=True, encoders=self.encoders
+        )
         self.get_logger().info(f"analysing {rig.config_name!r} (gear set from the {source})")
         # Blocks that came before the rig info (DDS does not order topics, and the
         # executor may serve the blocks' subscription first) are analysed now, in order.

@@ -252,3 +252,25 @@ def test_holding_only_the_judged_channels_gives_the_same_judgement():
         _same(a.result, b.result)
     assert set(held_analyser._names) == set(held)
     assert len(every_analyser._names) > len(held)
+
+
+def test_a_stream_without_encoders_is_read_at_the_rigs_speed_when_each_window_is_full():
+    """A rig without encoders (``encoders=False``): each window is analysed the moment it is
+    full, as the offline analysis reads a window without edges; one that waits for
+    encoders that never come reports nothing."""
+    sig, _, rig, pred = run()
+    data = np.concatenate([s.data for s in sig], axis=1).astype(np.float64)
+    names = sig[0].channel_names
+    waiting = StreamingAnalyser(rig, pred)
+    free = StreamingAnalyser(rig, pred, encoders=False)
+    got, held = [], []
+    for seq, pos in enumerate(range(0, data.shape[1], 2560)):
+        stamp = T0 + round(pos * 1e9 / 25600)
+        block = data[:, pos : pos + 2560]
+        got += free.add_signals(seq, stamp, 25600.0, names, block)
+        held += waiting.add_signals(seq, stamp, 25600.0, names, block)
+    assert held == [] and len(got) == 3  # windows ending at 2.0, 2.25, 2.5 s
+    n = 2 * 25600
+    window = {c: data[k, :n] for k, c in enumerate(names)}
+    _same(got[0].result, compare(analyse_window(window, 25600.0, {}, rig), pred))
+    assert {e.rotational.measured for e in got[0].result.entries} == {"R?"}
