@@ -97,6 +97,8 @@ class LiveScreen:
         config: gear set name, for the headline.
         duration_s: the run's length (0: until Ctrl-C).
         window_s: the analysis window, for the message before the first report.
+        source: the node that streams the rig's signals (the simulator, or a source of a
+            real rig's data), whose diagnostics give the run's time.
     """
 
     def __init__(
@@ -104,7 +106,10 @@ class LiveScreen:
         config: str = "",
         duration_s: float = 0.0,
         window_s: float = 2.0,
+        source: str = "rig_simulator",
     ) -> None:
+        self.source_status = f"{NAMESPACE}/{source}"
+        self.source = source.replace("_", " ")
         self.config = config
         self.duration_s = duration_s
         self.window_s = window_s
@@ -131,7 +136,7 @@ class LiveScreen:
 
     def _simulated_s(self) -> float | None:
         try:
-            return float(self.diag[SIMULATOR_STATUS]["simulated_s"])
+            return float(self.diag[self.source_status]["simulated_s"])
         except (KeyError, ValueError):
             return None
 
@@ -155,7 +160,7 @@ class LiveScreen:
             speed = getattr(self.last, "input_speed_rpm", 0.0)
             at = f" at {speed:.0f} rpm" if speed > 0 else ""
             parts.append(f"window {window[0]:.1f}-{window[1]:.1f} s{at}")
-        set_rpm = self.diag.get(SIMULATOR_STATUS, {}).get("set_speed_rpm")
+        set_rpm = self.diag.get(self.source_status, {}).get("set_speed_rpm")
         if set_rpm and window is not None and abs(float(set_rpm) - speed) >= 1.0:
             parts.append(f"set {float(set_rpm):.0f} rpm")  # a run-up: the drive is ahead
         parts.append(f"reports {self.reports}")
@@ -165,7 +170,7 @@ class LiveScreen:
         if self.last is None:
             return None
         try:
-            t0 = int(self.diag[SIMULATOR_STATUS]["stream_start_ns"])
+            t0 = int(self.diag[self.source_status]["stream_start_ns"])
         except (KeyError, ValueError):
             return None
 
@@ -176,7 +181,7 @@ class LiveScreen:
 
     def headline(self) -> str:
         """The sources' health, one line (also what ``up`` prints every 2 s to a log)."""
-        sim = self.diag.get(SIMULATOR_STATUS, {})
+        sim = self.diag.get(self.source_status, {})
         ana = self.diag.get(ANALYSER_STATUS, {})
         return (
             f"sim {_num(sim, 'real_time_factor', '.2f')}x real time, lag "
@@ -189,7 +194,7 @@ class LiveScreen:
         """What the view waits for, before the first report."""
         sim = self._simulated_s()
         if sim is None:
-            return "waiting for the rig simulator (its first diagnostics)"
+            return f"waiting for the {self.source} (its first diagnostics)"
         return (
             f"waiting for the first {self.window_s:g} s analysis window: "
             f"{min(sim, self.window_s):.1f} s of signal so far"
@@ -308,9 +313,10 @@ class LiveView:
         config: str = "",
         duration_s: float = 0.0,
         window_s: float = 2.0,
+        source: str = "rig_simulator",
     ) -> None:
         self.node = rclpy.create_node("live_view", context=context)
-        self.screen = LiveScreen(config, duration_s, window_s)
+        self.screen = LiveScreen(config, duration_s, window_s, source)
         sub = self.node.create_subscription
         sub(TuningReport, TUNING_REPORT.name, self.screen.on_report, RELIABLE)
         sub(DiagnosticArray, DIAGNOSTICS.name, self.screen.on_diag, RELIABLE)

@@ -31,13 +31,16 @@ from planetary_ros.bag import BagReader
 from planetary_ros.bag.lost import TopicLoss
 from planetary_ros.dsp.settings import DEFAULT
 from planetary_ros.errors import EXIT_USAGE, InputError
-from planetary_ros.nodes.live_view import ANALYSER_STATUS, SIMULATOR_STATUS, LiveView
+from planetary_ros.msgs.topics import NAMESPACE
+from planetary_ros.nodes.live_view import ANALYSER_STATUS, LiveView
 from planetary_ros.nodes.rig_simulator import simulator_parameters
 from planetary_ros.nodes.supervisor import Graph, NodeSpec
 
 if TYPE_CHECKING:
     from planetary_ros.runs.request import RunRequest
 
+#: The simulator's node: the graph's source unless another is given.
+SIMULATOR = "rig_simulator"
 #: How long the analyser and recorder get for the last blocks once the simulator is done [s].
 LAST_REPORTS_S = 2.0
 #: `up`'s exit status when the run went through but the bag misses blocks.
@@ -65,6 +68,8 @@ class UpResult:
     lost: list[TopicLoss] = field(default_factory=list)
     #: Consumers that died and were started again, one line each.
     respawns: list[str] = field(default_factory=list)
+    #: The node that streamed the signals.
+    source: str = "rig_simulator"
 
 
 def _interrupt(signum: int, frame: object) -> None:
@@ -76,14 +81,17 @@ def node_specs(
     record: Path | None,
     foxglove: tuple[str, int] | None = None,
     simulator_params: dict[str, Any] | None = None,
+    source: NodeSpec | None = None,
+    analyser_params: dict[str, Any] | None = None,
 ) -> list[NodeSpec]:
-    """The graph's nodes, in start order: the simulator last, once its audience is up.
+    """The graph's nodes, in start order: the source last, once its audience is up.
     ``foxglove`` (host, port) adds the Foxglove bridge; ``simulator_params`` are the
-    simulator node's own parameters beside the request's (``history_s``, ...)."""
+    simulator node's own parameters beside the request's (``history_s``, ...); ``source``
+    streams the signals in the simulator's place (a real rig's data)."""
     params = simulator_parameters(request)  # refused here, before any node starts
     # Started again, the analyser skips its namesake check: its dead predecessor stays on
     # the graph for the DDS lease.
-    analyser = {"harmonics": request.harmonics}
+    analyser = {"harmonics": request.harmonics} | (analyser_params or {})
     specs = [
         NodeSpec("spectrum_analyser", analyser, respawn=True, restart_params={"name_check": False})
     ]
@@ -92,6 +100,10 @@ def node_specs(
     if foxglove is not None:
         bridge = {"host": foxglove[0], "port": foxglove[1]}
         specs.append(NodeSpec("foxglove_bridge", bridge, respawn=True))
+    if source is not None:
+        wait = {"wait_for_subscribers": len(specs)}
+        specs.append(NodeSpec(source.name, source.params | wait, source.respawn))
+        return specs
     params |= {"wait_for_subscribers": len(specs)}
     specs.append(NodeSpec("rig_simulator", params | (simulator_params or {})))
     return specs
@@ -105,10 +117,13 @@ def run_up(
     log_dir: Path | None = None,
     live: bool | None = None,
     simulator_params: dict[str, Any] | None = None,
+    source: NodeSpec | None = None,
+    analyser_params: dict[str, Any] | None = None,
 ) -> UpResult:
     """Run the graph of ``request`` (its duration None: until Ctrl-C), recording to
-    ``record``. The request checked itself and the caller the bag path; a node that refuses
-    its parameters comes back as a failed node."""
+    ``record``; ``source`` in the simulator's place (:func:`node_specs`). The request
+    checked itself and the caller the bag path; a node that refuses its parameters comes
+    back as a failed node."""
     if log_dir is None:
         log_dir = (
             record.parent / f"{record.name}.logs"
@@ -116,6 +131,7 @@ def run_up(
             else Path("build/logs") / time.strftime("up-%Y%m%d-%H%M%S")
         )
     result = UpResult(0, record, log_dir)
+    result.source = source.name if source is not None else SIMULATOR
     # SIGTERM and SIGHUP stop the graph as Ctrl-C does (the nodes also die with this
     # process: the supervisor sets their parent-death signal).
     previous = {sig: signal.signal(sig, _interrupt) for sig in (signal.SIGTERM, signal.SIGHUP)}
@@ -125,12 +141,13 @@ def run_up(
     rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
     executor = SingleThreadedExecutor(context=context)
     duration_s = request.duration_s or 0.0
-    view = LiveView(context, request.config.name, duration_s, DEFAULT.window_s)
+    view = LiveView(context, request.config.name, duration_s, DEFAULT.window_s, result.source)
     executor.add_node(view.node)
     graph = Graph(log_dir)
     pending: dict[str, float] = {}  # consumers to start again, and when
     try:
-        for spec in node_specs(request, record, foxglove, simulator_params):
+        specs = node_specs(request, record, foxglove, simulator_params, source, analyser_params)
+        for spec in specs:
             graph.start(spec)
         _watch(graph, executor, view, console if live else None, result, pending)
     finally:
@@ -211,7 +228,7 @@ def _watch(
                 result.failed_node = bad.spec.name
                 result.failure = f"{how}\n{graph.tail(name)}"
                 return
-            if graph.exited("rig_simulator"):
+            if graph.exited(result.source):
                 end = time.monotonic() + LAST_REPORTS_S
                 while time.monotonic() < end:
                     executor.spin_once(timeout_sec=0.1)
@@ -247,15 +264,21 @@ def _stop(graph: Graph, previous: dict, result: UpResult, pending: dict[str, flo
 
 def print_summary(result: UpResult, file=sys.stdout) -> None:
     """The run in a few lines: blocks, reports, agreement, the bag's path."""
-    sim = result.diagnostics.get(SIMULATOR_STATUS, {})
+    sim = result.diagnostics.get(f"{NAMESPACE}/{result.source}", {})
     ana = result.diagnostics.get(ANALYSER_STATUS, {})
+    model = (
+        f", model {sim.get('model_speed_factor', '?')}x real time"
+        if result.source == SIMULATOR
+        else ""
+    )
     print(
         f"blocks published {sim.get('blocks_published', '?')} "
-        f"(real-time factor {sim.get('real_time_factor', '?')}, model "
-        f"{sim.get('model_speed_factor', '?')}x real time), tuning reports {result.reports}, "
-        f"gaps {ana.get('gaps', '?')}, bad blocks {ana.get('bad_blocks', '?')}",
+        f"(real-time factor {sim.get('real_time_factor', '?')}{model}), tuning reports "
+        f"{result.reports}, gaps {ana.get('gaps', '?')}, bad blocks {ana.get('bad_blocks', '?')}",
         file=file,
     )
+    if result.source != SIMULATOR and sim.get("_message", "streaming") != "streaming":
+        print(f"source: {sim['_message']}", file=file)
     r = result.last_report
     if r is not None:
         disagree = [e for e in r.entries if not e.agree]
