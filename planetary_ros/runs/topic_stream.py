@@ -10,13 +10,16 @@ topics together) rather than by its arrival, and a block of
 ``block_samples`` samples of every channel is handed on, with the next sequence number,
 once every topic has filled it.
 
-Nothing missing is papered over. A block that some topic has left holes in, when a topic
-is already ``max_pending`` blocks further on, is given up: its sequence number is skipped
+Nothing missing is papered over. A block that a topic has left holes in, once that topic
+has delivered ``max_pending`` blocks further on (or has gone silent, :meth:`TopicStream.stall`,
+while another delivered on), is given up: its sequence number is skipped
 (the analyser and the recorder see a gap, as in the simulator's stream), and what was
 missing is counted and named per topic (samples, messages, time ranges). A message for a
 block already handed on or given up is late; one whose samples are already held is a
 duplicate; one older than its topic's newest is out of order (kept where its block is
-still open).
+still open). A message without a header stamp (``std_msgs`` MultiArrays have none) is
+placed right after its topic's previous one, unless it arrived over half a message later,
+where the messages between it and the previous one are lost.
 """
 
 from __future__ import annotations
@@ -32,8 +35,12 @@ from planetary_ros.runs.errors import RunError
 from planetary_ros.runs.foreign_topics import TopicMap, block_rows, field_value, stamp_ns_of
 
 _NS = 1_000_000_000
-#: Blocks a topic may run ahead of the oldest open block before that block is given up.
+#: Blocks a topic may deliver past a hole of its own before the hole is taken as lost
+#: (messages reordered on the way arrive within this).
 MAX_PENDING_BLOCKS = 8
+#: Blocks one topic may lead another that is still delivering, before what the slower one
+#: has not delivered is given up (memory: this many blocks are held open).
+MAX_LAG_BLOCKS = 600
 
 
 @dataclass
@@ -79,6 +86,10 @@ class TopicLosses:
 class _Block:
     data: np.ndarray  # channels x samples
     filled: list[np.ndarray]  # per topic: which samples it delivered
+
+
+def _stamped(msg: Any) -> bool:
+    return getattr(getattr(msg, "header", None), "stamp", None) is not None
 
 
 def stream_rate(topics: tuple[TopicMap, ...], map_path: str) -> float:
@@ -134,6 +145,8 @@ class TopicStream:
         self.losses = [TopicLosses(t.topic) for t in topics]
         self.blocks_out = 0
         self._held: list[tuple[int, np.ndarray, int]] = []
+        self._last_placed: dict[int, tuple[int, int]] = {}
+        self._stalled: set[int] = set()
 
     def _values(self, i: int, msg: Any) -> np.ndarray:
         """A message's samples of topic ``i``'s channels, (channels, n), scaled."""
@@ -159,9 +172,34 @@ class TopicStream:
         no header); the blocks it completes (or gives up and completes after)."""
         values = self._values(i, msg)
         stamp = stamp_ns_of(msg, receive_ns)
+        if not _stamped(msg):
+            stamp = self._placed(i, stamp, values.shape[1])
         if self.origin_ns is None:
             return self._start(i, values, stamp)
         return self._take(i, values, stamp)
+
+    def _placed(self, i: int, arrival_ns: int, n: int) -> int:
+        """The time of a message without a header stamp (a MultiArray block): right after
+        the topic's previous message, as a DAQ's stream runs, unless it was sent over half a
+        message later than that, where the messages between are lost (its sending, to the
+        nearest whole message). ``arrival_ns`` is when it was sent (the publisher's clock,
+        as its stamps would be) or received: a topic of this kind is aligned with stamped
+        topics only to the publisher's latency."""
+        prev = self._last_placed.get(i)
+        if prev is None:
+            # A DAQ sends a block once its last sample is in: its first came n samples
+            # before.
+            first = arrival_ns - round(n * _NS / self.rate_hz)
+            self._last_placed[i] = (first, n)
+            return first
+        at, m = prev
+        step_ns = _NS / self.rate_hz
+        expected = at + m * step_ns
+        late = (arrival_ns - n * step_ns - expected) / step_ns
+        whole = round(late / n) if late > n / 2 else 0
+        placed = round(expected + whole * n * step_ns)
+        self._last_placed[i] = (placed, n)
+        return placed
 
     def _start(self, i: int, values: np.ndarray, stamp: int) -> list[SignalBlockData]:
         """Hold messages until every topic has sent one; the stream then starts at the
@@ -182,6 +220,7 @@ class TopicStream:
 
     def _take(self, i: int, values: np.ndarray, stamp: int) -> list[SignalBlockData]:
         assert self.origin_ns is not None
+        self._stalled.discard(i)
         loss = self.losses[i]
         loss.messages += 1
         n = values.shape[1]
@@ -230,18 +269,39 @@ class TopicStream:
         self._pending[k] = blk
         return blk
 
+    def stall(self, i: int) -> list[SignalBlockData]:
+        """Topic ``i`` has gone silent (its publisher stopped, or its link): what it left
+        open is given up as soon as the others have moved on, not when it speaks again.
+        Its next message ends the stall."""
+        self._stalled.add(i)
+        return self._ready()
+
+    def _moved_on(self, i: int, k: int) -> bool:
+        """Topic ``i`` is past block ``k`` by the reordering allowance: what it left open
+        there is not coming."""
+        return self._newest[i] >= (k + 1 + self.max_pending) * self.block
+
     def _ready(self) -> list[SignalBlockData]:
         out = []
-        ahead = max(self._newest) // self.block if self._newest else -1
         while True:
-            blk = self._pending.get(self.next_block)
+            k = self.next_block
+            blk = self._pending.get(k)
             if blk is not None and all(m.all() for m in blk.filled):
-                out.append(self._hand_on(self.next_block, blk))
-            elif ahead - self.next_block > self.max_pending:
-                self._give_up(self.next_block, blk)
+                out.append(self._hand_on(k, blk))
             else:
-                return out
-            self._pending.pop(self.next_block, None)
+                # A block is given up where every topic that left it open has moved on
+                # past it or has stalled while another moved on; a topic that merely lags
+                # (its messages queued behind the others') is waited for, up to MAX_LAG.
+                holes = [
+                    i for i in range(len(self.topics)) if blk is None or not blk.filled[i].all()
+                ]
+                someone = any(self._moved_on(j, k) for j in range(len(self.topics)))
+                given_up = all(self._moved_on(i, k) or i in self._stalled for i in holes)
+                lagging = max(self._newest) >= (k + 1 + MAX_LAG_BLOCKS) * self.block
+                if not ((someone and given_up) or lagging):
+                    return out
+                self._give_up(k, blk)
+            self._pending.pop(k, None)
             self.next_block += 1
 
     def finish(self) -> list[SignalBlockData]:

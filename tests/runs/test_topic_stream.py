@@ -152,3 +152,65 @@ def test_a_live_topic_needs_its_rate_and_one_clock(topics, needle):
     with pytest.raises(RunError) as err:
         TopicStream(topics, "map.yaml", BLOCK)
     assert needle in str(err.value) and "map.yaml" in str(err.value)
+
+
+def test_blocks_without_a_header_run_on_and_a_lost_one_shows_in_their_arrival():
+    """std_msgs MultiArrays carry no stamp: each block is placed after the previous one
+    (arrival jitter of a third of a block changes nothing), and one that never came shows
+    as a block-long hole when the next arrives a block late."""
+    n = 2000
+    rng = np.random.default_rng(2)
+    messages = []
+    for k, topic, msg in _messages(n):
+        receive = START_NS + round(k * 1e6)  # the sample's time, in the receiver's clock
+        if topic == 1:
+            del msg.header
+            # Sent once its last sample is in, give or take a third of a block.
+            receive += round((CHUNK + rng.uniform(-1, 1) * CHUNK / 3) * 1e6)
+            if k == 1250:
+                continue  # lost
+        messages.append((receive, topic, msg))
+    stream = TopicStream(TOPICS, "map.yaml", BLOCK)
+    blocks = []
+    for receive, topic, msg in messages:
+        blocks += stream.add(topic, msg, receive)
+    blocks += stream.finish()
+    _, daq = stream.losses
+    assert (daq.lost_messages, daq.lost_samples) == (1, CHUNK)
+    assert 12 not in {b.sequence for b in blocks}
+    # Contiguous after the hole: the blocks from 13 on are the truth shifted by one
+    # constant, the first block's arrival jitter (at most a third of a block).
+    after = np.concatenate([b.data[1] for b in blocks if 13 <= b.sequence < 19])
+    start = round((blocks[0].stamp_ns - START_NS) / 1e6) + 13 * BLOCK
+    shifts = [
+        d
+        for d in range(-CHUNK // 3 - 1, CHUNK // 3 + 2)
+        if np.max(np.abs(after - _truth(n)[1, start + d : start + d + after.size])) < 1e-5
+    ]
+    assert len(shifts) == 1
+
+
+def test_a_topic_that_lags_behind_the_others_loses_nothing():
+    """The executor may take a busy per-sample topic's queue long after the block topic's:
+    its messages come a second late, in a burst, and are placed where they belong."""
+    n = 2000
+    messages = _messages(n)
+    blocks_first = sorted(messages, key=lambda m: (m[0] + (1000 if m[1] == 0 else 0), m[1]))
+    stream = TopicStream(TOPICS, "map.yaml", BLOCK)
+    blocks = _run(stream, blocks_first)
+    assert [b.sequence for b in blocks] == list(range(n // BLOCK))
+    assert all(loss.lost_samples == 0 for loss in stream.losses)
+
+
+def test_a_stalled_topic_is_given_up_while_the_others_go_on():
+    n = 2000
+    messages = [m for m in _messages(n) if not (m[1] == 0 and m[0] >= 1000)]
+    stream = TopicStream(TOPICS, "map.yaml", BLOCK)
+    blocks = []
+    for _, topic, msg in messages:
+        blocks += stream.add(topic, msg, receive_ns=0)
+    assert max(b.sequence for b in blocks) == 9  # waiting for the Imu, nothing given up
+    assert stream.losses[0].lost_samples == 0
+    blocks += stream.stall(0)  # its publisher went silent
+    imu, _ = stream.losses
+    assert imu.lost_samples > 0 and imu.gaps_ns[0][0] == START_NS + 1_000_000_000
