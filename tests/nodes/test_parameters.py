@@ -11,7 +11,14 @@ from tests.helpers.cli import REPO
 
 pytestmark = [pytest.mark.ros, pytest.mark.timeout(120)]
 
-NODES = ("rig_simulator", "spectrum_analyser", "bag_recorder", "bag_player", "foxglove_bridge")
+NODES = (
+    "rig_simulator",
+    "spectrum_analyser",
+    "ros_source",
+    "bag_recorder",
+    "bag_player",
+    "foxglove_bridge",
+)
 
 
 def _documented(node: str) -> dict[str, tuple[str, str]]:

@@ -1,0 +1,314 @@
+"""The ``ros_source`` node: a real rig's ROS drivers in the simulator's place.
+
+Subscribes to the topics the import map's ``topics`` section names (docs/import.md,
+docs/monitor.md), each with the type its publisher has on the graph (resolved at run time
+from the installed interfaces) and a QoS matched to that publisher's (reliable where it
+is reliable, best effort where it is not), and republishes them as the graph's own
+stream, in its namespace (default ``/rig``): ``signals`` (SignalBlock, one sequence, on the
+DAQ's clock: :mod:`planetary_ros.runs.topic_stream`) and ``rig_info`` (RigInfo of the
+config, latched), with ``/diagnostics`` every second: blocks published, and per topic the
+messages taken and lost, late, repeated or out of order. What a topic did not deliver is
+a skipped sequence number (the analyser and the recorder see a gap) and is logged with
+its time range.
+
+Parameters: :data:`PARAMETERS`. The source holds its subscriptions until its own
+subscribers (the analyser, the recorder) have matched, so they see its first block; it
+stops after ``duration_s`` of data.
+"""
+
+from __future__ import annotations
+
+import importlib
+import time
+
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
+from planetary_rig_msgs.msg import RigInfo, SignalBlock
+from rclpy.node import Node
+from rclpy.qos import (
+    DurabilityPolicy,
+    HistoryPolicy,
+    QoSProfile,
+    ReliabilityPolicy,
+)
+
+from planetary_ros.errors import InputError
+from planetary_ros.gears.config import load_config
+from planetary_ros.msgs.definitions import installed
+from planetary_ros.msgs.qos import HISTORY_S, block_stream
+from planetary_ros.msgs.riginfo import RIG_INFO_TYPE, rig_info_message
+from planetary_ros.msgs.topics import DIAGNOSTICS, RIG_INFO, SIGNALS
+from planetary_ros.nodes.diagnostics import OK, WARN, publish_status
+from planetary_ros.nodes.gate import SubscriberGate, stop_when_acked
+from planetary_ros.nodes.parameters import Param, declare
+from planetary_ros.nodes.process import Stop, run_node
+from planetary_ros.nodes.qos import LATCHED, RELIABLE, to_rclpy
+from planetary_ros.runs.import_map import load_map
+from planetary_ros.runs.topic_stream import TopicStream, stream_rate
+
+NAME = "ros_source"
+_NS = 1_000_000_000
+#: Messages a foreign topic's subscription queues: a per-sample topic at 25.6 kHz for 4 s,
+#: which the source may take behind the others' (its callbacks are the dearer).
+DEPTH = 100_000
+#: A topic silent this long while another delivers has stalled [s]: what it left open is
+#: given up and named, and the stream goes on without it.
+STALL_S = 2.0
+#: Messages taken from one topic's queue a tick (10 ms).
+BATCH = 5_000
+
+
+def _unused(msg: object) -> None:
+    """The subscriptions' callback, which no executor calls (:meth:`RosSource._drain`)."""
+
+
+PARAMETERS = (
+    Param("config", "rig", "the real rig's gear set: bundled name or YAML path"),
+    Param("map", "", "the import map whose topics section names the rig's topics"),
+    Param("duration_s", 0.0, "stop after this many seconds of data [s] (0: until stopped)", 0.0),
+    Param("block_duration_s", 0.1, "samples a signal block holds [s]", above=0.0, at_most=1.0),
+    Param("harmonics", 0, "analysed harmonics the rig info covers (0: every one in band)", 0),
+    Param("wait_for_subscribers", 0, "hold the stream until this many subscribers matched", 0),
+    Param("topic_wait_s", 20.0, "longest wait for every mapped topic's publisher [s]", 0.0),
+    Param(
+        "history_s",
+        HISTORY_S,
+        "blocks kept for readers that have not acknowledged them [s]",
+        above=0.0,
+        at_most=600.0,
+    ),
+)
+
+
+def message_class(type_name: str) -> type:
+    """The installed message class of ``pkg/msg/Type`` (what ``ros2 topic`` resolves).
+
+    Raises:
+        InputError: a type whose package is not installed here.
+    """
+    pkg, _, name = type_name.partition("/msg/")
+    try:
+        return getattr(importlib.import_module(f"{pkg}.msg"), name)
+    except (ImportError, AttributeError) as exc:
+        raise InputError.at("topic type", type_name, "not installed here") from exc
+
+
+def matched_qos(infos: list, depth: int = DEPTH) -> QoSProfile:
+    """A subscription that matches every publisher of a topic: reliable only where all of
+    them are (a reliable reader does not match a best-effort writer), volatile."""
+    reliable = all(i.qos_profile.reliability == ReliabilityPolicy.RELIABLE for i in infos)
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_LAST,
+        depth=depth,
+        reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
+        durability=DurabilityPolicy.VOLATILE,
+    )
+
+
+class RosSource(Node):
+    """Republishes a rig's foreign topics as the graph's signal blocks."""
+
+    def __init__(self, context: rclpy.Context, stop: Stop) -> None:
+        super().__init__(NAME, namespace="rig", context=context)
+        self.stop = stop
+        p = declare(self, PARAMETERS)
+        if not p["map"]:
+            raise InputError.at("parameter map", "", "an import map with a topics section")
+        self.cfg = load_config(p["config"])
+        self.map = load_map(p["map"])
+        if not self.map.topics:
+            raise InputError.at(f"{self.map.path}: topics", None, "the map needs a topics section")
+        self.rate_hz = stream_rate(self.map.topics, self.map.path)
+        block = max(1, round(p["block_duration_s"] * self.rate_hz))
+        self.stream = TopicStream(self.map.topics, self.map.path, block)
+        self.block_s = self.stream.block / self.rate_hz
+        self.duration_s = p["duration_s"]
+        self.topic_wait_s = p["topic_wait_s"]
+        history = to_rclpy(block_stream(p["history_s"], self.block_s))
+        self._signals = self.create_publisher(SignalBlock, SIGNALS.relative, history)
+        self._info = self.create_publisher(RigInfo, RIG_INFO.relative, LATCHED)
+        self._diag = self.create_publisher(DiagnosticArray, DIAGNOSTICS.name, RELIABLE)
+        self._gate = SubscriberGate(self, [self._signals], p["wait_for_subscribers"])
+        store = installed().typestore(RIG_INFO_TYPE)
+        info = rig_info_message(self.cfg, time.time_ns(), p["harmonics"], self.rate_hz)
+        self._info.publish(bytes(store.serialize_cdr(info, RIG_INFO_TYPE)))
+        self._subs: list = []
+        # The subscriptions live on a node no executor spins: this node's timer takes
+        # their messages in batches. rclpy's executor costs a wait a callback, which holds
+        # a per-sample topic to a few thousand messages a second.
+        self._reader = rclpy.create_node(f"{NAME}_reader", namespace="rig", context=context)
+        self._since = time.monotonic()
+        self._start: float | None = None
+        self.published = 0
+        self._done = False
+        self._reported: dict[str, int] = {}
+        self._heard: dict[int, float] = {}
+        self._stalled_logged: set[int] = set()
+        self.create_timer(0.01, self._tick)
+        self.create_timer(1.0, self._diagnose)
+        self.get_logger().info(
+            f"{self.cfg.name}: {len(self.map.topics)} topic(s) of {self.map.path}, "
+            f"{self.rate_hz:g} Hz, {self.stream.block} samples a block"
+        )
+
+    # -- start: the publishers of every mapped topic, then the subscriptions -------------
+
+    def _tick(self) -> None:
+        if self._done:
+            stop_when_acked([self._signals], self.stop)
+            return
+        if self._subs:
+            self._drain()
+            self._check_stalls()
+            return
+        if not self._gate.ready():
+            return
+        found = dict(self.get_topic_names_and_types())
+        missing = [t.topic for t in self.map.topics if t.topic not in found]
+        if missing:
+            if time.monotonic() - self._since > self.topic_wait_s:
+                raise InputError.at(
+                    f"{self.map.path}: topics",
+                    missing[0],
+                    f"no publisher within {self.topic_wait_s:g} s",
+                )
+            return
+        for t in self.map.topics:
+            kind = found[t.topic][0]
+            cls = message_class(kind)
+            qos = matched_qos(self.get_publishers_info_by_topic(t.topic))
+            self._subs.append(self._reader.create_subscription(cls, t.topic, _unused, qos))
+            self.get_logger().info(f"{t.topic}: {kind}, {qos.reliability.name.lower()}")
+        self._start = time.monotonic()
+
+    # -- the stream ----------------------------------------------------------------------
+
+    def _on_message(self, i: int, msg: object, info: dict) -> None:
+        if self._done:
+            return
+        self._heard[i] = time.monotonic()
+        # A message without a header stamp is timed by when its publisher sent it (its
+        # clock, as its stamps would be), not by when this process got to it.
+        sent_ns = int(info.get("source_timestamp") or self.get_clock().now().nanoseconds)
+        try:
+            blocks = self.stream.add(i, msg, sent_ns)
+        except InputError as exc:
+            self.get_logger().error(str(exc))
+            self.stop.exit_code = 2
+            self.stop()
+            return
+        self._publish(blocks)
+        self._log_losses()
+
+    def _drain(self) -> None:
+        """Take every message queued on each subscription (at most ``BATCH`` a topic a
+        tick, so a busy topic does not hold the others up)."""
+        for i, sub in enumerate(self._subs):
+            for _ in range(BATCH):
+                with sub.handle:
+                    taken = sub.handle.take_message(sub.msg_type, sub.raw)
+                if taken is None:
+                    break
+                self._on_message(i, *taken)
+                if self._done or self.stop.requested:
+                    return
+
+    def destroy_node(self) -> None:
+        self._reader.destroy_node()
+        super().destroy_node()
+
+    def _check_stalls(self) -> None:
+        """A topic silent for ``STALL_S`` while another delivers has stalled."""
+        now = time.monotonic()
+        if not self._heard or now - max(self._heard.values()) > STALL_S:
+            return  # all silent: the rig paused, nothing to give up
+        for i in range(len(self.map.topics)):
+            heard = self._heard.get(i, self._start or now)
+            if now - heard > STALL_S and i not in self._stalled_logged:
+                self._stalled_logged.add(i)
+                self.get_logger().warning(
+                    f"{self.map.topics[i].topic}: silent for {now - heard:.1f} s while the "
+                    "others deliver: its missing data is given up"
+                )
+                self._publish(self.stream.stall(i))
+                self._log_losses()
+            elif now - heard <= STALL_S:
+                self._stalled_logged.discard(i)
+
+    def _publish(self, blocks: list) -> None:
+        for b in blocks:
+            if self._done:
+                return
+            self._signals.publish(b.to_cdr())
+            self.published += 1
+            if self.duration_s > 0 and (b.sequence + 1) * self.block_s >= self.duration_s - 1e-9:
+                self._finish(final=False)
+
+    def _finish(self, final: bool = True) -> None:
+        """The run's data is in: what is still open handed on, what is lost named."""
+        if self._done:
+            return
+        if final:
+            self._publish(self.stream.finish())
+        self._done = True
+        self._log_losses(final=True)
+        self._diagnose()
+
+    def _log_losses(self, final: bool = False) -> None:
+        """A line for each new gap, and at the end one for each topic that was not whole
+        (late and repeated messages, counted in the diagnostics too)."""
+        for loss in self.stream.losses:
+            fresh = loss.lost_samples > self._reported.get(loss.topic, 0)
+            if fresh or (final and not loss.describe().endswith("complete")):
+                self._reported[loss.topic] = loss.lost_samples
+                gaps = ", ".join(
+                    f"{self._s(a):.3f}-{self._s(b):.3f} s" for a, b in loss.gaps_ns[-3:]
+                )
+                self.get_logger().warning(loss.describe() + (f" (at {gaps})" if gaps else ""))
+
+    def _s(self, t_ns: int) -> float:
+        """A time of the stream [s from its first sample]."""
+        return (t_ns - (self.stream.origin_ns or 0)) / _NS
+
+    def _diagnose(self) -> None:
+        data_s = self.published * self.block_s
+        wall = time.monotonic() - self._start if self._start else 0.0
+        lost = sum(x.lost_samples for x in self.stream.losses)
+        values = {
+            "blocks_published": str(self.published),
+            "simulated_s": f"{data_s:.3f}",
+            "real_time_factor": f"{data_s / wall:.3f}" if wall > 0 else "0",
+            "stream_start_ns": str(self.stream.origin_ns or 0),
+            "lost_samples": str(lost),
+        }
+        for loss in self.stream.losses:
+            values[f"{loss.topic} messages"] = str(loss.messages)
+            values[f"{loss.topic} lost"] = str(loss.lost_messages)
+            values[f"{loss.topic} late"] = str(loss.late)
+            values[f"{loss.topic} duplicate"] = str(loss.duplicate)
+            values[f"{loss.topic} out_of_order"] = str(loss.out_of_order)
+        publish_status(
+            self,
+            self._diag,
+            level=WARN if lost else OK,
+            name=self.get_fully_qualified_name(),
+            message="waiting for the rig's topics"
+            if not self._subs
+            else "; ".join(x.describe() for x in self.stream.losses)
+            if lost
+            else "streaming",
+            hardware_id=self.cfg.name,
+            values=values,
+        )
+
+
+def _finish(node: RosSource) -> None:
+    node._finish()
+
+
+def main(argv: list[str] | None = None) -> int:
+    return run_node(NAME, RosSource, argv, finish=_finish)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

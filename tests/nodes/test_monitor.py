@@ -1,0 +1,116 @@
+"""`monitor --source ros`: a real rig's drivers (another process, publishing a simulated
+run's channels as Float32MultiArray blocks and one as sensor_msgs/Imu per sample) analysed
+live as `analyse` reads the original run, and a message the driver never sent counted and
+named."""
+
+import math
+import re
+
+import pytest
+import yaml
+
+from planetary_ros.bag import BagReader
+from planetary_ros.gears.config import load_config
+from planetary_ros.msgs import topics
+from planetary_ros.runs.analyse import analyse_bag
+from planetary_ros.runs.request import RunRequest
+from planetary_ros.runs.simulate import simulate_to_bag
+
+pytestmark = [pytest.mark.ros, pytest.mark.timeout(300)]
+
+#: A rate a Python driver keeps up with one Imu message a sample at.
+RATE = 6400.0
+
+
+@pytest.fixture(scope="module")
+def rig_run(tmp_path_factory):
+    """3 s of the rig at 6.4 kHz, and the map of the driver's topics."""
+    tmp = tmp_path_factory.mktemp("monitor")
+    bag = tmp / "orig"
+    simulate_to_bag(RunRequest(load_config("rig"), duration_s=3.0, sample_rate_hz=RATE), bag)
+    m = {
+        "topics": [
+            {
+                "topic": "/daq/block",
+                "sample_rate_hz": RATE,
+                "rows": [
+                    {"row": 0, "name": "sun2_acc_x", "unit": "m/s^2", "quantity": "acceleration"},
+                    {"row": 1, "name": "input_torque", "unit": "N*m", "quantity": "torque"},
+                ],
+            },
+            {
+                "topic": "/imu/sun1",
+                "sample_rate_hz": RATE,
+                "fields": [
+                    {
+                        "field": "linear_acceleration.x",
+                        "name": "sun1_acc_x",
+                        "unit": "m/s^2",
+                        "quantity": "acceleration",
+                    }
+                ],
+            },
+        ]
+    }
+    path = tmp / "map.yaml"
+    path.write_text(yaml.safe_dump(m))
+    return bag, path
+
+
+def _monitor(processes, rig_run, out, *driver_args):
+    bag, map_path = rig_run
+    driver = processes.start(
+        "-m", "tests.helpers.foreign_publisher", str(bag), "--block-s", "0.1", *driver_args
+    )
+    monitor = processes.cli(
+        "monitor",
+        "rig",
+        "--source",
+        "ros",
+        "--map",
+        str(map_path),
+        "--record",
+        str(out),
+        "--duration",
+        "2.9",
+    )
+    stdout, stderr = monitor.communicate(timeout=240)
+    processes.stop(driver)
+    return monitor.returncode, stdout, stderr
+
+
+def test_a_foreign_driver_s_topics_read_as_analyse_reads_the_run(processes, rig_run, tmp_path):
+    out = tmp_path / "live"
+    code, stdout, stderr = _monitor(processes, rig_run, out)
+    assert code == 0, stderr
+    assert "DATA LOST" not in stdout
+    reader = BagReader(out)
+    reports = [reader.decode(m) for m in reader.messages([topics.TUNING_REPORT.name])]
+    assert reports, stdout
+    first = reports[0]  # the window of the run's first 2 s, as `analyse` reads it
+    want = {(e.stage, e.harmonic, e.member): e for e in analyse_bag(rig_run[0]).result.entries}
+    assert len(first.entries) == len(want) >= 10
+    for e in first.entries:
+        o = want[e.stage, e.harmonic, e.member]
+        assert e.translational == o.translational.measured, (e.stage, e.harmonic, e.member)
+        db = 20 * math.log10(e.translational_amplitude / o.translational.line.amplitude)
+        assert abs(db) <= 0.1, (e.stage, e.harmonic, e.member, db)
+    # No encoders in a rig's topics: rotation is not judged (not read as suppressed).
+    assert {e.rotational for e in first.entries} == {"R?"}
+    info = reader.decode(next(iter(reader.messages([topics.RIG_INFO.name]))))
+    assert info.config_name == "rig"
+
+
+def test_a_message_the_driver_never_sent_is_counted_and_named(processes, rig_run, tmp_path):
+    out = tmp_path / "live"
+    # Sample 4000 of the Imu topic (0.625 s) never sent: its whole signal block is lost.
+    code, stdout, stderr = _monitor(processes, rig_run, out, "--drop-sample", "4000")
+    assert code == 3, stderr  # the run went through, the bag misses data
+    assert "DATA LOST: /rig/signals: 1 of" in stdout
+    assert "/imu/sun1: 1 message(s) (1 samples) lost" in stdout
+    # Named with its time in the stream (which starts where both topics have sent, the
+    # block topic's first timed by its sending: within a few ms of the driver's t0).
+    log = (out.parent / f"{out.name}.logs" / "ros_source.log").read_text()
+    at = re.search(r"/imu/sun1: 1 message\(s\) \(1 samples\) lost \(at ([\d.]+)-([\d.]+) s\)", log)
+    assert at is not None, log
+    assert float(at[1]) == float(at[2]) == pytest.approx(4000 / RATE, abs=0.01)
