@@ -88,3 +88,82 @@ def pulse_times(
     total = np.concatenate(([0.0], np.cumsum(at)))
     lo, hi = np.searchsorted(k, left), np.searchsorted(k, rise)
     return start_s + (total[hi] - total[lo]) / (hi - lo) / sample_rate_hz
+
+
+class PulseTracker:
+    """:func:`pulse_times` over a stream of blocks: the trigger's state and an edge that
+    spans two blocks carry over, so block sizes change no edge.
+
+    Where the settings give no threshold or hysteresis, they are set once from the first
+    ``estimate_s`` of the stream (its 1st and 99th percentiles) and then held: a threshold
+    that moved with each block would move the edges with it. Edges come out in stream
+    samples (fractional), counted from the stream's first sample.
+    """
+
+    def __init__(
+        self, sample_rate_hz: float, settings: TachoSettings, estimate_s: float = 1.0
+    ) -> None:
+        self.rate_hz = sample_rate_hz
+        self.settings = settings
+        self._estimate = max(1, round(estimate_s * sample_rate_hz))
+        self._held: list[np.ndarray] = []
+        self._held_from = 0
+        self._fixed: TachoSettings | None = None
+        if settings.threshold is not None and settings.hysteresis is not None:
+            self._fixed = settings
+        self._tail = np.empty(0)
+        self._tail_from = 0
+        #: Every edge before this stream sample has been handed out (an edge after it may
+        #: still be rising).
+        self.settled_until = 0
+
+    def add(self, x: np.ndarray, first_sample: int) -> np.ndarray:
+        """The edges (stream samples) that block ``x``, starting at stream sample
+        ``first_sample``, completes.
+
+        Raises:
+            SignalError: the stream's first ``estimate_s`` never crossing its own band.
+        """
+        x = np.asarray(x, dtype=np.float64)
+        if self._fixed is None:
+            if not self._held:
+                self._held_from = first_sample
+            self._held.append(x)
+            if sum(h.size for h in self._held) < self._estimate:
+                return np.empty(0)
+            whole = np.concatenate(self._held)
+            self._held = []
+            threshold, hysteresis = _levels(whole, self.settings)
+            self._fixed = TachoSettings(
+                self.settings.pulses_per_revolution, threshold, hysteresis, self.settings.rising
+            )
+            return self._edges(whole, self._held_from)
+        return self._edges(x, first_sample)
+
+    def restart(self) -> None:
+        """A hole in the stream: no edge spans it."""
+        self._tail = np.empty(0)
+
+    def _edges(self, x: np.ndarray, first_sample: int) -> np.ndarray:
+        st = self._fixed
+        assert st is not None
+        if self._tail.size and self._tail_from + self._tail.size == first_sample:
+            x, first_sample = np.concatenate((self._tail, x)), self._tail_from
+        sign = 1.0 if st.rising else -1.0
+        y, threshold = sign * x, sign * st.threshold
+        lower = threshold - st.hysteresis / 2
+        upper = threshold + st.hysteresis / 2
+        try:
+            edges = pulse_times(x, 1.0, st)  # in samples of this stretch
+        except SignalError:
+            edges = np.empty(0)
+        # Carry what an edge across the boundary needs: from the last sample under the
+        # band, if no sample over it came after (the trigger still low).
+        low = np.flatnonzero(y < lower)
+        high = np.flatnonzero(y > upper)
+        if low.size and (not high.size or high[-1] < low[-1]):
+            self._tail, self._tail_from = x[low[-1] :], first_sample + int(low[-1])
+        else:
+            self._tail, self._tail_from = np.empty(0), first_sample + x.size
+        self.settled_until = self._tail_from
+        return edges + first_sample

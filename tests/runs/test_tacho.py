@@ -9,7 +9,7 @@ import yaml
 
 from planetary_ros.bag import BagReader
 from planetary_ros.dsp.errors import SignalError
-from planetary_ros.dsp.tacho import TachoSettings, pulse_times
+from planetary_ros.dsp.tacho import PulseTracker, TachoSettings, pulse_times
 from planetary_ros.gears.config import load_config
 from planetary_ros.gears.profile import ramp
 from planetary_ros.msgs.blocks import EncoderBlockData, SignalBlockData
@@ -82,6 +82,20 @@ def test_falling_edges_and_a_signal_without_pulses():
     assert pulse_times(np.zeros(1000), FS, TachoSettings(threshold=1.0)).size == 0
     with pytest.raises(SignalError, match="never leaves"):
         pulse_times(np.ones(1000), FS, TachoSettings(threshold=1.0, hysteresis=0.5))
+
+
+@pytest.mark.parametrize("size", [37, 2560, 5000])
+def test_a_stream_of_blocks_of_any_size_gives_the_same_edges(size):
+    """Live, a tacho comes a block at a time: an edge across two blocks is found once, and
+    the threshold, set from the first second, is held."""
+    t = np.arange(round(3.0 * FS)) / FS
+    x = _pulses(_angle(t), 1, 8.0)
+    tracker = PulseTracker(FS, TachoSettings())
+    got = np.concatenate([tracker.add(x[i : i + size], i) for i in range(0, x.size, size)])
+    want = _true_edges(1, math.floor(_angle(t[-1])))
+    assert got.size == want.size
+    assert np.max(np.abs(got / FS - want)) * FS < 0.02
+    assert tracker.settled_until <= x.size
 
 
 @pytest.fixture(scope="module")
