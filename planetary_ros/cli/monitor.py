@@ -85,14 +85,15 @@ def run(args: argparse.Namespace) -> int:
         + (f", recording to {bag}" if bag else ""),
         flush=True,
     )
-    # No encoders in a rig's topics (a tacho there is not read yet): every window at the
-    # config's speed, as `analyse` reads an imported file without edges.
+    # A tacho of the input shaft order-tracks every window; without one, each is read at
+    # the config's speed, as `analyse` reads an imported file without edges.
+    tracked = any(t.shaft == "input" for t in m.tachos)
     result = run_up(
         request,
         bag,
         foxglove=foxglove_address(args),
         source=source,
-        analyser_params={"encoders": False},
+        analyser_params={"encoders": tracked},
     )
     if result.failed_node:
         how, _, tail = result.failure.partition("\n")

@@ -5,9 +5,11 @@ docs/monitor.md), each with the type its publisher has on the graph (resolved at
 from the installed interfaces) and a QoS matched to that publisher's (reliable where it
 is reliable, best effort where it is not), and republishes them as the graph's own
 stream, in its namespace (default ``/rig``): ``signals`` (SignalBlock, one sequence, on the
-DAQ's clock: :mod:`planetary_ros.runs.topic_stream`) and ``rig_info`` (RigInfo of the
-config, latched), with ``/diagnostics`` every second: blocks published, and per topic the
-messages taken and lost, late, repeated or out of order. What a topic did not deliver is
+DAQ's clock: :mod:`planetary_ros.runs.topic_stream`), ``encoders`` where the map names a
+tacho channel (its pulses as the shaft's edges: :class:`planetary_ros.dsp.tacho.PulseTracker`)
+and ``rig_info`` (RigInfo of the config, latched), with ``/diagnostics`` every second:
+blocks published, and per topic the messages taken and lost, late, repeated or out of
+order. What a topic did not deliver is
 a skipped sequence number (the analyser and the recorder see a gap) and is logged with
 its time range.
 
@@ -19,11 +21,13 @@ stops after ``duration_s`` of data.
 from __future__ import annotations
 
 import importlib
+import math
 import time
 
+import numpy as np
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
-from planetary_rig_msgs.msg import RigInfo, SignalBlock
+from planetary_rig_msgs.msg import EncoderBlock, RigInfo, SignalBlock
 from rclpy.node import Node
 from rclpy.qos import (
     DurabilityPolicy,
@@ -32,12 +36,14 @@ from rclpy.qos import (
     ReliabilityPolicy,
 )
 
+from planetary_ros.dsp.tacho import PulseTracker
 from planetary_ros.errors import InputError
 from planetary_ros.gears.config import load_config
+from planetary_ros.msgs.blocks import EncoderBlockData, EncoderEdgesData, SignalBlockData
 from planetary_ros.msgs.definitions import installed
 from planetary_ros.msgs.qos import HISTORY_S, block_stream
 from planetary_ros.msgs.riginfo import RIG_INFO_TYPE, rig_info_message
-from planetary_ros.msgs.topics import DIAGNOSTICS, RIG_INFO, SIGNALS
+from planetary_ros.msgs.topics import DIAGNOSTICS, ENCODERS, RIG_INFO, SIGNALS
 from planetary_ros.nodes.diagnostics import OK, WARN, publish_status
 from planetary_ros.nodes.gate import SubscriberGate, stop_when_acked
 from planetary_ros.nodes.parameters import Param, declare
@@ -54,6 +60,8 @@ DEPTH = 100_000
 #: A topic silent this long while another delivers has stalled [s]: what it left open is
 #: given up and named, and the stream goes on without it.
 STALL_S = 2.0
+#: The counter the tachos' edge times are kept on (an encoder's, as the import's).
+TACHO_CLOCK_HZ = 80e6
 #: Messages taken from one topic's queue a tick (10 ms).
 BATCH = 5_000
 
@@ -126,6 +134,20 @@ class RosSource(Node):
         self.topic_wait_s = p["topic_wait_s"]
         history = to_rclpy(block_stream(p["history_s"], self.block_s))
         self._signals = self.create_publisher(SignalBlock, SIGNALS.relative, history)
+        # A tacho channel of the topics: its pulses become the shaft's encoder edges.
+        names = self.stream.channel_names
+        self._tachos = [
+            (names.index(str(t.source)), t, PulseTracker(self.rate_hz, t.settings))
+            for t in self.map.tachos
+        ]
+        self._encoders = (
+            self.create_publisher(EncoderBlock, ENCODERS.relative, history)
+            if self._tachos
+            else None
+        )
+        self._edges_sent = [0] * len(self._tachos)
+        self._window_end = 0
+        self._last_seq: int | None = None
         self._info = self.create_publisher(RigInfo, RIG_INFO.relative, LATCHED)
         self._diag = self.create_publisher(DiagnosticArray, DIAGNOSTICS.name, RELIABLE)
         self._gate = SubscriberGate(self, [self._signals], p["wait_for_subscribers"])
@@ -240,9 +262,51 @@ class RosSource(Node):
             if self._done:
                 return
             self._signals.publish(b.to_cdr())
+            if self._encoders is not None:
+                self._encoders.publish(self._edges_of(b).to_cdr())
             self.published += 1
             if self.duration_s > 0 and (b.sequence + 1) * self.block_s >= self.duration_s - 1e-9:
                 self._finish(final=False)
+
+    def _edges_of(self, b: SignalBlockData) -> EncoderBlockData:
+        """The tachos' edges a signal block completes, as the encoder block that goes with
+        it (the DAQ's rule: edges latched up to the block's last sample; here up to the
+        last instant every edge is known, a pulse still rising excepted). A skipped block
+        restarts the edges: the pulses in the hole are unknown."""
+        gap = self._last_seq is not None and b.sequence != self._last_seq + 1
+        self._last_seq = b.sequence
+        first = b.sequence * self.stream.block
+        shafts, settled = [], []
+        for k, (row, t, tracker) in enumerate(self._tachos):
+            if gap:
+                tracker.restart()
+                self._edges_sent[k] = 0
+            at = tracker.add(b.data[row], first)
+            ticks = np.round(at / self.rate_hz * TACHO_CLOCK_HZ).astype(np.uint64)
+            shafts.append(
+                EncoderEdgesData(
+                    shaft=t.shaft,
+                    lines_per_revolution=t.settings.pulses_per_revolution,
+                    edges_per_line=1,
+                    direction=1,
+                    first_edge_index=self._edges_sent[k],
+                    edge_ticks=ticks,
+                )
+            )
+            self._edges_sent[k] += ticks.size
+            settled.append(tracker.settled_until)
+        start = self._window_end
+        end = math.floor(min(settled) / self.rate_hz * TACHO_CLOCK_HZ)
+        self._window_end = max(start, end)
+        return EncoderBlockData(
+            stamp_ns=b.stamp_ns,
+            sequence=b.sequence,
+            counter_clock_hz=TACHO_CLOCK_HZ,
+            counter_epoch_ns=self.stream.origin_ns or 0,
+            window_start_ticks=start,
+            window_end_ticks=self._window_end,
+            shafts=shafts,
+        )
 
     def _finish(self, final: bool = True) -> None:
         """The run's data is in: what is still open handed on, what is lost named."""

@@ -392,7 +392,9 @@ def read_bag(path: Path, m: ImportMap) -> Samples:
     if not m.topics:
         raise map_error(m.path, "topics", None, f"{path} is a bag: the map needs a topics section")
     read = read_topics(path, m.topics, m.path)
-    return Samples(read.rate_hz, 0.0, read.data, start_ns=read.start_ns)
+    columns = {c.name: read.data[i] for i, c in enumerate(m.channels)}
+    edges = _tacho_edges(str(path), m, columns, read.rate_hz, 0.0)
+    return Samples(read.rate_hz, 0.0, read.data, edges, start_ns=read.start_ns)
 
 
 READERS = {".csv": read_csv, ".wav": read_wav, ".npz": read_npz, ".mcap": read_bag}

@@ -72,7 +72,7 @@ class EncoderMap:
 class TachoMap:
     """One shaft's tacho: a column, WAV channel or array of the file holding its pulses
     (:mod:`planetary_ros.dsp.tacho`), in the file's own values (a WAV's integer PCM as a
-    fraction of full scale)."""
+    fraction of full scale); of topics, one of their channels by name, in its unit."""
 
     source: str | int
     shaft: str
@@ -170,8 +170,12 @@ def load_map(path: str | Path) -> ImportMap:
     shafts = [e.shaft for e in encoders] + [t.shaft for t in tachos]
     if len(set(shafts)) != len(shafts):
         raise map_error(p, "encoders[].shaft, tachos[].shaft", shafts, "a shaft has one")
-    if topics and tachos:
-        raise map_error(p, "tachos", "...", "a bag's topics carry no tacho channel here")
+    if topics:  # a tacho of topics is one of their channels, by name
+        for i, t in enumerate(tachos):
+            if t.source not in names:
+                raise map_error(
+                    p, f"tachos[{i}].source", t.source, "not a channel of the topics (its name)"
+                )
     return ImportMap(
         tuple(channels),
         encoders,

@@ -1,7 +1,8 @@
 """`monitor --source ros`: a real rig's drivers (another process, publishing a simulated
-run's channels as Float32MultiArray blocks and one as sensor_msgs/Imu per sample) analysed
-live as `analyse` reads the original run, and a message the driver never sent counted and
-named."""
+run's channels as Float32MultiArray blocks with a once-a-revolution tacho made from its
+input encoder, and one channel as sensor_msgs/Imu per sample) analysed live, order-tracked
+by the tacho, as `analyse` reads the original run with its encoder; and a message the
+driver never sent counted and named."""
 
 import math
 import re
@@ -36,6 +37,7 @@ def rig_run(tmp_path_factory):
                 "rows": [
                     {"row": 0, "name": "sun2_acc_x", "unit": "m/s^2", "quantity": "acceleration"},
                     {"row": 1, "name": "input_torque", "unit": "N*m", "quantity": "torque"},
+                    {"row": 2, "name": "input_tacho", "unit": "V", "quantity": "other"},
                 ],
             },
             {
@@ -50,7 +52,8 @@ def rig_run(tmp_path_factory):
                     }
                 ],
             },
-        ]
+        ],
+        "tachos": [{"source": "input_tacho", "shaft": "input", "pulses_per_revolution": 1}],
     }
     path = tmp / "map.yaml"
     path.write_text(yaml.safe_dump(m))
@@ -90,13 +93,23 @@ def test_a_foreign_driver_s_topics_read_as_analyse_reads_the_run(processes, rig_
     first = reports[0]  # the window of the run's first 2 s, as `analyse` reads it
     want = {(e.stage, e.harmonic, e.member): e for e in analyse_bag(rig_run[0]).result.entries}
     assert len(first.entries) == len(want) >= 10
+    plain = 0
     for e in first.entries:
         o = want[e.stage, e.harmonic, e.member]
         assert e.translational == o.translational.measured, (e.stage, e.harmonic, e.member)
-        db = 20 * math.log10(e.translational_amplitude / o.translational.line.amplitude)
-        assert abs(db) <= 0.1, (e.stage, e.harmonic, e.member, db)
-    # No encoders in a rig's topics: rotation is not judged (not read as suppressed).
-    assert {e.rotational for e in first.entries} == {"R?"}
+        # Lines over their floor; one at it reads the noise under it, which the tacho's
+        # grid samples apart from the encoder's (up to 0.19 dB measured).
+        if o.translational.line.snr_db >= 20:
+            plain += 1
+            db = 20 * math.log10(e.translational_amplitude / o.translational.line.amplitude)
+            assert abs(db) <= 0.1, (e.stage, e.harmonic, e.member, db)
+    assert plain >= 5
+    # Order-tracked by the tacho's pulses: the speed measured. Rotation is not judged from
+    # one pulse a revolution: what is judged is the torque sensor's.
+    assert first.input_speed_rpm == pytest.approx(2000.0, rel=1e-3)
+    judged = [e for e in first.entries if e.rotational != "R?"]
+    assert judged and {e.rotational_channel for e in judged} == {"input_torque"}
+    assert sum(1 for _ in reader.messages([topics.ENCODERS.name])) >= 25
     info = reader.decode(next(iter(reader.messages([topics.RIG_INFO.name]))))
     assert info.config_name == "rig"
 
