@@ -60,6 +60,8 @@ DEPTH = 100_000
 #: A topic silent this long while another delivers has stalled [s]: what it left open is
 #: given up and named, and the stream goes on without it.
 STALL_S = 2.0
+#: A header-less topic quiet this long has sent its last message for now [s].
+RELEASE_S = 0.25
 #: The counter the tachos' edge times are kept on (an encoder's, as the import's).
 TACHO_CLOCK_HZ = 80e6
 #: Messages taken from one topic's queue a tick (10 ms).
@@ -240,8 +242,13 @@ class RosSource(Node):
         super().destroy_node()
 
     def _check_stalls(self) -> None:
-        """A topic silent for ``STALL_S`` while another delivers has stalled."""
+        """A header-less topic's last message is placed once the topic has been quiet for
+        ``RELEASE_S`` (it waits for the next to tell a delay from a loss); a topic silent
+        for ``STALL_S`` while another delivers has stalled."""
         now = time.monotonic()
+        for i, heard in self._heard.items():
+            if now - heard > RELEASE_S:
+                self._publish(self.stream.release(i))
         if not self._heard or now - max(self._heard.values()) > STALL_S:
             return  # all silent: the rig paused, nothing to give up
         for i in range(len(self.map.topics)):

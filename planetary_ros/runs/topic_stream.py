@@ -18,8 +18,9 @@ missing is counted and named per topic (samples, messages, time ranges). A messa
 block already handed on or given up is late; one whose samples are already held is a
 duplicate; one older than its topic's newest is out of order (kept where its block is
 still open). A message without a header stamp (``std_msgs`` MultiArrays have none) is
-placed right after its topic's previous one, unless it arrived over half a message later,
-where the messages between it and the previous one are lost.
+placed right after its topic's previous one, unless it and the next were both sent over
+half a message later, where the messages between it and the previous one are lost; so it
+is held until the next one comes (:meth:`TopicStream.release` when none does).
 """
 
 from __future__ import annotations
@@ -146,6 +147,8 @@ class TopicStream:
         self.blocks_out = 0
         self._held: list[tuple[int, np.ndarray, int]] = []
         self._last_placed: dict[int, tuple[int, int]] = {}
+        # Per header-less topic, its newest message, placed once the next one has come.
+        self._unstamped: dict[int, tuple[np.ndarray, int]] = {}
         self._stalled: set[int] = set()
 
     def _values(self, i: int, msg: Any) -> np.ndarray:
@@ -168,38 +171,62 @@ class TopicStream:
         return np.array(values)[:, None] * self._scales[i]
 
     def add(self, i: int, msg: Any, receive_ns: int) -> list[SignalBlockData]:
-        """Take one message of topic ``i`` (received at ``receive_ns``, its time where it has
-        no header); the blocks it completes (or gives up and completes after)."""
+        """Take one message of topic ``i`` (sent or received at ``receive_ns``: its time
+        where it has no header); the blocks it completes (or gives up and completes
+        after)."""
         values = self._values(i, msg)
-        stamp = stamp_ns_of(msg, receive_ns)
-        if not _stamped(msg):
-            stamp = self._placed(i, stamp, values.shape[1])
+        if _stamped(msg):
+            return self._enter(i, values, stamp_ns_of(msg, receive_ns))
+        n = values.shape[1]
+        if i not in self._last_placed:
+            # A DAQ sends a block once its last sample is in: its first came n samples
+            # before.
+            first = receive_ns - round(n * _NS / self.rate_hz)
+            self._last_placed[i] = (first, n)  # (its time, the next sample's position)
+            return self._enter(i, values, first)
+        held = self._unstamped.get(i)
+        self._unstamped[i] = (values, receive_ns)
+        if held is None:
+            return []
+        return self._enter(i, held[0], self._placed(i, *held, receive_ns))
+
+    def release(self, i: int) -> list[SignalBlockData]:
+        """Topic ``i`` has gone quiet: the header-less message it holds is placed by its
+        own sending alone (:meth:`_placed`)."""
+        held = self._unstamped.pop(i, None)
+        if held is None:
+            return []
+        return self._enter(i, held[0], self._placed(i, *held))
+
+    def _enter(self, i: int, values: np.ndarray, stamp: int) -> list[SignalBlockData]:
         if self.origin_ns is None:
             return self._start(i, values, stamp)
         return self._take(i, values, stamp)
 
-    def _placed(self, i: int, arrival_ns: int, n: int) -> int:
+    def _placed(
+        self, i: int, values: np.ndarray, sent_ns: int, next_sent_ns: int | None = None
+    ) -> int:
         """The time of a message without a header stamp (a MultiArray block): right after
-        the topic's previous message, as a DAQ's stream runs, unless it was sent over half a
-        message later than that, where the messages between are lost (its sending, to the
-        nearest whole message). ``arrival_ns`` is when it was sent (the publisher's clock,
-        as its stamps would be) or received: a topic of this kind is aligned with stamped
-        topics only to the publisher's latency."""
-        prev = self._last_placed.get(i)
-        if prev is None:
-            # A DAQ sends a block once its last sample is in: its first came n samples
-            # before.
-            first = arrival_ns - round(n * _NS / self.rate_hz)
-            self._last_placed[i] = (first, n)
-            return first
-        at, m = prev
-        step_ns = _NS / self.rate_hz
-        expected = at + m * step_ns
-        late = (arrival_ns - n * step_ns - expected) / step_ns
+        the topic's previous message, as a DAQ's stream runs, unless it and the message
+        after it were both sent over half a message later than that, where the messages
+        between are lost (to the nearest whole message). One late sending alone is a
+        delay: a block held up on the way, whose successor comes on time. ``sent_ns`` is
+        the publisher's clock, as its stamps would be: a topic of this kind is aligned with
+        stamped topics only to its publisher's latency."""
+        n = values.shape[1]
+        # Sample positions from the topic's first message, in integers: nanoseconds since
+        # 1970 in a float are 256 ns apart, which moved every block by a fraction of a
+        # sample until one overlapped the last.
+        anchor_ns, expected = self._last_placed[i]
+        sent = (sent_ns - anchor_ns) * self.rate_hz / _NS - n
+        late = sent - expected
+        if next_sent_ns is not None:
+            # The next one, n samples on, if this one sits right after the previous.
+            late = min(late, (next_sent_ns - anchor_ns) * self.rate_hz / _NS - n - (expected + n))
         whole = round(late / n) if late > n / 2 else 0
-        placed = round(expected + whole * n * step_ns)
-        self._last_placed[i] = (placed, n)
-        return placed
+        placed = expected + whole * n
+        self._last_placed[i] = (anchor_ns, placed + n)
+        return anchor_ns + round(placed * _NS / self.rate_hz)
 
     def _start(self, i: int, values: np.ndarray, stamp: int) -> list[SignalBlockData]:
         """Hold messages until every topic has sent one; the stream then starts at the
@@ -274,7 +301,7 @@ class TopicStream:
         open is given up as soon as the others have moved on, not when it speaks again.
         Its next message ends the stall."""
         self._stalled.add(i)
-        return self._ready()
+        return self.release(i) + self._ready()
 
     def _moved_on(self, i: int, k: int) -> bool:
         """Topic ``i`` is past block ``k`` by the reordering allowance: what it left open
@@ -309,6 +336,8 @@ class TopicStream:
         them given up; open blocks after the last whole one are where the stream stopped,
         not losses."""
         out = []
+        for i in list(self._unstamped):
+            out += self.release(i)
         whole = [k for k, b in self._pending.items() if all(m.all() for m in b.filled)]
         last = max(whole, default=self.next_block - 1)
         while self.next_block <= last:

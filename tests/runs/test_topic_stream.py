@@ -214,3 +214,49 @@ def test_a_stalled_topic_is_given_up_while_the_others_go_on():
     blocks += stream.stall(0)  # its publisher went silent
     imu, _ = stream.losses
     assert imu.lost_samples > 0 and imu.gaps_ns[0][0] == START_NS + 1_000_000_000
+
+
+def test_a_header_less_block_held_up_on_the_way_is_a_delay_not_a_loss():
+    """One block sent 0.7 of a block late, the next on time: nothing lost, nothing moved.
+    A block that never came: its successors all come a block late, and it is lost."""
+    n = 2000
+    messages = []
+    for k, topic, msg in _messages(n):
+        sent = START_NS + round(k * 1e6)
+        if topic == 1:
+            del msg.header
+            sent += round((CHUNK + (0.7 * CHUNK if k == 600 else 0)) * 1e6)
+        messages.append((sent, topic, msg))
+    stream = TopicStream(TOPICS, "map.yaml", BLOCK)
+    blocks = []
+    for sent, topic, msg in messages:
+        blocks += stream.add(topic, msg, sent)
+    blocks += stream.finish()
+    assert all(loss.lost_samples == 0 for loss in stream.losses)
+    start = round((blocks[0].stamp_ns - START_NS) / 1e6)
+    data = np.concatenate([b.data for b in blocks], axis=1)
+    assert np.max(np.abs(data[1] - _truth(n)[1, start : start + data.shape[1]])) < 1e-5
+
+
+def test_header_less_blocks_stay_on_their_samples_over_a_long_run():
+    """Placed in sample counts, not in float nanoseconds since 1970 (256 ns apart): 20 s of
+    26 channels at 51.2 kHz in 50 ms blocks come out whole, none overlapping the last."""
+    rate, n, rows = 51200.0, 2560, 26
+    topic = TopicMap(
+        "/daq/block",
+        tuple(FieldChannel(f"c{r}", "m/s^2", "acceleration", row=r) for r in range(rows)),
+        sample_rate_hz=rate,
+    )
+    stream = TopicStream((topic,), "map.yaml", 5120)
+    dims = [SimpleNamespace(size=rows), SimpleNamespace(size=n)]
+    blocks = []
+    for k in range(400):
+        data = np.full((rows, n), float(k), dtype=np.float32)
+        msg = SimpleNamespace(layout=SimpleNamespace(dim=dims), data=data)
+        sent = START_NS + round((k + 1) * n * 1e9 / rate)
+        blocks += stream.add(0, msg, sent)
+    blocks += stream.finish()
+    assert [b.sequence for b in blocks] == list(range(200))
+    (loss,) = stream.losses
+    assert loss.duplicate == loss.late == loss.lost_samples == 0
+    assert np.array_equal(blocks[-1].data[0], np.repeat([398.0, 399.0], n))
