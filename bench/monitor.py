@@ -1,0 +1,206 @@
+"""Benchmark: ``monitor``'s ROS source on a heavy driver, over DDS on localhost, in real time.
+
+A driver process (this script with ``--driver``) publishes 26 channels at 51.2 kHz as
+``std_msgs/Float32MultiArray`` blocks of 50 ms (26 x 2560 float32, 266 kB a message; the
+rig's two judged accelerometers carry its first mesh line, the rest noise), paced to the
+wall clock. The graph is ``monitor``'s: ``ros_source`` (the map's one block topic), the
+spectrum analyser (no encoders: each window at the config's speed) and the bag recorder,
+each its own process.
+
+    .venv/bin/python bench/monitor.py            # MONITOR_BENCH_S=20 for a shorter run
+
+Figures: ``lost_blocks`` (sequence numbers missing from the recorded bag) and the source's
+own count of lost samples, the report latency (a report's arrival here minus its window's
+end, both wall clock: a header-less block is timed by its sending), and CPU per node (from
+/proc, per PID): seconds in all, start-up included, and percent of one core while
+streaming (from the first report on). The last line is a JSON object.
+"""
+
+from __future__ import annotations
+
+import array
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from planetary_ros.process_setup import one_blas_thread
+
+os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+os.environ.setdefault("ROS_DOMAIN_ID", str(101 + os.getpid() % 100))
+one_blas_thread()
+
+import numpy as np
+import rclpy
+import yaml
+from diagnostic_msgs.msg import DiagnosticArray
+from planetary_rig_msgs.msg import TuningReport
+from rclpy.signals import SignalHandlerOptions
+
+from planetary_ros.bag import BagReader
+from planetary_ros.gears.config import load_config
+from planetary_ros.gears.kinematics import kinematics
+from planetary_ros.msgs.topics import DIAGNOSTICS, SIGNALS, TUNING_REPORT
+from planetary_ros.nodes.qos import RELIABLE
+from planetary_ros.nodes.supervisor import Graph, NodeSpec
+
+RATE_HZ = 51200.0
+CHANNELS = 26
+BLOCK_S = 0.05
+TOPIC = "/daq/block"
+
+
+def cpu_s(pid: int) -> float:
+    with open(f"/proc/{pid}/stat") as f:
+        fields = f.read().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def driver(seconds: float) -> None:
+    """The vendor's driver: real-time blocks until ``seconds`` of data are out."""
+    from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+    from std_msgs.msg import Float32MultiArray, MultiArrayDimension
+
+    rclpy.init()
+    node = rclpy.create_node("bench_daq_driver")
+    qos = QoSProfile(
+        history=HistoryPolicy.KEEP_LAST, depth=400, reliability=ReliabilityPolicy.RELIABLE
+    )
+    pub = node.create_publisher(Float32MultiArray, TOPIC, qos)
+    while pub.get_subscription_count() < 1:
+        rclpy.spin_once(node, timeout_sec=0.05)
+    time.sleep(0.5)
+    n = round(BLOCK_S * RATE_HZ)
+    f_m1 = kinematics(load_config("rig")).stages[0].mesh_hz
+    rng = np.random.default_rng(0)
+    t0 = time.time_ns()
+    for k in range(round(seconds / BLOCK_S)):
+        due = t0 + round((k + 1) * BLOCK_S * 1e9)
+        while time.time_ns() < due:
+            time.sleep(0.0005)
+        t = (k * n + np.arange(n)) / RATE_HZ
+        data = 0.01 * rng.standard_normal((CHANNELS, n)).astype(np.float32)
+        data[:2] += np.float32(1.0) * np.sin(2 * np.pi * f_m1 * t).astype(np.float32)
+        msg = Float32MultiArray()
+        msg.layout.dim = [
+            MultiArrayDimension(label="channels", size=CHANNELS, stride=CHANNELS * n),
+            MultiArrayDimension(label="samples", size=n, stride=n),
+        ]
+        msg.data = array.array("f", data.tobytes())
+        pub.publish(msg)
+    pub.wait_for_all_acked(rclpy.duration.Duration(seconds=10))
+    node.destroy_node()
+    rclpy.shutdown()
+
+
+def write_map(path: Path) -> None:
+    names = ["sun1_acc_x", "sun2_acc_x"] + [f"ch{i}" for i in range(2, CHANNELS)]
+    rows = [
+        {"row": i, "name": name, "unit": "m/s^2", "quantity": "acceleration"}
+        for i, name in enumerate(names)
+    ]
+    path.write_text(
+        yaml.safe_dump({"topics": [{"topic": TOPIC, "sample_rate_hz": RATE_HZ, "rows": rows}]})
+    )
+
+
+def main() -> None:
+    seconds = float(os.environ.get("MONITOR_BENCH_S", "60"))
+    if "--driver" in sys.argv:
+        driver(seconds)
+        return
+    work = Path(tempfile.mkdtemp(prefix="monitor-bench-"))
+    out = work / "bag"
+    write_map(work / "map.yaml")
+    context = rclpy.Context()
+    rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
+    node = rclpy.create_node("monitor_bench", context=context)
+    latencies: list[float] = []
+    source_diag: dict[str, str] = {}
+
+    def on_report(msg: TuningReport) -> None:
+        end = msg.window_end.sec * 1_000_000_000 + msg.window_end.nanosec
+        latencies.append((time.time_ns() - end) / 1e6)
+
+    def on_diag(msg: DiagnosticArray) -> None:
+        for s in msg.status:
+            if s.name.endswith("ros_source"):
+                source_diag.update({kv.key: kv.value for kv in s.values})
+
+    node.create_subscription(TuningReport, TUNING_REPORT.name, on_report, RELIABLE)
+    node.create_subscription(DiagnosticArray, DIAGNOSTICS.name, on_diag, RELIABLE)
+    executor = rclpy.executors.SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    cpu: dict[str, float] = {}
+    drv = subprocess.Popen([sys.executable, __file__, "--driver"])
+    try:
+        with Graph(work / "logs") as graph:
+            graph.start(NodeSpec("spectrum_analyser", {"encoders": False}))
+            graph.start(NodeSpec("bag_recorder", {"out": str(out)}))
+            src = graph.start(
+                NodeSpec(
+                    "ros_source",
+                    {
+                        "config": "rig",
+                        "map": str(work / "map.yaml"),
+                        "duration_s": seconds,
+                        "wait_for_subscribers": 2,
+                    },
+                )
+            )
+            steady: dict[str, float] = {}
+            steady_t0 = 0.0
+            while src.proc.poll() is None:
+                executor.spin_once(timeout_sec=0.1)
+                for name, child in graph.children.items():
+                    if child.proc.poll() is None:
+                        cpu[name] = cpu_s(child.proc.pid)
+                if drv.poll() is None:
+                    cpu["driver"] = cpu_s(drv.pid)
+                if latencies and not steady:
+                    steady = dict(cpu)
+                    steady_t0 = time.monotonic()
+            steady_s = time.monotonic() - steady_t0
+            steady_pct = {k: round(100 * (cpu[k] - steady[k]) / steady_s, 1) for k in steady}
+            end = time.monotonic() + 2.0
+            while time.monotonic() < end:
+                executor.spin_once(timeout_sec=0.1)
+    finally:
+        if drv.poll() is None:
+            drv.terminate()
+        drv.wait(10)
+    executor.shutdown()
+    node.destroy_node()
+    rclpy.try_shutdown(context=context)
+    reader = BagReader(out)
+    seqs = sorted(reader.decode(m).sequence for m in reader.messages([SIGNALS.name]))
+    blocks = round(seconds / 0.1)  # the source's 0.1 s blocks
+    lat = np.array(latencies)
+    result = {
+        "sample_rate_hz": RATE_HZ,
+        "channels": CHANNELS,
+        "driver_block_s": BLOCK_S,
+        "seconds": seconds,
+        "blocks_expected": blocks,
+        "blocks_recorded": len(set(seqs)),
+        "lost_blocks": blocks - len(set(seqs)),
+        "source_lost_samples": int(source_diag.get("lost_samples", "-1")),
+        "reports": int(lat.size),
+        "report_latency_p50_ms": round(float(np.percentile(lat, 50)), 1) if lat.size else None,
+        "report_latency_p95_ms": round(float(np.percentile(lat, 95)), 1) if lat.size else None,
+        "cpu_s": {k: round(v, 2) for k, v in cpu.items()},
+        "cpu_percent_streaming": steady_pct,
+    }
+    print(
+        f"{seconds:g} s of {CHANNELS} channels at {RATE_HZ:g} Hz: lost {result['lost_blocks']} "
+        f"blocks, source {result['source_lost_samples']} samples, report latency p95 "
+        f"{result['report_latency_p95_ms']} ms"
+    )
+    print(json.dumps(result))
+
+
+if __name__ == "__main__":
+    main()
