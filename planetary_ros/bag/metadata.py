@@ -22,6 +22,10 @@ VERSION = 9
 ROSBAG2_RECORD = "rosbag2"
 ROSBAG2_KEY = "serialized_metadata"
 CONFIG_RECORD = "planetary_rig_config"
+#: Where a run's data came from when not from the simulator (``monitor``: the source, the
+#: map, the topics; ``import``: the file and the map).
+SOURCE_RECORD = "planetary_rig_source"
+IMPORT_RECORD = "planetary_rig_import"
 METADATA_FILE = "metadata.yaml"
 
 

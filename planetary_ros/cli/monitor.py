@@ -4,6 +4,7 @@ real rig's data, a source node in the simulator's place (docs/monitor.md)."""
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import sys
 from pathlib import Path
@@ -94,6 +95,17 @@ def run(args: argparse.Namespace) -> int:
         foxglove=foxglove_address(args),
         source=source,
         analyser_params={"encoders": tracked},
+        # The bag says where its data came from.
+        recorder_params={
+            "source": json.dumps(
+                {
+                    "source": args.source,
+                    "map": str(Path(args.map).resolve()),
+                    "topics": topics,
+                    "config": cfg.name,
+                }
+            )
+        },
     )
     if result.failed_node:
         how, _, tail = result.failure.partition("\n")

@@ -30,6 +30,7 @@ from rclpy.node import Node
 
 from planetary_ros.bag.errors import BagError
 from planetary_ros.bag.lost import LOST_RECORD, SequenceTracker, lost_record
+from planetary_ros.bag.metadata import SOURCE_RECORD
 from planetary_ros.bag.writer import BagWriter
 from planetary_ros.errors import InputError
 from planetary_ros.gears.config import load_config
@@ -58,6 +59,12 @@ PARAMETERS = (
     Param("flush_period_s", 1.0, "finish the chunk in progress this often [s]", above=0.0),
     Param("split_size_mb", 0.0, "new storage file at this size [MB] (0: never)", 0.0),
     Param("split_duration_s", 0.0, "new storage file after this long [s] (0: never)", 0.0),
+    Param(
+        "source",
+        "",
+        "where the data come from, a JSON object of strings written as the bag's "
+        "planetary_rig_source record ('': the simulator)",
+    ),
 )
 
 #: The rig's own topics: types and offered QoS known in advance, so they are subscribed
@@ -87,6 +94,14 @@ class BagRecorder(Node):
             split_size_bytes=round(split_mb * 1e6),
             split_duration_ns=round(split_s * 1e9),
         )
+        if p["source"]:
+            try:
+                record = json.loads(p["source"])
+                self.bag.add_metadata(SOURCE_RECORD, record)
+            except (ValueError, AttributeError, BagError) as exc:
+                raise ParameterError.at(
+                    "parameter source", p["source"], f"a JSON object of strings ({exc})"
+                ) from exc
         self.received: dict[str, int] = {}
         self.failed = ""
         self.trackers: dict[str, SequenceTracker] = {}

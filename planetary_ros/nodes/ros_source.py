@@ -20,7 +20,6 @@ stops after ``duration_s`` of data.
 
 from __future__ import annotations
 
-import importlib
 import math
 import time
 
@@ -29,12 +28,6 @@ import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from planetary_rig_msgs.msg import EncoderBlock, RigInfo, SignalBlock
 from rclpy.node import Node
-from rclpy.qos import (
-    DurabilityPolicy,
-    HistoryPolicy,
-    QoSProfile,
-    ReliabilityPolicy,
-)
 
 from planetary_ros.dsp.tacho import PulseTracker
 from planetary_ros.errors import InputError
@@ -46,11 +39,12 @@ from planetary_ros.msgs.riginfo import RIG_INFO_TYPE, rig_info_message
 from planetary_ros.msgs.topics import DIAGNOSTICS, ENCODERS, RIG_INFO, SIGNALS
 from planetary_ros.nodes.diagnostics import OK, WARN, publish_status
 from planetary_ros.nodes.gate import SubscriberGate, stop_when_acked
+from planetary_ros.nodes.graph_types import message_class, subscription_profile
 from planetary_ros.nodes.parameters import Param, declare
 from planetary_ros.nodes.process import Stop, run_node
 from planetary_ros.nodes.qos import LATCHED, RELIABLE, to_rclpy
 from planetary_ros.runs.import_map import load_map
-from planetary_ros.runs.topic_stream import TopicStream, stream_rate
+from planetary_ros.runs.topic_stream import TopicStream, check_fields, stream_rate
 
 NAME = "ros_source"
 _NS = 1_000_000_000
@@ -88,31 +82,6 @@ PARAMETERS = (
         at_most=600.0,
     ),
 )
-
-
-def message_class(type_name: str) -> type:
-    """The installed message class of ``pkg/msg/Type`` (what ``ros2 topic`` resolves).
-
-    Raises:
-        InputError: a type whose package is not installed here.
-    """
-    pkg, _, name = type_name.partition("/msg/")
-    try:
-        return getattr(importlib.import_module(f"{pkg}.msg"), name)
-    except (ImportError, AttributeError) as exc:
-        raise InputError.at("topic type", type_name, "not installed here") from exc
-
-
-def matched_qos(infos: list, depth: int = DEPTH) -> QoSProfile:
-    """A subscription that matches every publisher of a topic: reliable only where all of
-    them are (a reliable reader does not match a best-effort writer), volatile."""
-    reliable = all(i.qos_profile.reliability == ReliabilityPolicy.RELIABLE for i in infos)
-    return QoSProfile(
-        history=HistoryPolicy.KEEP_LAST,
-        depth=depth,
-        reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
-        durability=DurabilityPolicy.VOLATILE,
-    )
 
 
 class RosSource(Node):
@@ -197,10 +166,15 @@ class RosSource(Node):
                     f"no publisher within {self.topic_wait_s:g} s",
                 )
             return
-        for t in self.map.topics:
+        for i, t in enumerate(self.map.topics):
             kind = found[t.topic][0]
             cls = message_class(kind)
-            qos = matched_qos(self.get_publishers_info_by_topic(t.topic))
+            check_fields(self.map.path, i, t, cls, kind)
+            # rosbag2's rule, as the recorder's (reliable only where every publisher is),
+            # with a queue for a per-sample topic taken behind the others.
+            offered = [info.qos_profile for info in self.get_publishers_info_by_topic(t.topic)]
+            qos = subscription_profile(offered)
+            qos.depth = DEPTH
             self._subs.append(self._reader.create_subscription(cls, t.topic, _unused, qos))
             self.get_logger().info(f"{t.topic}: {kind}, {qos.reliability.name.lower()}")
         self._start = time.monotonic()

@@ -83,6 +83,7 @@ def node_specs(
     simulator_params: dict[str, Any] | None = None,
     source: NodeSpec | None = None,
     analyser_params: dict[str, Any] | None = None,
+    recorder_params: dict[str, Any] | None = None,
 ) -> list[NodeSpec]:
     """The graph's nodes, in start order: the source last, once its audience is up.
     ``foxglove`` (host, port) adds the Foxglove bridge; ``simulator_params`` are the
@@ -96,7 +97,8 @@ def node_specs(
         NodeSpec("spectrum_analyser", analyser, respawn=True, restart_params={"name_check": False})
     ]
     if record is not None:
-        specs.append(NodeSpec("bag_recorder", {"out": str(record), "config": params["config"]}))
+        recorder = {"out": str(record), "config": params["config"]} | (recorder_params or {})
+        specs.append(NodeSpec("bag_recorder", recorder))
     if foxglove is not None:
         bridge = {"host": foxglove[0], "port": foxglove[1]}
         specs.append(NodeSpec("foxglove_bridge", bridge, respawn=True))
@@ -119,6 +121,7 @@ def run_up(
     simulator_params: dict[str, Any] | None = None,
     source: NodeSpec | None = None,
     analyser_params: dict[str, Any] | None = None,
+    recorder_params: dict[str, Any] | None = None,
 ) -> UpResult:
     """Run the graph of ``request`` (its duration None: until Ctrl-C), recording to
     ``record``; ``source`` in the simulator's place (:func:`node_specs`). The request
@@ -146,7 +149,9 @@ def run_up(
     graph = Graph(log_dir)
     pending: dict[str, float] = {}  # consumers to start again, and when
     try:
-        specs = node_specs(request, record, foxglove, simulator_params, source, analyser_params)
+        specs = node_specs(
+            request, record, foxglove, simulator_params, source, analyser_params, recorder_params
+        )
         for spec in specs:
             graph.start(spec)
         _watch(graph, executor, view, console if live else None, result, pending)

@@ -21,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
+from planetary_ros.bag.metadata import IMPORT_RECORD
 from planetary_ros.bag.writer import BagWriter
 from planetary_ros.gears.config import GearConfig
 from planetary_ros.gears.sensors import MAX_SAMPLE_RATE_HZ
@@ -167,7 +168,7 @@ def _write(
     n = s.data.shape[1]
     t0_ns = s.start_ns if s.start_ns is not None else m.start_time_ns + round(s.first_time_s * _NS)
     block = max(1, round(BLOCK_S * s.rate_hz))
-    bag.add_metadata("planetary_rig_import", {"source": str(path), "map": m.path})
+    bag.add_metadata(IMPORT_RECORD, {"source": str(path), "map": m.path})
     bag.add_topic(RIG_INFO.name, RIG_INFO.msgtype, LATCHED)
     bag.add_topic(SIGNALS.name, SIGNALS.msgtype, SENSOR_DATA)
     if counter.ticks:

@@ -93,6 +93,23 @@ def _stamped(msg: Any) -> bool:
     return getattr(getattr(msg, "header", None), "stamp", None) is not None
 
 
+def check_fields(map_path: str, i: int, t: TopicMap, cls: type, type_name: str) -> None:
+    """Refuse, before a message comes, a map whose fields the topic's type does not have:
+    its field paths (a message of one value a sample), or its array field (blocks).
+
+    Raises:
+        RunError: naming the map key, the path and the type.
+    """
+    blank = cls()
+    paths = [t.array_field] if t.blocks else [c.field for c in t.channels]
+    for j, path in enumerate(paths):
+        try:
+            field_value(blank, path)
+        except AttributeError:
+            key = f"topics[{i}].array_field" if t.blocks else f"topics[{i}].fields[{j}].field"
+            raise RunError.at(f"{map_path}: {key}", path, f"not a field of {type_name}") from None
+
+
 def stream_rate(topics: tuple[TopicMap, ...], map_path: str) -> float:
     """The one sample rate of a live stream's topics: every topic must say it (live, a rate
     cannot wait for the stamps of the whole run).

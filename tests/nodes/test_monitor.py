@@ -112,6 +112,14 @@ def test_a_foreign_driver_s_topics_read_as_analyse_reads_the_run(processes, rig_
     assert sum(1 for _ in reader.messages([topics.ENCODERS.name])) >= 25
     info = reader.decode(next(iter(reader.messages([topics.RIG_INFO.name]))))
     assert info.config_name == "rig"
+    # The bag says where its data came from.
+    (record,) = reader.metadata_records("planetary_rig_source")
+    assert record == {
+        "source": "ros",
+        "map": str(rig_run[1].resolve()),
+        "topics": "/daq/block, /imu/sun1",
+        "config": "rig",
+    }
 
 
 def test_a_message_the_driver_never_sent_is_counted_and_named(processes, rig_run, tmp_path):

@@ -10,7 +10,7 @@ import pytest
 
 from planetary_ros.runs.errors import RunError
 from planetary_ros.runs.foreign_topics import FieldChannel, TopicMap
-from planetary_ros.runs.topic_stream import TopicStream
+from planetary_ros.runs.topic_stream import TopicStream, check_fields
 
 RATE = 1000.0
 START_NS = 1_700_000_000 * 1_000_000_000
@@ -260,3 +260,24 @@ def test_header_less_blocks_stay_on_their_samples_over_a_long_run():
     (loss,) = stream.losses
     assert loss.duplicate == loss.late == loss.lost_samples == 0
     assert np.array_equal(blocks[-1].data[0], np.repeat([398.0, 399.0], n))
+
+
+def test_a_field_the_topic_s_type_lacks_is_refused_before_any_message():
+    from sensor_msgs.msg import Imu
+    from std_msgs.msg import Float32MultiArray
+
+    bad = TopicMap(
+        "/imu",
+        (FieldChannel("sun1_acc_x", "m/s^2", "acceleration", 1.0, "linear_acceleration.w"),),
+        sample_rate_hz=RATE,
+    )
+    with pytest.raises(RunError) as err:
+        check_fields("map.yaml", 0, bad, Imu, "sensor_msgs/msg/Imu")
+    assert str(err.value) == (
+        "map.yaml: topics[0].fields[0].field: 'linear_acceleration.w': not a field of "
+        "sensor_msgs/msg/Imu"
+    )
+    check_fields("map.yaml", 0, TOPICS[0], Imu, "sensor_msgs/msg/Imu")
+    check_fields("map.yaml", 1, TOPICS[1], Float32MultiArray, "std_msgs/msg/Float32MultiArray")
+    with pytest.raises(RunError, match=r"topics\[1\]\.array_field: 'data': not a field of"):
+        check_fields("map.yaml", 1, TOPICS[1], Imu, "sensor_msgs/msg/Imu")
