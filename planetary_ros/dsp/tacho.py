@@ -119,15 +119,15 @@ class PulseTracker:
 
     def add(self, x: np.ndarray, first_sample: int) -> np.ndarray:
         """The edges (stream samples) that block ``x``, starting at stream sample
-        ``first_sample``, completes.
-
-        Raises:
-            SignalError: the stream's first ``estimate_s`` never crossing its own band.
-        """
+        ``first_sample``, completes (none while the first ``estimate_s`` is held for the
+        threshold). A tacho at rest through that first stretch sets its threshold in the
+        noise: give ``threshold`` and ``hysteresis`` where a run may start at a standstill."""
         x = np.asarray(x, dtype=np.float64)
         if self._fixed is None:
-            if not self._held:
-                self._held_from = first_sample
+            held = sum(h.size for h in self._held)
+            if not self._held or self._held_from + held != first_sample:
+                # The estimate's samples must be one stretch: after a hole it starts anew.
+                self._held, self._held_from = [], first_sample
             self._held.append(x)
             if sum(h.size for h in self._held) < self._estimate:
                 return np.empty(0)
@@ -143,6 +143,7 @@ class PulseTracker:
     def restart(self) -> None:
         """A hole in the stream: no edge spans it."""
         self._tail = np.empty(0)
+        self._held = []
 
     def _edges(self, x: np.ndarray, first_sample: int) -> np.ndarray:
         st = self._fixed

@@ -54,7 +54,8 @@ DEPTH = 100_000
 #: A topic silent this long while another delivers has stalled [s]: what it left open is
 #: given up and named, and the stream goes on without it.
 STALL_S = 2.0
-#: A header-less topic quiet this long has sent its last message for now [s].
+#: A header-less topic quiet this long (or two of its messages' length, if longer) has sent
+#: its last message for now [s].
 RELEASE_S = 0.25
 #: The counter the tachos' edge times are kept on (an encoder's, as the import's).
 TACHO_CLOCK_HZ = 80e6
@@ -130,7 +131,7 @@ class RosSource(Node):
         # their messages in batches. rclpy's executor costs a wait a callback, which holds
         # a per-sample topic to a few thousand messages a second.
         self._reader = rclpy.create_node(f"{NAME}_reader", namespace="rig", context=context)
-        self._since = time.monotonic()
+        self._gate_opened: float | None = None
         self._start: float | None = None
         self.published = 0
         self._done = False
@@ -148,7 +149,7 @@ class RosSource(Node):
 
     def _tick(self) -> None:
         if self._done:
-            stop_when_acked([self._signals], self.stop)
+            stop_when_acked([p for p in (self._signals, self._encoders) if p], self.stop)
             return
         if self._subs:
             self._drain()
@@ -156,10 +157,17 @@ class RosSource(Node):
             return
         if not self._gate.ready():
             return
+        if self._gate_opened is None:
+            self._gate_opened = time.monotonic()  # the wait for topics starts now
         found = dict(self.get_topic_names_and_types())
-        missing = [t.topic for t in self.map.topics if t.topic not in found]
+        # A topic with a subscriber only is on the graph too: it needs a publisher.
+        missing = [
+            t.topic
+            for t in self.map.topics
+            if t.topic not in found or self.count_publishers(t.topic) == 0
+        ]
         if missing:
-            if time.monotonic() - self._since > self.topic_wait_s:
+            if time.monotonic() - self._gate_opened > self.topic_wait_s:
                 raise InputError.at(
                     f"{self.map.path}: topics",
                     missing[0],
@@ -190,7 +198,7 @@ class RosSource(Node):
         sent_ns = int(info.get("source_timestamp") or self.get_clock().now().nanoseconds)
         try:
             blocks = self.stream.add(i, msg, sent_ns)
-        except InputError as exc:
+        except InputError as exc:  # a message the map cannot read: the map's fault
             self.get_logger().error(str(exc))
             self.stop.exit_code = 2
             self.stop()
@@ -221,8 +229,18 @@ class RosSource(Node):
         for ``STALL_S`` while another delivers has stalled."""
         now = time.monotonic()
         for i, heard in self._heard.items():
-            if now - heard > RELEASE_S:
+            if now - heard > max(RELEASE_S, 2 * self.stream.period_s(i)):
                 self._publish(self.stream.release(i))
+        if self.stream.origin_ns is None and self._heard and self._start is not None:
+            # The stream starts once every topic has sent: one that never does, while
+            # another delivers, is named rather than waited for without end.
+            quiet = [t.topic for i, t in enumerate(self.map.topics) if i not in self._heard]
+            if quiet and now - self._start > self.topic_wait_s:
+                raise InputError.at(
+                    f"{self.map.path}: topics",
+                    quiet[0],
+                    f"no message within {self.topic_wait_s:g} s while the others deliver",
+                )
         if not self._heard or now - max(self._heard.values()) > STALL_S:
             return  # all silent: the rig paused, nothing to give up
         for i in range(len(self.map.topics)):

@@ -83,6 +83,12 @@ def block_rows(msg: Any, t: TopicMap, map_path: str) -> np.ndarray:
     data = np.asarray(field_value(msg, t.array_field), dtype=np.float64).reshape(-1)
     dims = getattr(getattr(msg, "layout", None), "dim", None)
     if dims is not None and len(dims) >= 2 and int(dims[0].size) * int(dims[1].size) == data.size:
+        if t.rows_total is not None and int(dims[0].size) != t.rows_total:
+            # A layout of samples x channels read as channels x samples would be noise.
+            raise RunError(
+                f"{map_path}: topics {t.topic}: rows_total {t.rows_total}, but its layout.dim "
+                f"says {int(dims[0].size)} x {int(dims[1].size)} (channels x samples)"
+            )
         return data.reshape(int(dims[0].size), int(dims[1].size))
     if t.rows_total is None:
         raise RunError(

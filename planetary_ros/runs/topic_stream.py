@@ -39,6 +39,8 @@ _NS = 1_000_000_000
 #: Blocks a topic may deliver past a hole of its own before the hole is taken as lost
 #: (messages reordered on the way arrive within this).
 MAX_PENDING_BLOCKS = 8
+#: Weight of each message in the running mean of a topic's stamp offset [-].
+OFFSET_WEIGHT = 0.01
 #: Blocks one topic may lead another that is still delivering, before what the slower one
 #: has not delivered is given up (memory: this many blocks are held open).
 MAX_LAG_BLOCKS = 600
@@ -56,6 +58,7 @@ class TopicLosses:
         late: messages for blocks already handed on or given up.
         duplicate: messages whose samples were already held.
         out_of_order: messages older than the topic's newest, still in time.
+        bad_stamps: messages stamped further ahead of the topic than the stream holds.
         gaps_ns: the time ranges it did not deliver, (first, last sample) [ns].
     """
 
@@ -66,6 +69,7 @@ class TopicLosses:
     late: int = 0
     duplicate: int = 0
     out_of_order: int = 0
+    bad_stamps: int = 0
     gaps_ns: list[tuple[int, int]] = field(default_factory=list)
 
     def describe(self) -> str:
@@ -76,7 +80,7 @@ class TopicLosses:
                 f"{self.lost_messages} message(s) ({self.lost_samples} samples) lost"
                 + (f" in {len(self.gaps_ns)} gap(s)" if len(self.gaps_ns) > 1 else "")
             )
-        for name in ("late", "duplicate", "out_of_order"):
+        for name in ("late", "duplicate", "out_of_order", "bad_stamps"):
             n = getattr(self, name)
             if n:
                 parts.append(f"{n} {name.replace('_', ' ')}")
@@ -104,10 +108,14 @@ def check_fields(map_path: str, i: int, t: TopicMap, cls: type, type_name: str) 
     paths = [t.array_field] if t.blocks else [c.field for c in t.channels]
     for j, path in enumerate(paths):
         try:
-            field_value(blank, path)
-        except AttributeError:
+            value = field_value(blank, path)
+            if not t.blocks:
+                float(value)  # one number a sample
+        except (AttributeError, TypeError, ValueError):
             key = f"topics[{i}].array_field" if t.blocks else f"topics[{i}].fields[{j}].field"
-            raise RunError.at(f"{map_path}: {key}", path, f"not a field of {type_name}") from None
+            raise RunError.at(
+                f"{map_path}: {key}", path, f"not a numeric field of {type_name}"
+            ) from None
 
 
 def stream_rate(topics: tuple[TopicMap, ...], map_path: str) -> float:
@@ -167,6 +175,7 @@ class TopicStream:
         # Per header-less topic, its newest message, placed once the next one has come.
         self._unstamped: dict[int, tuple[np.ndarray, int]] = {}
         self._stalled: set[int] = set()
+        self._offset: dict[int, float] = {}
 
     def _values(self, i: int, msg: Any) -> np.ndarray:
         """A message's samples of topic ``i``'s channels, (channels, n), scaled."""
@@ -181,9 +190,10 @@ class TopicStream:
             return rows[wanted] * self._scales[i]
         try:
             values = [float(field_value(msg, c.field)) for c in t.channels]
-        except AttributeError as exc:
+        except (AttributeError, TypeError, ValueError) as exc:
             raise RunError(
-                f"{self.map_path}: topics[{i}] {t.topic}: {exc} (the map's field paths)"
+                f"{self.map_path}: topics[{i}] {t.topic}: {exc} (the map's field paths, each "
+                "a number)"
             ) from exc
         return np.array(values)[:, None] * self._scales[i]
 
@@ -192,9 +202,11 @@ class TopicStream:
         where it has no header); the blocks it completes (or gives up and completes
         after)."""
         values = self._values(i, msg)
+        n = values.shape[1]
+        if n == 0:  # an empty block: nothing to place
+            return []
         if _stamped(msg):
             return self._enter(i, values, stamp_ns_of(msg, receive_ns))
-        n = values.shape[1]
         if i not in self._last_placed:
             # A DAQ sends a block once its last sample is in: its first came n samples
             # before.
@@ -206,6 +218,10 @@ class TopicStream:
         if held is None:
             return []
         return self._enter(i, held[0], self._placed(i, *held, receive_ns))
+
+    def period_s(self, i: int) -> float:
+        """The samples of topic ``i``'s last message, in seconds (0: none yet)."""
+        return self._per_message[i] / self.rate_hz
 
     def release(self, i: int) -> list[SignalBlockData]:
         """Topic ``i`` has gone quiet: the header-less message it holds is placed by its
@@ -238,8 +254,12 @@ class TopicStream:
         sent = (sent_ns - anchor_ns) * self.rate_hz / _NS - n
         late = sent - expected
         if next_sent_ns is not None:
-            # The next one, n samples on, if this one sits right after the previous.
-            late = min(late, (next_sent_ns - anchor_ns) * self.rate_hz / _NS - n - (expected + n))
+            # The next one, n samples on, if this one sits right after the previous. Sent
+            # hard on this one's heels, the two are a burst after a stall, which tells
+            # nothing of a loss.
+            gap = (next_sent_ns - sent_ns) * self.rate_hz / _NS
+            after = (next_sent_ns - anchor_ns) * self.rate_hz / _NS - n - (expected + n)
+            late = min(late, after) if gap >= n / 2 else 0.0
         whole = round(late / n) if late > n / 2 else 0
         placed = expected + whole * n
         self._last_placed[i] = (anchor_ns, placed + n)
@@ -269,8 +289,26 @@ class TopicStream:
         loss.messages += 1
         n = values.shape[1]
         self._per_message[i] = self._per_message[i] or n
-        first = round((stamp - self.origin_ns) * self.rate_hz / _NS)
-        older = first + n - 1 <= self._newest[i]
+        at = (stamp - self.origin_ns) * self.rate_hz / _NS
+        newest = self._newest[i]
+        # Stamps sit off the DAQ's grid by the stamping's own offset (a running mean of
+        # where they fall against where the messages were placed) and jitter about it.
+        offset = self._offset.get(i, at - round(at))
+        first = round(at - offset)
+        if newest >= 0:
+            # A topic's messages come in order: one within half a message (0.75 of a sample
+            # for a message a sample) of where the last one ended continues it, whatever
+            # jitter its stamps carry. A stamp far beyond anything the stream can hold is
+            # the stamp's fault, not the data's: counted, not taken.
+            if abs(at - offset - (newest + 1)) < max(0.75, n / 2):
+                first = newest + 1
+            elif first - newest > MAX_LAG_BLOCKS * self.block:
+                loss.bad_stamps += 1
+                return self._ready()
+        # A plain mean over the first messages, then a running one.
+        weight = max(OFFSET_WEIGHT, 1.0 / loss.messages)
+        self._offset[i] = offset + weight * (at - first - offset)
+        older = first + n - 1 <= newest
         if first < 0:  # before the stream's start
             if first + n <= 0:
                 return []

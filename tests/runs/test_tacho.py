@@ -226,3 +226,16 @@ def test_a_bad_tacho_entry_names_the_map_key(tmp_path, entry, needle):
         import_file(npz, CFG, load_map(path), tmp_path / "bag")
     assert needle in str(err.value)
     assert str(path) in str(err.value)
+
+
+def test_a_hole_while_the_threshold_is_set_starts_its_estimate_again():
+    t = np.arange(round(3.0 * FS)) / FS
+    x = _pulses(_angle(t), 1, 8.0)
+    tracker = PulseTracker(FS, TachoSettings())
+    got = [tracker.add(x[i : i + 2560], i) for i in range(0, 10240, 2560)]
+    # A block lost at 0.4 s: the estimate restarts after it, and edges come from there on.
+    got += [tracker.add(x[i : i + 2560], i) for i in range(12800, x.size, 2560)]
+    edges = np.concatenate(got) / FS
+    want = _true_edges(1, math.floor(_angle(t[-1])))
+    assert edges.size and edges[0] > 0.5
+    assert np.max(np.abs(edges - want[-edges.size :])) * FS < 0.02

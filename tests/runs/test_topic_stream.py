@@ -274,10 +274,75 @@ def test_a_field_the_topic_s_type_lacks_is_refused_before_any_message():
     with pytest.raises(RunError) as err:
         check_fields("map.yaml", 0, bad, Imu, "sensor_msgs/msg/Imu")
     assert str(err.value) == (
-        "map.yaml: topics[0].fields[0].field: 'linear_acceleration.w': not a field of "
-        "sensor_msgs/msg/Imu"
+        "map.yaml: topics[0].fields[0].field: 'linear_acceleration.w': not a numeric field "
+        "of sensor_msgs/msg/Imu"
     )
     check_fields("map.yaml", 0, TOPICS[0], Imu, "sensor_msgs/msg/Imu")
     check_fields("map.yaml", 1, TOPICS[1], Float32MultiArray, "std_msgs/msg/Float32MultiArray")
-    with pytest.raises(RunError, match=r"topics\[1\]\.array_field: 'data': not a field of"):
+    with pytest.raises(RunError, match=r"topics\[1\]\.array_field: 'data': not a numeric"):
         check_fields("map.yaml", 1, TOPICS[1], Imu, "sensor_msgs/msg/Imu")
+
+
+def test_stamps_off_the_grid_with_jitter_still_run_on():
+    """A host-stamped IMU: stamps 0.3 of a sample off the DAQ's grid, +-0.35 of a sample of
+    jitter about that. Each message continues its topic's last one (within 0.75 of a sample
+    of where the stamps' running offset puts it), so no block gets a hole or a sample
+    twice, where rounding each stamp would."""
+    rng = np.random.default_rng(4)
+    messages = []
+    for k, topic, msg in _messages(1500):
+        if topic == 0:
+            ns = START_NS + round((k + 0.3 + rng.uniform(-0.35, 0.35)) * 1e6)
+            msg.header.stamp = SimpleNamespace(sec=ns // 10**9, nanosec=ns % 10**9)
+        messages.append((k, topic, msg))
+    stream = TopicStream(TOPICS, "map.yaml", BLOCK)
+    blocks = _run(stream, messages)
+    assert len(blocks) >= 14
+    imu, _ = stream.losses
+    assert imu.duplicate == imu.lost_samples == 0
+
+
+def test_a_stamp_far_ahead_is_counted_and_does_not_poison_the_stream():
+    messages = _messages(1500)
+    k, topic, msg = messages[400]
+    assert topic == 0
+    ns = START_NS + 10**12  # 1000 s ahead: a broken stamp
+    msg.header.stamp = SimpleNamespace(sec=ns // 10**9, nanosec=ns % 10**9)
+    stream = TopicStream(TOPICS, "map.yaml", BLOCK)
+    blocks = _run(stream, messages)
+    imu, _ = stream.losses
+    assert imu.bad_stamps == 1
+    assert [b.sequence for b in blocks] == [b for b in range(15) if b != k // BLOCK]
+    assert imu.lost_samples == 1  # the sample whose stamp broke
+
+
+def test_an_empty_block_and_a_burst_after_a_stall_lose_nothing():
+    """A driver held up for three blocks sends them back to back: a delay, not a loss. An
+    empty MultiArray is nothing to place."""
+    n = 2000
+    messages = []
+    for k, topic, msg in _messages(n):
+        sent = START_NS + round(k * 1e6)
+        if topic == 1:
+            del msg.header
+            sent += round(CHUNK * 1e6)
+            if 600 <= k < 750:
+                sent = START_NS + round((750 + CHUNK) * 1e6) + (k - 600)  # the burst
+        messages.append((sent, topic, msg))
+    empty = SimpleNamespace(layout=SimpleNamespace(dim=[]), data=np.zeros(0, np.float32))
+    stream = TopicStream(TOPICS, "map.yaml", BLOCK)
+    blocks = stream.add(1, empty, START_NS)
+    for sent, topic, msg in messages:
+        blocks += stream.add(topic, msg, sent)
+    blocks += stream.finish()
+    assert all(loss.lost_samples == 0 for loss in stream.losses)
+    assert len(blocks) == n // BLOCK
+
+
+def test_a_layout_that_contradicts_rows_total_is_refused():
+    dims = [SimpleNamespace(size=CHUNK), SimpleNamespace(size=3)]  # samples x channels
+    msg = SimpleNamespace(
+        header=_stamp(0), layout=SimpleNamespace(dim=dims), data=np.zeros(3 * CHUNK)
+    )
+    with pytest.raises(RunError, match=r"rows_total 3, but its layout\.dim says 50 x 3"):
+        TopicStream(TOPICS, "map.yaml", BLOCK).add(1, msg, 0)
