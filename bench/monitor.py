@@ -37,6 +37,7 @@ import numpy as np
 import rclpy
 import yaml
 from diagnostic_msgs.msg import DiagnosticArray
+from graph_load import watch  # bench/, beside this script
 from planetary_rig_msgs.msg import TuningReport
 from rclpy.signals import SignalHandlerOptions
 
@@ -51,12 +52,6 @@ RATE_HZ = 51200.0
 CHANNELS = 26
 BLOCK_S = 0.05
 TOPIC = "/daq/block"
-
-
-def cpu_s(pid: int) -> float:
-    with open(f"/proc/{pid}/stat") as f:
-        fields = f.read().rsplit(")", 1)[1].split()
-    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
 def driver(seconds: float) -> None:
@@ -151,20 +146,7 @@ def main() -> None:
                     },
                 )
             )
-            steady: dict[str, float] = {}
-            steady_t0 = 0.0
-            while src.proc.poll() is None:
-                executor.spin_once(timeout_sec=0.1)
-                for name, child in graph.children.items():
-                    if child.proc.poll() is None:
-                        cpu[name] = cpu_s(child.proc.pid)
-                if drv.poll() is None:
-                    cpu["driver"] = cpu_s(drv.pid)
-                if latencies and not steady:
-                    steady = dict(cpu)
-                    steady_t0 = time.monotonic()
-            steady_s = time.monotonic() - steady_t0
-            steady_pct = {k: round(100 * (cpu[k] - steady[k]) / steady_s, 1) for k in steady}
+            steady_pct = watch(executor, graph, src, lambda: bool(latencies), cpu, {"driver": drv})
             end = time.monotonic() + 2.0
             while time.monotonic() < end:
                 executor.spin_once(timeout_sec=0.1)

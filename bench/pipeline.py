@@ -34,6 +34,7 @@ one_blas_thread()
 
 import numpy as np
 import rclpy
+from graph_load import sample, watch  # bench/, beside this script
 from planetary_rig_msgs.msg import TuningReport
 from rclpy.signals import SignalHandlerOptions
 
@@ -42,12 +43,6 @@ from planetary_ros.gears.sensors import SensorConfig
 from planetary_ros.msgs.topics import SIGNALS, TUNING_REPORT
 from planetary_ros.nodes.qos import RELIABLE
 from planetary_ros.nodes.supervisor import Graph, NodeSpec
-
-
-def cpu_s(pid: int) -> float:
-    with open(f"/proc/{pid}/stat") as f:
-        fields = f.read().rsplit(")", 1)[1].split()
-    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
 def main() -> None:
@@ -82,24 +77,12 @@ def main() -> None:
                 },
             )
         )
-        steady: dict[str, float] = {}
-        steady_t0 = 0.0
-        while sim.proc.poll() is None:
-            executor.spin_once(timeout_sec=0.1)
-            for name, child in graph.children.items():
-                if child.proc.poll() is None:
-                    cpu[name] = cpu_s(child.proc.pid)
-            if latencies and not steady:  # streaming: start-up (imports, compile) is over
-                steady = dict(cpu)
-                steady_t0 = time.monotonic()
-        steady_s = time.monotonic() - steady_t0
-        steady_pct = {k: round(100 * (cpu[k] - steady[k]) / steady_s, 1) for k in steady}
+        # Streaming from the first report: start-up (imports, compile) is over.
+        steady_pct = watch(executor, graph, sim, lambda: bool(latencies), cpu)
         end = time.monotonic() + 2.0
         while time.monotonic() < end:
             executor.spin_once(timeout_sec=0.1)
-        for name, child in graph.children.items():
-            if child.proc.poll() is None:
-                cpu[name] = cpu_s(child.proc.pid)
+        sample(graph, cpu)
     executor.shutdown()
     node.destroy_node()
     rclpy.try_shutdown(context=context)
