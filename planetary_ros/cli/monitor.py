@@ -6,7 +6,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import sys
 from pathlib import Path
 
 from planetary_ros.cli.common import (
@@ -16,6 +15,7 @@ from planetary_ros.cli.common import (
     foxglove_address,
     new_bag_path,
 )
+from planetary_ros.cli.up import report
 from planetary_ros.errors import InputError
 
 NAME = "monitor"
@@ -48,7 +48,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from planetary_ros.gears.config import load_config
     from planetary_ros.nodes.supervisor import NodeSpec
-    from planetary_ros.nodes.up import print_summary, run_up
+    from planetary_ros.nodes.up import run_up
     from planetary_ros.runs.import_map import load_map
     from planetary_ros.runs.request import RunRequest
     from planetary_ros.runs.topic_stream import stream_rate
@@ -107,19 +107,6 @@ def run(args: argparse.Namespace) -> int:
             )
         },
     )
-    if result.failed_node:
-        how, _, tail = result.failure.partition("\n")
-        print(f"planetary-rig: error: node {result.failed_node} {how}", file=sys.stderr)
-        if tail:
-            print(tail, file=sys.stderr)
-    elif result.failure:
-        print(f"planetary-rig: error: {result.failure}", file=sys.stderr)
-    print_summary(result)
-    if result.lost:
-        lost = sum(loss.lost for loss in result.lost)
-        print(
-            f"planetary-rig: error: the bag misses {lost} blocks of the rig's data "
-            "(DATA LOST above; the source's log names the topic and the time)",
-            file=sys.stderr,
-        )
-    return result.exit_code
+    return report(
+        result, "of the rig's data (DATA LOST above; the source's log names the topic and the time)"
+    )

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+from typing import TYPE_CHECKING
 
 from planetary_ros.cli.common import (
     add_foxglove_arguments,
@@ -15,6 +16,9 @@ from planetary_ros.cli.common import (
 from planetary_ros.cli.simulate import OPTIONS as RUN_OPTIONS
 from planetary_ros.cli.simulate import add_run_arguments, request_of
 from planetary_ros.errors import InputError
+
+if TYPE_CHECKING:
+    from planetary_ros.nodes.up import UpResult
 
 NAME = "up"
 HELP = "the live ROS 2 graph: rig simulator, spectrum analyser, recorder, live view"
@@ -44,7 +48,7 @@ def _duration(seconds: float) -> float | None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from planetary_ros.nodes.up import print_summary, run_up
+    from planetary_ros.nodes.up import run_up
 
     # The whole run is checked here, in one line, before any node starts.
     request = request_of(args, _duration(args.duration))
@@ -64,6 +68,15 @@ def run(args: argparse.Namespace) -> int:
             flush=True,
         )
     result = run_up(request, bag, foxglove=foxglove_address(args))
+    return report(result, "the rig published (DATA LOST above; the recorder's log says when)")
+
+
+def report(result: UpResult, lost_what: str) -> int:
+    """A run's end as ``up`` and ``monitor`` print it: the failed node or the bag that did
+    not read back, the summary, the blocks the bag misses (``lost_what``: of what, and where
+    to look); the exit status."""
+    from planetary_ros.nodes.up import print_summary
+
     if result.failed_node:
         how, _, tail = result.failure.partition("\n")
         print(f"planetary-rig: error: node {result.failed_node} {how}", file=sys.stderr)
@@ -74,9 +87,5 @@ def run(args: argparse.Namespace) -> int:
     print_summary(result)
     if result.lost:
         lost = sum(loss.lost for loss in result.lost)
-        print(
-            f"planetary-rig: error: the bag misses {lost} blocks the rig published "
-            "(DATA LOST above; the recorder's log says when)",
-            file=sys.stderr,
-        )
+        print(f"planetary-rig: error: the bag misses {lost} blocks {lost_what}", file=sys.stderr)
     return result.exit_code
