@@ -24,39 +24,22 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Imu
 from std_msgs.msg import Float32MultiArray, MultiArrayDimension
 
-from planetary_ros.bag import BagReader
-from planetary_ros.msgs.blocks import EncoderBlockData, SignalBlockData
+from tests.helpers.run_signals import read_run
 
 #: The block topic's rows, in order, and the Imu's channel.
 ROWS = ("sun2_acc_x", "input_torque", "input_tacho")
 IMU = "sun1_acc_x"
 
 
-def read_run(bag: str) -> tuple[float, dict[str, np.ndarray]]:
+def driver_channels(bag: str) -> tuple[float, dict[str, np.ndarray]]:
     """The bag's sample rate and its signal channels, whole, with ``input_tacho``: a
     pickup's 0-5 V pulse once a revolution of the input shaft, made from the input
     encoder's edges (rising as the shaft passes each whole turn)."""
-    reader = BagReader(bag)
-    blocks = [
-        SignalBlockData.from_message(reader.decode(m)) for m in reader.messages(["/rig/signals"])
-    ]
-    names = list(blocks[0].channel_names)
-    data = np.concatenate([np.asarray(b.data, np.float64) for b in blocks], axis=1)
-    rate = float(blocks[0].sample_rate_hz)
-    ticks, per_rev = [], 1
-    for raw in reader.messages(["/rig/encoders"]):
-        e = EncoderBlockData.from_message(reader.decode(raw))
-        clock, epoch = e.counter_clock_hz, e.counter_epoch_ns
-        for shaft in e.shafts:
-            if shaft.shaft == "input":
-                ticks.append(np.asarray(shaft.edge_ticks, dtype=np.float64))
-                per_rev = shaft.lines_per_revolution * shaft.edges_per_line
-    edges = np.concatenate(ticks) / clock + (epoch - blocks[0].stamp_ns) / 1e9
-    t = np.arange(data.shape[1]) / rate
-    turns = np.interp(t, edges, np.arange(edges.size)) / per_rev
-    channels = {n: data[i] for i, n in enumerate(names)}
+    run = read_run(bag)
+    channels = dict(run.channels)
+    turns = run.input_turns()
     channels["input_tacho"] = 2.5 * (1 + np.tanh(8 * np.sin(2 * np.pi * turns)))
-    return rate, channels
+    return run.rate_hz, channels
 
 
 def main() -> None:
@@ -66,7 +49,7 @@ def main() -> None:
     ap.add_argument("--drop-block", type=int, default=-1)
     ap.add_argument("--drop-sample", type=int, default=-1)
     args = ap.parse_args()
-    rate, channels = read_run(args.bag)
+    rate, channels = driver_channels(args.bag)
     rows = np.stack([channels[n] for n in ROWS]).astype(np.float32)
     imu = channels[IMU]
     n = round(args.block_s * rate)

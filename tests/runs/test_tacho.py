@@ -7,18 +7,17 @@ import numpy as np
 import pytest
 import yaml
 
-from planetary_ros.bag import BagReader
 from planetary_ros.dsp.errors import SignalError
 from planetary_ros.dsp.tacho import PulseTracker, TachoSettings, pulse_times
 from planetary_ros.gears.config import load_config
 from planetary_ros.gears.profile import ramp
-from planetary_ros.msgs.blocks import EncoderBlockData, SignalBlockData
 from planetary_ros.runs.analyse import analyse_bag
 from planetary_ros.runs.daq_import import import_file
 from planetary_ros.runs.errors import RunError
 from planetary_ros.runs.import_map import load_map
 from planetary_ros.runs.request import RunRequest
 from planetary_ros.runs.simulate import simulate_to_bag
+from tests.helpers.run_signals import read_run
 
 FS = 25600.0
 CFG = load_config("rig")
@@ -106,32 +105,14 @@ def run_up(tmp_path_factory):
     bag = tmp / "run"
     profile = ramp(1700.0, 2000.0, 2.4, CFG.operating.load_torque_nm)
     simulate_to_bag(RunRequest(CFG, duration_s=2.4, profile=profile), bag)
-    reader = BagReader(bag)
-    blocks = [
-        SignalBlockData.from_message(reader.decode(m)) for m in reader.messages(["/rig/signals"])
-    ]
-    names = list(blocks[0].channel_names)
-    data = np.concatenate(
-        [np.asarray(b.data, np.float64).reshape(len(names), -1) for b in blocks], axis=1
-    )
-    first_ns = blocks[0].stamp_ns
-    ticks, epr = [], None
-    for raw in reader.messages(["/rig/encoders"]):
-        e = EncoderBlockData.from_message(reader.decode(raw))
-        clock, epoch = e.counter_clock_hz, e.counter_epoch_ns
-        for s in e.shafts:
-            if s.shaft == "input":
-                ticks.append(np.asarray(s.edge_ticks, dtype=np.float64))
-                epr = s.lines_per_revolution * s.edges_per_line
-    edges = np.concatenate(ticks) / clock + (epoch - first_ns) / 1e9  # from sample 0
-    t = np.arange(data.shape[1]) / FS
-    theta = np.interp(t, edges, np.arange(edges.size)) / epr
+    run = read_run(bag)
+    theta, epr = run.input_turns(), run.edges_per_revolution
     return (
         tmp,
         {
-            "a1": data[names.index("sun1_acc_x")],
-            "a2": data[names.index("sun2_acc_x")],
-            "e_in": edges,
+            "a1": run.channels["sun1_acc_x"],
+            "a2": run.channels["sun2_acc_x"],
+            "e_in": run.input_edges_s,
             "tacho1": _pulses(theta, 1, 8.0),
             "tacho60": _pulses(theta, 60, 2.0),
             "sample_rate_hz": FS,
