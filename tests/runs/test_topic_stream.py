@@ -72,6 +72,28 @@ def _run(stream: TopicStream, messages) -> list:
     return blocks + stream.finish()
 
 
+def _header_less(n: int, sent_ms) -> list[tuple[int, int, object]]:
+    """(time sent [ns], topic, message) of :func:`_messages`: the Imu's at its sample, the
+    block topic's without a header, sent ``sent_ms(k)`` ms after the start (None: never)."""
+    out = []
+    for k, topic, msg in _messages(n):
+        sent: float | None = k
+        if topic == 1:
+            del msg.header
+            sent = sent_ms(k)
+        if sent is not None:
+            out.append((START_NS + round(sent * 1e6), topic, msg))
+    return out
+
+
+def _run_sent(stream: TopicStream, messages, first: list | None = None) -> list:
+    """Feed (time sent, topic, message) in order, then finish; the blocks handed on."""
+    blocks = list(first or [])
+    for sent, topic, msg in messages:
+        blocks += stream.add(topic, msg, sent)
+    return blocks + stream.finish()
+
+
 def test_messages_in_any_order_make_whole_blocks_in_sequence():
     n = 1000
     messages = _messages(n)
@@ -160,21 +182,14 @@ def test_blocks_without_a_header_run_on_and_a_lost_one_shows_in_their_arrival():
     as a block-long hole when the next arrives a block late."""
     n = 2000
     rng = np.random.default_rng(2)
-    messages = []
-    for k, topic, msg in _messages(n):
-        receive = START_NS + round(k * 1e6)  # the sample's time, in the receiver's clock
-        if topic == 1:
-            del msg.header
-            # Sent once its last sample is in, give or take a third of a block.
-            receive += round((CHUNK + rng.uniform(-1, 1) * CHUNK / 3) * 1e6)
-            if k == 1250:
-                continue  # lost
-        messages.append((receive, topic, msg))
+
+    def sent_ms(k: int) -> float | None:
+        # Sent once its last sample is in, give or take a third of a block; 1250 lost.
+        sent = k + CHUNK + rng.uniform(-1, 1) * CHUNK / 3
+        return None if k == 1250 else sent
+
     stream = TopicStream(TOPICS, "map.yaml", BLOCK)
-    blocks = []
-    for receive, topic, msg in messages:
-        blocks += stream.add(topic, msg, receive)
-    blocks += stream.finish()
+    blocks = _run_sent(stream, _header_less(n, sent_ms))
     _, daq = stream.losses
     assert (daq.lost_messages, daq.lost_samples) == (1, CHUNK)
     assert 12 not in {b.sequence for b in blocks}
@@ -217,21 +232,12 @@ def test_a_stalled_topic_is_given_up_while_the_others_go_on():
 
 
 def test_a_header_less_block_held_up_on_the_way_is_a_delay_not_a_loss():
-    """One block sent 0.7 of a block late, the next on time: nothing lost, nothing moved.
-    A block that never came: its successors all come a block late, and it is lost."""
+    """One block sent 0.7 of a block late, the next on time: nothing lost, nothing moved
+    (a block that never came makes its successors late too: the test of a lost one above)."""
     n = 2000
-    messages = []
-    for k, topic, msg in _messages(n):
-        sent = START_NS + round(k * 1e6)
-        if topic == 1:
-            del msg.header
-            sent += round((CHUNK + (0.7 * CHUNK if k == 600 else 0)) * 1e6)
-        messages.append((sent, topic, msg))
+    messages = _header_less(n, lambda k: k + CHUNK + (0.7 * CHUNK if k == 600 else 0))
     stream = TopicStream(TOPICS, "map.yaml", BLOCK)
-    blocks = []
-    for sent, topic, msg in messages:
-        blocks += stream.add(topic, msg, sent)
-    blocks += stream.finish()
+    blocks = _run_sent(stream, messages)
     assert all(loss.lost_samples == 0 for loss in stream.losses)
     start = round((blocks[0].stamp_ns - START_NS) / 1e6)
     data = np.concatenate([b.data for b in blocks], axis=1)
@@ -320,21 +326,13 @@ def test_an_empty_block_and_a_burst_after_a_stall_lose_nothing():
     """A driver held up for three blocks sends them back to back: a delay, not a loss. An
     empty MultiArray is nothing to place."""
     n = 2000
-    messages = []
-    for k, topic, msg in _messages(n):
-        sent = START_NS + round(k * 1e6)
-        if topic == 1:
-            del msg.header
-            sent += round(CHUNK * 1e6)
-            if 600 <= k < 750:
-                sent = START_NS + round((750 + CHUNK) * 1e6) + (k - 600)  # the burst
-        messages.append((sent, topic, msg))
+    # Blocks 600-749 held up, then sent 1 ns apart when 750's is due.
+    messages = _header_less(
+        n, lambda k: (750 + CHUNK + (k - 600) * 1e-6) if 600 <= k < 750 else k + CHUNK
+    )
     empty = SimpleNamespace(layout=SimpleNamespace(dim=[]), data=np.zeros(0, np.float32))
     stream = TopicStream(TOPICS, "map.yaml", BLOCK)
-    blocks = stream.add(1, empty, START_NS)
-    for sent, topic, msg in messages:
-        blocks += stream.add(topic, msg, sent)
-    blocks += stream.finish()
+    blocks = _run_sent(stream, messages, first=stream.add(1, empty, START_NS))
     assert all(loss.lost_samples == 0 for loss in stream.losses)
     assert len(blocks) == n // BLOCK
 
