@@ -67,8 +67,18 @@ def pulse_times(
     threshold, hysteresis = _levels(x, settings)
     if not hysteresis >= 0:
         raise SignalError.at("tacho hysteresis", hysteresis, "must be >= 0")
-    if not settings.rising:
-        x, threshold = -x, -threshold
+    sign = 1.0 if settings.rising else -1.0
+    edges, _ = _trigger(sign * x, sign * threshold, hysteresis)
+    return start_s + edges / sample_rate_hz
+
+
+def _trigger(x: np.ndarray, threshold: float, hysteresis: float) -> tuple[np.ndarray, int | None]:
+    """The rising edges of ``x`` [samples, fractional], and the last sample under the band
+    where the trigger ends low (an edge may still be rising there; None: it ends high).
+
+    Raises:
+        SignalError: ``x`` never leaves the band.
+    """
     upper, lower = threshold + hysteresis / 2, threshold - hysteresis / 2
     # The trigger's state after each sample: 1 over the band, 0 under it, held in between.
     marks = np.flatnonzero((x > upper) | (x < lower))
@@ -87,7 +97,8 @@ def pulse_times(
     at = k + (threshold - x[k]) / (x[k + 1] - x[k])
     total = np.concatenate(([0.0], np.cumsum(at)))
     lo, hi = np.searchsorted(k, left), np.searchsorted(k, rise)
-    return start_s + (total[hi] - total[lo]) / (hi - lo) / sample_rate_hz
+    low_end = None if high[-1] else int(marks[-1])
+    return (total[hi] - total[lo]) / (hi - lo), low_end
 
 
 class PulseTracker:
@@ -151,19 +162,14 @@ class PulseTracker:
         if self._tail.size and self._tail_from + self._tail.size == first_sample:
             x, first_sample = np.concatenate((self._tail, x)), self._tail_from
         sign = 1.0 if st.rising else -1.0
-        y, threshold = sign * x, sign * st.threshold
-        lower = threshold - st.hysteresis / 2
-        upper = threshold + st.hysteresis / 2
         try:
-            edges = pulse_times(x, 1.0, st)  # in samples of this stretch
-        except SignalError:
-            edges = np.empty(0)
+            edges, low_end = _trigger(sign * x, sign * st.threshold, st.hysteresis)
+        except SignalError:  # a stretch inside the band: the trigger's state holds
+            edges, low_end = np.empty(0), None
         # Carry what an edge across the boundary needs: from the last sample under the
-        # band, if no sample over it came after (the trigger still low).
-        low = np.flatnonzero(y < lower)
-        high = np.flatnonzero(y > upper)
-        if low.size and (not high.size or high[-1] < low[-1]):
-            self._tail, self._tail_from = x[low[-1] :], first_sample + int(low[-1])
+        # band, if the trigger ends low.
+        if low_end is not None:
+            self._tail, self._tail_from = x[low_end:], first_sample + low_end
         else:
             self._tail, self._tail_from = np.empty(0), first_sample + x.size
         self.settled_until = self._tail_from
