@@ -76,7 +76,7 @@ from __future__ import annotations
 
 import functools
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from enum import StrEnum
 from typing import Any, NamedTuple
 
@@ -542,9 +542,10 @@ def deciding_lines(
 @dataclass(frozen=True)
 class Assessment:
     """What the evidence of one stage and direction says of a law before any threshold: the
-    law's scores, its closest rival (errors alone included) and its closest other residue,
-    with the lines that separate the law from each. :meth:`verdict` applies the thresholds,
-    so a calibration can try many on one assessment."""
+    law's scores, its closest rival (errors alone included) and its closest other residue.
+    :meth:`verdict` applies the thresholds, so a calibration can try many on one
+    assessment; :meth:`stage_verdict` adds the lines that separate the law from the rival
+    it answers to."""
 
     stage: int
     direction: Direction
@@ -565,8 +566,10 @@ class Assessment:
     #: lines better than errors alone do is no evidence against the law (nan: it is errors
     #: alone's pattern in this direction).
     residue_over_errors: float
-    deciding: tuple[DecidingLine, ...]
-    deciding_residue: tuple[DecidingLine, ...]
+    #: The stage's evidence and the law's pattern over it: the lines that decided are read
+    #: from them for the rival the verdict answers to, once the verdict is known.
+    evidence: StageEvidence = field(repr=False, compare=False)
+    law: Pattern = field(repr=False, compare=False)
     #: Some line of the stage, in either direction, is detected above the anchor: the
     #: stage's mesh is in the signals at all. Silence at every line (a config of another
     #: gear set puts them where nothing is) confirms no law, not even one that calls every
@@ -594,9 +597,12 @@ class Assessment:
         the law, else the closest rival."""
         v = self.verdict(st)
         if v == Verdict.CONTRADICTED:
-            best, margin, deciding = self.worst, self.residue_margin, self.deciding_residue
+            best, margin = self.worst, self.residue_margin
         else:
-            best, margin, deciding = self.best, self.margin, self.deciding
+            best, margin = self.best, self.margin
+        deciding = (
+            deciding_lines(self.evidence, self.direction, self.law, best.pattern) if best else ()
+        )
         return StageVerdict(
             self.stage, self.direction, v, self.score, self.direction_score, best, margin, deciding
         )
@@ -666,8 +672,8 @@ def assess(
                     worst,
                     versus[id(worst)] if worst else math.nan,
                     over_errors,
-                    deciding_lines(ev, d, law, best.pattern) if best else (),
-                    deciding_lines(ev, d, law, worst.pattern) if worst else (),
+                    ev,
+                    law,
                     seen,
                 )
             )
