@@ -20,19 +20,15 @@ stops after ``duration_s`` of data.
 
 from __future__ import annotations
 
-import math
 import time
 
-import numpy as np
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from planetary_rig_msgs.msg import EncoderBlock, RigInfo, SignalBlock
 from rclpy.node import Node
 
-from planetary_ros.dsp.tacho import PulseTracker
 from planetary_ros.errors import InputError
 from planetary_ros.gears.config import load_config
-from planetary_ros.msgs.blocks import EncoderBlockData, EncoderEdgesData, SignalBlockData
 from planetary_ros.msgs.definitions import installed
 from planetary_ros.msgs.qos import HISTORY_S, block_stream
 from planetary_ros.msgs.riginfo import RIG_INFO_TYPE, rig_info_message
@@ -44,6 +40,7 @@ from planetary_ros.nodes.parameters import Param, declare
 from planetary_ros.nodes.process import Stop, run_node
 from planetary_ros.nodes.qos import LATCHED, RELIABLE, to_rclpy
 from planetary_ros.runs.import_map import load_map
+from planetary_ros.runs.tacho_blocks import TachoEdges
 from planetary_ros.runs.topic_stream import TopicStream, check_fields, stream_rate
 
 NAME = "ros_source"
@@ -57,8 +54,6 @@ STALL_S = 2.0
 #: A header-less topic quiet this long (or two of its messages' length, if longer) has sent
 #: its last message for now [s].
 RELEASE_S = 0.25
-#: The counter the tachos' edge times are kept on (an encoder's, as the import's).
-TACHO_CLOCK_HZ = 80e6
 #: Messages taken from one topic's queue a tick (10 ms).
 BATCH = 5_000
 
@@ -107,19 +102,14 @@ class RosSource(Node):
         history = to_rclpy(block_stream(p["history_s"], self.block_s))
         self._signals = self.create_publisher(SignalBlock, SIGNALS.relative, history)
         # A tacho channel of the topics: its pulses become the shaft's encoder edges.
-        names = self.stream.channel_names
-        self._tachos = [
-            (names.index(str(t.source)), t, PulseTracker(self.rate_hz, t.settings))
-            for t in self.map.tachos
-        ]
+        self._tachos = TachoEdges(
+            self.map.tachos, list(self.stream.channel_names), self.rate_hz, self.stream.block
+        )
         self._encoders = (
             self.create_publisher(EncoderBlock, ENCODERS.relative, history)
             if self._tachos
             else None
         )
-        self._edges_sent = [0] * len(self._tachos)
-        self._window_end = 0
-        self._last_seq: int | None = None
         self._info = self.create_publisher(RigInfo, RIG_INFO.relative, LATCHED)
         self._diag = self.create_publisher(DiagnosticArray, DIAGNOSTICS.name, RELIABLE)
         self._gate = SubscriberGate(self, [self._signals], p["wait_for_subscribers"])
@@ -262,50 +252,11 @@ class RosSource(Node):
                 return
             self._signals.publish(b.to_cdr())
             if self._encoders is not None:
-                self._encoders.publish(self._edges_of(b).to_cdr())
+                edges = self._tachos.edges_of(b, self.stream.origin_ns or 0)
+                self._encoders.publish(edges.to_cdr())
             self.published += 1
             if self.duration_s > 0 and (b.sequence + 1) * self.block_s >= self.duration_s - 1e-9:
                 self._finish(final=False)
-
-    def _edges_of(self, b: SignalBlockData) -> EncoderBlockData:
-        """The tachos' edges a signal block completes, as the encoder block that goes with
-        it (the DAQ's rule: edges latched up to the block's last sample; here up to the
-        last instant every edge is known, a pulse still rising excepted). A skipped block
-        restarts the edges: the pulses in the hole are unknown."""
-        gap = self._last_seq is not None and b.sequence != self._last_seq + 1
-        self._last_seq = b.sequence
-        first = b.sequence * self.stream.block
-        shafts, settled = [], []
-        for k, (row, t, tracker) in enumerate(self._tachos):
-            if gap:
-                tracker.restart()
-                self._edges_sent[k] = 0
-            at = tracker.add(b.data[row], first)
-            ticks = np.round(at / self.rate_hz * TACHO_CLOCK_HZ).astype(np.uint64)
-            shafts.append(
-                EncoderEdgesData(
-                    shaft=t.shaft,
-                    lines_per_revolution=t.settings.pulses_per_revolution,
-                    edges_per_line=1,
-                    direction=1,
-                    first_edge_index=self._edges_sent[k],
-                    edge_ticks=ticks,
-                )
-            )
-            self._edges_sent[k] += ticks.size
-            settled.append(tracker.settled_until)
-        start = self._window_end
-        end = math.floor(min(settled) / self.rate_hz * TACHO_CLOCK_HZ)
-        self._window_end = max(start, end)
-        return EncoderBlockData(
-            stamp_ns=b.stamp_ns,
-            sequence=b.sequence,
-            counter_clock_hz=TACHO_CLOCK_HZ,
-            counter_epoch_ns=self.stream.origin_ns or 0,
-            window_start_ticks=start,
-            window_end_ticks=self._window_end,
-            shafts=shafts,
-        )
 
     def _finish(self, final: bool = True) -> None:
         """The run's data is in: what is still open handed on, what is lost named."""
