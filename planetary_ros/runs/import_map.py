@@ -23,6 +23,7 @@ _NS = 1_000_000_000
 QUANTITIES = ("acceleration", "torque", "displacement", "angle", "velocity", "other")
 _KEYS = (
     "channels",
+    "device",
     "encoders",
     "sample_rate_hz",
     "start_time",
@@ -102,6 +103,9 @@ class ImportMap:
     path: str = "<map>"
     topics: tuple[TopicMap, ...] = ()
     tachos: tuple[TachoMap, ...] = ()
+    #: The ``device`` section's channels (``source``: a DAQ device's channel); they are
+    #: ``channels`` too.
+    device: tuple[ChannelMap, ...] = ()
 
     @property
     def counters(self) -> tuple[EncoderMap, ...]:
@@ -160,7 +164,12 @@ def load_map(path: str | Path) -> ImportMap:
         for t in topics
         for c in t.channels
     ]
-    channels += _file_channels(p, raw.get("channels", [] if topics else None), bool(topics))
+    device = _device(p, raw.get("device"))
+    if device and topics:
+        raise map_error(p, "device", "...", "a map reads a device or topics, not both")
+    channels += device
+    streamed = bool(topics or device)
+    channels += _file_channels(p, raw.get("channels", [] if streamed else None), streamed)
     names = [c.name for c in channels]
     if len(set(names)) != len(names):
         raise map_error(p, "channels[].name", names, "names repeat")
@@ -170,11 +179,14 @@ def load_map(path: str | Path) -> ImportMap:
     shafts = [e.shaft for e in encoders] + [t.shaft for t in tachos]
     if len(set(shafts)) != len(shafts):
         raise map_error(p, "encoders[].shaft, tachos[].shaft", shafts, "a shaft has one")
-    if topics:  # a tacho of topics is one of their channels, by name
+    if streamed:  # a tacho of topics or of a device is one of their channels, by name
         for i, t in enumerate(tachos):
             if t.source not in names:
                 raise map_error(
-                    p, f"tachos[{i}].source", t.source, "not a channel of the topics (its name)"
+                    p,
+                    f"tachos[{i}].source",
+                    t.source,
+                    f"not a channel of the {'topics' if topics else 'device'} (its name)",
                 )
     return ImportMap(
         tuple(channels),
@@ -185,6 +197,7 @@ def load_map(path: str | Path) -> ImportMap:
         p,
         topics,
         tachos,
+        tuple(device),
     )
 
 
@@ -220,7 +233,10 @@ def _file_channels(p: str, entries: Any, has_topics: bool) -> list[ChannelMap]:
         raise map_error(p, "channels", entries, "expected a non-empty list")
     if has_topics and entries:
         raise map_error(
-            p, "channels", "...", "a map has channels (a file) or topics (a bag), not both"
+            p,
+            "channels",
+            "...",
+            "a map has channels (a file), topics (a bag) or a device, not two of them",
         )
     channels = []
     for i, c in enumerate(entries):
@@ -238,6 +254,46 @@ def _file_channels(p: str, entries: Any, has_topics: bool) -> list[ChannelMap]:
             ChannelMap(c["source"], str(c["name"]), str(c["unit"]), quantity, float(scale))
         )
     return channels
+
+
+_DEVICE_KEYS = ("channel", "name", "unit", "quantity", "scale")
+
+
+def _device(p: str, section: Any) -> list[ChannelMap]:
+    """The ``device`` section: which channel of a DAQ device (``monitor --source
+    opendaq:...``) is which rig channel, with its unit and scale to it."""
+    if section is None:
+        return []
+    if not isinstance(section, dict) or set(section) != {"channels"}:
+        raise map_error(p, "device", section, "expected a mapping with channels (a list)")
+    entries = section["channels"]
+    if not isinstance(entries, list) or not entries:
+        raise map_error(p, "device.channels", entries, "expected a non-empty list")
+    out = []
+    for i, c in enumerate(entries):
+        key = f"device.channels[{i}]"
+        if not isinstance(c, dict):
+            raise map_error(p, key, c, "expected a mapping with channel, name, unit, quantity")
+        for name in c:
+            if name not in _DEVICE_KEYS:
+                raise map_error(
+                    p, f"{key}.{name}", c[name], f"unknown key (expected {', '.join(_DEVICE_KEYS)})"
+                )
+        for name in ("channel", "name", "unit"):
+            if name not in c:
+                raise map_error(p, f"{key}.{name}", None, "missing")
+        scale = c.get("scale", 1.0)
+        _number(p, f"{key}.scale", scale, "must be a finite non-zero number", lambda v: v != 0)
+        out.append(
+            ChannelMap(
+                str(c["channel"]),
+                str(c["name"]),
+                str(c["unit"]),
+                _quantity(p, key, c),
+                float(scale),
+            )
+        )
+    return out
 
 
 def _encoders(p: str, entries: Any) -> tuple[EncoderMap, ...]:

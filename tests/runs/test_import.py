@@ -167,6 +167,24 @@ def test_npz_with_encoder_edges_is_order_tracked_and_judges_rotation(tmp_path):
             "sample_rate_hz: -3",
         ),
         ({"chanels": []}, "chanels: []: unknown key"),
+        ({"device": {"channels": []}}, "device.channels: []: expected a non-empty list"),
+        ({"device": [{"channel": "AI0"}]}, "device: [{'channel': 'AI0'}]: expected a mapping"),
+        (
+            {"device": {"channels": [{"channel": "AI0", "name": "x", "unit": "V", "gain": 2}]}},
+            "device.channels[0].gain: 2: unknown key",
+        ),
+        (
+            {"device": {"channels": [{"channel": "AI0", "name": "x", "unit": "V", "scale": 0}]}},
+            "device.channels[0].scale: 0: must be a finite non-zero number",
+        ),
+        ({"device": {"channels": [{"channel": "AI0", "unit": "V"}]}}, "channels[0].name: None"),
+        (
+            {
+                "device": {"channels": [{"channel": "AI0", "name": "x", "unit": "V"}]},
+                "tachos": [{"source": "AI1", "shaft": "input"}],
+            },
+            "tachos[0].source: 'AI1': not a channel of the device (its name)",
+        ),
     ],
 )
 def test_a_bad_map_names_the_file_key_and_value(tmp_path, content, needle):
