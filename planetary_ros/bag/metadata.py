@@ -23,7 +23,7 @@ ROSBAG2_RECORD = "rosbag2"
 ROSBAG2_KEY = "serialized_metadata"
 CONFIG_RECORD = "planetary_rig_config"
 #: Where a run's data came from when not from the simulator (``monitor``: the source, the
-#: map, the topics; ``import``: the file and the map).
+#: map, the topics or the device and its channels; ``import``: the file and the map).
 SOURCE_RECORD = "planetary_rig_source"
 IMPORT_RECORD = "planetary_rig_import"
 METADATA_FILE = "metadata.yaml"

@@ -1,5 +1,6 @@
-"""``planetary-rig monitor CONFIG --source ros --map MAP``: the live graph of ``up`` on a
-real rig's data, a source node in the simulator's place (docs/monitor.md)."""
+"""``planetary-rig monitor CONFIG --source ros|opendaq:CONNECTION --map MAP``: the live
+graph of ``up`` on a real rig's data, a source node in the simulator's place
+(docs/monitor.md)."""
 
 from __future__ import annotations
 
@@ -17,11 +18,12 @@ from planetary_ros.cli.common import (
 )
 from planetary_ros.cli.up import report
 from planetary_ros.errors import InputError
+from planetary_ros.nodes.supervisor import NodeSpec
 
 NAME = "monitor"
-HELP = "the live graph on a real rig's ROS topics: analyser, recorder, live view"
+HELP = "the live graph on a real rig's ROS topics or DAQ device: analyser, recorder, view"
 #: The sources a rig's data can come from.
-SOURCES = ("ros",)
+SOURCES = ("ros", "opendaq:CONNECTION")
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -29,10 +31,14 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--source",
         required=True,
-        help="where the data comes from: ros (the topics of the map's topics section)",
+        help="where the data comes from: ros (the topics of the map's topics section) or "
+        "opendaq:CONNECTION (an openDAQ device, e.g. opendaq:daq.nd://192.168.1.20, its "
+        "channels named by the map's device section)",
     )
     p.add_argument(
-        "--map", required=True, help="import map (YAML): which topic and field is which channel"
+        "--map",
+        required=True,
+        help="import map (YAML): which topic field or device channel is which rig channel",
     )
     p.add_argument(
         "--duration",
@@ -45,42 +51,74 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     add_foxglove_arguments(p)
 
 
+def _config_param(config: str) -> str:
+    return str(Path(config).resolve()) if Path(config).exists() else config
+
+
+def _ros(args: argparse.Namespace, m) -> tuple[float, NodeSpec, str, dict]:
+    """The ROS source: the rate from the map's topics."""
+    from planetary_ros.runs.topic_stream import stream_rate
+
+    if not m.topics:
+        raise InputError.of(f"{m.path}: topics", "missing: --source ros reads the map's topics")
+    rate = stream_rate(m.topics, m.path)
+    topics = ", ".join(t.topic for t in m.topics)
+    spec = NodeSpec("ros_source", {})
+    return rate, spec, topics, {"topics": topics}
+
+
+def _opendaq(args: argparse.Namespace, m, connection: str) -> tuple[float, NodeSpec, str, dict]:
+    """The openDAQ source: the device asked here, before any node starts, whether it answers
+    and has the map's channels; the rate is its clock's."""
+    from planetary_ros.runs.daq_device import DaqDevice
+
+    if not m.device:
+        raise InputError.of(
+            f"{m.path}: device", "missing: --source opendaq reads the map's device section"
+        )
+    if not connection:
+        raise InputError.at("--source", args.source, "expected opendaq:CONNECTION")
+    device = DaqDevice(connection, m.device, m.path)
+    try:
+        rate = device.rate_hz
+    finally:
+        device.close()
+    chans = ", ".join(str(c.source) for c in m.device)
+    spec = NodeSpec("opendaq_source", {"connection": connection})
+    return rate, spec, f"{connection} ({chans})", {"device": connection, "channels": chans}
+
+
 def run(args: argparse.Namespace) -> int:
     from planetary_ros.gears.config import load_config
-    from planetary_ros.nodes.supervisor import NodeSpec
     from planetary_ros.nodes.up import run_up
     from planetary_ros.runs.import_map import load_map
     from planetary_ros.runs.request import RunRequest
-    from planetary_ros.runs.topic_stream import stream_rate
 
-    if args.source not in SOURCES:
+    kind, _, connection = args.source.partition(":")
+    if kind not in ("ros", "opendaq") or (kind == "ros" and connection):
         raise InputError.at("--source", args.source, f"expected one of {', '.join(SOURCES)}")
     if args.duration < 0:
         raise InputError.at("--duration", args.duration, "must be >= 0 s (0: until Ctrl-C)")
     # Everything that can be checked is, here, before any node starts.
     cfg = load_config(args.config)
     m = load_map(args.map)
-    if not m.topics:
-        raise InputError.of(f"{m.path}: topics", "missing: --source ros reads the map's topics")
-    rate = stream_rate(m.topics, m.path)
+    rate, spec, what, record = _ros(args, m) if kind == "ros" else _opendaq(args, m, connection)
     request = RunRequest(
         cfg, duration_s=args.duration or None, sample_rate_hz=rate, harmonics=args.harmonics
     )
     bag = new_bag_path(args.record) if args.record else None
     source = NodeSpec(
-        "ros_source",
-        {
-            "config": str(Path(args.config).resolve())
-            if Path(args.config).exists()
-            else args.config,
+        spec.name,
+        spec.params
+        | {
+            "config": _config_param(args.config),
             "map": str(Path(args.map).resolve()),
             "duration_s": float(args.duration),
             "harmonics": args.harmonics,
         },
     )
-    topics = ", ".join(t.topic for t in m.topics)
     print(
-        f"rig {cfg.name!r}: monitoring {topics} at {rate:g} Hz (ROS 2 domain "
+        f"rig {cfg.name!r}: monitoring {what} at {rate:.6g} Hz (ROS 2 domain "
         f"{os.environ.get('ROS_DOMAIN_ID', '0')})"
         + (f" for {args.duration:g} s" if args.duration else " until Ctrl-C")
         + (f", recording to {bag}" if bag else ""),
@@ -98,15 +136,15 @@ def run(args: argparse.Namespace) -> int:
         # The bag says where its data came from.
         recorder_params={
             "source": json.dumps(
-                {
-                    "source": args.source,
-                    "map": str(Path(args.map).resolve()),
-                    "topics": topics,
-                    "config": cfg.name,
-                }
+                {"source": args.source, "map": str(Path(args.map).resolve())}
+                | record
+                | {"sample_rate_hz": f"{rate:.6f}", "config": cfg.name}
             )
         },
     )
     return report(
-        result, "of the rig's data (DATA LOST above; the source's log names the topic and the time)"
+        result,
+        "of the rig's data (DATA LOST above; the source's log names the "
+        + ("topic" if kind == "ros" else "device")
+        + " and the time)",
     )

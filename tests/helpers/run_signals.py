@@ -15,7 +15,7 @@ from planetary_ros.msgs.blocks import EncoderBlockData, SignalBlockData
 @dataclass
 class RunSignals:
     """Attributes: the sample rate [Hz]; each channel whole; the input encoder's edge times
-    [s from the first sample] and its edges a revolution."""
+    [s from the first sample], none without encoders, and its edges a revolution."""
 
     rate_hz: float
     channels: dict[str, np.ndarray]
@@ -47,6 +47,7 @@ def read_run(bag: str | Path) -> RunSignals:
             if s.shaft == "input":
                 ticks.append(np.asarray(s.edge_ticks, dtype=np.float64))
                 per_rev = s.lines_per_revolution * s.edges_per_line
-    edges = np.concatenate(ticks) / clock + (epoch - blocks[0].stamp_ns) / 1e9
+    # A run without encoders (a DAQ's accelerometers only) has no edges.
+    edges = np.concatenate(ticks or [np.empty(0)]) / clock + (epoch - blocks[0].stamp_ns) / 1e9
     channels = {n: data[i] for i, n in enumerate(names)}
     return RunSignals(float(blocks[0].sample_rate_hz), channels, edges, per_rev)

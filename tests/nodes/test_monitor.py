@@ -118,6 +118,7 @@ def test_a_foreign_driver_s_topics_read_as_analyse_reads_the_run(processes, rig_
         "source": "ros",
         "map": str(rig_run[1].resolve()),
         "topics": "/daq/block, /imu/sun1",
+        "sample_rate_hz": f"{RATE:.6f}",
         "config": "rig",
     }
 

@@ -15,6 +15,7 @@ NODES = (
     "rig_simulator",
     "spectrum_analyser",
     "ros_source",
+    "opendaq_source",
     "bag_recorder",
     "bag_player",
     "foxglove_bridge",
