@@ -43,6 +43,10 @@ NAME = "opendaq_source"
 _NS = 1_000_000_000
 #: The run's status when the device did not come back.
 EXIT_DEVICE_GONE = 3
+#: How often the connection's state is asked [s].
+CHECK_S = 0.1
+#: How often the device's samples are read [s]: its native streaming sends every 20 ms.
+READ_S = 0.02
 
 PARAMETERS = (
     Param("config", "rig", "the real rig's gear set: bundled name or YAML path"),
@@ -115,7 +119,8 @@ class OpendaqSource(Node):
         self._done = False
         self._lost_since: float | None = None  # when the device went away
         self._gaps_logged = 0
-        self.create_timer(0.01, self._tick)
+        self._checked = 0.0  # when the connection's state was last asked
+        self.create_timer(READ_S, self._tick)
         self.create_timer(1.0, self._diagnose)
         self.get_logger().info(
             f"{self.cfg.name}: {len(chans)} channel(s) of {p['connection']} "
@@ -136,7 +141,9 @@ class OpendaqSource(Node):
             self.get_logger().info("stream started")
         if self.device.zero_ns is not None:
             self.stream.zero_ns = self.device.zero_ns
-        self._watch_connection()
+        if time.monotonic() - self._checked > CHECK_S:
+            self._checked = time.monotonic()
+            self._watch_connection()
         for channel, first, values in chunks:
             self._publish(self.stream.add(channel, first, values))
             if self._done:

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import contextlib
 import datetime as dt
+import itertools
 from dataclasses import dataclass
 from fractions import Fraction
 
@@ -186,9 +187,12 @@ class DaqDevice:
                 )
             index = np.rint((ticks - self._zero_tick) / delta).astype(np.int64)
             vals = np.asarray(values, dtype=np.float64) * self._scales[i]
-            # A packet is consecutive; where its ticks jump, it is split at the jump.
-            cuts = np.flatnonzero(np.diff(index) != 1) + 1
-            for a, b in zip(np.r_[0, cuts], np.r_[cuts, index.size], strict=True):
+            if index[-1] - index[0] == index.size - 1:  # consecutive, as a packet is
+                out.append((i, int(index[0]), vals))
+                continue
+            # Where the ticks jump (samples lost between packets), split at the jump.
+            cuts = [0, *(np.flatnonzero(np.diff(index) != 1) + 1).tolist(), index.size]
+            for a, b in itertools.pairwise(cuts):
                 out.append((i, int(index[a]), vals[a:b]))
         return out
 

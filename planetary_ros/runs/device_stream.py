@@ -126,32 +126,37 @@ class DeviceStream:
             self.origin = max(f for f in self._first if f is not None)
             early, self._early = self._early, []
             for args in early:
-                self._place(*args)
+                self._place(*args, early=True)
         else:
             self._place(channel, first_index, values)
         return self._hand_on(final=False)
 
-    def _place(self, channel: int, first_index: int, values: np.ndarray) -> None:
-        n = len(values)
-        pos = first_index - self.origin + np.arange(n)
-        keep = pos >= 0  # before the stream's first common sample
-        pos, vals = pos[keep], np.asarray(values, dtype=np.float64)[keep]
-        k = pos // self.block
-        late = k < self._next
-        self.losses.late += int(np.count_nonzero(late & (pos >= 0)))
-        pos, vals, k = pos[~late], vals[~late], k[~late]
-        for kb in np.unique(k):
-            sel = k == kb
-            blk = self._pending.get(int(kb))
+    def _place(
+        self, channel: int, first_index: int, values: np.ndarray, early: bool = False
+    ) -> None:
+        start = first_index - (self.origin or 0)
+        values = np.asarray(values, dtype=np.float64)
+        if start < 0:  # before the stream's first common sample
+            if not early:  # a clock gone back (a device restarted): late, not placed
+                self.losses.late += min(len(values), -start)
+            values, start = values[-start:], 0
+        handed_on = self._next * self.block
+        if len(values) and start < handed_on:  # for blocks already handed on or given up
+            late = min(len(values), handed_on - start)
+            self.losses.late += late
+            values, start = values[late:], start + late
+        end = start + len(values)
+        if end <= start:
+            return
+        for k in range(start // self.block, (end - 1) // self.block + 1):
+            blk = self._pending.get(k)
             if blk is None:
-                blk = _Block(
-                    np.zeros((len(self.channel_names), self.block)),
-                    np.zeros((len(self.channel_names), self.block), dtype=bool),
-                )
-                self._pending[int(kb)] = blk
-            at = pos[sel] - kb * self.block
+                shape = (len(self.channel_names), self.block)
+                blk = self._pending[k] = _Block(np.zeros(shape), np.zeros(shape, dtype=bool))
+            a, b = max(start, k * self.block), min(end, (k + 1) * self.block)
+            at = slice(a - k * self.block, b - k * self.block)
             self.losses.duplicate += int(np.count_nonzero(blk.filled[channel, at]))
-            blk.data[channel, at] = vals[sel]
+            blk.data[channel, at] = values[a - start : b - start]
             blk.filled[channel, at] = True
 
     def finish(self) -> list[SignalBlockData]:

@@ -128,3 +128,12 @@ def test_any_packet_size_gives_the_same_blocks(chunk):
     np.testing.assert_allclose(
         np.concatenate([b.data for b in blocks], axis=1), _truth(1000), rtol=1e-6
     )
+
+
+def test_samples_from_before_the_stream_s_start_after_it_began_are_late():
+    s = _stream()
+    blocks = _feed(s, [(ch, a, a + 50) for a in range(1000, 1500, 50) for ch in (0, 1)])
+    assert [b.sequence for b in blocks] == [0, 1, 2, 3, 4]
+    # A device whose clock went back (restarted): counted, never placed.
+    assert _feed(s, [(0, 0, 50)]) == []
+    assert s.losses.late == 50 and s.losses.lost_samples == 0
