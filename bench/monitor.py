@@ -1,13 +1,17 @@
-"""Benchmark: ``monitor``'s ROS source on a heavy driver, over DDS on localhost, in real time.
+"""Benchmark: ``monitor``'s sources on a heavy rig, in real time.
 
-A driver process (this script with ``--driver``) publishes 26 channels at 51.2 kHz as
-``std_msgs/Float32MultiArray`` blocks of 50 ms (26 x 2560 float32, 266 kB a message; the
+``ros``: a driver process (this script with ``--driver``) publishes 26 channels at 51.2 kHz
+as ``std_msgs/Float32MultiArray`` blocks of 50 ms (26 x 2560 float32, 266 kB a message; the
 rig's two judged accelerometers carry its first mesh line, the rest noise), paced to the
-wall clock. The graph is ``monitor``'s: ``ros_source`` (the map's one block topic), the
-spectrum analyser (no encoders: each window at the config's speed) and the bag recorder,
-each its own process.
+wall clock, over DDS on localhost; the source node is ``ros_source`` (the map's one block
+topic). ``opendaq``: an openDAQ server process (this script with ``--server``: the SDK's
+reference device, 8 channels set to 25600 Hz, which its 1 us clock makes 1e6/39 Hz, served
+over native streaming on 127.0.0.1) and ``opendaq_source``. The rest of the graph is
+``monitor``'s: the spectrum analyser (no encoders: each window at the config's speed) and
+the bag recorder, each its own process.
 
-    .venv/bin/python bench/monitor.py            # MONITOR_BENCH_S=20 for a shorter run
+    .venv/bin/python bench/monitor.py            # both; --source ros or --source opendaq
+                                                 # MONITOR_BENCH_S=20 for shorter runs
 
 Figures: ``lost_blocks`` (sequence numbers missing from the recorded bag) and the source's
 own count of lost samples, the report latency (a report's arrival here minus its window's
@@ -20,6 +24,7 @@ from __future__ import annotations
 
 import array
 import json
+import math
 import os
 import subprocess
 import sys
@@ -52,6 +57,40 @@ RATE_HZ = 51200.0
 CHANNELS = 26
 BLOCK_S = 0.05
 TOPIC = "/daq/block"
+#: The openDAQ reference device: 8 channels set to 25600 Hz (1e6/39 Hz on its clock).
+DAQ_CHANNELS = 8
+DAQ_SET_HZ = 25600.0
+DAQ_PORT = 7431
+
+
+def server() -> None:
+    """The DAQ: the reference device served until stopped; the judged accelerometers at the
+    rig's first mesh line, the others at lines of their own, all with noise."""
+    import signal
+    import threading
+
+    import opendaq as daq
+
+    builder = daq.InstanceBuilder()
+    builder.global_log_level = daq.LogLevel.Error
+    inst = builder.build()
+    inst.set_root_device("daqref://device0")
+    dev = inst.root_device
+    dev.set_property_value("NumberOfChannels", DAQ_CHANNELS)  # before the rate: see tests
+    dev.set_property_value("GlobalSampleRate", DAQ_SET_HZ)
+    f_m1 = kinematics(load_config("rig")).stages[0].mesh_hz
+    for i, ch in enumerate(dev.channels_recursive):
+        ch.set_property_value("Frequency", f_m1 if i < 2 else 100.0 * (i + 1))
+        ch.set_property_value("Amplitude", 1.0)
+        ch.set_property_value("NoiseAmplitude", 0.01)
+    kind = daq.IServerType.cast_from(inst.available_server_types["OpenDAQNativeStreaming"])
+    cfg = kind.create_default_config()
+    cfg.set_property_value("NativeStreamingPort", DAQ_PORT)
+    inst.add_server("OpenDAQNativeStreaming", cfg)
+    done = threading.Event()
+    signal.signal(signal.SIGTERM, lambda *_: done.set())
+    print("ready", flush=True)
+    done.wait()
 
 
 def driver(seconds: float) -> None:
@@ -91,15 +130,34 @@ def driver(seconds: float) -> None:
     rclpy.shutdown()
 
 
-def write_map(path: Path) -> None:
-    names = ["sun1_acc_x", "sun2_acc_x"] + [f"ch{i}" for i in range(2, CHANNELS)]
-    rows = [
-        {"row": i, "name": name, "unit": "m/s^2", "quantity": "acceleration"}
-        for i, name in enumerate(names)
-    ]
-    path.write_text(
-        yaml.safe_dump({"topics": [{"topic": TOPIC, "sample_rate_hz": RATE_HZ, "rows": rows}]})
-    )
+def _names(n: int) -> list[str]:
+    return ["sun1_acc_x", "sun2_acc_x"] + [f"ch{i}" for i in range(2, n)]
+
+
+def write_map(path: Path, source: str) -> None:
+    if source == "ros":
+        rows = [
+            {"row": i, "name": name, "unit": "m/s^2", "quantity": "acceleration"}
+            for i, name in enumerate(_names(CHANNELS))
+        ]
+        m = {"topics": [{"topic": TOPIC, "sample_rate_hz": RATE_HZ, "rows": rows}]}
+    else:
+        chans = [
+            {"channel": f"RefCh{i}", "name": name, "unit": "m/s^2", "quantity": "acceleration"}
+            for i, name in enumerate(_names(DAQ_CHANNELS))
+        ]
+        m = {"device": {"channels": chans}}
+    path.write_text(yaml.safe_dump(m))
+
+
+def _start_feed(source: str) -> subprocess.Popen:
+    """The rig's side: the ROS driver, or the openDAQ server once it serves."""
+    if source == "ros":
+        return subprocess.Popen([sys.executable, __file__, "--driver"])
+    proc = subprocess.Popen([sys.executable, __file__, "--server"], stdout=subprocess.PIPE)
+    if proc.stdout.readline().strip() != b"ready":
+        raise SystemExit("bench/monitor.py: the openDAQ server did not start")
+    return proc
 
 
 def main() -> None:
@@ -107,9 +165,21 @@ def main() -> None:
     if "--driver" in sys.argv:
         driver(seconds)
         return
+    if "--server" in sys.argv:
+        server()
+        return
+    kinds = ["ros", "opendaq"]
+    if "--source" in sys.argv:
+        kinds = [sys.argv[sys.argv.index("--source") + 1]]
+    for kind in kinds:
+        bench(kind, seconds)
+
+
+def bench(source: str, seconds: float) -> None:
     work = Path(tempfile.mkdtemp(prefix="monitor-bench-"))
     out = work / "bag"
-    write_map(work / "map.yaml")
+    write_map(work / "map.yaml", source)
+    node_name = "ros_source" if source == "ros" else "opendaq_source"
     context = rclpy.Context()
     rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
     node = rclpy.create_node("monitor_bench", context=context)
@@ -122,7 +192,7 @@ def main() -> None:
 
     def on_diag(msg: DiagnosticArray) -> None:
         for s in msg.status:
-            if s.name.endswith("ros_source"):
+            if s.name.endswith(node_name):
                 source_diag.update({kv.key: kv.value for kv in s.values})
 
     node.create_subscription(TuningReport, TUNING_REPORT.name, on_report, RELIABLE)
@@ -130,15 +200,17 @@ def main() -> None:
     executor = rclpy.executors.SingleThreadedExecutor(context=context)
     executor.add_node(node)
     cpu: dict[str, float] = {}
-    drv = subprocess.Popen([sys.executable, __file__, "--driver"])
+    drv = _start_feed(source)
+    params = {"connection": f"daq.nd://127.0.0.1:{DAQ_PORT}"} if source == "opendaq" else {}
     try:
         with Graph(work / "logs") as graph:
             graph.start(NodeSpec("spectrum_analyser", {"encoders": False}))
             graph.start(NodeSpec("bag_recorder", {"out": str(out)}))
             src = graph.start(
                 NodeSpec(
-                    "ros_source",
-                    {
+                    node_name,
+                    params
+                    | {
                         "config": "rig",
                         "map": str(work / "map.yaml"),
                         "duration_s": seconds,
@@ -146,7 +218,8 @@ def main() -> None:
                     },
                 )
             )
-            steady_pct = watch(executor, graph, src, lambda: bool(latencies), cpu, {"driver": drv})
+            feed = {"driver" if source == "ros" else "server": drv}
+            steady_pct = watch(executor, graph, src, lambda: bool(latencies), cpu, feed)
             end = time.monotonic() + 2.0
             while time.monotonic() < end:
                 executor.spin_once(timeout_sec=0.1)
@@ -159,12 +232,15 @@ def main() -> None:
     rclpy.try_shutdown(context=context)
     reader = BagReader(out)
     seqs = sorted(reader.decode(m).sequence for m in reader.messages([SIGNALS.name]))
-    blocks = round(seconds / 0.1)  # the source's 0.1 s blocks
+    rate = RATE_HZ if source == "ros" else float(source_diag.get("sample_rate_hz", "nan"))
+    # The source's blocks: 0.1 s, whole samples.
+    blocks = math.ceil(seconds / (round(0.1 * rate) / rate) - 1e-9)
     lat = np.array(latencies)
     result = {
-        "sample_rate_hz": RATE_HZ,
-        "channels": CHANNELS,
-        "driver_block_s": BLOCK_S,
+        "source": source,
+        "sample_rate_hz": rate,
+        "channels": CHANNELS if source == "ros" else DAQ_CHANNELS,
+        "driver_block_s": BLOCK_S if source == "ros" else None,
         "seconds": seconds,
         "blocks_expected": blocks,
         "blocks_recorded": len(set(seqs)),
@@ -177,7 +253,8 @@ def main() -> None:
         "cpu_percent_streaming": steady_pct,
     }
     print(
-        f"{seconds:g} s of {CHANNELS} channels at {RATE_HZ:g} Hz: lost {result['lost_blocks']} "
+        f"{source}: {seconds:g} s of {result['channels']} channels at {rate:.6g} Hz: lost "
+        f"{result['lost_blocks']} "
         f"blocks, source {result['source_lost_samples']} samples, report latency p95 "
         f"{result['report_latency_p95_ms']} ms"
     )
