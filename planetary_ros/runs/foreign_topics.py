@@ -68,12 +68,16 @@ def field_value(msg: Any, path: str) -> Any:
     return msg
 
 
+def has_stamp(msg: Any) -> bool:
+    """Whether a message carries its own time (``header.stamp``)."""
+    return getattr(getattr(msg, "header", None), "stamp", None) is not None
+
+
 def stamp_ns_of(msg: Any, log_time_ns: int) -> int:
     """A message's time [ns]: its ``header.stamp``, else ``log_time_ns``."""
-    header = getattr(msg, "header", None)
-    stamp = getattr(header, "stamp", None)
-    if stamp is None:
+    if not has_stamp(msg):
         return log_time_ns
+    stamp = msg.header.stamp
     return int(stamp.sec) * _NS + int(stamp.nanosec)
 
 
@@ -158,8 +162,11 @@ def _read_topic(reader: BagReader, i: int, t: TopicMap, map_path: str) -> _Topic
     stamps: list[int] = []
     columns: list[list[float]] = [[] for _ in t.channels]
     blocks: list[np.ndarray] = []
+    stamped = True
     for raw in reader.messages([t.topic]):
         msg = reader.decode(raw)
+        if not stamps:
+            stamped = has_stamp(msg)
         stamps.append(stamp_ns_of(msg, raw.log_time_ns))
         if t.blocks:
             blocks.append(block_rows(msg, t, map_path))
@@ -175,10 +182,17 @@ def _read_topic(reader: BagReader, i: int, t: TopicMap, map_path: str) -> _Topic
     if len(stamps) < 2:
         raise RunError.at(f"{map_path}: topics[{i}].topic", t.topic, "fewer than 2 messages")
     if t.blocks:
-        return _block_rows(i, t, map_path, stamps[0], blocks)
-    rate = _per_sample_rate(i, t, map_path, stamps)
-    rows = [np.asarray(col) * c.scale for col, c in zip(columns, t.channels, strict=True)]
-    return _TopicRows(rate, stamps[0], rows)
+        out = _block_rows(i, t, map_path, stamps[0], blocks)
+        n_first = blocks[0].shape[1]
+    else:
+        rate = _per_sample_rate(i, t, map_path, stamps)
+        rows = [np.asarray(col) * c.scale for col, c in zip(columns, t.channels, strict=True)]
+        out, n_first = _TopicRows(rate, stamps[0], rows), 1
+    if not stamped:
+        # A message without a header was logged when it was sent, once its samples were
+        # taken: its first sample lies its length earlier (as monitor times it live).
+        out.first_ns -= round(n_first / out.rate_hz * _NS)
+    return out
 
 
 def _block_rows(

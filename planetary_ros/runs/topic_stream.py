@@ -33,7 +33,13 @@ import numpy as np
 
 from planetary_ros.msgs.blocks import SignalBlockData
 from planetary_ros.runs.errors import RunError
-from planetary_ros.runs.foreign_topics import TopicMap, block_rows, field_value, stamp_ns_of
+from planetary_ros.runs.foreign_topics import (
+    TopicMap,
+    block_rows,
+    field_value,
+    has_stamp,
+    stamp_ns_of,
+)
 
 _NS = 1_000_000_000
 #: Blocks a topic may deliver past a hole of its own before the hole is taken as lost
@@ -44,6 +50,9 @@ OFFSET_WEIGHT = 0.01
 #: Blocks one topic may lead another that is still delivering, before what the slower one
 #: has not delivered is given up (memory: this many blocks are held open).
 MAX_LAG_BLOCKS = 600
+#: Stamps further than this from the sending clock are on another clock [s] (where the
+#: stream mixes stamped and header-less topics).
+REBASE_S = 1.0
 
 
 @dataclass
@@ -91,10 +100,6 @@ class TopicLosses:
 class _Block:
     data: np.ndarray  # channels x samples
     filled: list[np.ndarray]  # per topic: which samples it delivered
-
-
-def _stamped(msg: Any) -> bool:
-    return getattr(getattr(msg, "header", None), "stamp", None) is not None
 
 
 def check_fields(map_path: str, i: int, t: TopicMap, cls: type, type_name: str) -> None:
@@ -176,6 +181,9 @@ class TopicStream:
         self._unstamped: dict[int, tuple[np.ndarray, int]] = {}
         self._stalled: set[int] = set()
         self._offset: dict[int, float] = {}
+        self._stamp_gap: dict[int, int] = {}
+        #: Per stamped topic put onto the header-less topics' clock, what was added [ns].
+        self.rebased_ns: dict[int, int] = {}
 
     def _values(self, i: int, msg: Any) -> np.ndarray:
         """A message's samples of topic ``i``'s channels, (channels, n), scaled."""
@@ -205,8 +213,12 @@ class TopicStream:
         n = values.shape[1]
         if n == 0:  # an empty block: nothing to place
             return []
-        if _stamped(msg):
-            return self._enter(i, values, stamp_ns_of(msg, receive_ns))
+        if has_stamp(msg):
+            stamp = stamp_ns_of(msg, receive_ns)
+            if self.origin_ns is None and i not in self._stamp_gap:
+                # How far its stamps are from the clock header-less topics are timed by.
+                self._stamp_gap[i] = receive_ns - round(n * _NS / self.rate_hz) - stamp
+            return self._enter(i, values, stamp + self.rebased_ns.get(i, 0))
         if i not in self._last_placed:
             # A DAQ sends a block once its last sample is in: its first came n samples
             # before.
@@ -275,6 +287,16 @@ class TopicStream:
             first[j] = min(first.get(j, t), t)
         if len(first) < len(self.topics):
             return []
+        if len(self._stamp_gap) < len(self.topics):
+            # Header-less topics are timed by their sending; stamped ones whose stamps lie
+            # seconds from that clock (a bag played again, a DAQ clock not set) go onto it,
+            # by their first message, or the two kinds would never meet.
+            for j, gap in self._stamp_gap.items():
+                if abs(gap) > REBASE_S * _NS:
+                    self.rebased_ns[j] = gap
+            held = [(j, v, t + self.rebased_ns.get(j, 0)) for j, v, t in self._held]
+            first = {j: t + self.rebased_ns.get(j, 0) for j, t in first.items()}
+            self._held = held
         self.origin_ns = max(first.values())
         out = []
         for j, v, t in sorted(self._held, key=lambda m: m[2]):
