@@ -128,6 +128,7 @@ class RosSource(Node):
         self._reported: dict[str, int] = {}
         self._heard: dict[int, float] = {}
         self._stalled_logged: set[int] = set()
+        self._rebase_logged = False
         self.create_timer(0.01, self._tick)
         self.create_timer(1.0, self._diagnose)
         self.get_logger().info(
@@ -193,6 +194,14 @@ class RosSource(Node):
             self.stop.exit_code = 2
             self.stop()
             return
+        if self.stream.rebased_ns and not self._rebase_logged:
+            self._rebase_logged = True
+            for j, gap in self.stream.rebased_ns.items():
+                self.get_logger().warning(
+                    f"{self.map.topics[j].topic}: header stamps {gap / 1e9:+.3f} s from the "
+                    "clock the header-less topics are sent by (a bag played again, or a DAQ "
+                    "clock not set): placed on that clock by its first message"
+                )
         self._publish(blocks)
         self._log_losses()
 

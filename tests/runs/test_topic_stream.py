@@ -244,6 +244,33 @@ def test_a_header_less_block_held_up_on_the_way_is_a_delay_not_a_loss():
     assert np.max(np.abs(data[1] - _truth(n)[1, start : start + data.shape[1]])) < 1e-5
 
 
+def test_stamps_on_another_clock_are_put_on_the_header_less_topics_one():
+    """A bag played again: the Imu's header stamps are a day old, the header-less blocks
+    are timed by their sending now. The stamped topic goes onto the sending clock by its
+    first message, and the two meet as if recorded live."""
+    n = 2000
+    day = 86_400 * 1_000_000_000
+    messages = _header_less(n, lambda k: k + CHUNK)
+    for _, topic, msg in messages:
+        if topic == 0:
+            ns = START_NS - day + (msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec)
+            ns -= START_NS
+            msg.header.stamp = SimpleNamespace(sec=ns // 10**9, nanosec=ns % 10**9)
+    stream = TopicStream(TOPICS, "map.yaml", BLOCK)
+    blocks = _run_sent(stream, messages)
+    # A day, less a sample: a message is taken to be sent once its sample is in.
+    assert stream.rebased_ns == {0: day - 1_000_000}
+    assert [b.sequence for b in blocks] == list(range(len(blocks))) and len(blocks) >= 18
+    assert all(loss.lost_samples == loss.bad_stamps == 0 for loss in stream.losses)
+    start = round((blocks[0].stamp_ns - START_NS) / 1e6)
+    data = np.concatenate([b.data for b in blocks], axis=1)
+    want = _truth(n)[[0, 1, 3], start : start + data.shape[1]]
+    # This Imu was sent at its sample's instant, not after it: by its first message it
+    # lands a sample early against the blocks (its first sample's latency, as live).
+    assert np.max(np.abs(data[1:] - want[1:])) < 1e-5
+    assert np.max(np.abs(data[0, :-1] - want[0, 1:])) < 1e-5
+
+
 def test_header_less_blocks_stay_on_their_samples_over_a_long_run():
     """Placed in sample counts, not in float nanoseconds since 1970 (256 ns apart): 20 s of
     26 channels at 51.2 kHz in 50 ms blocks come out whole, none overlapping the last."""
