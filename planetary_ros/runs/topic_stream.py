@@ -53,6 +53,8 @@ MAX_LAG_BLOCKS = 600
 #: Stamps further than this from the sending clock are on another clock [s] (where the
 #: stream mixes stamped and header-less topics).
 REBASE_S = 1.0
+#: How long such a topic is watched before the stream starts, its least gap taken [s].
+REBASE_HOLD_S = 0.5
 
 
 @dataclass
@@ -182,6 +184,8 @@ class TopicStream:
         self._stalled: set[int] = set()
         self._offset: dict[int, float] = {}
         self._stamp_gap: dict[int, int] = {}
+        self._stamp_sent: dict[int, int] = {}  # its first message's receipt [ns]
+        self._stamp_last: dict[int, int] = {}
         #: Per stamped topic put onto the header-less topics' clock, what was added [ns].
         self.rebased_ns: dict[int, int] = {}
 
@@ -215,9 +219,14 @@ class TopicStream:
             return []
         if has_stamp(msg):
             stamp = stamp_ns_of(msg, receive_ns)
-            if self.origin_ns is None and i not in self._stamp_gap:
-                # How far its stamps are from the clock header-less topics are timed by.
-                self._stamp_gap[i] = receive_ns - round(n * _NS / self.rate_hz) - stamp
+            if self.origin_ns is None:
+                # How far its stamps are from the clock header-less topics are timed by:
+                # the least over the messages before the start (the first ones of a
+                # player or driver starting up come late).
+                gap = receive_ns - round(n * _NS / self.rate_hz) - stamp
+                self._stamp_gap[i] = min(self._stamp_gap.get(i, gap), gap)
+                self._stamp_sent.setdefault(i, receive_ns)
+                self._stamp_last[i] = receive_ns
             return self._enter(i, values, stamp + self.rebased_ns.get(i, 0))
         if i not in self._last_placed:
             # A DAQ sends a block once its last sample is in: its first came n samples
@@ -290,10 +299,13 @@ class TopicStream:
         if len(self._stamp_gap) < len(self.topics):
             # Header-less topics are timed by their sending; stamped ones whose stamps lie
             # seconds from that clock (a bag played again, a DAQ clock not set) go onto it,
-            # by their first message, or the two kinds would never meet.
-            for j, gap in self._stamp_gap.items():
-                if abs(gap) > REBASE_S * _NS:
-                    self.rebased_ns[j] = gap
+            # by the least gap over their first REBASE_HOLD_S, or the two kinds would
+            # never meet.
+            far = [j for j, gap in self._stamp_gap.items() if abs(gap) > REBASE_S * _NS]
+            if any(self._stamp_last[j] - self._stamp_sent[j] < REBASE_HOLD_S * _NS for j in far):
+                return []
+            for j in far:
+                self.rebased_ns[j] = self._stamp_gap[j]
             held = [(j, v, t + self.rebased_ns.get(j, 0)) for j, v, t in self._held]
             first = {j: t + self.rebased_ns.get(j, 0) for j, t in first.items()}
             self._held = held
