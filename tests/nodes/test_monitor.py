@@ -7,6 +7,7 @@ driver never sent counted and named."""
 import math
 import re
 
+import numpy as np
 import pytest
 import yaml
 
@@ -14,6 +15,8 @@ from planetary_ros.bag import BagReader
 from planetary_ros.gears.config import load_config
 from planetary_ros.msgs import topics
 from planetary_ros.runs.analyse import analyse_bag
+from planetary_ros.runs.daq_import import import_file
+from planetary_ros.runs.import_map import load_map
 from planetary_ros.runs.request import RunRequest
 from planetary_ros.runs.simulate import simulate_to_bag
 
@@ -136,3 +139,98 @@ def test_a_message_the_driver_never_sent_is_counted_and_named(processes, rig_run
     at = re.search(r"/imu/sun1: 1 message\(s\) \(1 samples\) lost \(at ([\d.]+)-([\d.]+) s\)", log)
     assert at is not None, log
     assert float(at[1]) == float(at[2]) == pytest.approx(4000 / RATE, abs=0.01)
+
+
+def _foreign_bag(orig, path) -> dict:
+    """The driver's channels as a rosbag2 recording of a DAQ's own driver would hold them,
+    written with rosbags: two block topics of their own lengths and types, each message
+    logged once its last sample is in; and the map of them."""
+    from rosbags.rosbag2 import StoragePlugin, Writer
+    from rosbags.typesys import Stores, get_typestore
+
+    from tests.helpers.foreign_publisher import IMU, ROWS, driver_channels
+
+    store = get_typestore(Stores.ROS2_JAZZY)
+    T = store.types
+    rate, channels = driver_channels(str(orig))
+    t0 = 1_777_888_800_000_000_000
+    topics = (  # (topic, type, channels, samples a message)
+        ("/daq/block", "std_msgs/msg/Float32MultiArray", ROWS, round(0.1 * rate)),
+        ("/daq/acc", "std_msgs/msg/Float64MultiArray", (IMU,), round(0.05 * rate)),
+    )
+    messages = []
+    with Writer(path, version=9, storage_plugin=StoragePlugin.MCAP) as writer:
+        for topic, kind, names, n in topics:
+            conn = writer.add_connection(topic, kind, typestore=store)
+            rows = np.stack([channels[c] for c in names])
+            for k in range(rows.shape[1] // n):
+                dims = [
+                    T["std_msgs/msg/MultiArrayDimension"](
+                        label="channels", size=len(names), stride=len(names) * n
+                    ),
+                    T["std_msgs/msg/MultiArrayDimension"](label="samples", size=n, stride=n),
+                ]
+                msg = T[kind](
+                    layout=T["std_msgs/msg/MultiArrayLayout"](dim=dims, data_offset=0),
+                    data=rows[:, k * n : (k + 1) * n]
+                    .reshape(-1)
+                    .astype(np.float32 if "32" in kind else np.float64),
+                )
+                at = t0 + round((k + 1) * n * 1e9 / rate)
+                messages.append((at, conn, store.serialize_cdr(msg, kind)))
+        for at, conn, data in sorted(messages, key=lambda m: m[0]):
+            writer.write(conn, at, data)
+    unit = {"sun2_acc_x": "m/s^2", "input_torque": "N*m", "input_tacho": "V", IMU: "m/s^2"}
+    quantity = {"m/s^2": "acceleration", "N*m": "torque", "V": "other"}
+    return {
+        "topics": [
+            {
+                "topic": topic,
+                "sample_rate_hz": rate,
+                "rows": [
+                    {"row": r, "name": c, "unit": unit[c], "quantity": quantity[unit[c]]}
+                    for r, c in enumerate(names)
+                ],
+            }
+            for topic, _, names, _ in topics
+        ],
+        "tachos": [{"source": "input_tacho", "shaft": "input", "pulses_per_revolution": 1}],
+    }
+
+
+def test_a_foreign_bag_played_into_monitor_reads_as_import_then_analyse(
+    processes, rig_run, tmp_path
+):
+    orig, _ = rig_run
+    lab = tmp_path / "lab_bag"
+    map_path = tmp_path / "lab.yaml"
+    map_path.write_text(yaml.safe_dump(_foreign_bag(orig, lab)))
+    # Offline: import, then analyse.
+    imported = tmp_path / "imported"
+    import_file(lab, load_config("rig"), load_map(map_path), imported)
+    offline = analyse_bag(imported).result
+    # Live: the bag played (its topics with their recorded types) into monitor.
+    out = tmp_path / "live"
+    monitor = processes.cli(
+        "monitor", "rig", "--source", "ros", "--map", str(map_path), "--record", str(out),
+        "--duration", "2.9",
+    )  # fmt: skip
+    player = processes.cli("play", str(lab), "--wait-for-subscribers", "1")
+    _, stderr = monitor.communicate(timeout=240)
+    processes.stop(player)
+    assert monitor.returncode == 0, stderr
+    reader = BagReader(out)
+    first = reader.decode(next(iter(reader.messages([topics.TUNING_REPORT.name]))))
+    want = {(e.stage, e.harmonic, e.member): e for e in offline.entries}
+    assert len(first.entries) == len(want) >= 10
+    assert first.input_speed_rpm == pytest.approx(offline.measured_input_hz * 60, rel=1e-3)
+    plain = 0
+    for e in first.entries:
+        o = want[e.stage, e.harmonic, e.member]
+        assert e.translational == o.translational.measured, (e.stage, e.harmonic, e.member)
+        assert e.rotational == o.rotational.measured, (e.stage, e.harmonic, e.member)
+        if o.translational.line.snr_db >= 20:
+            plain += 1
+            db = 20 * math.log10(e.translational_amplitude / o.translational.line.amplitude)
+            assert abs(db) <= 0.1, (e.stage, e.harmonic, e.member, db)
+    assert plain >= 5
