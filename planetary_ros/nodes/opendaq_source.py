@@ -47,6 +47,8 @@ EXIT_DEVICE_GONE = 3
 CHECK_S = 0.1
 #: How often the device's samples are read [s]: its native streaming sends every 20 ms.
 READ_S = 0.02
+#: The longest a mapped channel may send nothing while the others deliver [s].
+CHANNEL_WAIT_S = 10.0
 
 PARAMETERS = (
     Param("config", "rig", "the real rig's gear set: bundled name or YAML path"),
@@ -144,10 +146,21 @@ class OpendaqSource(Node):
         if time.monotonic() - self._checked > CHECK_S:
             self._checked = time.monotonic()
             self._watch_connection()
-        for channel, first, values in chunks:
-            self._publish(self.stream.add(channel, first, values))
-            if self._done:
-                return
+        self._publish(self.stream.add_read(chunks))
+        if self._done:
+            return
+        waiting = self.stream.waiting_for
+        if (
+            waiting
+            and self.stream.losses.packets
+            and time.monotonic() - self._start > (CHANNEL_WAIT_S)
+        ):
+            # The stream starts once every channel has sent: one that never does is named.
+            raise InputError.at(
+                f"{self.map.path}: device.channels",
+                waiting[0],
+                f"no sample within {CHANNEL_WAIT_S:g} s while the others deliver",
+            )
         self._log_gaps()
 
     def _watch_connection(self) -> None:
@@ -165,6 +178,14 @@ class OpendaqSource(Node):
                 f"{self.device.connection}: connected again after {now - self._lost_since:.1f} s"
             )
             self._lost_since = None
+            changed = self.device.clock_changed()
+            if changed:  # its samples would be placed on the old clock
+                self.get_logger().error(
+                    f"{self.device.connection}: came back on another clock ({changed}): the "
+                    f"run ends after {self._data_s():.3f} s of data"
+                )
+                self.stop.exit_code = EXIT_DEVICE_GONE
+                self._finish()
         elif (
             not up
             and self._lost_since is not None
@@ -226,6 +247,7 @@ class OpendaqSource(Node):
         losses = self.stream.losses
         values = {
             "blocks_published": str(self.published),
+            "last_sequence": str(self.published - 1),
             "simulated_s": f"{data_s:.3f}",
             "real_time_factor": f"{data_s / wall:.3f}" if wall > 0 else "0",
             "stream_start_ns": str(self.stream.origin_ns or 0),
@@ -241,14 +263,14 @@ class OpendaqSource(Node):
         publish_status(
             self,
             self._diag,
-            level=ERROR if away else WARN if losses.lost_samples else OK,
+            level=ERROR if away else WARN if losses.lost_samples or losses.late else OK,
             name=self.get_fully_qualified_name(),
             message="device disconnected: reconnecting"
             if away
             else "waiting for the audience"
             if self._start is None
             else losses.describe(self.rate_hz)
-            if losses.lost_samples
+            if losses.lost_samples or losses.late
             else "streaming",
             hardware_id=self.cfg.name,
             values=values,

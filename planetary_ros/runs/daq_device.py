@@ -125,6 +125,14 @@ class DaqDevice:
         signals = []
         for i, c in enumerate(channels):
             match = [ch for ch in found if _is(ch, str(c.source))]
+            if len(match) > 1:
+                ids = ", ".join(str(ch.global_id) for ch in match)
+                raise map_error(
+                    map_path,
+                    f"device.channels[{i}].channel",
+                    c.source,
+                    f"names {len(match)} channels of {connection} ({ids}): give more of the id",
+                )
             if not match:
                 have = ", ".join(str(ch.name) for ch in found) or "none"
                 raise map_error(
@@ -149,6 +157,7 @@ class DaqDevice:
             )
             raise RunError(f"{PREFIX}{connection}: channels on different clocks ({rates})")
         self.domain = domains[0]
+        self._signals = signals
         self._readers = [daq.StreamReader(s) for s in signals]
         self._zero_tick: int | None = None
         self.zero_ns: int | None = None
@@ -163,6 +172,20 @@ class DaqDevice:
         the others by itself."""
         statuses = self._device.connection_status_container.statuses
         return all(str(statuses[k]).rsplit(".", 1)[-1] == "Connected" for k in statuses)
+
+    def clock_changed(self) -> str:
+        """What differs in the channels' clocks since the connection was opened (a device
+        that came back set otherwise); "" where nothing does."""
+        for c, s in zip(self.channels, self._signals, strict=True):
+            now = _domain(f"{PREFIX}{self.connection}: {c.source}", s)
+            if (now.resolution_s, now.delta_ticks) != (
+                self.domain.resolution_s,
+                self.domain.delta_ticks,
+            ):
+                return f"{c.source} now samples at {now.rate_hz:.6g} Hz, not {self.rate_hz:.6g}"
+            if now.epoch_ns != self.domain.epoch_ns:
+                return f"{c.source}'s clock now counts from another origin"
+        return ""
 
     def read(self) -> list[tuple[int, int, np.ndarray]]:
         """What each channel holds now: ``(channel, first sample index, values in the map's
@@ -187,11 +210,12 @@ class DaqDevice:
                 )
             index = np.rint((ticks - self._zero_tick) / delta).astype(np.int64)
             vals = np.asarray(values, dtype=np.float64) * self._scales[i]
-            if index[-1] - index[0] == index.size - 1:  # consecutive, as a packet is
+            steps = np.diff(index)
+            if np.all(steps == 1):  # consecutive, as a packet is
                 out.append((i, int(index[0]), vals))
                 continue
             # Where the ticks jump (samples lost between packets), split at the jump.
-            cuts = [0, *(np.flatnonzero(np.diff(index) != 1) + 1).tolist(), index.size]
+            cuts = [0, *(np.flatnonzero(steps != 1) + 1).tolist(), index.size]
             for a, b in itertools.pairwise(cuts):
                 out.append((i, int(index[a]), vals[a:b]))
         return out

@@ -28,7 +28,8 @@ class DeviceLosses:
 
     Attributes:
         source: the device (its connection string).
-        packets: reads that returned samples.
+        packets: pieces placed (a channel's samples of one read, split where its ticks
+            jump).
         lost_samples: sample instants given up, any channel missing there.
         late: samples for blocks already handed on or given up.
         duplicate: samples at instants a channel had already delivered.
@@ -109,12 +110,30 @@ class DeviceStream:
         """The time of sample ``index`` [ns since the epoch]."""
         return self.zero_ns + round(index * self.tick_ns)
 
+    def add_read(self, pieces: list[tuple[int, int, np.ndarray]]) -> list[SignalBlockData]:
+        """Place one read of the device, every channel's piece ``(channel, first index,
+        values)``, then hand on what it completes: a channel's piece is never taken for
+        late because another's of the same read ran ahead of it (a long read after a
+        stall or a reconnect)."""
+        for channel, first, values in pieces:
+            self._add(channel, first, values)
+        return self._hand_on(final=False)
+
     def add(self, channel: int, first_index: int, values: np.ndarray) -> list[SignalBlockData]:
         """Place samples of one channel, consecutive from index ``first_index``;
         return the blocks this completes or gives up on, in order."""
+        self._add(channel, first_index, values)
+        return self._hand_on(final=False)
+
+    @property
+    def waiting_for(self) -> list[str]:
+        """The channels that have sent nothing yet (the stream starts once all have)."""
+        return [n for n, f in zip(self.channel_names, self._first, strict=True) if f is None]
+
+    def _add(self, channel: int, first_index: int, values: np.ndarray) -> None:
         n = len(values)
         if n == 0:
-            return []
+            return
         self.losses.packets += 1
         if self._first[channel] is None:
             self._first[channel] = first_index
@@ -122,14 +141,13 @@ class DeviceStream:
         if self.origin is None:
             self._early.append((channel, first_index, values))
             if any(f is None for f in self._first):
-                return []  # the stream starts where every channel has
+                return  # the stream starts where every channel has
             self.origin = max(f for f in self._first if f is not None)
             early, self._early = self._early, []
             for args in early:
                 self._place(*args, early=True)
         else:
             self._place(channel, first_index, values)
-        return self._hand_on(final=False)
 
     def _place(
         self, channel: int, first_index: int, values: np.ndarray, early: bool = False

@@ -137,3 +137,21 @@ def test_samples_from_before_the_stream_s_start_after_it_began_are_late():
     # A device whose clock went back (restarted): counted, never placed.
     assert _feed(s, [(0, 0, 50)]) == []
     assert s.losses.late == 50 and s.losses.lost_samples == 0
+
+
+def test_a_long_read_is_placed_whole_before_any_block_is_given_up():
+    """A read after a stall holds more than the hold's 8 blocks of every channel: each
+    channel's piece is placed before any block is judged, so none is taken for late."""
+    s = _stream()
+    blocks = s.add_read([(ch, 0, _truth(100)[ch]) for ch in (0, 1)])
+    blocks += s.add_read([(ch, 100, _truth(1100)[ch, 100:]) for ch in (0, 1)])
+    assert [b.sequence for b in blocks] == list(range(11))
+    assert s.losses.lost_samples == s.losses.late == 0
+
+
+def test_the_channels_not_heard_from_are_named():
+    s = _stream()
+    s.add_read([(0, 0, _truth(100)[0])])
+    assert s.waiting_for == ["input_torque"]
+    s.add_read([(1, 0, _truth(100)[1])])
+    assert s.waiting_for == []
