@@ -124,6 +124,7 @@ class RosSource(Node):
         self._gate_opened: float | None = None
         self._start: float | None = None
         self.published = 0
+        self._last_sequence = -1
         self._done = False
         self._reported: dict[str, int] = {}
         self._heard: dict[int, float] = {}
@@ -200,7 +201,7 @@ class RosSource(Node):
                 self.get_logger().warning(
                     f"{self.map.topics[j].topic}: header stamps {gap / 1e9:+.3f} s from the "
                     "clock the header-less topics are sent by (a bag played again, or a DAQ "
-                    "clock not set): placed on that clock by its first message"
+                    "clock not set): placed on that clock by the least gap of its first 0.5 s"
                 )
         self._publish(blocks)
         self._log_losses()
@@ -260,6 +261,7 @@ class RosSource(Node):
             if self._done:
                 return
             self._signals.publish(b.to_cdr())
+            self._last_sequence = b.sequence
             if self._encoders is not None:
                 edges = self._tachos.edges_of(b, self.stream.origin_ns or 0)
                 self._encoders.publish(edges.to_cdr())
@@ -299,6 +301,7 @@ class RosSource(Node):
         lost = sum(x.lost_samples for x in self.stream.losses)
         values = {
             "blocks_published": str(self.published),
+            "last_sequence": str(self._last_sequence),
             "simulated_s": f"{data_s:.3f}",
             "real_time_factor": f"{data_s / wall:.3f}" if wall > 0 else "0",
             "stream_start_ns": str(self.stream.origin_ns or 0),

@@ -185,7 +185,7 @@ class TopicStream:
         self._offset: dict[int, float] = {}
         self._stamp_gap: dict[int, int] = {}
         self._stamp_sent: dict[int, int] = {}  # its first message's receipt [ns]
-        self._stamp_last: dict[int, int] = {}
+        self._latest_receipt = 0  # of any topic's message, before the start [ns]
         #: Per stamped topic put onto the header-less topics' clock, what was added [ns].
         self.rebased_ns: dict[int, int] = {}
 
@@ -217,6 +217,8 @@ class TopicStream:
         n = values.shape[1]
         if n == 0:  # an empty block: nothing to place
             return []
+        if self.origin_ns is None:
+            self._latest_receipt = max(self._latest_receipt, receive_ns)
         if has_stamp(msg):
             stamp = stamp_ns_of(msg, receive_ns)
             if self.origin_ns is None:
@@ -226,7 +228,6 @@ class TopicStream:
                 gap = receive_ns - round(n * _NS / self.rate_hz) - stamp
                 self._stamp_gap[i] = min(self._stamp_gap.get(i, gap), gap)
                 self._stamp_sent.setdefault(i, receive_ns)
-                self._stamp_last[i] = receive_ns
             return self._enter(i, values, stamp + self.rebased_ns.get(i, 0))
         if i not in self._last_placed:
             # A DAQ sends a block once its last sample is in: its first came n samples
@@ -302,7 +303,9 @@ class TopicStream:
             # by the least gap over their first REBASE_HOLD_S, or the two kinds would
             # never meet.
             far = [j for j, gap in self._stamp_gap.items() if abs(gap) > REBASE_S * _NS]
-            if any(self._stamp_last[j] - self._stamp_sent[j] < REBASE_HOLD_S * _NS for j in far):
+            # Watched by every topic's messages: one that falls silent does not hold it.
+            watched = [self._latest_receipt - self._stamp_sent[j] for j in far]
+            if any(w < REBASE_HOLD_S * _NS for w in watched):
                 return []
             for j in far:
                 self.rebased_ns[j] = self._stamp_gap[j]

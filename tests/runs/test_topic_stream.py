@@ -246,8 +246,8 @@ def test_a_header_less_block_held_up_on_the_way_is_a_delay_not_a_loss():
 
 def test_stamps_on_another_clock_are_put_on_the_header_less_topics_one():
     """A bag played again: the Imu's header stamps are a day old, the header-less blocks
-    are timed by their sending now. The stamped topic goes onto the sending clock by its
-    first message, and the two meet as if recorded live."""
+    are timed by their sending now. The stamped topic goes onto the sending clock by the
+    least gap of its first 0.5 s, and the two meet as if recorded live."""
     n = 2000
     day = 86_400 * 1_000_000_000
     messages = _header_less(n, lambda k: k + CHUNK)
@@ -269,6 +269,20 @@ def test_stamps_on_another_clock_are_put_on_the_header_less_topics_one():
     # lands a sample early against the blocks (its first sample's latency, as live).
     assert np.max(np.abs(data[1:] - want[1:])) < 1e-5
     assert np.max(np.abs(data[0, :-1] - want[0, 1:])) < 1e-5
+
+
+def test_a_stamped_topic_of_another_clock_that_falls_silent_does_not_hold_the_start():
+    """Its hold is watched by every topic's messages: one message of it, then only
+    header-less blocks, and the stream still starts (the stamped topic then stalls)."""
+    day = 86_400 * 1_000_000_000
+    every = _header_less(2000, lambda k: k + CHUNK)
+    first_imu = next(msg for _, topic, msg in every if topic == 0)
+    messages = [m for m in every if m[1] == 1 or m[2] is first_imu]
+    first_imu.header.stamp = SimpleNamespace(sec=(START_NS - day) // 10**9, nanosec=0)
+    stream = TopicStream(TOPICS, "map.yaml", BLOCK)
+    for sent, topic, msg in messages:
+        stream.add(topic, msg, sent)
+    assert stream.origin_ns is not None and 0 in stream.rebased_ns
 
 
 def test_header_less_blocks_stay_on_their_samples_over_a_long_run():
