@@ -95,7 +95,7 @@ def run(args: argparse.Namespace) -> int:
     from planetary_ros.runs.request import RunRequest
 
     kind, _, connection = args.source.partition(":")
-    if kind not in ("ros", "opendaq") or (kind == "ros" and connection):
+    if kind not in ("ros", "opendaq") or (kind == "ros" and args.source != "ros"):
         raise InputError.at("--source", args.source, f"expected one of {', '.join(SOURCES)}")
     if args.duration < 0:
         raise InputError.at("--duration", args.duration, "must be >= 0 s (0: until Ctrl-C)")

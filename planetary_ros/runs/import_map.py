@@ -167,6 +167,9 @@ def load_map(path: str | Path) -> ImportMap:
     device = _device(p, raw.get("device"))
     if device and topics:
         raise map_error(p, "device", "...", "a map reads a device or topics, not both")
+    for key in ("encoders", "sample_rate_hz", "time_column", "start_time"):
+        if device and key in raw:  # the device's clock gives rate and times
+            raise map_error(p, key, raw[key], "a device map has none (the device's clock)")
     channels += device
     streamed = bool(topics or device)
     channels += _file_channels(p, raw.get("channels", [] if streamed else None), streamed)

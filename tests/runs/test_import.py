@@ -185,6 +185,13 @@ def test_npz_with_encoder_edges_is_order_tracked_and_judges_rotation(tmp_path):
             },
             "tachos[0].source: 'AI1': not a channel of the device (its name)",
         ),
+        (
+            {
+                "device": {"channels": [{"channel": "AI0", "name": "x", "unit": "V"}]},
+                "sample_rate_hz": 25600.0,
+            },
+            "sample_rate_hz: 25600: a device map has none (the device's clock)",
+        ),
     ],
 )
 def test_a_bad_map_names_the_file_key_and_value(tmp_path, content, needle):
