@@ -154,9 +154,17 @@ class Graph:
                     p.wait(max(0.0, deadline - time.monotonic()))
 
     def stop_all(self) -> None:
-        """Stop every child: the sources first (simulator, player), then the analyser, the
+        """Stop every child: the sources first (simulator, a rig's source, player), then the
+        analyser, the
         recorder last, so it records what the others still send."""
-        order = {"rig_simulator": 0, "bag_player": 0, "spectrum_analyser": 1, "bag_recorder": 2}
+        order = {
+            "rig_simulator": 0,
+            "ros_source": 0,
+            "opendaq_source": 0,
+            "bag_player": 0,
+            "spectrum_analyser": 1,
+            "bag_recorder": 2,
+        }
         for rank in sorted(set(order.values()) | {3}):
             names = [n for n in self.children if order.get(n, 3) == rank]
             if names:
