@@ -67,6 +67,23 @@ class SequenceTracker:
         self.loss = TopicLoss(topic)
         self._last: int | None = None
 
+    @property
+    def last(self) -> int | None:
+        """The newest sequence number received (None: nothing yet)."""
+        return self._last
+
+    def tail(self, published_last: int) -> tuple[int, int] | None:
+        """What never came after the newest received, where its publisher says it sent up
+        to ``published_last``: a gap, counted (a loss at the tail shows no later message to
+        reveal it)."""
+        last = -1 if self._last is None else self._last
+        if published_last <= last:
+            return None
+        gap = (last + 1, published_last)
+        self.loss.gaps.append(gap)
+        self._last = published_last
+        return gap
+
     def add(self, sequence: int) -> tuple[int, int] | None:
         """Count a received message; the gap it closes (first, last missing), if any."""
         self.loss.received += 1

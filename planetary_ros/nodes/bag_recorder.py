@@ -10,14 +10,19 @@ its last flushed chunk. SIGINT and SIGTERM close the bag (index, metadata.yaml).
 Every numbered topic (signal and encoder blocks) is checked as it arrives: a jump in its
 sequence is logged at once as the blocks missing, counted in the recorder's diagnostics, and
 written into the bag when it closes (:mod:`planetary_ros.bag.lost`), so ``info`` and ``up``
-report it. What the recorder can ride out is the publishers' history: the simulator keeps
-``history_s`` of blocks for a reader that has not acknowledged them (docs/interfaces.md).
+report it. A loss at the tail has no later block to reveal it: the recorder holds what it
+got against the source's own count (``last_sequence`` in its diagnostics), logs a numbered
+topic silent for ``TAIL_STALL_S`` while the source reports newer blocks, and at close
+counts what never came as a gap. What the recorder can ride out is the publishers'
+history: the simulator keeps ``history_s`` of blocks for a reader that has not
+acknowledged them (docs/interfaces.md).
 
 Parameters: :data:`PARAMETERS` (``ros2 param describe`` shows each; docs/interfaces.md).
 """
 
 from __future__ import annotations
 
+import contextlib
 import json
 import time
 from collections.abc import Callable
@@ -52,6 +57,9 @@ from planetary_ros.nodes.qos import RELIABLE, to_rclpy
 
 NAME = "bag_recorder"
 STATUS = "/bag_recorder"
+#: A numbered topic silent this long while its publisher reports newer blocks has stopped
+#: delivering [s].
+TAIL_STALL_S = 3.0
 PARAMETERS = (
     Param("out", "", "the bag directory to create (required; must not exist)"),
     Param("topics", [t.name for t in RECORDED], "topics to record"),
@@ -107,7 +115,16 @@ class BagRecorder(Node):
         self.trackers: dict[str, SequenceTracker] = {}
         self._topic_subs: dict[str, object] = {}
         self._diag = self.create_publisher(DiagnosticArray, DIAGNOSTICS.name, RELIABLE)
+        # The source's own count of what it published: a loss at the tail shows no later
+        # block to reveal it, so the recorder holds what it got against what was sent.
+        self.published_last: int | None = None
+        self._heard: dict[str, float] = {}
+        self._started = time.monotonic()
+        self._stalled: set[str] = set()
+        self._published: set[str] = set()  # numbered topics seen with a publisher
+        self.create_subscription(DiagnosticArray, DIAGNOSTICS.name, self._on_diag, RELIABLE)
         self.create_timer(1.0, self._diagnose)
+        self.create_timer(1.0, self._check_tail)
         for topic, (msgtype, profile) in KNOWN.items():
             if topic in self.wanted:
                 qos = to_rclpy(replace(profile, depth=READER_DEPTH))
@@ -166,10 +183,47 @@ class BagRecorder(Node):
             return False
         return True
 
+    def _on_diag(self, msg: DiagnosticArray) -> None:
+        for status in msg.status:
+            for kv in status.values:
+                if kv.key == "last_sequence":  # the newest report: a source started again
+                    with contextlib.suppress(ValueError):  # counts from 0 again
+                        self.published_last = int(kv.value)
+
+    def _check_tail(self) -> None:
+        """A numbered topic that has stopped delivering while its publisher reports newer
+        blocks: logged once, within ``TAIL_STALL_S`` (the range is settled at close)."""
+        for topic in self.trackers:
+            # Only a topic someone publishes is held against the source's count (the
+            # encoders of a source without them are subscribed to all the same).
+            if topic not in self._published and self.count_publishers(topic):
+                self._published.add(topic)
+        if self.published_last is None:
+            return
+        now = time.monotonic()
+        for topic, tracker in self.trackers.items():
+            if topic not in self._published:
+                continue
+            last = -1 if tracker.last is None else tracker.last
+            quiet = now - self._heard.get(topic, self._started)
+            if self.published_last > last and quiet > TAIL_STALL_S:
+                if topic not in self._stalled:
+                    self._stalled.add(topic)
+                    self.get_logger().error(
+                        f"{topic}: nothing received for {quiet:.1f} s while its publisher "
+                        f"reports blocks up to {self.published_last}: blocks from {last + 1} "
+                        "missing"
+                    )
+            else:
+                self._stalled.discard(topic)
+
     def _write(self, topic: str, raw: bytes) -> None:
         if not self._store(lambda: self.bag.write(topic, raw, time.time_ns())):
             return
         self.received[topic] += 1
+        self._heard[topic] = time.monotonic()
+        if topic in self.trackers:
+            self._published.add(topic)
         tracker = self.trackers.get(topic)
         if tracker is None:
             return
@@ -192,6 +246,7 @@ class BagRecorder(Node):
         lost = {t: tr.loss.lost for t, tr in self.trackers.items()}
         values = {f"received {t}": str(n) for t, n in self.received.items()}
         values |= {f"lost {t}": str(n) for t, n in lost.items()}
+        values["stalled"] = ", ".join(sorted(self._stalled))
         total = sum(lost.values())
         publish_status(
             self,
@@ -204,6 +259,16 @@ class BagRecorder(Node):
         )
 
     def close(self) -> None:
+        if self.published_last is not None:
+            for topic, tracker in self.trackers.items():
+                if topic not in self._published and not tracker.loss.received:
+                    continue
+                gap = tracker.tail(self.published_last)
+                if gap is not None:
+                    self.get_logger().error(
+                        f"{topic}: blocks {gap[0]}-{gap[1]} never came, though their "
+                        "publisher reported them sent"
+                    )
         losses = [tr.loss for tr in self.trackers.values()]
         try:
             if not self.failed:

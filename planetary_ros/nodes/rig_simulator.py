@@ -329,6 +329,9 @@ class RigSimulator(Node):
             hardware_id=self.sim.cfg.name,
             values={
                 "blocks_published": str(self.published),
+                # The newest block's sequence number: a recorder that holds less at the end
+                # lost the rest (bag_recorder).
+                "last_sequence": str(self.published - 1),
                 "simulated_s": f"{simulated:.3f}",
                 "real_time_factor": f"{simulated / wall:.3f}" if wall > 0 else "0",
                 "model_speed_factor": (

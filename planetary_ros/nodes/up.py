@@ -31,7 +31,7 @@ from planetary_ros.bag import BagReader
 from planetary_ros.bag.lost import TopicLoss
 from planetary_ros.dsp.settings import DEFAULT
 from planetary_ros.errors import EXIT_USAGE, InputError
-from planetary_ros.msgs.topics import NAMESPACE
+from planetary_ros.msgs.topics import NAMESPACE, SIGNALS
 from planetary_ros.nodes.live_view import ANALYSER_STATUS, LiveView
 from planetary_ros.nodes.rig_simulator import simulator_parameters
 from planetary_ros.nodes.supervisor import Graph, NodeSpec
@@ -177,9 +177,32 @@ def _read_back(bag: Path, result: UpResult) -> None:
         result.exit_code = result.exit_code or 1
         return
     result.recorded = {t: info.message_count for t, info in reader.topics.items()}
-    result.lost = [loss for loss in reader.losses if loss.lost]
+    losses = {loss.topic: loss for loss in reader.losses}
+    short = shortfall(result, losses.get(SIGNALS.name))
+    if short is not None:
+        losses[SIGNALS.name] = short
+    result.lost = [loss for loss in losses.values() if loss.lost]
     if result.lost and result.exit_code == 0:
         result.exit_code = EXIT_DATA_LOST
+
+
+def shortfall(result: UpResult, recorded: TopicLoss | None) -> TopicLoss | None:
+    """The signal blocks the source reported published (its last ``last_sequence``) that
+    the closed bag neither holds nor names as lost: a loss at the tail, which no later
+    block revealed (a recorder killed before it could say so). None: nothing short.
+    ``recorded``: the bag's own loss record of the topic."""
+    src = result.diagnostics.get(f"{NAMESPACE}/{result.source}", {})
+    try:
+        last = int(src["last_sequence"])
+    except (KeyError, ValueError):
+        return None
+    held = result.recorded.get(SIGNALS.name, 0)
+    gaps = list(recorded.gaps) if recorded else []
+    lost = sum(b - a + 1 for a, b in gaps)
+    missing = last + 1 - held - lost
+    if missing <= 0 or (recorded is not None and recorded.restarts):
+        return None
+    return TopicLoss(SIGNALS.name, held, [*gaps, (last + 1 - missing, last)])
 
 
 def _watch(

@@ -93,3 +93,102 @@ def test_a_longer_stall_is_a_gap_the_bag_and_info_and_up_report(processes, tmp_p
     text = io.StringIO()
     print_summary(result, file=text)
     assert f"DATA LOST: {topics.SIGNALS.name}: " in text.getvalue()
+
+
+def test_a_subscription_that_stops_delivering_is_named_and_the_tail_counted(processes, tmp_path):
+    """The publisher goes on reporting blocks in its diagnostics while none reach the
+    recorder any more (a subscription that stopped delivering): the recorder says so within
+    a few seconds, and at close writes the blocks that never came as a gap, which `info`
+    and `up` report; no later block ever revealed them."""
+    import numpy as np
+    import rclpy
+    from diagnostic_msgs.msg import DiagnosticArray
+    from planetary_rig_msgs.msg import SignalBlock
+    from rclpy.signals import SignalHandlerOptions
+
+    from planetary_ros.msgs import qos as msgqos
+    from planetary_ros.msgs.blocks import SignalBlockData
+    from planetary_ros.nodes.diagnostics import OK, publish_status
+    from planetary_ros.nodes.qos import RELIABLE, to_rclpy
+    from planetary_ros.nodes.up import shortfall
+    from tests.helpers.processes import wait_for_subscribers
+
+    bag = tmp_path / "bag"
+    rec = processes.node("bag_recorder", f"out:={bag}", log=tmp_path / "rec.log")
+    context = rclpy.Context()
+    rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
+    try:
+        node = rclpy.create_node("tail_source", namespace="rig", context=context)
+        blocks = node.create_publisher(
+            SignalBlock, topics.SIGNALS.relative, to_rclpy(msgqos.BLOCKS)
+        )
+        diag = node.create_publisher(DiagnosticArray, topics.DIAGNOSTICS.name, RELIABLE)
+        assert wait_for_subscribers(topics.SIGNALS.name, 1)
+        assert wait_for_subscribers(topics.DIAGNOSTICS.name, 1)
+        for k in range(60):
+            if k < 30:  # from block 30 on, nothing reaches the recorder
+                b = SignalBlockData(
+                    stamp_ns=k * 50_000_000,
+                    sequence=k,
+                    sample_rate_hz=1000.0,
+                    channel_names=["sun1_acc_x"],
+                    units=["m/s^2"],
+                    quantities=["acceleration"],
+                    data=np.zeros((1, 50)),
+                )
+                blocks.publish(b.to_cdr())
+            if k % 10 == 9:
+                publish_status(
+                    node, diag, level=OK, name="/rig/tail_source", message="streaming",
+                    hardware_id="rig", values={"last_sequence": str(k)},
+                )  # fmt: skip
+            time.sleep(0.05)
+        log = tmp_path / "rec.log"
+        deadline = time.monotonic() + 30
+        while "nothing received for" not in log.read_text():
+            assert time.monotonic() < deadline, log.read_text()
+            time.sleep(0.2)
+        blocks.wait_for_all_acked(rclpy.duration.Duration(seconds=5))
+        diag.wait_for_all_acked(rclpy.duration.Duration(seconds=5))
+    finally:
+        rclpy.try_shutdown(context=context)
+    processes.stop(rec)
+    assert rec.returncode == 0, (tmp_path / "rec.log").read_text()[-2000:]
+    text = (tmp_path / "rec.log").read_text()
+    assert "/rig/signals: nothing received for" in text
+    assert "reports blocks up to 59: blocks from 30 missing" in text
+    assert "/rig/signals: blocks 30-59 never came" in text
+    (loss,) = [x for x in BagReader(bag).losses if x.topic == topics.SIGNALS.name]
+    assert (loss.received, loss.gaps) == (30, [(30, 59)])
+    out = run_cli("info", str(bag))
+    assert f"lost:      {topics.SIGNALS.name}: 30 of 60 lost in 1 gap (sequence 30-59)" in (
+        out.stdout
+    )
+    # `up` holds the bag against the source's count too; here the bag already says it.
+    result = UpResult(0, bag, tmp_path, source="tail_source")
+    result.diagnostics = {"/rig/tail_source": {"last_sequence": "59"}}
+    _read_back(bag, result)
+    assert result.exit_code == EXIT_DATA_LOST
+    assert shortfall(result, loss) is None
+
+
+def test_up_counts_what_the_source_published_beyond_what_the_bag_holds():
+    """A recorder killed before it could write the tail: the bag holds 168 blocks and names
+    no gap, the simulator reported 600 published; `up` calls the rest lost."""
+    from planetary_ros.bag.lost import TopicLoss
+    from planetary_ros.nodes.up import shortfall
+
+    result = UpResult(0, None, None)
+    result.diagnostics = {"/rig/rig_simulator": {"last_sequence": "599"}}
+    result.recorded = {topics.SIGNALS.name: 168}
+    short = shortfall(result, TopicLoss(topics.SIGNALS.name, 168))
+    assert short is not None and short.gaps == [(168, 599)] and short.lost == 432
+    assert short.describe() == "/rig/signals: 432 of 600 lost in 1 gap (sequence 168-599)"
+    # A middle gap the recorder saw, and the tail it could not: 0-99 and 118-185 held.
+    seen = TopicLoss(topics.SIGNALS.name, 168, [(100, 117)])
+    assert shortfall(result, seen).gaps == [(100, 117), (186, 599)]
+    # Everything there, or the source's count unknown: nothing short.
+    result.recorded = {topics.SIGNALS.name: 600}
+    assert shortfall(result, TopicLoss(topics.SIGNALS.name, 600)) is None
+    result.diagnostics = {}
+    assert shortfall(result, None) is None
