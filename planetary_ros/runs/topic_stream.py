@@ -181,6 +181,7 @@ class TopicStream:
         self._last_placed: dict[int, tuple[int, int]] = {}
         # Per header-less topic, its newest message, placed once the next one has come.
         self._unstamped: dict[int, tuple[np.ndarray, int]] = {}
+        self._prev_sent: dict[int, int] = {}  # per header-less topic, its last sending [ns]
         self._stalled: set[int] = set()
         self._offset: dict[int, float] = {}
         self._stamp_gap: dict[int, int] = {}
@@ -234,6 +235,7 @@ class TopicStream:
             # before.
             first = receive_ns - round(n * _NS / self.rate_hz)
             self._last_placed[i] = (first, n)  # (its time, the next sample's position)
+            self._prev_sent[i] = receive_ns
             return self._enter(i, values, first)
         held = self._unstamped.get(i)
         self._unstamped[i] = (values, receive_ns)
@@ -263,11 +265,14 @@ class TopicStream:
     ) -> int:
         """The time of a message without a header stamp (a MultiArray block): right after
         the topic's previous message, as a DAQ's stream runs, unless it and the message
-        after it were both sent over half a message later than that, where the messages
-        between are lost (to the nearest whole message). One late sending alone is a
-        delay: a block held up on the way, whose successor comes on time. ``sent_ns`` is
-        the publisher's clock, as its stamps would be: a topic of this kind is aligned with
-        stamped topics only to its publisher's latency."""
+        after it were both sent over half a message later than that, and it came over
+        half a message later than its predecessor, where the messages between are lost
+        (to the nearest whole message). One late sending alone is a delay: a block held up
+        on the way, whose successor comes on time; so is a driver falling behind by a
+        little each message (each sent only a little over a message after the last), which
+        no loss makes. ``sent_ns`` is the publisher's clock, as its stamps would be: a
+        topic of this kind is aligned with stamped topics only to its publisher's
+        latency."""
         n = values.shape[1]
         # Sample positions from the topic's first message, in integers: nanoseconds since
         # 1970 in a float are 256 ns apart, which moved every block by a fraction of a
@@ -275,6 +280,12 @@ class TopicStream:
         anchor_ns, expected = self._last_placed[i]
         sent = (sent_ns - anchor_ns) * self.rate_hz / _NS - n
         late = sent - expected
+        # A lost message leaves a step of two messages' time in the sending; a driver
+        # that falls behind bit by bit (its own work between messages, a loaded host)
+        # grows late without one.
+        step = (sent_ns - self._prev_sent.get(i, sent_ns)) * self.rate_hz / _NS - n
+        self._prev_sent[i] = sent_ns
+        late = min(late, step)
         if next_sent_ns is not None:
             # The next one, n samples on, if this one sits right after the previous. Sent
             # hard on this one's heels, the two are a burst after a stall, which tells

@@ -285,6 +285,21 @@ def test_a_stamped_topic_of_another_clock_that_falls_silent_does_not_hold_the_st
     assert stream.origin_ns is not None and 0 in stream.rebased_ns
 
 
+def test_a_driver_falling_behind_bit_by_bit_loses_nothing():
+    """Each block sent a tenth of a block later than the one before (a driver whose own
+    work between blocks outlasts the block, on a loaded host): 3 blocks behind by the end,
+    with no step of two blocks anywhere, so nothing is lost and nothing moved."""
+    n = 2000
+    messages = _header_less(n, lambda k: k + CHUNK + 0.1 * k)
+    stream = TopicStream(TOPICS, "map.yaml", BLOCK)
+    blocks = _run_sent(stream, messages)
+    assert all(loss.lost_samples == 0 for loss in stream.losses)
+    assert [b.sequence for b in blocks] == list(range(len(blocks))) and len(blocks) >= 18
+    start = round((blocks[0].stamp_ns - START_NS) / 1e6)
+    data = np.concatenate([b.data for b in blocks], axis=1)
+    assert np.max(np.abs(data[1] - _truth(n)[1, start : start + data.shape[1]])) < 1e-5
+
+
 def test_header_less_blocks_stay_on_their_samples_over_a_long_run():
     """Placed in sample counts, not in float nanoseconds since 1970 (256 ns apart): 20 s of
     26 channels at 51.2 kHz in 50 ms blocks come out whole, none overlapping the last."""
