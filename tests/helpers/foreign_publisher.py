@@ -62,7 +62,9 @@ def main() -> None:
     imu_pub = node.create_publisher(Imu, "/imu/sun1", qos)
     while block_pub.get_subscription_count() < 1 or imu_pub.get_subscription_count() < 1:
         rclpy.spin_once(node, timeout_sec=0.05)
-    time.sleep(0.5)  # the subscriptions' other side settles
+    # The subscriptions' other side settles: a sample sent before the reader has matched
+    # the writer waits for Fast DDS's next heartbeat (3 s) to be repaired.
+    time.sleep(2.0)
     t0 = time.time_ns()
     msg = Imu()
     for k in range(rows.shape[1] // n):
