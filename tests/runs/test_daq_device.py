@@ -42,7 +42,10 @@ def test_the_reference_device_s_channels_read_on_its_clock():
             firsts = [f for f, _ in chunks]
             ends = [f + len(v) for f, v in chunks]
             assert firsts[1:] == ends[:-1]  # consecutive, no hole on a healthy device
-        assert dev.zero_ns is not None and abs(dev.zero_ns / 1e9 - time.time()) < 60
+        # Indices count from the first sample read; its time is on the domain's clock,
+        # which for the reference device counts from 1970.
+        assert min(chunks[0][0] for chunks in got.values()) == 0
+        assert dev.domain.epoch_ns == 0 and dev.zero_ns is not None and dev.zero_ns > 0
         # The map's scale applied: the 2 x device-unit sine of RefCh0.
         peak = np.max(np.abs(np.concatenate([v for _, v in got[0]])))
         assert peak == pytest.approx(2 * np.max(np.abs(np.concatenate(raw_values))), rel=0.05)
