@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from planetary_ros.msgs.blocks import SignalBlockData
+from planetary_ros.runs.gaps import add_gap, index_runs
 
 _NS = 1_000_000_000
 #: Blocks a channel may lag the most advanced one before what it left open is given up: a
@@ -234,19 +235,11 @@ class DeviceStream:
         if missing.size == 0:
             return
         start = (self.origin or 0) + k * self.block
-        breaks = np.flatnonzero(np.diff(missing) > 1)
-        for a, b in zip(
-            np.r_[missing[0], missing[breaks + 1]], np.r_[missing[breaks], missing[-1]], strict=True
-        ):
-            self._gap(start + int(a), start + int(b))
+        for a, b in index_runs(missing):
+            self._gap(start + a, start + b)
 
     def _gap(self, first: int, last: int) -> None:
         """Samples ``first`` .. ``last`` lost: one range with the one
         before if they touch."""
         self.losses.lost_samples += last - first + 1
-        a, b = self.time_ns(first), self.time_ns(last)
-        gaps = self.losses.gaps_ns
-        if gaps and a - gaps[-1][1] <= self.tick_ns * 1.5:
-            gaps[-1] = (gaps[-1][0], b)
-        else:
-            gaps.append((a, b))
+        add_gap(self.losses.gaps_ns, self.time_ns(first), self.time_ns(last), self.tick_ns)

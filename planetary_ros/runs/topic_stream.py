@@ -40,6 +40,7 @@ from planetary_ros.runs.foreign_topics import (
     has_stamp,
     stamp_ns_of,
 )
+from planetary_ros.runs.gaps import add_gap, index_runs
 
 _NS = 1_000_000_000
 #: Blocks a topic may deliver past a hole of its own before the hole is taken as lost
@@ -474,19 +475,10 @@ class TopicStream:
                 continue
             loss.lost_samples += missing.size
             loss.lost_messages = math.ceil(loss.lost_samples / max(self._per_message[i], 1))
-            # Contiguous runs of missing samples, joined to the previous gap where they
-            # continue it.
-            breaks = np.flatnonzero(np.diff(missing) > 1)
-            starts = np.concatenate(([missing[0]], missing[breaks + 1]))
-            ends = np.concatenate((missing[breaks], [missing[-1]]))
-            for a, b in zip(starts, ends, strict=True):
-                lo = self._time_ns(k * self.block + int(a))
-                hi = self._time_ns(k * self.block + int(b))
-                step = self._time_ns(1) - self._time_ns(0)
-                if loss.gaps_ns and lo - loss.gaps_ns[-1][1] <= step + 1:
-                    loss.gaps_ns[-1] = (loss.gaps_ns[-1][0], hi)
-                else:
-                    loss.gaps_ns.append((lo, hi))
+            for a, b in index_runs(missing):
+                lo = self._time_ns(k * self.block + a)
+                hi = self._time_ns(k * self.block + b)
+                add_gap(loss.gaps_ns, lo, hi, _NS / self.rate_hz)
 
     def _time_ns(self, sample: int) -> int:
         return (self.origin_ns or 0) + round(sample * _NS / self.rate_hz)
