@@ -19,25 +19,17 @@ from __future__ import annotations
 import time
 
 import rclpy
-from diagnostic_msgs.msg import DiagnosticArray
-from planetary_rig_msgs.msg import EncoderBlock, RigInfo, SignalBlock
 from rclpy.node import Node
 
 from planetary_ros.errors import InputError
 from planetary_ros.gears.config import load_config
-from planetary_ros.msgs.definitions import installed
-from planetary_ros.msgs.qos import HISTORY_S, block_stream
-from planetary_ros.msgs.riginfo import RIG_INFO_TYPE, rig_info_message
-from planetary_ros.msgs.topics import DIAGNOSTICS, ENCODERS, RIG_INFO, SIGNALS
 from planetary_ros.nodes.diagnostics import ERROR, OK, WARN, publish_status
-from planetary_ros.nodes.gate import SubscriberGate, stop_when_acked
 from planetary_ros.nodes.parameters import Param, declare
 from planetary_ros.nodes.process import Stop, run_node
-from planetary_ros.nodes.qos import LATCHED, RELIABLE, to_rclpy
+from planetary_ros.nodes.rig_outputs import CONFIG, HISTORY, STREAM, RigOutputs
 from planetary_ros.runs.daq_device import DaqDevice
 from planetary_ros.runs.device_stream import DeviceStream
 from planetary_ros.runs.import_map import load_map
-from planetary_ros.runs.tacho_blocks import TachoEdges
 
 NAME = "opendaq_source"
 _NS = 1_000_000_000
@@ -51,21 +43,12 @@ READ_S = 0.02
 CHANNEL_WAIT_S = 10.0
 
 PARAMETERS = (
-    Param("config", "rig", "the real rig's gear set: bundled name or YAML path"),
+    CONFIG,
     Param("map", "", "the import map whose device section names the device's channels"),
     Param("connection", "", "openDAQ connection string (daq.nd://HOST, daqref://device0)"),
-    Param("duration_s", 0.0, "stop after this many seconds of data [s] (0: until stopped)", 0.0),
-    Param("block_duration_s", 0.1, "samples a signal block holds [s]", above=0.0, at_most=1.0),
-    Param("harmonics", 0, "analysed harmonics the rig info covers (0: every one in band)", 0),
-    Param("wait_for_subscribers", 0, "hold the stream until this many subscribers matched", 0),
+    *STREAM,
     Param("reconnect_wait_s", 60.0, "longest wait for a disconnected device [s]", above=0.0),
-    Param(
-        "history_s",
-        HISTORY_S,
-        "blocks kept for readers that have not acknowledged them [s]",
-        above=0.0,
-        at_most=600.0,
-    ),
+    HISTORY,
 )
 
 
@@ -97,26 +80,11 @@ class OpendaqSource(Node):
             [c.quantity for c in chans],
             block,
         )
-        self.block_s = block / self.rate_hz
-        self.duration_s = p["duration_s"]
         self.reconnect_wait_s = p["reconnect_wait_s"]
-        history = to_rclpy(block_stream(p["history_s"], self.block_s))
-        self._signals = self.create_publisher(SignalBlock, SIGNALS.relative, history)
-        self._tachos = TachoEdges(
-            self.map.tachos, list(self.stream.channel_names), self.rate_hz, block
-        )
-        self._encoders = (
-            self.create_publisher(EncoderBlock, ENCODERS.relative, history)
-            if self._tachos
-            else None
-        )
-        self._info = self.create_publisher(RigInfo, RIG_INFO.relative, LATCHED)
-        self._diag = self.create_publisher(DiagnosticArray, DIAGNOSTICS.name, RELIABLE)
-        self._gate = SubscriberGate(self, [self._signals], p["wait_for_subscribers"])
-        store = installed().typestore(RIG_INFO_TYPE)
-        info = rig_info_message(self.cfg, time.time_ns(), p["harmonics"], self.rate_hz)
-        self._info.publish(bytes(store.serialize_cdr(info, RIG_INFO_TYPE)))
-        self.published = 0
+        self.out = RigOutputs(
+            self, self.cfg, p, self.rate_hz, block, list(self.stream.channel_names),
+            self.map.tachos,
+        )  # fmt: skip
         self._start: float | None = None
         self._done = False
         self._lost_since: float | None = None  # when the device went away
@@ -132,10 +100,10 @@ class OpendaqSource(Node):
 
     def _tick(self) -> None:
         if self._done:
-            stop_when_acked([p for p in (self._signals, self._encoders) if p], self.stop)
+            self.out.stop_when_acked(self.stop)
             return
         chunks = self.device.read()
-        if not self._gate.ready():
+        if not self.out.gate.ready():
             return  # before the audience is there: not part of the run
         if self._start is None:
             self._start = time.monotonic()
@@ -199,18 +167,13 @@ class OpendaqSource(Node):
             self._finish()
 
     def _data_s(self) -> float:
-        return self.published * self.block_s
+        return (self.out.last_sequence + 1) * self.out.block_s
 
     def _publish(self, blocks: list) -> None:
         for b in blocks:
             if self._done:
                 return
-            self._signals.publish(b.to_cdr())
-            if self._encoders is not None:
-                edges = self._tachos.edges_of(b, self.stream.origin_ns or 0)
-                self._encoders.publish(edges.to_cdr())
-            self.published = b.sequence + 1
-            if self.duration_s > 0 and (b.sequence + 1) * self.block_s >= self.duration_s - 1e-9:
+            if self.out.send(b, self.stream.origin_ns or 0):
                 self._finish(final=False)
 
     def _log_gaps(self, final: bool = False) -> None:
@@ -246,8 +209,8 @@ class OpendaqSource(Node):
         wall = time.monotonic() - self._start if self._start else 0.0
         losses = self.stream.losses
         values = {
-            "blocks_published": str(self.published),
-            "last_sequence": str(self.published - 1),
+            "blocks_published": str(self.out.last_sequence + 1),
+            "last_sequence": str(self.out.last_sequence),
             "simulated_s": f"{data_s:.3f}",
             "real_time_factor": f"{data_s / wall:.3f}" if wall > 0 else "0",
             "stream_start_ns": str(self.stream.origin_ns or 0),
@@ -262,7 +225,7 @@ class OpendaqSource(Node):
         away = self._lost_since is not None
         publish_status(
             self,
-            self._diag,
+            self.out.diag,
             level=ERROR if away else WARN if losses.lost_samples or losses.late else OK,
             name=self.get_fully_qualified_name(),
             message="device disconnected: reconnecting"

@@ -23,24 +23,16 @@ from __future__ import annotations
 import time
 
 import rclpy
-from diagnostic_msgs.msg import DiagnosticArray
-from planetary_rig_msgs.msg import EncoderBlock, RigInfo, SignalBlock
 from rclpy.node import Node
 
 from planetary_ros.errors import InputError
 from planetary_ros.gears.config import load_config
-from planetary_ros.msgs.definitions import installed
-from planetary_ros.msgs.qos import HISTORY_S, block_stream
-from planetary_ros.msgs.riginfo import RIG_INFO_TYPE, rig_info_message
-from planetary_ros.msgs.topics import DIAGNOSTICS, ENCODERS, RIG_INFO, SIGNALS
 from planetary_ros.nodes.diagnostics import OK, WARN, publish_status
-from planetary_ros.nodes.gate import SubscriberGate, stop_when_acked
 from planetary_ros.nodes.graph_types import message_class, subscription_profile
 from planetary_ros.nodes.parameters import Param, declare
 from planetary_ros.nodes.process import Stop, run_node
-from planetary_ros.nodes.qos import LATCHED, RELIABLE, to_rclpy
+from planetary_ros.nodes.rig_outputs import CONFIG, HISTORY, STREAM, RigOutputs
 from planetary_ros.runs.import_map import load_map
-from planetary_ros.runs.tacho_blocks import TachoEdges
 from planetary_ros.runs.topic_stream import TopicStream, check_fields, stream_rate
 
 NAME = "ros_source"
@@ -63,20 +55,11 @@ def _unused(msg: object) -> None:
 
 
 PARAMETERS = (
-    Param("config", "rig", "the real rig's gear set: bundled name or YAML path"),
+    CONFIG,
     Param("map", "", "the import map whose topics section names the rig's topics"),
-    Param("duration_s", 0.0, "stop after this many seconds of data [s] (0: until stopped)", 0.0),
-    Param("block_duration_s", 0.1, "samples a signal block holds [s]", above=0.0, at_most=1.0),
-    Param("harmonics", 0, "analysed harmonics the rig info covers (0: every one in band)", 0),
-    Param("wait_for_subscribers", 0, "hold the stream until this many subscribers matched", 0),
+    *STREAM,
     Param("topic_wait_s", 20.0, "longest wait for every mapped topic's publisher [s]", 0.0),
-    Param(
-        "history_s",
-        HISTORY_S,
-        "blocks kept for readers that have not acknowledged them [s]",
-        above=0.0,
-        at_most=600.0,
-    ),
+    HISTORY,
 )
 
 
@@ -96,26 +79,12 @@ class RosSource(Node):
         self.rate_hz = stream_rate(self.map.topics, self.map.path)
         block = max(1, round(p["block_duration_s"] * self.rate_hz))
         self.stream = TopicStream(self.map.topics, self.map.path, block)
-        self.block_s = self.stream.block / self.rate_hz
-        self.duration_s = p["duration_s"]
         self.topic_wait_s = p["topic_wait_s"]
-        history = to_rclpy(block_stream(p["history_s"], self.block_s))
-        self._signals = self.create_publisher(SignalBlock, SIGNALS.relative, history)
         # A tacho channel of the topics: its pulses become the shaft's encoder edges.
-        self._tachos = TachoEdges(
-            self.map.tachos, list(self.stream.channel_names), self.rate_hz, self.stream.block
-        )
-        self._encoders = (
-            self.create_publisher(EncoderBlock, ENCODERS.relative, history)
-            if self._tachos
-            else None
-        )
-        self._info = self.create_publisher(RigInfo, RIG_INFO.relative, LATCHED)
-        self._diag = self.create_publisher(DiagnosticArray, DIAGNOSTICS.name, RELIABLE)
-        self._gate = SubscriberGate(self, [self._signals], p["wait_for_subscribers"])
-        store = installed().typestore(RIG_INFO_TYPE)
-        info = rig_info_message(self.cfg, time.time_ns(), p["harmonics"], self.rate_hz)
-        self._info.publish(bytes(store.serialize_cdr(info, RIG_INFO_TYPE)))
+        self.out = RigOutputs(
+            self, self.cfg, p, self.rate_hz, block, list(self.stream.channel_names),
+            self.map.tachos,
+        )  # fmt: skip
         self._subs: list = []
         # The subscriptions live on a node no executor spins: this node's timer takes
         # their messages in batches. rclpy's executor costs a wait a callback, which holds
@@ -123,8 +92,6 @@ class RosSource(Node):
         self._reader = rclpy.create_node(f"{NAME}_reader", namespace="rig", context=context)
         self._gate_opened: float | None = None
         self._start: float | None = None
-        self.published = 0
-        self._last_sequence = -1
         self._done = False
         self._reported: dict[str, int] = {}
         self._heard: dict[int, float] = {}
@@ -141,13 +108,13 @@ class RosSource(Node):
 
     def _tick(self) -> None:
         if self._done:
-            stop_when_acked([p for p in (self._signals, self._encoders) if p], self.stop)
+            self.out.stop_when_acked(self.stop)
             return
         if self._subs:
             self._drain()
             self._check_stalls()
             return
-        if not self._gate.ready():
+        if not self.out.gate.ready():
             return
         if self._gate_opened is None:
             self._gate_opened = time.monotonic()  # the wait for topics starts now
@@ -260,13 +227,7 @@ class RosSource(Node):
         for b in blocks:
             if self._done:
                 return
-            self._signals.publish(b.to_cdr())
-            self._last_sequence = b.sequence
-            if self._encoders is not None:
-                edges = self._tachos.edges_of(b, self.stream.origin_ns or 0)
-                self._encoders.publish(edges.to_cdr())
-            self.published += 1
-            if self.duration_s > 0 and (b.sequence + 1) * self.block_s >= self.duration_s - 1e-9:
+            if self.out.send(b, self.stream.origin_ns or 0):
                 self._finish(final=False)
 
     def _finish(self, final: bool = True) -> None:
@@ -296,12 +257,12 @@ class RosSource(Node):
         return (t_ns - (self.stream.origin_ns or 0)) / _NS
 
     def _diagnose(self) -> None:
-        data_s = self.published * self.block_s
+        data_s = self.out.published * self.out.block_s
         wall = time.monotonic() - self._start if self._start else 0.0
         lost = sum(x.lost_samples for x in self.stream.losses)
         values = {
-            "blocks_published": str(self.published),
-            "last_sequence": str(self._last_sequence),
+            "blocks_published": str(self.out.published),
+            "last_sequence": str(self.out.last_sequence),
             "simulated_s": f"{data_s:.3f}",
             "real_time_factor": f"{data_s / wall:.3f}" if wall > 0 else "0",
             "stream_start_ns": str(self.stream.origin_ns or 0),
@@ -315,7 +276,7 @@ class RosSource(Node):
             values[f"{loss.topic} out_of_order"] = str(loss.out_of_order)
         publish_status(
             self,
-            self._diag,
+            self.out.diag,
             level=WARN if lost else OK,
             name=self.get_fully_qualified_name(),
             message="waiting for the rig's topics"
