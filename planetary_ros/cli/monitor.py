@@ -51,11 +51,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     add_foxglove_arguments(p)
 
 
-def _config_param(config: str) -> str:
-    return str(Path(config).resolve()) if Path(config).exists() else config
-
-
-def _ros(args: argparse.Namespace, m) -> tuple[float, NodeSpec, str, dict]:
+def _ros(m) -> tuple[float, NodeSpec, str, dict]:
     """The ROS source: the rate from the map's topics."""
     from planetary_ros.runs.topic_stream import stream_rate
 
@@ -102,7 +98,7 @@ def run(args: argparse.Namespace) -> int:
     # Everything that can be checked is, here, before any node starts.
     cfg = load_config(args.config)
     m = load_map(args.map)
-    rate, spec, what, record = _ros(args, m) if kind == "ros" else _opendaq(args, m, connection)
+    rate, spec, what, record = _ros(m) if kind == "ros" else _opendaq(args, m, connection)
     request = RunRequest(
         cfg, duration_s=args.duration or None, sample_rate_hz=rate, harmonics=args.harmonics
     )
@@ -111,7 +107,8 @@ def run(args: argparse.Namespace) -> int:
         spec.name,
         spec.params
         | {
-            "config": _config_param(args.config),
+            # The file it was read from (a bundled name's too), for the node's own reading.
+            "config": str(Path(cfg.source).resolve()),
             "map": str(Path(args.map).resolve()),
             "duration_s": float(args.duration),
             "harmonics": args.harmonics,
