@@ -194,15 +194,13 @@ class BagRecorder(Node):
         """A numbered topic that has stopped delivering while its publisher reports newer
         blocks: logged once, within ``TAIL_STALL_S`` (the range is settled at close)."""
         for topic in self.trackers:
-            # Only a topic someone publishes is held against the source's count (the
-            # encoders of a source without them are subscribed to all the same).
             if topic not in self._published and self.count_publishers(topic):
                 self._published.add(topic)
         if self.published_last is None:
             return
         now = time.monotonic()
         for topic, tracker in self.trackers.items():
-            if topic not in self._published:
+            if not self._held_to_source(topic):
                 continue
             last = -1 if tracker.last is None else tracker.last
             quiet = now - self._heard.get(topic, self._started)
@@ -217,13 +215,17 @@ class BagRecorder(Node):
             else:
                 self._stalled.discard(topic)
 
+    def _held_to_source(self, topic: str) -> bool:
+        """Whether a numbered topic is held against the source's count: one seen with a
+        publisher, or with a message (the encoders of a source without a tacho are
+        subscribed to all the same)."""
+        return topic in self._published or self.trackers[topic].loss.received > 0
+
     def _write(self, topic: str, raw: bytes) -> None:
         if not self._store(lambda: self.bag.write(topic, raw, time.time_ns())):
             return
         self.received[topic] += 1
         self._heard[topic] = time.monotonic()
-        if topic in self.trackers:
-            self._published.add(topic)
         tracker = self.trackers.get(topic)
         if tracker is None:
             return
@@ -261,7 +263,7 @@ class BagRecorder(Node):
     def close(self) -> None:
         if self.published_last is not None:
             for topic, tracker in self.trackers.items():
-                if topic not in self._published and not tracker.loss.received:
+                if not self._held_to_source(topic):
                     continue
                 gap = tracker.tail(self.published_last)
                 if gap is not None:
