@@ -248,6 +248,8 @@ class BagRecorder(Node):
         lost = {t: tr.loss.lost for t, tr in self.trackers.items()}
         values = {f"received {t}": str(n) for t, n in self.received.items()}
         values |= {f"lost {t}": str(n) for t, n in lost.items()}
+        last = {t: -1 if tr.last is None else tr.last for t, tr in self.trackers.items()}
+        values |= {f"last {t}": str(n) for t, n in last.items()}
         values["stalled"] = ", ".join(sorted(self._stalled))
         total = sum(lost.values())
         publish_status(

@@ -149,6 +149,8 @@ class SpectrumAnalyser(Node):
             self._start(rig_description(cfg, self.settings.harmonics), "config parameter")
         self._layout: tuple | None = None
         self._last_seq: int | None = None
+        #: The newest signal block's sequence number, analysed or skipped (-1: none yet).
+        self.seen_sequence = -1
         self.bad_blocks = 0
         self.waiting_blocks = 0
         self.reports = 0
@@ -215,6 +217,8 @@ class SpectrumAnalyser(Node):
         except Exception as exc:  # rosbags raises its own SerdeError on short buffers
             self._bad(f"malformed signal block: {exc}")
             return
+        if self.analyser is not None:  # a held block is seen when it is analysed
+            self.seen_sequence = block.sequence
         layout = (tuple(block.channel_names), tuple(block.units), block.sample_rate_hz)
         # Only a block that continues the sequence must keep the layout; after a gap or a
         # restart (any other sequence number) a new layout starts a new stream.
@@ -333,6 +337,7 @@ class SpectrumAnalyser(Node):
             level = WARN
             message = self.last_error or (a.last_error if a else "")
         values = {k: str(v) for k, v in counters.items()}
+        values["last_sequence"] = str(self.seen_sequence)
         values["report_latency_ms"] = f"{self.last_latency_ms:.1f}"
         values["analysis_ms"] = f"{self.last_analysis_ms:.1f}"
         values["analysis_s"] = f"{self.busy_s:.2f}"

@@ -7,8 +7,10 @@ Foxglove bridge) is started again after a back-off (1, 2, 4, 8, 16 s, then the r
 while the simulator and the recorder go on; a source or recorder that dies ends the run, the
 others stopped in order and the bag closed. The simulator holds its stream until the
 analyser (and the recorder) have matched its topics, so block 0 is analysed and recorded.
-When the simulator has streamed its duration, the others get a moment for the last
-reports, then SIGINT (the recorder closes its bag). Ctrl-C stops everything the same way.
+When the simulator has streamed its duration, the others are stopped (SIGINT: the
+recorder closes its bag) as soon as their diagnostics say they took its last block and
+the recorder every report (:func:`drained`; at most ``DRAIN_TIMEOUT_S``). Ctrl-C stops
+everything the same way.
 """
 
 from __future__ import annotations
@@ -31,7 +33,8 @@ from planetary_ros.bag import BagReader
 from planetary_ros.bag.lost import TopicLoss
 from planetary_ros.dsp.settings import DEFAULT
 from planetary_ros.errors import EXIT_USAGE, InputError
-from planetary_ros.msgs.topics import NAMESPACE, SIGNALS
+from planetary_ros.msgs.topics import NAMESPACE, SIGNALS, TUNING_REPORT
+from planetary_ros.nodes.bag_recorder import STATUS as RECORDER_STATUS
 from planetary_ros.nodes.live_view import ANALYSER_STATUS, LiveView
 from planetary_ros.nodes.rig_simulator import simulator_parameters
 from planetary_ros.nodes.supervisor import Graph, NodeSpec
@@ -41,8 +44,11 @@ if TYPE_CHECKING:
 
 #: The simulator's node: the graph's source unless another is given.
 SIMULATOR = "rig_simulator"
-#: How long the analyser and recorder get for the last blocks once the simulator is done [s].
-LAST_REPORTS_S = 2.0
+ANALYSER = "spectrum_analyser"
+RECORDER = "bag_recorder"
+#: Longest wait, once the source is done, for the analyser and the recorder to say (in
+#: their diagnostics) that they took its last block and the recorder every report [s].
+DRAIN_TIMEOUT_S = 10.0
 #: `up`'s exit status when the run went through but the bag misses blocks.
 EXIT_DATA_LOST = 3
 #: Waits before each restart of a consumer that died [s]; one more death fails the run.
@@ -93,12 +99,10 @@ def node_specs(
     # Started again, the analyser skips its namesake check: its dead predecessor stays on
     # the graph for the DDS lease.
     analyser = {"harmonics": request.harmonics} | (analyser_params or {})
-    specs = [
-        NodeSpec("spectrum_analyser", analyser, respawn=True, restart_params={"name_check": False})
-    ]
+    specs = [NodeSpec(ANALYSER, analyser, respawn=True, restart_params={"name_check": False})]
     if record is not None:
         recorder = {"out": str(record), "config": params["config"]} | (recorder_params or {})
-        specs.append(NodeSpec("bag_recorder", recorder))
+        specs.append(NodeSpec(RECORDER, recorder))
     if foxglove is not None:
         bridge = {"host": foxglove[0], "port": foxglove[1]}
         specs.append(NodeSpec("foxglove_bridge", bridge, respawn=True))
@@ -205,6 +209,33 @@ def shortfall(result: UpResult, recorded: TopicLoss | None) -> TopicLoss | None:
     return TopicLoss(SIGNALS.name, held, [*gaps, (last + 1 - missing, last)])
 
 
+def _count(values: dict[str, str], key: str) -> int:
+    try:
+        return int(values.get(key, -1))
+    except ValueError:
+        return -1
+
+
+def drained(
+    diag: dict[str, dict[str, str]], source: str, running: set[str], view_reports: int
+) -> bool:
+    """Whether the consumers in ``running`` have taken the source's last block (the
+    ``last_sequence`` of its diagnostics), and the recorder and the view every report the
+    analyser says it sent: then the graph can stop with nothing in flight."""
+    last = _count(diag.get(f"{NAMESPACE}/{source}", {}), "last_sequence")
+    ana = diag.get(ANALYSER_STATUS, {})
+    reports = max(0, _count(ana, "reports"))
+    if ANALYSER in running and (_count(ana, "last_sequence") < last or view_reports < reports):
+        return False
+    if RECORDER in running:
+        rec = diag.get(RECORDER_STATUS, {})
+        if _count(rec, f"last {SIGNALS.name}") < last:
+            return False
+        if ANALYSER in running and _count(rec, f"received {TUNING_REPORT.name}") < reports:
+            return False
+    return True
+
+
 def _watch(
     graph: Graph,
     executor: SingleThreadedExecutor,
@@ -257,8 +288,11 @@ def _watch(
                 result.failure = f"{how}\n{graph.tail(name)}"
                 return
             if graph.exited(result.source):
-                end = time.monotonic() + LAST_REPORTS_S
+                end = time.monotonic() + DRAIN_TIMEOUT_S
                 while time.monotonic() < end:
+                    running = {n for n, c in graph.children.items() if c.proc.poll() is None}
+                    if drained(view.diag, result.source, running - set(pending), view.reports):
+                        break
                     executor.spin_once(timeout_sec=0.1)
                 return
     except KeyboardInterrupt:

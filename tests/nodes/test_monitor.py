@@ -220,7 +220,10 @@ def test_a_foreign_bag_played_into_monitor_reads_as_import_then_analyse(
     processes.stop(player)
     assert monitor.returncode == 0, stderr
     reader = BagReader(out)
-    first = reader.decode(next(iter(reader.messages([topics.TUNING_REPORT.name]))))
+    reports = list(reader.messages([topics.TUNING_REPORT.name]))
+    logs = {f.name: f.read_text()[-2000:] for f in (tmp_path / "live.logs").glob("*.log")}
+    assert reports, (stderr, logs)
+    first = reader.decode(reports[0])
     want = {(e.stage, e.harmonic, e.member): e for e in offline.entries}
     assert len(first.entries) == len(want) >= 10
     assert first.input_speed_rpm == pytest.approx(offline.measured_input_hz * 60, rel=1e-3)
