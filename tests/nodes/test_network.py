@@ -1,0 +1,67 @@
+"""The network a run's nodes join: the ROS environment of each choice, and refusals."""
+
+import xml.etree.ElementTree as ET
+
+import pytest
+
+from planetary_ros.errors import InputError
+from planetary_ros.nodes.network import MTU_DATAGRAM_BYTES, Network
+
+INHERITED = {
+    "PATH": "/bin",
+    "ROS_DOMAIN_ID": "7",
+    "ROS_STATIC_PEERS": "10.9.9.9",
+    "FASTDDS_BUILTIN_TRANSPORTS": "SHM",
+}
+
+
+def test_localhost_is_the_default_and_drops_inherited_network_settings(tmp_path):
+    env = Network().environment(INHERITED, tmp_path)
+    assert env["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "LOCALHOST"
+    assert env["ROS_DOMAIN_ID"] == "7" and env["PATH"] == "/bin"
+    assert "ROS_STATIC_PEERS" not in env and "FASTDDS_BUILTIN_TRANSPORTS" not in env
+    assert Network().describe(env) == "localhost, domain 7, transport default"
+
+
+def test_a_subnet_with_peers_gets_datagrams_under_the_mtu(tmp_path):
+    net = Network("subnet", ("10.201.0.2", "rig-pc.lab"), domain=42)
+    env = net.environment(INHERITED, tmp_path)
+    assert env["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "SUBNET"
+    assert env["ROS_STATIC_PEERS"] == "10.201.0.2;rig-pc.lab"
+    assert env["ROS_DOMAIN_ID"] == "42"
+    assert "FASTDDS_BUILTIN_TRANSPORTS" not in env
+    # The profile Fast DDS reads: one UDPv4 transport, no builtin ones, datagrams < MTU.
+    root = ET.parse(env["FASTRTPS_DEFAULT_PROFILES_FILE"]).getroot()
+    ns = {"d": "http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles"}
+    desc = root.find(".//d:transport_descriptor", ns)
+    assert desc.find("d:type", ns).text == "UDPv4"
+    assert int(desc.find("d:maxMessageSize", ns).text) == MTU_DATAGRAM_BYTES < 1500 - 28
+    part = root.find(".//d:participant", ns)
+    assert part.get("is_default_profile") == "true"
+    assert part.find(".//d:useBuiltinTransports", ns).text == "false"
+    assert net.describe(env) == (
+        "subnet, domain 42, transport udp-mtu, peers 10.201.0.2, rig-pc.lab"
+    )
+
+
+@pytest.mark.parametrize(("transport", "builtin"), [("udp", "UDPv4"), ("large_data", "LARGE_DATA")])
+def test_a_builtin_transport_is_named_to_fast_dds(tmp_path, transport, builtin):
+    env = Network("subnet", transport=transport).environment({}, tmp_path)
+    assert env["FASTDDS_BUILTIN_TRANSPORTS"] == builtin
+    assert "FASTRTPS_DEFAULT_PROFILES_FILE" not in env
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "says"),
+    [
+        ({"range": "wan"}, "--network: 'wan': expected one of localhost, subnet"),
+        ({"range": "subnet", "transport": "tcp"}, "--transport: 'tcp': expected one of"),
+        ({"range": "subnet", "peers": ("bad host",)}, "--peer: 'bad host': not a host"),
+        ({"range": "subnet", "peers": ("300.1.1.1",)}, "--peer: '300.1.1.1': not a host"),
+        ({"peers": ("10.0.0.2",)}, "a peer is another host: add --network subnet"),
+        ({"domain": 233}, "--domain: 233: must be in 0..232"),
+    ],
+)
+def test_a_network_refused_names_the_option(kwargs, says):
+    with pytest.raises(InputError, match=says):
+        Network(**kwargs)
