@@ -135,3 +135,94 @@ def foxglove_address(args: argparse.Namespace) -> tuple[str, int] | None:
     if args.host not in ("127.0.0.1", "localhost", "::1"):
         warn([f"--host {args.host}: the Foxglove bridge is reachable from other machines"])
     return args.host, args.foxglove
+
+
+def add_graph_arguments(p: argparse.ArgumentParser, source: str = "simulator") -> None:
+    """Where the graph runs: ``--nodes`` (which of it on this host), what a split side
+    waits for, and the network (docs/network.md). ``source``: what the source role is
+    called in the help."""
+    from planetary_ros.nodes.network import RANGES, TRANSPORTS
+    from planetary_ros.nodes.side import PEER_TIMEOUT_S, ROLES
+
+    g = p.add_argument_group("hosts and network (docs/network.md)")
+    g.add_argument(
+        "--nodes",
+        default="all",
+        metavar="ROLE,...",
+        help=f"the nodes this host runs, of {', '.join(ROLES)} (all: every one; the "
+        f"{source} on one host and analyser,recorder,view on another split the graph)",
+    )
+    g.add_argument(
+        "--wait-for",
+        default="analyser,recorder",
+        metavar="ROLE,...",
+        help="with --nodes simulator: the other host's nodes the stream waits for "
+        "(analyser,recorder; none: stream at once)",
+    )
+    g.add_argument(
+        "--peer-timeout",
+        type=finite_float,
+        default=PEER_TIMEOUT_S,
+        metavar="S",
+        help=f"longest wait for the other host's side, to appear or come back [s] "
+        f"({PEER_TIMEOUT_S:g})",
+    )
+    g.add_argument(
+        "--network",
+        default="localhost",
+        help=f"{' or '.join(RANGES)}: DDS stays on this machine (the default) or reaches "
+        "the hosts of the local subnet",
+    )
+    g.add_argument(
+        "--peer",
+        action="append",
+        default=[],
+        metavar="HOST",
+        help="another host to discover by unicast (repeatable; ROS_STATIC_PEERS)",
+    )
+    g.add_argument("--domain", type=int, help="ROS domain id (default: ROS_DOMAIN_ID, else 0)")
+    g.add_argument(
+        "--history",
+        type=finite_float,
+        metavar="S",
+        help="seconds of blocks the source keeps for a reader that has not acknowledged "
+        "them (20): the longest link cut recovered whole",
+    )
+    g.add_argument(
+        "--transport",
+        help=f"Fast DDS transport: {', '.join(TRANSPORTS)} (default: default on localhost, "
+        "udp-mtu on a subnet)",
+    )
+
+
+def graph_side(args: argparse.Namespace):
+    """The side and network of the graph the options name.
+
+    Raises:
+        InputError: a role, peer, domain or transport refused.
+    """
+    from planetary_ros.nodes.network import Network
+    from planetary_ros.nodes.side import parse_side
+
+    side = parse_side(
+        args.nodes,
+        record=bool(args.record),
+        foxglove=args.foxglove is not None,
+        wait_for=args.wait_for,
+        peer_timeout_s=args.peer_timeout,
+    )
+    network = Network(args.network, tuple(args.peer), args.domain, args.transport)
+    return side, network
+
+
+def history_param(args: argparse.Namespace) -> dict[str, float]:
+    """The source's ``history_s`` parameter of ``--history`` (none: the node's default).
+
+    Raises:
+        InputError: a history out of the node's range.
+    """
+    if args.history is None:
+        return {}
+    if not 0 < args.history <= 600:
+        raise InputError.at("--history", args.history, "must be in (0, 600] s")
+    return {"history_s": float(args.history)}

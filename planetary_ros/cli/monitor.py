@@ -11,9 +11,12 @@ from pathlib import Path
 
 from planetary_ros.cli.common import (
     add_foxglove_arguments,
+    add_graph_arguments,
     add_harmonics_argument,
     finite_float,
     foxglove_address,
+    graph_side,
+    history_param,
     new_bag_path,
 )
 from planetary_ros.cli.up import report
@@ -49,6 +52,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--record", metavar="BAG", help="record the run to this bag directory")
     add_harmonics_argument(p)
     add_foxglove_arguments(p)
+    add_graph_arguments(p, source="source")
 
 
 def _ros(m) -> tuple[float, NodeSpec, str, dict]:
@@ -98,9 +102,19 @@ def run(args: argparse.Namespace) -> int:
     # Everything that can be checked is, here, before any node starts.
     cfg = load_config(args.config)
     m = load_map(args.map)
-    rate, spec, what, record = _ros(m) if kind == "ros" else _opendaq(args, m, connection)
+    side, network = graph_side(args)
+    if kind == "ros":
+        rate, spec, what, record = _ros(m)
+    elif side.source_here:
+        rate, spec, what, record = _opendaq(args, m, connection)
+    else:  # the device is the rig host's: its side asks it
+        spec, what = NodeSpec("opendaq_source", {}), f"{connection} (on the rig's host)"
+        rate, record = None, {"device": connection}
     request = RunRequest(
-        cfg, duration_s=args.duration or None, sample_rate_hz=rate, harmonics=args.harmonics
+        cfg,
+        duration_s=args.duration or None,
+        sample_rate_hz=rate or RunRequest.sample_rate_hz,
+        harmonics=args.harmonics,
     )
     bag = new_bag_path(args.record) if args.record else None
     source = NodeSpec(
@@ -112,11 +126,13 @@ def run(args: argparse.Namespace) -> int:
             "map": str(Path(args.map).resolve()),
             "duration_s": float(args.duration),
             "harmonics": args.harmonics,
-        },
+        }
+        | history_param(args),
     )
     print(
-        f"rig {cfg.name!r}: monitoring {what} at {rate:.6g} Hz (ROS 2 domain "
-        f"{os.environ.get('ROS_DOMAIN_ID', '0')})"
+        f"rig {cfg.name!r}: monitoring {what}"
+        + (f" at {rate:.6g} Hz" if rate else "")
+        + f" (ROS 2 {network.describe(os.environ)})"
         + (f" for {args.duration:g} s" if args.duration else " until Ctrl-C")
         + (f", recording to {bag}" if bag else ""),
         flush=True,
@@ -131,11 +147,14 @@ def run(args: argparse.Namespace) -> int:
         source=source,
         analyser_params={"encoders": tracked},
         # The bag says where its data came from.
+        side=side,
+        network=network,
         recorder_params={
             "source": json.dumps(
                 {"source": args.source, "map": str(Path(args.map).resolve())}
                 | record
-                | {"sample_rate_hz": f"{rate:.6f}", "config": cfg.name}
+                | ({"sample_rate_hz": f"{rate:.6f}"} if rate else {})
+                | {"config": cfg.name}
             )
         },
     )

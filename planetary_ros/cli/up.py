@@ -9,8 +9,11 @@ from typing import TYPE_CHECKING
 
 from planetary_ros.cli.common import (
     add_foxglove_arguments,
+    add_graph_arguments,
     finite_float,
     foxglove_address,
+    graph_side,
+    history_param,
     new_bag_path,
 )
 from planetary_ros.cli.simulate import OPTIONS as RUN_OPTIONS
@@ -34,6 +37,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--record", metavar="BAG", help="record the run to this bag directory")
     add_run_arguments(p)
     add_foxglove_arguments(p)
+    add_graph_arguments(p)
 
 
 def _duration(seconds: float) -> float | None:
@@ -52,12 +56,19 @@ def run(args: argparse.Namespace) -> int:
 
     # The whole run is checked here, in one line, before any node starts.
     request = request_of(args, _duration(args.duration))
+    side, network = graph_side(args)
     bag = new_bag_path(args.record) if args.record else None
     cfg = request.operating_config
     print(
-        f"rig {cfg.name!r} live on ROS 2 (localhost, domain "
-        f"{os.environ.get('ROS_DOMAIN_ID', '0')})"
-        + (f" for {args.duration:g} s" if args.duration else " until Ctrl-C")
+        f"rig {cfg.name!r} live on ROS 2 ({network.describe(os.environ)})"
+        + (f", here: {', '.join(sorted(side.roles))}" if side.split else "")
+        + (
+            f" for {args.duration:g} s"
+            if args.duration and side.source_here
+            else ""
+            if side.split
+            else " until Ctrl-C"
+        )
         + (f", recording to {bag}" if bag else ""),
         flush=True,
     )
@@ -67,7 +78,14 @@ def run(args: argparse.Namespace) -> int:
             "Foxglove WebSocket)",
             flush=True,
         )
-    result = run_up(request, bag, foxglove=foxglove_address(args))
+    result = run_up(
+        request,
+        bag,
+        foxglove=foxglove_address(args),
+        side=side,
+        network=network,
+        simulator_params=history_param(args),
+    )
     return report(result, "the rig published (DATA LOST above; the recorder's log says when)")
 
 

@@ -225,15 +225,26 @@ class BagRecorder(Node):
         if not self._store(lambda: self.bag.write(topic, raw, time.time_ns())):
             return
         self.received[topic] += 1
-        self._heard[topic] = time.monotonic()
+        now = time.monotonic()
+        quiet = now - self._heard.get(topic, now)
+        self._heard[topic] = now
+        if quiet > TAIL_STALL_S and topic in self.trackers:
+            # After a cut link or a stalled source: how long the stream took to come back.
+            self.get_logger().warning(f"{topic}: receiving again after {quiet:.1f} s of silence")
         tracker = self.trackers.get(topic)
         if tracker is None:
             return
+        before, restarts = tracker.last, tracker.loss.restarts
         try:
             gap = tracker.add(header_sequence(raw))
         except Exception as exc:  # a foreign publisher's malformed block: recorded as sent
             self.get_logger().warning(f"{topic}: no sequence in a block ({exc})")
             return
+        if tracker.loss.restarts > restarts:
+            self.get_logger().warning(
+                f"{topic}: a new stream (block {tracker.last} after {before}): its source "
+                "started again; recording it on"
+            )
         if gap is not None:
             first, last = gap
             self.get_logger().error(

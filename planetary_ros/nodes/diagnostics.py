@@ -10,6 +10,9 @@ from rclpy.node import Node
 from rclpy.publisher import Publisher
 
 OK, WARN, ERROR = DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR
+#: A source's value saying its stream is whole ("true"), beside ``last_sequence``: what a
+#: consumer on another host stops on (it cannot see the source's process end).
+DONE = "done"
 
 
 def publish_status(

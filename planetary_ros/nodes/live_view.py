@@ -12,6 +12,7 @@ table's depth and channel columns and the trend as a column of the table.
 from __future__ import annotations
 
 import math
+import time
 from collections import deque
 
 import rclpy
@@ -116,6 +117,8 @@ class LiveScreen:
         self.reports = 0
         self.last: TuningReport | None = None
         self.diag: dict[str, dict[str, str]] = {}
+        #: When each node's diagnostics last came [s, monotonic clock].
+        self.heard: dict[str, float] = {}
         self.trends: dict[tuple[int, int, str], tuple[str, deque[float]]] = {}
 
     def on_report(self, msg: TuningReport) -> None:
@@ -129,8 +132,10 @@ class LiveScreen:
             self.trends.setdefault(key, (level[0], deque(maxlen=TREND_REPORTS)))[1].append(level[1])
 
     def on_diag(self, msg: DiagnosticArray) -> None:
+        now = time.monotonic()
         for s in msg.status:
             self.diag[s.name] = {kv.key: kv.value for kv in s.values} | {"_message": s.message}
+            self.heard[s.name] = now
 
     # -- text --------------------------------------------------------------------------
 
@@ -332,6 +337,10 @@ class LiveView:
     @property
     def diag(self) -> dict[str, dict[str, str]]:
         return self.screen.diag
+
+    @property
+    def heard(self) -> dict[str, float]:
+        return self.screen.heard
 
     def headline(self) -> str:
         return f"{self.screen.timeline()} | {self.screen.headline()}"

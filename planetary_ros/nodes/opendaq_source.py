@@ -23,7 +23,7 @@ from rclpy.node import Node
 
 from planetary_ros.errors import InputError
 from planetary_ros.gears.config import load_config
-from planetary_ros.nodes.diagnostics import ERROR, OK, WARN, publish_status
+from planetary_ros.nodes.diagnostics import DONE, ERROR, OK, WARN, publish_status
 from planetary_ros.nodes.parameters import Param, declare
 from planetary_ros.nodes.process import Stop, run_node
 from planetary_ros.nodes.rig_outputs import CONFIG, HISTORY, STREAM, RigOutputs
@@ -211,6 +211,7 @@ class OpendaqSource(Node):
         values = {
             "blocks_published": str(self.out.last_sequence + 1),
             "last_sequence": str(self.out.last_sequence),
+            DONE: "true" if self._done else "false",
             "simulated_s": f"{data_s:.3f}",
             "real_time_factor": f"{data_s / wall:.3f}" if wall > 0 else "0",
             "stream_start_ns": str(self.stream.origin_ns or 0),

@@ -18,7 +18,7 @@ from planetary_ros.msgs.definitions import installed
 from planetary_ros.msgs.qos import HISTORY_S, block_stream
 from planetary_ros.msgs.riginfo import RIG_INFO_TYPE, rig_info_message
 from planetary_ros.msgs.topics import DIAGNOSTICS, ENCODERS, RIG_INFO, SIGNALS
-from planetary_ros.nodes.gate import SubscriberGate, stop_when_acked
+from planetary_ros.nodes.gate import GATE, gate_of, stop_when_acked
 from planetary_ros.nodes.parameters import Param
 from planetary_ros.nodes.process import Stop
 from planetary_ros.nodes.qos import LATCHED, RELIABLE, to_rclpy
@@ -31,7 +31,7 @@ STREAM = (
     Param("duration_s", 0.0, "stop after this many seconds of data [s] (0: until stopped)", 0.0),
     Param("block_duration_s", 0.1, "samples a signal block holds [s]", above=0.0, at_most=1.0),
     Param("harmonics", 0, "analysed harmonics the rig info covers (0: every one in band)", 0),
-    Param("wait_for_subscribers", 0, "hold the stream until this many subscribers matched", 0),
+    *GATE,
 )
 HISTORY = Param(
     "history_s",
@@ -75,7 +75,7 @@ class RigOutputs:
         )
         self._info = node.create_publisher(RigInfo, RIG_INFO.relative, LATCHED)
         self.diag = node.create_publisher(DiagnosticArray, DIAGNOSTICS.name, RELIABLE)
-        self.gate = SubscriberGate(node, [self.signals], params["wait_for_subscribers"])
+        self.gate = gate_of(node, [self.signals], params)
         store = installed().typestore(RIG_INFO_TYPE)
         info = rig_info_message(cfg, time.time_ns(), params["harmonics"], rate_hz)
         self._info.publish(bytes(store.serialize_cdr(info, RIG_INFO_TYPE)))

@@ -11,8 +11,9 @@ model falls behind, the blocks go out late, in order, each with its sequence num
 is skipped) and diagnostics say how far behind it is.
 
 Parameters: :data:`PARAMETERS` (``ros2 param describe`` shows each; docs/interfaces.md).
-``wait_for_subscribers`` holds the stream until that many subscribers matched (at most
-30 s), so the graph's recorder and analyser see block 0.
+``wait_for_subscribers`` (a count) and ``wait_for_nodes`` (names, for consumers on another
+host) hold the stream until they matched (at most ``subscriber_wait_s``), so the graph's
+recorder and analyser see block 0.
 """
 
 from __future__ import annotations
@@ -37,8 +38,8 @@ from planetary_ros.msgs.qos import BLOCK_S, HISTORY_S, block_stream
 from planetary_ros.msgs.riginfo import RIG_INFO_TYPE, rig_info_message
 from planetary_ros.msgs.sim_blocks import encoder_block, signal_block
 from planetary_ros.msgs.topics import CLOCK, DIAGNOSTICS, ENCODERS, RIG_INFO, SIGNALS
-from planetary_ros.nodes.diagnostics import OK, WARN, publish_status
-from planetary_ros.nodes.gate import SubscriberGate, stop_when_acked
+from planetary_ros.nodes.diagnostics import DONE, OK, WARN, publish_status
+from planetary_ros.nodes.gate import GATE, gate_of, stop_when_acked
 from planetary_ros.nodes.parameters import Param, declare
 from planetary_ros.nodes.process import Stop, run_node
 from planetary_ros.nodes.qos import LATCHED, RELIABLE, to_rclpy
@@ -86,7 +87,7 @@ PARAMETERS = (
         "analysed harmonics: the sample rate must cover them (0: every one in band)",
         0,
     ),
-    Param("wait_for_subscribers", 0, "hold the stream until this many subscribers matched", 0),
+    *GATE,
     Param("reference_channels", True, "also publish the model's own member motions"),
     Param(
         "profile",
@@ -193,7 +194,7 @@ class RigSimulator(Node):
         self._encoders = self.create_publisher(EncoderBlock, ENCODERS.relative, history)
         self._info = self.create_publisher(RigInfo, RIG_INFO.relative, LATCHED)
         publishers = [self._signals, self._encoders]
-        self._gate = SubscriberGate(self, publishers, p["wait_for_subscribers"])
+        self._gate = gate_of(self, publishers, p)
         self._diag = self.create_publisher(DiagnosticArray, DIAGNOSTICS.name, RELIABLE)
         self._clock_pub = (
             self.create_publisher(Clock, CLOCK.name, RELIABLE) if self.publish_clock else None
@@ -252,8 +253,8 @@ class RigSimulator(Node):
         ):
             self._prepare()
         if self.total is not None and self.published >= self.total:
-            self._diagnose()
             self._finished_at = time.monotonic()
+            self._diagnose()
 
     def _note_lag(self) -> None:
         """Log falling behind real time (a stalled or starved process) and catching up: the
@@ -332,6 +333,8 @@ class RigSimulator(Node):
                 # The newest block's sequence number: a recorder that holds less at the end
                 # lost the rest (bag_recorder).
                 "last_sequence": str(self.published - 1),
+                # The stream is whole: a consumer on another host stops on it.
+                DONE: "true" if self._finished_at is not None else "false",
                 "simulated_s": f"{simulated:.3f}",
                 "real_time_factor": f"{simulated / wall:.3f}" if wall > 0 else "0",
                 "model_speed_factor": (

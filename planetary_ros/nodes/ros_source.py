@@ -27,7 +27,7 @@ from rclpy.node import Node
 
 from planetary_ros.errors import InputError
 from planetary_ros.gears.config import load_config
-from planetary_ros.nodes.diagnostics import OK, WARN, publish_status
+from planetary_ros.nodes.diagnostics import DONE, OK, WARN, publish_status
 from planetary_ros.nodes.graph_types import message_class, subscription_profile
 from planetary_ros.nodes.parameters import Param, declare
 from planetary_ros.nodes.process import Stop, run_node
@@ -263,6 +263,7 @@ class RosSource(Node):
         values = {
             "blocks_published": str(self.out.published),
             "last_sequence": str(self.out.last_sequence),
+            DONE: "true" if self._done else "false",
             "simulated_s": f"{data_s:.3f}",
             "real_time_factor": f"{data_s / wall:.3f}" if wall > 0 else "0",
             "stream_start_ns": str(self.stream.origin_ns or 0),

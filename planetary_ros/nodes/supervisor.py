@@ -91,8 +91,10 @@ class Child:
 class Graph:
     """Node processes of one run. Use as a context manager: every child is stopped on exit."""
 
-    def __init__(self, log_dir: Path) -> None:
+    def __init__(self, log_dir: Path, env: dict[str, str] | None = None) -> None:
         self.log_dir = log_dir
+        #: The nodes' environment (None: this process's): the network they join.
+        self.env = env
         self.children: dict[str, Child] = {}
         #: Times each node was started again.
         self.restarts: dict[str, int] = {}
@@ -108,7 +110,7 @@ class Graph:
                 spec.command(),
                 stdout=out,
                 stderr=subprocess.STDOUT,
-                env=dict(os.environ),
+                env=dict(os.environ if self.env is None else self.env),
                 preexec_fn=_die_with_parent,
             )
         child = Child(spec, proc, log)

@@ -15,6 +15,7 @@ everything the same way.
 
 from __future__ import annotations
 
+import os
 import signal
 import sys
 import time
@@ -25,6 +26,7 @@ from typing import TYPE_CHECKING, Any
 import rclpy
 from planetary_rig_msgs.msg import TuningReport
 from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 from rich.console import Console
 from rich.live import Live
@@ -35,8 +37,11 @@ from planetary_ros.dsp.settings import DEFAULT
 from planetary_ros.errors import EXIT_USAGE, InputError
 from planetary_ros.msgs.topics import NAMESPACE, SIGNALS, TUNING_REPORT
 from planetary_ros.nodes.bag_recorder import STATUS as RECORDER_STATUS
+from planetary_ros.nodes.gate import WAIT_LIMIT_S
 from planetary_ros.nodes.live_view import ANALYSER_STATUS, LiveView
+from planetary_ros.nodes.network import Network
 from planetary_ros.nodes.rig_simulator import simulator_parameters
+from planetary_ros.nodes.side import ROLES, PeerWatch, Side
 from planetary_ros.nodes.supervisor import Graph, NodeSpec
 
 if TYPE_CHECKING:
@@ -49,8 +54,11 @@ RECORDER = "bag_recorder"
 #: Longest wait, once the source is done, for the analyser and the recorder to say (in
 #: their diagnostics) that they took its last block and the recorder every report [s].
 DRAIN_TIMEOUT_S = 10.0
-#: `up`'s exit status when the run went through but the bag misses blocks.
+#: `up`'s exit status when the run went through but the bag misses blocks (or the rig's
+#: side of a split graph went away and did not come back).
 EXIT_DATA_LOST = 3
+#: The whole graph on this host.
+WHOLE = Side()
 #: Waits before each restart of a consumer that died [s]; one more death fails the run.
 RESPAWN_DELAYS_S = (1.0, 2.0, 4.0, 8.0, 16.0)
 
@@ -90,28 +98,41 @@ def node_specs(
     source: NodeSpec | None = None,
     analyser_params: dict[str, Any] | None = None,
     recorder_params: dict[str, Any] | None = None,
+    side: Side = WHOLE,
 ) -> list[NodeSpec]:
-    """The graph's nodes, in start order: the source last, once its audience is up.
-    ``foxglove`` (host, port) adds the Foxglove bridge; ``simulator_params`` are the
-    simulator node's own parameters beside the request's (``history_s``, ...); ``source``
-    streams the signals in the simulator's place (a real rig's data)."""
+    """The graph's nodes this host runs (``side``), in start order: the source last, once
+    its audience is up. ``foxglove`` (host, port) adds the Foxglove bridge;
+    ``simulator_params`` are the simulator node's own parameters beside the request's
+    (``history_s``, ...); ``source`` streams the signals in the simulator's place (a real
+    rig's data)."""
     params = simulator_parameters(request)  # refused here, before any node starts
-    # Started again, the analyser skips its namesake check: its dead predecessor stays on
-    # the graph for the DDS lease.
-    analyser = {"harmonics": request.harmonics} | (analyser_params or {})
-    specs = [NodeSpec(ANALYSER, analyser, respawn=True, restart_params={"name_check": False})]
-    if record is not None:
+    specs = []
+    if "analyser" in side.roles:
+        # Started again, the analyser skips its namesake check: its dead predecessor stays
+        # on the graph for the DDS lease.
+        analyser = {"harmonics": request.harmonics} | (analyser_params or {})
+        restart = {"name_check": False}
+        specs.append(NodeSpec(ANALYSER, analyser, respawn=True, restart_params=restart))
+    if record is not None and "recorder" in side.roles:
         recorder = {"out": str(record), "config": params["config"]} | (recorder_params or {})
         specs.append(NodeSpec(RECORDER, recorder))
-    if foxglove is not None:
+    if foxglove is not None and "foxglove" in side.roles:
         bridge = {"host": foxglove[0], "port": foxglove[1]}
         specs.append(NodeSpec("foxglove_bridge", bridge, respawn=True))
+    if not side.source_here:
+        return specs
+    # The consumers here are counted; those on another host are waited for by name, as
+    # long as it takes (the supervisor bounds the wait: PeerWatch).
+    remote = side.wait_for_nodes()
+    wait = {
+        "wait_for_subscribers": len(specs),
+        "wait_for_nodes": ",".join(remote),
+        "subscriber_wait_s": 0.0 if remote else WAIT_LIMIT_S,
+    }
     if source is not None:
-        wait = {"wait_for_subscribers": len(specs)}
         specs.append(NodeSpec(source.name, source.params | wait, source.respawn))
         return specs
-    params |= {"wait_for_subscribers": len(specs)}
-    specs.append(NodeSpec("rig_simulator", params | (simulator_params or {})))
+    specs.append(NodeSpec(SIMULATOR, params | wait | (simulator_params or {})))
     return specs
 
 
@@ -126,11 +147,14 @@ def run_up(
     source: NodeSpec | None = None,
     analyser_params: dict[str, Any] | None = None,
     recorder_params: dict[str, Any] | None = None,
+    side: Side = WHOLE,
+    network: Network | None = None,
 ) -> UpResult:
     """Run the graph of ``request`` (its duration None: until Ctrl-C), recording to
-    ``record``; ``source`` in the simulator's place (:func:`node_specs`). The request
-    checked itself and the caller the bag path; a node that refuses its parameters comes
-    back as a failed node."""
+    ``record``; ``source`` in the simulator's place (:func:`node_specs`); only the nodes of
+    ``side`` here, the rest on another host of ``network`` (None: the environment's as it
+    is). The request checked itself and the caller the bag path; a node that refuses its
+    parameters comes back as a failed node."""
     if log_dir is None:
         log_dir = (
             record.parent / f"{record.name}.logs"
@@ -143,22 +167,36 @@ def run_up(
     # process: the supervisor sets their parent-death signal).
     previous = {sig: signal.signal(sig, _interrupt) for sig in (signal.SIGTERM, signal.SIGHUP)}
     console = Console()
-    live = console.is_terminal if live is None else live
+    live = (console.is_terminal if live is None else live) and "view" in side.roles
+    env = network.environment(dict(os.environ), log_dir) if network else dict(os.environ)
+    saved = dict(os.environ)
+    # This process's own node (the view) joins the same network as the nodes it starts.
+    os.environ.clear()
+    os.environ.update(env)
     context = rclpy.Context()
     rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
     executor = SingleThreadedExecutor(context=context)
-    duration_s = request.duration_s or 0.0
+    # The source's duration is known on its own side only.
+    duration_s = (request.duration_s or 0.0) if side.source_here else 0.0
     view = LiveView(context, request.config.name, duration_s, DEFAULT.window_s, result.source)
     executor.add_node(view.node)
-    graph = Graph(log_dir)
+    graph = Graph(log_dir, env)
     pending: dict[str, float] = {}  # consumers to start again, and when
     try:
         specs = node_specs(
-            request, record, foxglove, simulator_params, source, analyser_params, recorder_params
+            request,
+            record,
+            foxglove,
+            simulator_params,
+            source,
+            analyser_params,
+            recorder_params,
+            side,
         )
         for spec in specs:
             graph.start(spec)
-        _watch(graph, executor, view, console if live else None, result, pending)
+        watch = _peer_watch(side, result.source) if side.split else None
+        _watch(graph, executor, view, console if live else None, result, pending, watch)
     finally:
         _stop(graph, previous, result, pending)
         result.reports = view.reports
@@ -167,6 +205,8 @@ def run_up(
         executor.shutdown()
         view.node.destroy_node()
         rclpy.try_shutdown(context=context)
+        os.environ.clear()
+        os.environ.update(saved)
     if record is not None:
         _read_back(record, result)
     return result
@@ -231,9 +271,55 @@ def drained(
         rec = diag.get(RECORDER_STATUS, {})
         if _count(rec, f"last {SIGNALS.name}") < last:
             return False
+        # Every numbered topic it has had a message of (the encoders, where the source
+        # sends them) up to the same block: their last may come after the signals' last.
+        for key in rec:
+            seen = key.startswith("last ") and _count(rec, "received " + key[5:]) > 0
+            if seen and _count(rec, key) < last:
+                return False
         if ANALYSER in running and _count(rec, f"received {TUNING_REPORT.name}") < reports:
             return False
     return True
+
+
+def _peer_watch(side: Side, source: str) -> PeerWatch:
+    if side.source_here:
+        names = ", ".join(ROLES[r] for r in side.wait_for) or "none"
+        other = f"the consumers' side (subscribers {names} of {SIGNALS.name})"
+    else:
+        other = f"the rig's side ({source}, publishing {SIGNALS.name})"
+    return PeerWatch(side, other, time.monotonic())
+
+
+def _other_side_present(node: Node, side: Side) -> bool:
+    """Whether the other half of a split graph shows on the graph now."""
+    if not side.source_here:
+        return node.count_publishers(SIGNALS.name) > 0
+    names = {i.node_name for i in node.get_subscriptions_info_by_topic(SIGNALS.name)}
+    return all(n in names for n in side.wait_for_nodes())
+
+
+def _say(console: Console | None, line: str) -> None:
+    if console is not None:
+        console.print(line)
+    else:
+        print(line, flush=True)
+
+
+def _drain(
+    graph: Graph,
+    executor: SingleThreadedExecutor,
+    view: LiveView,
+    result: UpResult,
+    pending: dict[str, float],
+) -> None:
+    """Serve the view until the consumers here hold the source's last block and report."""
+    end = time.monotonic() + DRAIN_TIMEOUT_S
+    while time.monotonic() < end:
+        running = {n for n, c in graph.children.items() if c.proc.poll() is None}
+        if drained(view.diag, result.source, running - set(pending), view.reports):
+            return
+        executor.spin_once(timeout_sec=0.1)
 
 
 def _watch(
@@ -243,10 +329,12 @@ def _watch(
     console: Console | None,
     result: UpResult,
     pending: dict[str, float],
+    watch: PeerWatch | None = None,
 ) -> None:
-    """Serve the view until the simulator is done, a node fails, or Ctrl-C; the table lives
-    on ``console`` (None: a headline every 2 s, for a log). ``pending``: the consumers that
-    died, to be started again, and when."""
+    """Serve the view until the source is done, a node fails, the other side of a split
+    graph (``watch``) did not come, or Ctrl-C; the table lives on ``console`` (None: a
+    headline every 2 s, for a log). ``pending``: the consumers that died, to be started
+    again, and when."""
     display = Live(view.render(), console=console, refresh_per_second=4) if console else None
     last_print = start = time.monotonic()
     if display is not None:
@@ -287,13 +375,23 @@ def _watch(
                 result.failed_node = bad.spec.name
                 result.failure = f"{how}\n{graph.tail(name)}"
                 return
-            if graph.exited(result.source):
-                end = time.monotonic() + DRAIN_TIMEOUT_S
-                while time.monotonic() < end:
-                    running = {n for n, c in graph.children.items() if c.proc.poll() is None}
-                    if drained(view.diag, result.source, running - set(pending), view.reports):
-                        break
-                    executor.spin_once(timeout_sec=0.1)
+            if watch is not None:
+                present = _other_side_present(view.node, watch.side)
+                name = f"{NAMESPACE}/{result.source}"
+                src, heard = view.diag.get(name, {}), view.heard.get(name)
+                for line in watch.update(time.monotonic(), present, src, heard):
+                    _say(console, line)
+                if watch.failure:
+                    # Gone mid-run, the rest of the run is missing; never there, nothing is.
+                    gone = watch.gone_since_s is not None
+                    result.exit_code = EXIT_DATA_LOST if gone else 1
+                    result.failure = watch.failure
+                    return
+                if not watch.side.source_here and watch.done:
+                    _drain(graph, executor, view, result, pending)
+                    return
+            if result.source in graph.children and graph.exited(result.source):
+                _drain(graph, executor, view, result, pending)
                 return
     except KeyboardInterrupt:
         result.exit_code = 130

@@ -35,6 +35,18 @@ def test_a_consumer_behind_holds_the_stop():
     assert not drained({SRC: {"last_sequence": "59"}}, src, BOTH, 0)
 
 
+def test_the_recorder_holds_the_stop_until_every_numbered_topic_has_the_last_block():
+    diag = _diag(59, 20, 59, 20)
+    rec = diag[REC]
+    rec |= {f"last {topics.ENCODERS.name}": "58", f"received {topics.ENCODERS.name}": "59"}
+    assert not drained(diag, "rig_simulator", BOTH, 20)  # its last encoder block is on the way
+    rec[f"last {topics.ENCODERS.name}"] = "59"
+    assert drained(diag, "rig_simulator", BOTH, 20)
+    # A topic the source does not send (no tacho: no encoders) is not waited for.
+    rec |= {f"last {topics.ENCODERS.name}": "-1", f"received {topics.ENCODERS.name}": "0"}
+    assert drained(diag, "rig_simulator", BOTH, 20)
+
+
 def test_only_the_consumers_still_running_are_waited_for():
     diag = _diag(40, 11, 59, 20)
     assert not drained(diag, "rig_simulator", BOTH, 20)
