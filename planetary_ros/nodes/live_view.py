@@ -139,6 +139,16 @@ class LiveScreen:
 
     # -- text --------------------------------------------------------------------------
 
+    def _duration_s(self) -> float:
+        """The run's length: this side's, else the one the source says (a source on
+        another host), else 0 (until stopped)."""
+        if self.duration_s > 0:
+            return self.duration_s
+        try:
+            return float(self.diag[self.source_status]["duration_s"])
+        except (KeyError, ValueError):
+            return 0.0
+
     def _simulated_s(self) -> float | None:
         try:
             return float(self.diag[self.source_status]["simulated_s"])
@@ -156,9 +166,10 @@ class LiveScreen:
         parts = [self.config or "rig"]
         if sim is None:
             parts.append("starting")
-        elif self.duration_s > 0:
-            left = max(self.duration_s - sim, 0.0)
-            parts.append(f"{sim:.1f} of {self.duration_s:g} s, {left:.1f} s left")
+        elif self._duration_s() > 0:
+            duration = self._duration_s()
+            left = max(duration - sim, 0.0)
+            parts.append(f"{sim:.1f} of {duration:g} s, {left:.1f} s left")
         else:
             parts.append(f"{sim:.1f} s (until Ctrl-C)")
         if window is not None:

@@ -335,6 +335,8 @@ class RigSimulator(Node):
                 "last_sequence": str(self.published - 1),
                 # The stream is whole: a consumer on another host stops on it.
                 DONE: "true" if self._finished_at is not None else "false",
+                # The run's length (0: until stopped), for a view on another host.
+                "duration_s": f"{self.duration_s:g}",
                 "simulated_s": f"{simulated:.3f}",
                 "real_time_factor": f"{simulated / wall:.3f}" if wall > 0 else "0",
                 "model_speed_factor": (

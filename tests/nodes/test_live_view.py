@@ -185,3 +185,21 @@ def test_before_the_first_report_the_view_says_what_it_waits_for():
     assert any(
         "waiting for the first 2 s analysis window: 1.3 s of signal so far" in x for x in lines
     )
+
+
+def test_a_view_on_another_host_than_the_source_shows_the_source_s_duration():
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+
+    from planetary_ros.nodes.live_view import SIMULATOR_STATUS, LiveScreen
+
+    screen = LiveScreen("rig", 0.0, 2.0)  # the consumers' side does not know the duration
+    values = {"simulated_s": "4.000", "duration_s": "30"}
+    status = DiagnosticStatus(
+        name=SIMULATOR_STATUS, values=[KeyValue(key=k, value=v) for k, v in values.items()]
+    )
+    screen.on_diag(DiagnosticArray(status=[status]))
+    assert "4.0 of 30 s, 26.0 s left" in screen.timeline()
+    values["duration_s"] = "0"  # a run until stopped
+    status.values = [KeyValue(key=k, value=v) for k, v in values.items()]
+    screen.on_diag(DiagnosticArray(status=[status]))
+    assert "4.0 s (until Ctrl-C)" in screen.timeline()
