@@ -15,6 +15,7 @@ STAMP_PROJECT := $(VENV)/.stamp-project
 STAMP_DEV := $(VENV)/.stamp-dev
 STAMP_NODE := $(VENV)/.stamp-node
 STAMP_BROWSER := $(VENV)/.stamp-browser
+STAMP_NETFILTER := $(VENV)/.stamp-netfilter
 
 DURATION ?= 20
 CONFIG ?= rig
@@ -26,9 +27,9 @@ RUN_OUT ?= bags/runs
 setup: $(STAMP_PROJECT) $(STAMP_MSGS)
 
 # The tests also need pytest and the other dev extras, decode bags with Foxglove's own
-# libraries (Node.js) and open the HTML report in a headless browser; none of it is needed
-# to run the rig.
-setup-test: setup $(STAMP_DEV) $(STAMP_NODE) $(STAMP_BROWSER)
+# libraries (Node.js), open the HTML report in a headless browser and make packet loss on
+# a link between two network namespaces (nftables); none of it is needed to run the rig.
+setup-test: setup $(STAMP_DEV) $(STAMP_NODE) $(STAMP_BROWSER) $(STAMP_NETFILTER)
 
 $(STAMP_CHECK): tools/setup.sh
 	@tools/setup.sh check
@@ -48,6 +49,10 @@ $(STAMP_NODE): $(STAMP_CHECK) tools/foxglove/package.json tools/foxglove/package
 
 $(STAMP_BROWSER): $(STAMP_CHECK)
 	tools/setup.sh browser
+	@touch $@
+
+$(STAMP_NETFILTER): $(STAMP_CHECK)
+	tools/setup.sh netfilter
 	@touch $@
 
 $(STAMP_PROJECT): $(STAMP_ROS) pyproject.toml setup.py requirements/constraints.txt

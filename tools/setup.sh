@@ -150,6 +150,20 @@ browser() {
     fi
 }
 
+# The two-host tests make packet loss and cut links between network namespaces with
+# nftables (this kernel has no netem): Debian's nftables package.
+netfilter() {
+    if command -v nft >/dev/null; then
+        return
+    fi
+    if [[ $(id -u) -eq 0 ]] && command -v apt-get >/dev/null; then
+        echo "planetary_ros setup: installing nftables (Debian's nftables)"
+        logged netfilter-apt bash -c "apt-get update && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends nftables"
+    else
+        die "nft not found; install it (apt-get install nftables)"
+    fi
+}
+
 cmd=${1:-}; shift || true
 case "$cmd" in
     check) check ;;
@@ -159,5 +173,6 @@ case "$cmd" in
     dev) dev "$@" ;;
     node) node_client ;;
     browser) browser ;;
-    *) die "unknown step '$cmd' (check | ros VENV | msgs VENV | project VENV | dev VENV | node | browser)" ;;
+    netfilter) netfilter ;;
+    *) die "unknown step '$cmd' (check | ros VENV | msgs VENV | project VENV | dev VENV | node | browser | netfilter)" ;;
 esac

@@ -43,8 +43,17 @@ class Processes:
             if log:
                 out.close()  # the child holds its own descriptor
 
-    def cli(self, *args: str, **kwargs) -> subprocess.Popen:
-        """``planetary-rig ARGS`` as a child (``python -m planetary_ros``)."""
+    def cli(self, *args: str, prefix: list[str] | None = None, **kwargs) -> subprocess.Popen:
+        """``planetary-rig ARGS`` as a child (``python -m planetary_ros``); ``prefix``: a
+        command it runs under (``ip netns exec HOST``: another host of the test's)."""
+        if prefix:
+            kwargs.setdefault("stdout", subprocess.PIPE)
+            kwargs.setdefault("stderr", subprocess.PIPE)
+            kwargs.setdefault("text", True)
+            cmd = [*prefix, sys.executable, "-m", "planetary_ros", *args]
+            proc = subprocess.Popen(cmd, cwd=REPO, **kwargs)
+            self.procs.append(proc)
+            return proc
         return self.start("-m", "planetary_ros", *args, **kwargs)
 
     @staticmethod
