@@ -97,8 +97,12 @@ SENSOR_DATA = QosProfile(depth=5, reliability="best_effort")
 RELIABLE = QosProfile()
 #: Rig info: latched for late joiners.
 LATCHED = QosProfile(depth=1, durability="transient_local")
-#: A recorder that must not lose a block: reliable, deep queue.
-RECORDER = replace(RELIABLE, depth=100)
+#: A reader that must not lose a block (the analyser, the recorder): reliable, with a queue
+#: deeper than any publisher's history, since after a stall (a cut link, a stopped
+#: process) that whole history arrives at once, faster than the callbacks take it. At 100
+#: the analyser lost 98 of the 200 blocks a 10 s cut had held back, which the recorder,
+#: at 2000, kept.
+RECORDER = replace(RELIABLE, depth=2000)
 #: The live stream's block length [s] (it divides the analyser's hop, so every window ends
 #: with a block) and how long the simulator keeps its blocks for a reader that has not
 #: acknowledged them [s]: the ``rig_simulator`` node's defaults.

@@ -62,7 +62,7 @@ def offered_profile(qos: QoSProfile) -> msgqos.QosProfile:
 #: A recording reader's queue [messages]: after a stall the publishers' history (30 s of
 #: 50 ms blocks, 600) arrives at once, faster than the callbacks take it; a shallower queue
 #: drops the oldest before they are written.
-READER_DEPTH = 2000
+READER_DEPTH = msgqos.RECORDER.depth
 
 
 def subscription_profile(offered: list[QoSProfile]) -> QoSProfile:
