@@ -3,9 +3,9 @@ with an address of its own, removed when the test ends, also when it fails.
 
 DDS traffic between them stays inside the two namespaces (their only interfaces are the
 veth ends and their own loopback), so a test may use ``--network subnet`` there and
-nowhere else. This kernel has no ``netem``: loss and cuts are nftables rules on host A's end
-of the link, in both directions (``numgen random`` drops a share of the packets; a cut drops
-them all), as Debian's ``nftables`` package provides them (installed by ``make setup-test``).
+nowhere else. This kernel has no ``netem``: loss and cuts are nftables rules at the ingress
+of each end of the link (``numgen random`` drops a share of the packets; a cut drops them
+all), as Debian's ``nftables`` package provides them (installed by ``make setup-test``).
 """
 
 from __future__ import annotations
@@ -26,32 +26,37 @@ def _ip(*args: str) -> None:
 
 @dataclass
 class TwoHosts:
-    """Hosts ``a`` and ``b`` (namespace names), their addresses and A's end of the link."""
+    """Hosts ``a`` and ``b`` (namespace names), their addresses and ends of the link."""
 
     a: str
     b: str
     addr_a: str
     addr_b: str
     dev_a: str
+    dev_b: str
 
     def prefix(self, host: str) -> list[str]:
         """The command prefix that runs a process on ``host`` (``a`` or ``b``)."""
         return ["ip", "netns", "exec", self.a if host == "a" else self.b]
 
-    def _nft(self, *rule: str) -> None:
+    def _nft(self, host: str, *rule: str) -> None:
         subprocess.run(
-            [*self.prefix("a"), "nft", *rule], check=True, capture_output=True, text=True
+            [*self.prefix(host), "nft", *rule], check=True, capture_output=True, text=True
         )
 
     def _rules(self, verdict: list[str]) -> None:
+        """``verdict`` on every packet each end receives, at its device's ingress: before IP
+        reassembly, so a datagram cut into fragments loses one fragment as on a real
+        link (a rule on the output or input hook sees whole datagrams, and drops a 64 kB
+        datagram as rarely as a small one)."""
         self.heal()
-        self._nft("add", "table", "inet", _TABLE)
-        for chain, hook, match in (("out", "output", "oifname"), ("in", "input", "iifname")):
+        for host, dev in (("a", self.dev_a), ("b", self.dev_b)):
+            self._nft(host, "add", "table", "netdev", _TABLE)
             self._nft(
-                "add", "chain", "inet", _TABLE, chain,
-                f"{{ type filter hook {hook} priority 0; }}",
+                host, "add", "chain", "netdev", _TABLE, "in",
+                f"{{ type filter hook ingress device {dev} priority 0; }}",
             )  # fmt: skip
-            self._nft("add", "rule", "inet", _TABLE, chain, match, self.dev_a, *verdict)
+            self._nft(host, "add", "rule", "netdev", _TABLE, "in", *verdict)
 
     def loss(self, percent: int) -> None:
         """Drop ``percent`` % of the packets on the link, each way, at random."""
@@ -63,9 +68,11 @@ class TwoHosts:
 
     def heal(self) -> None:
         """The link whole again."""
-        subprocess.run(
-            [*self.prefix("a"), "nft", "delete", "table", "inet", _TABLE], capture_output=True
-        )
+        for host in ("a", "b"):
+            subprocess.run(
+                [*self.prefix(host), "nft", "delete", "table", "netdev", _TABLE],
+                capture_output=True,
+            )
 
     def packets(self) -> dict[str, int]:
         """A's end of the link: packets and bytes sent and received so far."""
@@ -103,8 +110,10 @@ def two_hosts() -> Iterator[TwoHosts]:
     require_namespaces()
     tag = f"{os.getpid() % 100_000}"
     net = 10 + os.getpid() % 240
-    hosts = TwoHosts(f"prA{tag}", f"prB{tag}", f"10.201.{net}.1", f"10.201.{net}.2", f"vA{tag}")
-    dev_b = f"vB{tag}"
+    hosts = TwoHosts(
+        f"prA{tag}", f"prB{tag}", f"10.201.{net}.1", f"10.201.{net}.2", f"vA{tag}", f"vB{tag}"
+    )
+    dev_b = hosts.dev_b
     try:
         _ip("netns", "add", hosts.a)
         _ip("netns", "add", hosts.b)
