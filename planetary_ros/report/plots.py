@@ -23,7 +23,6 @@ and marker positions in the PNG's pixels), so tests check what a picture shows.
 from __future__ import annotations
 
 import base64
-import io
 import math
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -40,6 +39,7 @@ from matplotlib.transforms import blended_transform_factory, offset_copy
 from planetary_ros.dsp.judged_spectra import JudgedLine, MemberSpectrum
 from planetary_ros.dsp.settings import DEFAULT
 from planetary_ros.dsp.unjudged import UnjudgedLine
+from planetary_ros.report import visual_grammar
 from planetary_ros.report.energy import judged_spectra, plotted_band_hz, unjudged_in
 from planetary_ros.report.mark_style import (
     MARK_COLOUR,
@@ -127,6 +127,8 @@ class Figure:
     panels: list[Panel]
     #: The figure's size in pixels (width, height).
     size_px: tuple[int, int] = (0, 0)
+    #: What it breaks of the visual grammar (report.visual_grammar.check; none: nothing).
+    problems: list[str] = field(default_factory=list)
 
     def data_uri(self) -> str:
         return "data:image/png;base64," + base64.b64encode(self.png).decode()
@@ -485,11 +487,13 @@ def _legend(
     )
 
 
-def png_bytes(fig: matplotlib.figure.Figure) -> bytes:
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=DPI)
-    plt.close(fig)
-    return buf.getvalue()
+def png_bytes(fig: matplotlib.figure.Figure, problems: list[str] | None = None) -> bytes:
+    """The figure as PNG (closed after); what it breaks of the visual grammar is added to
+    ``problems`` (report.visual_grammar)."""
+    png, found = visual_grammar.save(fig, DPI)
+    if problems is not None:
+        problems.extend(found)
+    return png
 
 
 def _stack(n: int, head_in: float = 0.9) -> tuple[matplotlib.figure.Figure, list[plt.Axes]]:
@@ -517,7 +521,9 @@ def spectra_figure(analysis: BagAnalysis, db: bool = False) -> Figure:
     )
     _legend(fig, panels)
     size = (round(fig.bbox.width), round(fig.bbox.height))
-    return Figure("spectra.png", png_bytes(fig), panels, size)
+    problems: list[str] = []
+    png = png_bytes(fig, problems)
+    return Figure("spectra.png", png, panels, size, problems)
 
 
 def harmonics_figure(analysis: BagAnalysis) -> Figure:
@@ -570,7 +576,9 @@ def harmonics_figure(analysis: BagAnalysis) -> Figure:
     fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=7, frameon=False)
     fig.tight_layout(rect=(0, 0.06, 1, 0.96))
     size = (round(fig.bbox.width), round(fig.bbox.height))
-    return Figure("harmonics.png", png_bytes(fig), panels, size)
+    problems: list[str] = []
+    png = png_bytes(fig, problems)
+    return Figure("harmonics.png", png, panels, size, problems)
 
 
 def _bars(
@@ -653,7 +661,9 @@ def time_figure(analysis: BagAnalysis) -> Figure:
     axes[-1].set_xlabel("time [ms]", fontsize=8)
     fig.suptitle(f"{analysis.config_name}: accelerometers in time", fontsize=10)
     size = (round(fig.bbox.width), round(fig.bbox.height))
-    return Figure("time.png", png_bytes(fig), panels, size)
+    problems: list[str] = []
+    png = png_bytes(fig, problems)
+    return Figure("time.png", png, panels, size, problems)
 
 
 def figures(analysis: BagAnalysis, db: bool = False) -> list[Figure]:
@@ -728,7 +738,9 @@ def compare_figure(
         traces={f"A: {label_a}": COMPARE_COLOUR["A"], f"B: {label_b}": COMPARE_COLOUR["B"]},
     )
     size = (round(fig.bbox.width), round(fig.bbox.height))
-    return Figure("compare.png", png_bytes(fig), panels, size)
+    problems: list[str] = []
+    png = png_bytes(fig, problems)
+    return Figure("compare.png", png, panels, size, problems)
 
 
 def _differences(

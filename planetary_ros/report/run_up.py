@@ -48,6 +48,8 @@ class RunUpFigure:
     points: dict[str, list[tuple[float, float, str]]] = field(default_factory=dict)
     #: The waterfall's images per channel: (frequency grid Hz, speeds rpm, dB per row).
     images: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]] = field(default_factory=dict)
+    #: What it breaks of the visual grammar (report.visual_grammar.check).
+    problems: list[str] = field(default_factory=list)
 
 
 def campbell_figure(data: CampbellData) -> RunUpFigure:
@@ -167,7 +169,9 @@ def campbell_figure(data: CampbellData) -> RunUpFigure:
         fontsize=9,
     )
     fig.subplots_adjust(left=0.07, right=0.80, top=0.94, bottom=0.07)
-    return RunUpFigure("campbell.png", png_bytes(fig), list(data.crossings), points)
+    problems: list[str] = []
+    png = png_bytes(fig, problems)
+    return RunUpFigure("campbell.png", png, list(data.crossings), points, problems=problems)
 
 
 def levels_figure(data: CampbellData) -> RunUpFigure:
@@ -230,7 +234,9 @@ def levels_figure(data: CampbellData) -> RunUpFigure:
         f"{data.config_name}: judged lines through the run, coloured by cause", fontsize=10
     )
     fig.tight_layout(rect=(0, 0, 1, 0.96))
-    return RunUpFigure("levels.png", png_bytes(fig), list(data.crossings), points)
+    problems: list[str] = []
+    png = png_bytes(fig, problems)
+    return RunUpFigure("levels.png", png, list(data.crossings), points, problems=problems)
 
 
 def waterfall_figure(data: CampbellData) -> RunUpFigure | None:
@@ -275,7 +281,9 @@ def waterfall_figure(data: CampbellData) -> RunUpFigure | None:
         ax.set_title(f"{channel}: judged spectra against speed", fontsize=9)
     fig.suptitle(f"{data.config_name}: waterfall (order-tracked windows)", fontsize=10)
     fig.tight_layout(rect=(0, 0, 1, 0.95))
-    return RunUpFigure("waterfall.png", png_bytes(fig), list(data.crossings), images=images)
+    problems: list[str] = []
+    png = png_bytes(fig, problems)
+    return RunUpFigure("waterfall.png", png, list(data.crossings), images=images, problems=problems)
 
 
 def _on_grid(f: np.ndarray, start_hz: float, step_hz: float, amplitude: np.ndarray) -> np.ndarray:

@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 from collections import defaultdict
 from pathlib import Path
+from typing import NamedTuple
 
 import matplotlib
 
@@ -23,11 +24,21 @@ from planetary_ros.report.output_files import write_file
 from planetary_ros.report.plots import DPI, FIG_WIDTH_IN, png_bytes
 
 
+class SweepFigure(NamedTuple):
+    """A sweep's PNG, what it drew (per key: its points or its cell's mark) and what it
+    breaks of the visual grammar (report.visual_grammar.check)."""
+
+    name: str
+    png: bytes
+    drawn: dict
+    problems: list[str]
+
+
 def _ok(table: pa.Table) -> list[dict]:
     return [r for r in table.to_pylist() if not r["error"] and r["stage"] is not None]
 
 
-def levels_figure(table: pa.Table) -> tuple[str, bytes, dict]:
+def levels_figure(table: pa.Table) -> SweepFigure:
     rows = _ok(table)
     designs = sorted({r["design"] for r in rows})
     stages = sorted({r["stage"] for r in rows})
@@ -75,10 +86,12 @@ def levels_figure(table: pa.Table) -> tuple[str, bytes, dict]:
         "sweep: harmonic level against speed per design and load (mean over seeds)", fontsize=10
     )
     fig.tight_layout(rect=(0, 0, 1, 0.96))
-    return "levels.png", png_bytes(fig), drawn
+    problems: list[str] = []
+    png = png_bytes(fig, problems)
+    return SweepFigure("levels.png", png, drawn, problems)
 
 
-def tuning_map_figure(table: pa.Table) -> tuple[str, bytes, dict]:
+def tuning_map_figure(table: pa.Table) -> SweepFigure:
     rows = _ok(table)
     keys = sorted({(r["design"], r["stage"]) for r in rows})
     n = max(len(keys), 1)
@@ -117,16 +130,18 @@ def tuning_map_figure(table: pa.Table) -> tuple[str, bytes, dict]:
     fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=7, frameon=False)
     fig.suptitle("sweep: tuning map", fontsize=10)
     fig.tight_layout(rect=(0, 0.05, 1, 0.96))
-    return "tuning_map.png", png_bytes(fig), cells
+    problems: list[str] = []
+    png = png_bytes(fig, problems)
+    return SweepFigure("tuning_map.png", png, cells, problems)
 
 
-def sweep_figures(table: pa.Table) -> list[tuple[str, bytes, dict]]:
+def sweep_figures(table: pa.Table) -> list[SweepFigure]:
     if not _ok(table):
         return []
     return [levels_figure(table), tuning_map_figure(table)]
 
 
-def write_sweep_figures(figs: list[tuple[str, bytes, dict]], directory: Path) -> list[Path]:
+def write_sweep_figures(figs: list[SweepFigure], directory: Path) -> list[Path]:
     """The figures into ``directory`` (made), replacing earlier ones (a rerun's table
     holds every point)."""
-    return [write_file(Path(directory) / name, png, "sweep figures") for name, png, _ in figs]
+    return [write_file(Path(directory) / f.name, f.png, "sweep figures") for f in figs]

@@ -181,7 +181,7 @@ def test_the_sweep_figures_draw_the_table(serial):
     from planetary_ros.report.sweep_plots import levels_figure, tuning_map_figure
 
     rows = [r for r in serial.table.to_pylist() if r["member"] == "sun1"]
-    _, png, cells = tuning_map_figure(serial.table)
+    _, png, cells, _ = tuning_map_figure(serial.table)
     assert png.startswith(b"\x89PNG")
     marks = {"tuning", "error", "suppressed", "missing"}
     seen: dict[tuple, set[str]] = {}
@@ -196,7 +196,7 @@ def test_the_sweep_figures_draw_the_table(serial):
         assert shown in seen[key]
         if seen[key] & {"error", "missing"}:
             assert shown in ("error", "missing")
-    _, png, drawn = levels_figure(serial.table)
+    _, png, drawn, _ = levels_figure(serial.table)
     assert png.startswith(b"\x89PNG")
     excited = {(r["stage"], r["harmonic"]) for r in rows if r["predicted_translational"] == "TE"}
     got = {(k[2], k[4]) for k in drawn if k[3] == "translational"}

@@ -1,0 +1,231 @@
+"""The visual grammar every figure keeps to (docs/figures.md, "Visual grammar"), and the
+check of a drawn figure against it.
+
+- Cause colours (report.mark_style: excited as the law predicts, against it, suppressed,
+  missing, indeterminate) mean a judged line's class and nothing else: an artist that
+  wears one is a cause artist (:func:`as_cause`); stages, orders, runs and traces take
+  their colours from :data:`STAGE_COLOURS`, :data:`ORDER_COLOURS` and :data:`TRACE_COLOURS`.
+- No text under :data:`MIN_FONT_PT` at the saved size.
+- No legend, title or label outside the canvas, and no two texts over each other.
+- A label left out is said (:func:`dropped_note`); an empty panel says why (:func:`empty`).
+
+:func:`check` lists what a figure breaks of it once drawn, as sentences; a figure's
+:class:`planetary_ros.report.plots.Figure` carries the list, and the tests hold every
+figure kind to an empty one. Saving never fails on it: a picture that breaks a rule is
+still the best one the data allow, and the list says where.
+"""
+
+from __future__ import annotations
+
+import io
+import itertools
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+from matplotlib.artist import Artist
+from matplotlib.collections import Collection
+from matplotlib.colors import to_hex
+from matplotlib.figure import Figure as MplFigure
+from matplotlib.legend import Legend
+from matplotlib.lines import Line2D
+from matplotlib.patches import Patch
+from matplotlib.text import Text
+
+from planetary_ros.report.mark_style import MARK_COLOUR
+
+#: The smallest text at the saved size [pt].
+MIN_FONT_PT = 8.0
+#: The five cause colours (report.mark_style), which nothing but a cause artist wears.
+CAUSE_COLOURS = frozenset(to_hex(c) for c in MARK_COLOUR.values())
+#: Stage 1 and stage 2 (order lines, level curves, sweep lines): apart from every cause colour.
+STAGE_COLOURS = {1: "#6a3d9a", 2: "#8c564b"}
+#: Orders or harmonics of one stage told apart (light to dark, stage 1's hue then 2's).
+ORDER_COLOURS = ("#cab2d6", "#9e7cc1", "#6a3d9a", "#3f1f66", "#e3c1a8", "#c49373", "#8c564b")
+#: Spectra and time traces, and the two runs of a comparison (A, B).
+TRACE_COLOURS = {"trace": "#9e9e9e", "A": "#4d4d4d", "B": "#b8860b"}
+#: Differences between two floors (nothing measured on either side): greyed.
+FLOOR_COLOUR = "#d9d9d9"
+_CAUSE_GID = "cause"
+#: Overlap tolerated between two texts' boxes [px]: anti-aliasing, not a collision.
+_OVERLAP_PX = 1.0
+
+
+def as_cause(*artists: Artist) -> None:
+    """Mark artists as cause artists: they may wear a cause colour."""
+    for a in artists:
+        a.set_gid(_CAUSE_GID)
+
+
+def dropped_note(ax: matplotlib.axes.Axes, dropped: int, what: str = "labels") -> Text | None:
+    """Say, in the panel's lower right corner, how many labels did not fit (none: nothing)."""
+    if dropped <= 0:
+        return None
+    return ax.text(
+        0.995, 0.02, f"{dropped} {what} left out: no room", transform=ax.transAxes,
+        ha="right", va="bottom", fontsize=MIN_FONT_PT, color="0.35",
+    )  # fmt: skip
+
+
+def empty(ax: matplotlib.axes.Axes, why: str) -> None:
+    """An empty panel that says why, with no axes that pretend to a scale."""
+    ax.set_xticks([])
+    ax.set_yticks([])
+    ax.text(
+        0.5, 0.5, why, transform=ax.transAxes, ha="center", va="center",
+        fontsize=MIN_FONT_PT + 1, color="0.35", wrap=True,
+    )  # fmt: skip
+
+
+def legend(
+    fig: MplFigure,
+    handles: list[Artist],
+    *,
+    top_in: float,
+    fontsize: float = MIN_FONT_PT,
+) -> Legend:
+    """The figure's legend as rows under its title, ``top_in`` inches from the top: as many
+    entries a row as fit the figure's width, so none runs off the canvas; a handle marked
+    with :func:`as_cause` stays one in the legend."""
+    renderer = fig.canvas.get_renderer()
+    width = fig.bbox.width * 0.98
+    probe = [fig.text(0, 0, h.get_label(), fontsize=fontsize) for h in handles]
+    widths = [t.get_window_extent(renderer).width + 4.5 * fontsize for t in probe]
+    for t in probe:
+        t.remove()
+    ncol = len(handles)
+    while ncol > 1:
+        rows = [widths[i : i + ncol] for i in range(0, len(widths), ncol)]
+        cols = [max(r[c] for r in rows if c < len(r)) for c in range(ncol)]
+        if sum(cols) <= width:
+            break
+        ncol -= 1
+    leg = fig.legend(
+        handles=handles,
+        loc="upper center",
+        ncol=ncol,
+        fontsize=fontsize,
+        bbox_to_anchor=(0.5, 1 - top_in / fig.get_figheight()),
+        frameon=False,
+    )
+    for source, drawn in zip(handles, leg.legend_handles, strict=False):
+        if source.get_gid() == _CAUSE_GID and drawn is not None:
+            as_cause(drawn)
+    return leg
+
+
+def cause_patch(mark: str, label: str, **kwargs) -> Patch:
+    """A legend handle of a cause colour."""
+    p = Patch(color=MARK_COLOUR[mark], label=label, **kwargs)
+    as_cause(p)
+    return p
+
+
+def cause_marker(mark: str, label: str, marker: str = "v") -> Line2D:
+    """A legend handle of a cause colour, as a marker."""
+    h = Line2D([], [], color=MARK_COLOUR[mark], marker=marker, lw=0, label=label)
+    as_cause(h)
+    return h
+
+
+# -- the check ----------------------------------------------------------------------------
+
+
+def _drawn_texts(fig: MplFigure) -> list[Text]:
+    """Draw ``fig`` and return the texts it drew (a tick label beyond the axis' view, or a
+    text clipped away, is an artist too but not on the picture)."""
+    drawn: dict[int, Text] = {}
+    original = Text.draw
+
+    def record(self: Text, renderer) -> None:
+        if self.get_visible() and self.get_text().strip():
+            drawn[id(self)] = self
+        return original(self, renderer)
+
+    Text.draw = record
+    try:
+        fig.canvas.draw()
+    finally:
+        Text.draw = original
+    return list(drawn.values())
+
+
+def _is_cause(a: Artist) -> bool:
+    return a.get_gid() == _CAUSE_GID
+
+
+def _colours(a: Artist) -> set[str]:
+    """The colours an artist paints with (fully transparent ones left out)."""
+    out: set[str] = set()
+
+    def add(c) -> None:
+        try:
+            rgba = matplotlib.colors.to_rgba(c)
+        except (ValueError, TypeError):
+            return
+        if rgba[3] > 0:
+            out.add(to_hex(rgba))
+
+    if isinstance(a, Line2D):
+        if a.get_linestyle() not in ("None", "none", "") and a.get_linewidth() > 0:
+            add(a.get_color())
+        if a.get_marker() not in (None, "None", "none", ""):
+            add(a.get_markerfacecolor())
+            add(a.get_markeredgecolor())
+    elif isinstance(a, Patch):
+        add(a.get_facecolor())
+        if a.get_linewidth() > 0:
+            add(a.get_edgecolor())
+    elif isinstance(a, Collection):
+        for c in itertools.chain(a.get_facecolors(), a.get_edgecolors()):
+            add(c)
+    elif isinstance(a, Text):
+        add(a.get_color())
+    return out
+
+
+def check(fig: MplFigure) -> list[str]:
+    """What ``fig`` breaks of the grammar, drawn as it will be saved: text outside the
+    canvas, two texts over each other, text under :data:`MIN_FONT_PT`, a cause colour on
+    an artist that is not a cause artist."""
+    texts = _drawn_texts(fig)
+    renderer = fig.canvas.get_renderer()
+    canvas = fig.bbox
+    problems: list[str] = []
+    boxes = []
+    for t in texts:
+        name = repr(t.get_text()[:40])
+        if t.get_fontsize() < MIN_FONT_PT - 1e-6:
+            problems.append(f"text {name} at {t.get_fontsize():g} pt, under {MIN_FONT_PT:g}")
+        box = t.get_window_extent(renderer)
+        if (
+            box.x0 < canvas.x0 - 0.5
+            or box.y0 < canvas.y0 - 0.5
+            or box.x1 > canvas.x1 + 0.5
+            or box.y1 > canvas.y1 + 0.5
+        ):
+            problems.append(f"text {name} reaches outside the canvas")
+        boxes.append((name, box))
+    for (n1, b1), (n2, b2) in itertools.combinations(boxes, 2):
+        dx = min(b1.x1, b2.x1) - max(b1.x0, b2.x0)
+        dy = min(b1.y1, b2.y1) - max(b1.y0, b2.y0)
+        if dx > _OVERLAP_PX and dy > _OVERLAP_PX:
+            problems.append(f"texts {n1} and {n2} overlap")
+    for a in fig.findobj(lambda x: isinstance(x, (Line2D, Patch, Collection, Text))):
+        if not a.get_visible() or a is fig.patch or _is_cause(a):
+            continue
+        used = _colours(a) & CAUSE_COLOURS
+        if used:
+            what = a.get_text()[:30] if isinstance(a, Text) else a.get_label()
+            problems.append(f"{type(a).__name__} {what!r} wears the cause colour {sorted(used)[0]}")
+    return problems
+
+
+def save(fig: MplFigure, dpi: int) -> tuple[bytes, list[str]]:
+    """The figure as PNG bytes, with what it breaks of the grammar; the figure is closed."""
+    problems = check(fig)
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi)
+    plt.close(fig)
+    return buf.getvalue(), problems
