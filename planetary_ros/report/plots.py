@@ -43,7 +43,6 @@ from planetary_ros.report import visual_grammar
 from planetary_ros.report.energy import judged_spectra, plotted_band_hz, unjudged_in
 from planetary_ros.report.mark_style import (
     MARK_COLOUR,
-    MARK_LABEL,
     MARK_STYLE,
     SPECTRUM_COLOUR,
     UNJUDGED_COLOUR,
@@ -528,18 +527,23 @@ def spectra_figure(analysis: BagAnalysis, db: bool = False) -> Figure:
 
 def harmonics_figure(analysis: BagAnalysis) -> Figure:
     """Per stage and direction, harmonics 1..L as bars of each line's level over its local
-    floor (SNR: one scale for accelerometers, encoders and torque sensors alike), one bar per
-    member where the members have signals of their own (translation) and one where they
-    share the shaft (rotation); colour = the measured line's cause, hatched = predicted
-    suppressed, the measured class written on the bar, the detection threshold dashed."""
+    floor (SNR: one scale for accelerometers, encoders and torque sensors alike, and one
+    scale for every panel), rising from the floor (0 dB) up, or down where the line is under
+    it; one bar per member where the members have signals of their own (translation, left
+    to right as the panel's title names them) and one where they share the shaft
+    (rotation); colour = the measured line's cause, hatched = predicted suppressed, the
+    measured class written over the bar, the detection threshold dashed."""
     entries = analysis.result.entries
     stages = sorted({e.stage for e in entries})
+    head_in = 1.15
     fig, grid = plt.subplots(
-        len(stages), 2, figsize=(FIG_WIDTH_IN, 3.2 * len(stages) + 1.0), dpi=DPI, squeeze=False
-    )
+        len(stages), 2, figsize=(FIG_WIDTH_IN, 3.2 * len(stages) + head_in), dpi=DPI,
+        squeeze=False, sharey=True,
+    )  # fmt: skip
     panels: list[Panel] = []
     specs = judged_spectra(analysis)
     threshold = DEFAULT.thresholds.snr_db
+    drawn: list[tuple[plt.Axes, dict[str, list[JudgedLine]], int, Direction]] = []
     for row, stage in enumerate(stages):
         for col, direction in enumerate((Direction.TRANSLATIONAL, Direction.ROTATIONAL)):
             series: dict[str, dict[int, JudgedLine]] = {}
@@ -551,30 +555,40 @@ def harmonics_figure(analysis: BagAnalysis) -> Figure:
                     if line.stage == stage:
                         series.setdefault(key, {})[line.harmonic] = line
             ordered = {k: [v[h] for h in sorted(v)] for k, v in series.items()}
-            _bars(grid[row, col], ordered, stage, direction, threshold, panels)
+            drawn.append((grid[row, col], ordered, stage, direction))
+    levels = [
+        ln.snr_db
+        for _, series, _, _ in drawn
+        for ls in series.values()
+        for ln in ls
+        if math.isfinite(ln.snr_db)
+    ]
+    low = min(0.0, 10 * math.floor((min(levels, default=0.0) - 5) / 10))
+    top = max([*levels, threshold]) + 8
+    for ax, *_ in drawn:
+        ax.set_ylim(low, top)  # one scale for every panel, set before the bars are measured
+    fig.subplots_adjust(left=0.06, right=0.99, bottom=0.07, hspace=0.45, wspace=0.06,
+                        top=1 - head_in / fig.get_figheight())  # fmt: skip
+    for ax, series, stage, direction in drawn:
+        _bars(fig, ax, series, stage, direction, threshold, panels)
     fig.suptitle(
         f"{analysis.config_name}: mesh harmonics per stage and direction, level over the local "
         "floor; colour: measured cause, hatched: predicted suppressed",
         fontsize=10,
+        y=1 - 0.1 / fig.get_figheight(),
     )
-    handles = [Patch(color=c, label=MARK_LABEL[m]) for m, c, _ in MARK_STYLE]
+    handles: list = [visual_grammar.cause_patch(m, label) for m, _, label in MARK_STYLE]
     handles.append(
         Patch(facecolor="white", edgecolor="black", hatch="///", label="predicted suppressed")
     )
     handles.append(
         Line2D(
-            [],
-            [],
-            color="black",
-            ls="--",
-            lw=0.8,
+            [], [], color="black", ls="--", lw=0.8,
             label=f"SNR {threshold:g} dB: excited needs this and a level within "
-            f"{DEFAULT.thresholds.excited_within_db:g} dB of the channel's "
-            "strongest line",
+            f"{DEFAULT.thresholds.excited_within_db:g} dB of the channel's strongest line",
         )
-    )
-    fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=7, frameon=False)
-    fig.tight_layout(rect=(0, 0.06, 1, 0.96))
+    )  # fmt: skip
+    visual_grammar.legend(fig, handles, top_in=0.35)
     size = (round(fig.bbox.width), round(fig.bbox.height))
     problems: list[str] = []
     png = png_bytes(fig, problems)
@@ -582,6 +596,7 @@ def harmonics_figure(analysis: BagAnalysis) -> Figure:
 
 
 def _bars(
+    fig: matplotlib.figure.Figure,
     ax: plt.Axes,
     series: dict[str, list[JudgedLine]],
     stage: int,
@@ -589,25 +604,37 @@ def _bars(
     threshold_db: float,
     panels: list[Panel],
 ) -> None:
+    """One panel's bars, from the floor (0 dB), with the measured class over each bar where
+    it fits the bar's width (the rest counted in the panel's corner)."""
+    renderer = fig.canvas.get_renderer()
     width = 0.8 / max(len(series), 1)
-    levels_all = [ln.snr_db for ls in series.values() for ln in ls if math.isfinite(ln.snr_db)]
-    bottom = min(-10.0, 10 * math.floor((min(levels_all, default=0.0) - 5) / 10))
-    top = max(levels_all, default=threshold_db) + 12
+    low = ax.get_ylim()[0]
+    harmonics = sorted({ln.harmonic for ls in series.values() for ln in ls})
+    ax.set_xlim(min(harmonics, default=1) - 0.6, max(harmonics, default=1) + 0.6)
+    bar_px = abs(ax.transData.transform((width * 0.9, 0))[0] - ax.transData.transform((0, 0))[0])
+    dropped = 0
     for k, ls in enumerate(series.values()):
         x = np.array([ln.harmonic for ln in ls]) + (k - (len(series) - 1) / 2) * width
-        levels = np.array([ln.snr_db if math.isfinite(ln.snr_db) else bottom for ln in ls])
+        levels = np.array([ln.snr_db if math.isfinite(ln.snr_db) else low for ln in ls])
         for xi, lv, ln in zip(x, levels, ls, strict=True):
-            ax.bar(
+            (bar,) = ax.bar(
                 xi,
-                lv - bottom,
+                lv,
                 width * 0.9,
-                bottom=bottom,
+                bottom=0.0,
                 color=MARK_COLOUR[ln.mark],
                 hatch="///" if ln.predicted.endswith("S") else "",
                 edgecolor="black",
                 lw=0.4,
             )
-            ax.text(xi, lv + 1, ln.measured, ha="center", va="bottom", fontsize=6)
+            visual_grammar.as_cause(bar)
+            text = ax.text(
+                xi, max(lv, 0.0) + 1, ln.measured, ha="center", va="bottom",
+                fontsize=visual_grammar.MIN_FONT_PT,
+            )  # fmt: skip
+            if text.get_window_extent(renderer).width > bar_px + 2:
+                text.remove()
+                dropped += 1
         channels = ", ".join(dict.fromkeys(ln.channel for ln in ls))
         panels.append(
             Panel(
@@ -620,14 +647,18 @@ def _bars(
                 markers=[_bar_marker(ln) for ln in ls],
             )
         )
+    visual_grammar.dropped_note(ax, dropped, "class labels")
     ax.axhline(threshold_db, color="black", ls="--", lw=0.8)
-    ax.set_ylim(bottom, top)
-    names = "; ".join(", ".join(dict.fromkeys(ln.channel for ln in ls)) for ls in series.values())
-    ax.set_title(f"stage {stage}, {direction} ({names})", fontsize=8)
-    ax.set_xlabel(f"harmonic l of f_m{stage}", fontsize=8)
-    ax.set_ylabel("SNR [dB over the local floor]", fontsize=8)
-    ax.set_xticks(sorted({ln.harmonic for ls in series.values() for ln in ls}))
-    ax.tick_params(labelsize=7)
+    ax.axhline(0.0, color="black", lw=0.6)
+    names = [", ".join(dict.fromkeys(ln.channel for ln in ls)) for ls in series.values()]
+    order = " | ".join(names) if len(names) > 1 else names[0] if names else "no line"
+    where = "bars left to right: " if len(names) > 1 else ""
+    ax.set_title(f"stage {stage}, {direction} ({where}{order})", fontsize=9)
+    ax.set_xlabel(f"harmonic l of f_m{stage}", fontsize=visual_grammar.MIN_FONT_PT)
+    if ax.get_subplotspec().is_first_col():
+        ax.set_ylabel("SNR [dB over the local floor]", fontsize=visual_grammar.MIN_FONT_PT)
+    ax.set_xticks(harmonics)
+    ax.tick_params(labelsize=visual_grammar.MIN_FONT_PT)
     ax.grid(axis="y", alpha=0.25)
 
 

@@ -292,3 +292,14 @@ def test_time_view_shows_the_accelerometers_first_mesh_periods(analysed):
         assert p.x[-1] == pytest.approx(6 / 602.88 * 1e3, rel=0.01)  # 6 periods of mesh 2
         assert np.ptp(p.y) > 0
         assert "RMS" in p.title and "peak" in p.title
+
+
+@pytest.mark.parametrize("sample", ["rig_clean", "rig_measured_like"])
+@pytest.mark.parametrize("settings", [FIVE, AnalysisSettings()], ids=["l1-5", "every-harmonic"])
+def test_the_harmonic_bars_keep_the_visual_grammar(sample, settings):
+    """No text outside the canvas or over another, none under 8 pt, the cause colours on
+    the bars only (report.visual_grammar.check, on the figure as saved)."""
+    from planetary_ros.report.plots import harmonics_figure
+
+    fig = harmonics_figure(analyse_bag(REPO / "bags" / sample, settings))
+    assert fig.problems == []
