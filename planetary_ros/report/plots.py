@@ -35,6 +35,7 @@ import numpy as np
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 from matplotlib.transforms import blended_transform_factory, offset_copy
+from scipy.signal import resample_poly
 
 from planetary_ros.dsp.judged_spectra import JudgedLine, MemberSpectrum
 from planetary_ros.dsp.settings import DEFAULT
@@ -290,8 +291,8 @@ def time_panels(analysis: BagAnalysis, periods: int = 6) -> list[Panel]:
         rms = float(np.sqrt(np.mean((whole - whole.mean()) ** 2)))
         title = (
             f"{channel}: first {periods} periods of the slowest mesh ({f_mesh:.1f} Hz) from "
-            f"{analysis.window_start_s:.2f} s | window peak {np.max(np.abs(whole)):.3g}, "
-            f"RMS {rms:.3g} m/s^2"
+            f"{analysis.window_start_s:.2f} s | window peak {np.max(np.abs(whole)):#.3g}, "
+            f"RMS {rms:#.3g} m/s^2"
         )
         panels.append(Panel(title, t_ms, x, "m/s^2", channel=channel))
     return panels
@@ -678,19 +679,41 @@ def _bar_marker(ln: JudgedLine) -> Marker:
     )
 
 
+#: Points drawn per sample in ``time.png``: the band-limited curve between the samples.
+TIME_UPSAMPLING = 8
+
+
+def _band_limited(whole: np.ndarray, n: int, factor: int) -> np.ndarray:
+    """The first ``n`` samples of ``whole`` as the band-limited signal they sample, at
+    ``factor`` points a sample (a polyphase filter over a margin of the samples after
+    them): content near Nyquist, drawn sample to sample, is a jagged line whose peaks are
+    not the signal's."""
+    margin = min(whole.size - n, 64)
+    dense = resample_poly(whole[: n + margin], factor, 1)
+    return dense[: (n - 1) * factor + 1]
+
+
 def time_figure(analysis: BagAnalysis) -> Figure:
     panels = time_panels(analysis)
     fig, axes = _stack(len(panels), head_in=0.6)
+    font = visual_grammar.MIN_FONT_PT
     for ax, p in zip(axes, panels, strict=True):
-        ax.plot(p.x, p.y, lw=0.6, color="0.2")
+        dense = _band_limited(analysis.signals[p.channel], p.x.size, TIME_UPSAMPLING)
+        t = np.linspace(p.x[0], p.x[-1], dense.size)
+        ax.plot(t, dense, lw=0.7, color="0.2", zorder=2)
+        ax.plot(p.x, p.y, ".", ms=2.5, color=visual_grammar.TRACE_COLOURS["A"], zorder=3)
         p.xlim = (float(p.x[0]), float(p.x[-1]))
         ax.set_xlim(*p.xlim)
-        ax.set_title(p.title, fontsize=8, loc="left")
-        ax.set_ylabel(p.unit, fontsize=8)
-        ax.tick_params(labelsize=7)
+        ax.set_title(p.title, fontsize=font + 1, loc="left")
+        ax.set_ylabel(p.unit, fontsize=font)
+        ax.tick_params(labelsize=font)
         ax.grid(alpha=0.3)
-    axes[-1].set_xlabel("time [ms]", fontsize=8)
-    fig.suptitle(f"{analysis.config_name}: accelerometers in time", fontsize=10)
+    axes[-1].set_xlabel("time [ms]", fontsize=font)
+    fig.suptitle(
+        f"{analysis.config_name}: accelerometers in time (dots: the samples; line: the "
+        "band-limited signal they sample)",
+        fontsize=10,
+    )
     size = (round(fig.bbox.width), round(fig.bbox.height))
     problems: list[str] = []
     png = png_bytes(fig, problems)

@@ -303,3 +303,30 @@ def test_the_harmonic_bars_keep_the_visual_grammar(sample, settings):
 
     fig = harmonics_figure(analyse_bag(REPO / "bags" / sample, settings))
     assert fig.problems == []
+
+
+def test_the_time_view_draws_the_band_limited_signal_through_its_samples():
+    """A line at 0.45 of the sample rate, drawn sample to sample, zigzags under its own
+    amplitude; the curve time.png draws passes through every sample and reaches it."""
+    from planetary_ros.report.plots import TIME_UPSAMPLING, _band_limited
+
+    fs, amplitude = 12800.0, 0.8
+    t = np.arange(4000) / fs
+    x = amplitude * np.sin(2 * np.pi * 0.45 * fs * t + 0.3)
+    dense = _band_limited(x, 2000, TIME_UPSAMPLING)
+    assert dense.size == 1999 * TIME_UPSAMPLING + 1
+    assert np.max(np.abs(dense[::TIME_UPSAMPLING] - x[:2000])) < 0.01 * amplitude
+    inner = dense[400:-400]
+    for k in range(0, inner.size - 8 * 64, 8 * 64):  # every 64 samples (5 ms)
+        assert np.max(np.abs(inner[k : k + 8 * 64])) == pytest.approx(amplitude, rel=0.01)
+
+
+@pytest.mark.parametrize("sample", ["rig_clean", "rig_measured_like"])
+def test_the_time_view_keeps_the_visual_grammar_and_one_number_format(sample):
+    from planetary_ros.report.plots import time_figure
+
+    fig = time_figure(analyse_bag(REPO / "bags" / sample))
+    assert fig.problems == []
+    for p in fig.panels:  # three significant digits, trailing zeros kept ("0.800")
+        peak = re.search(r"window peak (\S+),", p.title).group(1)
+        assert len(peak.replace(".", "").lstrip("0")) == 3, p.title
