@@ -19,6 +19,7 @@ import numpy as np
 import pyarrow as pa
 
 from planetary_ros.dsp.judged_spectra import mark_of
+from planetary_ros.report import visual_grammar
 from planetary_ros.report.mark_style import MARK_COLOUR, MARK_STYLE
 from planetary_ros.report.output_files import write_file
 from planetary_ros.report.plots import DPI, FIG_WIDTH_IN, png_bytes
@@ -91,45 +92,78 @@ def levels_figure(table: pa.Table) -> SweepFigure:
     return SweepFigure("levels.png", png, drawn, problems)
 
 
+#: The tuning map's columns: translation per sun (each has its own accelerometer), and the
+#: rotation the suns share (the input shaft's: sun 1's row holds it).
+MAP_COLUMNS = (("translational", "sun1"), ("translational", "sun2"), ("rotational", "sun1"))
+
+
 def tuning_map_figure(table: pa.Table) -> SweepFigure:
+    """Per design and stage, the measured class of every harmonic at every speed, coloured
+    by its cause: translation of each sun, and the shared rotation. ``drawn`` holds each
+    cell's mark by (design, stage, direction, member, speed, harmonic)."""
     rows = _ok(table)
     keys = sorted({(r["design"], r["stage"]) for r in rows})
     n = max(len(keys), 1)
-    fig, axes = plt.subplots(n, 2, figsize=(FIG_WIDTH_IN, 2.6 * n + 0.8), dpi=DPI, squeeze=False)
+    font = visual_grammar.MIN_FONT_PT
+    head_in = 0.9
+    fig, axes = plt.subplots(
+        n, len(MAP_COLUMNS), figsize=(FIG_WIDTH_IN, 2.8 * n + head_in + 0.2), dpi=DPI,
+        squeeze=False,
+    )  # fmt: skip
+    renderer = fig.canvas.get_renderer()
     cells: dict[tuple, str] = {}
     for i, (design, stage) in enumerate(keys):
-        for col, direction in enumerate(("translational", "rotational")):
+        for col, (direction, member) in enumerate(MAP_COLUMNS):
             ax = axes[i, col]
             mine = [
                 r
                 for r in rows
-                if r["design"] == design and r["stage"] == stage and r["member"] == "sun1"
+                if r["design"] == design and r["stage"] == stage and r["member"] == member
             ]
             speeds = sorted({r["speed_rpm"] for r in mine})
             harmonics = sorted({r["harmonic"] for r in mine})
+            if not mine:
+                visual_grammar.empty(ax, f"no {member} line of stage {stage} in the table")
+                continue
+            shown: dict[tuple, tuple[str, str]] = {}
             for r in mine:
-                cause = r[f"{direction}_cause"]
-                mark = mark_of(cause)
-                x, y = speeds.index(r["speed_rpm"]), harmonics.index(r["harmonic"])
+                mark = mark_of(r[f"{direction}_cause"])
+                key = (design, stage, direction, member, r["speed_rpm"], r["harmonic"])
                 # Several seeds or loads at one cell: the worst (a disagreement) shows.
-                key = (design, stage, direction, r["speed_rpm"], r["harmonic"])
                 if cells.get(key) in ("missing", "error") and mark not in ("missing", "error"):
                     continue
                 cells[key] = mark
-                ax.add_patch(plt.Rectangle((x - 0.45, y - 0.45), 0.9, 0.9, color=MARK_COLOUR[mark]))
-                ax.text(x, y, r[direction], ha="center", va="center", fontsize=6, color="white")
+                shown[key] = (mark, r[direction])
+            for key, (mark, measured) in shown.items():
+                x, y = speeds.index(key[4]), harmonics.index(key[5])
+                rect = plt.Rectangle((x - 0.45, y - 0.45), 0.9, 0.9, color=MARK_COLOUR[mark])
+                ax.add_patch(rect)
+                visual_grammar.as_cause(rect)
+                ax.text(x, y, measured, ha="center", va="center", fontsize=font, color="white")
             ax.set_xlim(-0.5, len(speeds) - 0.5)
             ax.set_ylim(-0.5, len(harmonics) - 0.5)
-            ax.set_xticks(range(len(speeds)), [f"{s:g}" for s in speeds], fontsize=6, rotation=90)
-            ax.set_yticks(range(len(harmonics)), [f"l={h}" for h in harmonics], fontsize=7)
-            ax.set_title(
-                f"{design}, stage {stage}, {direction} (sun1): measured class by cause", fontsize=8
-            )
-            ax.set_xlabel("input speed [rpm]", fontsize=7)
-    handles = [plt.Rectangle((0, 0), 1, 1, color=c, label=label) for _, c, label in MARK_STYLE]
-    fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=7, frameon=False)
-    fig.suptitle("sweep: tuning map", fontsize=10)
-    fig.tight_layout(rect=(0, 0.05, 1, 0.96))
+            ax.set_yticks(range(len(harmonics)), [f"l={h}" for h in harmonics], fontsize=font)
+            # Speed labels level, every k-th one where all would not fit side by side.
+            probe = ax.text(0, 0, f"{max(speeds):g}", fontsize=font)
+            label_px = probe.get_window_extent(renderer).width + 6
+            probe.remove()
+            cell_px = ax.get_window_extent(renderer).width / max(len(speeds), 1)
+            step = max(1, math.ceil(label_px / cell_px))
+            ticks = list(range(0, len(speeds), step))
+            ax.set_xticks(ticks, [f"{speeds[k]:g}" for k in ticks], fontsize=font)
+            what = f"{member} translation" if direction == "translational" else "rotation"
+            ax.set_title(f"{design}, stage {stage}: {what}", fontsize=font + 1)
+            ax.set_xlabel("input speed [rpm]", fontsize=font)
+    handles = [visual_grammar.cause_patch(m, label) for m, _, label in MARK_STYLE]
+    fig.suptitle(
+        "sweep: tuning map, the measured class of each harmonic by its cause", fontsize=10,
+        y=1 - 0.08 / fig.get_figheight(),
+    )  # fmt: skip
+    fig.subplots_adjust(
+        left=0.05, right=0.99, bottom=0.45 / fig.get_figheight(), wspace=0.25, hspace=0.55,
+        top=1 - head_in / fig.get_figheight(),
+    )  # fmt: skip
+    visual_grammar.legend(fig, handles, top_in=0.3)
     problems: list[str] = []
     png = png_bytes(fig, problems)
     return SweepFigure("tuning_map.png", png, cells, problems)

@@ -181,14 +181,18 @@ def test_the_sweep_figures_draw_the_table(serial):
     from planetary_ros.report.sweep_plots import levels_figure, tuning_map_figure
 
     rows = [r for r in serial.table.to_pylist() if r["member"] == "sun1"]
-    _, png, cells, _ = tuning_map_figure(serial.table)
+    _, png, cells, problems = tuning_map_figure(serial.table)
     assert png.startswith(b"\x89PNG")
+    assert problems == []  # report.visual_grammar: nothing off the canvas, over another, small
     marks = {"tuning", "error", "suppressed", "missing"}
     seen: dict[tuple, set[str]] = {}
-    for r in rows:
+    for r in serial.table.to_pylist():
+        # Translation of each sun; the rotation they share, on sun 1's rows.
         for direction in ("translational", "rotational"):
+            if direction == "rotational" and r["member"] != "sun1":
+                continue
             cause = r[f"{direction}_cause"]
-            key = ("rig", r["stage"], direction, r["speed_rpm"], r["harmonic"])
+            key = ("rig", r["stage"], direction, r["member"], r["speed_rpm"], r["harmonic"])
             seen.setdefault(key, set()).add(cause if cause in marks else "undecided")
     assert set(cells) == set(seen)
     for key, shown in cells.items():
