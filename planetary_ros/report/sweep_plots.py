@@ -40,51 +40,85 @@ def _ok(table: pa.Table) -> list[dict]:
 
 
 def levels_figure(table: pa.Table) -> SweepFigure:
+    """Per stage and direction, the level of each harmonic the law predicts excited, and of
+    each it predicts suppressed that gear errors excited at some point (dotted, its error-
+    excited points ringed), against speed, per design and load (mean over seeds). Colours
+    are the harmonics' (report.visual_grammar.ORDER_COLOURS), line styles the designs' and
+    loads'. ``drawn`` holds each line's (speed, dB) points by (design, load, stage,
+    direction, harmonic)."""
     rows = _ok(table)
     designs = sorted({r["design"] for r in rows})
     stages = sorted({r["stage"] for r in rows})
+    loads = sorted({r["load_nm"] for r in rows})
     n = max(len(stages), 1)
-    fig, grid = plt.subplots(n, 2, figsize=(FIG_WIDTH_IN, 3.4 * n + 0.6), dpi=DPI, squeeze=False)
+    font = visual_grammar.MIN_FONT_PT
+    fig, grid = plt.subplots(n, 2, figsize=(FIG_WIDTH_IN, 3.6 * n + 0.6), dpi=DPI, squeeze=False)
     drawn: dict[tuple, list[tuple[float, float]]] = {}
-    styles = ("-", "--", ":", "-.")
+    styles = ("-", "--", "-.", (0, (5, 1, 1, 1)))
+    colours = visual_grammar.ORDER_COLOURS
     for row_i, stage in enumerate(stages):
         for col, direction in enumerate(("translational", "rotational")):
             ax = grid[row_i, col]
-            loads = sorted({r["load_nm"] for r in rows})
             for d_i, (design, load) in enumerate((d, w) for d in designs for w in loads):
                 series: dict[int, dict[float, list[float]]] = defaultdict(lambda: defaultdict(list))
+                errors: dict[int, set[float]] = defaultdict(set)
+                predicted: dict[int, bool] = {}
                 for r in rows:
                     if r["design"] != design or r["stage"] != stage or r["load_nm"] != load:
                         continue
-                    if not r[f"predicted_{direction}"].endswith("E"):
-                        continue
                     if direction == "rotational" and r["member"] != "sun1":
                         continue  # the suns share the input shaft's rotation
+                    excited = r[f"predicted_{direction}"].endswith("E")
+                    if r[f"{direction}_cause"] == "error":
+                        errors[r["harmonic"]].add(r["speed_rpm"])
                     amp = r[f"{direction}_amplitude"]
                     if amp and amp > 0:
                         series[r["harmonic"]][r["speed_rpm"]].append(20 * math.log10(amp))
+                        predicted[r["harmonic"]] = excited
                 for harmonic, by_speed in sorted(series.items()):
+                    if not predicted[harmonic] and not errors[harmonic]:
+                        continue  # suppressed as predicted: the floor, not a line
                     speeds = sorted(by_speed)
                     mean = [float(np.mean(by_speed[s])) for s in speeds]
                     tag = f"{design}" + (f" {load:g} N m" if len(loads) > 1 else "")
+                    colour = colours[(harmonic - 1) % len(colours)]
+                    kind = "" if predicted[harmonic] else " (error-excited)"
                     ax.plot(
-                        speeds, mean, styles[d_i % 4], marker="o", ms=3, label=f"{tag} l={harmonic}"
-                    )
+                        speeds, mean, styles[d_i % len(styles)] if predicted[harmonic] else ":",
+                        marker="o", ms=3, color=colour, label=f"{tag} l={harmonic}{kind}",
+                    )  # fmt: skip
+                    ringed = [
+                        (s, m) for s, m in zip(speeds, mean, strict=True) if s in errors[harmonic]
+                    ]
+                    if ringed:
+                        (ring,) = ax.plot(
+                            *zip(*ringed, strict=True), "o", ms=7, mfc="none",
+                            mec=MARK_COLOUR["error"], mew=1.2,
+                        )  # fmt: skip
+                        visual_grammar.as_cause(ring)
                     drawn[(design, load, stage, direction, harmonic)] = list(
                         zip(speeds, mean, strict=True)
                     )
-            ax.set_title(f"stage {stage}, {direction}: predicted-excited harmonics", fontsize=8)
-            ax.set_xlabel("input speed [rpm]", fontsize=8)
+            ax.set_title(f"stage {stage}, {direction}", fontsize=font + 1)
+            if not ax.lines:
+                visual_grammar.empty(
+                    ax,
+                    f"no harmonic of stage {stage} is predicted excited in {direction[:-2]}ion, "
+                    "and none was excited by gear errors",
+                )
+                continue
+            ax.set_xlabel("input speed [rpm]", fontsize=font)
             ax.set_ylabel(
-                "dB re 1 " + ("m/s^2" if direction == "translational" else "rad/s^2 (or N m)"),
-                fontsize=8,
+                "dB re 1 " + ("m/s^2" if direction == "translational" else "unit of its channel"),
+                fontsize=font,
             )
-            ax.tick_params(labelsize=7)
+            ax.tick_params(labelsize=font)
             ax.grid(alpha=0.25)
-            if ax.lines:
-                ax.legend(fontsize=6, ncol=2)
+            ax.legend(fontsize=font, ncol=3, loc="best", framealpha=0.85)
     fig.suptitle(
-        "sweep: harmonic level against speed per design and load (mean over seeds)", fontsize=10
+        "sweep: harmonic level against speed per design and load (mean over seeds); ringed: "
+        "excited by gear errors",
+        fontsize=10,
     )
     fig.tight_layout(rect=(0, 0, 1, 0.96))
     problems: list[str] = []

@@ -200,9 +200,13 @@ def test_the_sweep_figures_draw_the_table(serial):
         assert shown in seen[key]
         if seen[key] & {"error", "missing"}:
             assert shown in ("error", "missing")
-    _, png, drawn, _ = levels_figure(serial.table)
+    _, png, drawn, problems = levels_figure(serial.table)
     assert png.startswith(b"\x89PNG")
+    assert problems == []
+    # The predicted-excited harmonics, and those gear errors excited though suppressed.
     excited = {(r["stage"], r["harmonic"]) for r in rows if r["predicted_translational"] == "TE"}
+    every = serial.table.to_pylist()
+    excited |= {(r["stage"], r["harmonic"]) for r in every if r["translational_cause"] == "error"}
     got = {(k[2], k[4]) for k in drawn if k[3] == "translational"}
     assert got == excited
     for pts in drawn.values():
