@@ -300,11 +300,13 @@ class LiveScreen:
 
 
 def _num(values: dict[str, str], key: str, fmt: str) -> str:
-    """A diagnostics value as a number in ``fmt``, "-" where missing."""
+    """A diagnostics value as a number in ``fmt``, "-" where missing or not yet a number
+    (the analyser's latency is NaN before its first report)."""
     try:
-        return format(float(values[key]), fmt)
+        value = float(values[key])
     except (KeyError, ValueError):
         return "-"
+    return format(value, fmt) if math.isfinite(value) else "-"
 
 
 def _table_width(rows: list[Row], wide: bool, unit: str) -> int:

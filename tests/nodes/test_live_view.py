@@ -203,3 +203,17 @@ def test_a_view_on_another_host_than_the_source_shows_the_source_s_duration():
     status.values = [KeyValue(key=k, value=v) for k, v in values.items()]
     screen.on_diag(DiagnosticArray(status=[status]))
     assert "4.0 s (until Ctrl-C)" in screen.timeline()
+
+
+def test_before_the_first_report_the_headline_shows_no_nan():
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+
+    from planetary_ros.nodes.live_view import ANALYSER_STATUS, LiveScreen
+
+    screen = LiveScreen("rig", 30.0, 2.0)
+    status = DiagnosticStatus(
+        name=ANALYSER_STATUS, values=[KeyValue(key="report_latency_ms", value="nan")]
+    )
+    screen.on_diag(DiagnosticArray(status=[status]))
+    line = screen.headline()
+    assert "nan" not in line and "analyser - ms" in line, line
