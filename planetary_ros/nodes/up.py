@@ -18,6 +18,7 @@ from __future__ import annotations
 import os
 import signal
 import sys
+import textwrap
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -59,6 +60,8 @@ DRAIN_TIMEOUT_S = 10.0
 EXIT_DATA_LOST = 3
 #: The whole graph on this host.
 WHOLE = Side()
+#: The end summary's width: an 80-column terminal.
+SUMMARY_COLUMNS = 80
 #: Waits before each restart of a consumer that died [s]; one more death fails the run.
 RESPAWN_DELAYS_S = (1.0, 2.0, 4.0, 8.0, 16.0)
 
@@ -422,8 +425,24 @@ def _stop(graph: Graph, previous: dict, result: UpResult, pending: dict[str, flo
             result.failure = f"{Graph.describe_exit(code)}\n{graph.tail(name)}"
 
 
+def _summary_line(text: str, file) -> None:
+    """One line of the summary, wrapped to :data:`SUMMARY_COLUMNS` (its continuation
+    indented under it; a word longer than a line, a path, is not cut)."""
+    lead = len(text) - len(text.lstrip(" "))
+    lines = textwrap.wrap(
+        text,
+        SUMMARY_COLUMNS,
+        subsequent_indent=" " * (lead + 4),
+        break_long_words=False,
+        break_on_hyphens=False,
+    )
+    for line in lines or [""]:
+        print(line, file=file)
+
+
 def print_summary(result: UpResult, file=sys.stdout) -> None:
-    """The run in a few lines: blocks, reports, agreement, the bag's path."""
+    """The run in a few lines: blocks, reports, agreement, the bag's path; each wrapped to
+    :data:`SUMMARY_COLUMNS` (a long path may still run over)."""
     sim = result.diagnostics.get(f"{NAMESPACE}/{result.source}", {})
     ana = result.diagnostics.get(ANALYSER_STATUS, {})
     model = (
@@ -431,18 +450,22 @@ def print_summary(result: UpResult, file=sys.stdout) -> None:
         if result.source == SIMULATOR
         else ""
     )
-    print(
+    _summary_line(
         f"blocks published {sim.get('blocks_published', '?')} "
-        f"(real-time factor {sim.get('real_time_factor', '?')}{model}), tuning reports "
-        f"{result.reports}, gaps {ana.get('gaps', '?')}, bad blocks {ana.get('bad_blocks', '?')}",
+        f"(real-time factor {sim.get('real_time_factor', '?')}{model})",
+        file=file,
+    )
+    _summary_line(
+        f"tuning reports {result.reports}, gaps {ana.get('gaps', '?')}, "
+        f"bad blocks {ana.get('bad_blocks', '?')}",
         file=file,
     )
     if result.source != SIMULATOR and sim.get("_message", "streaming") != "streaming":
-        print(f"source: {sim['_message']}", file=file)
+        _summary_line(f"source: {sim['_message']}", file=file)
     r = result.last_report
     if r is not None:
         disagree = [e for e in r.entries if not e.agree]
-        print(
+        _summary_line(
             f"last report: {len(r.entries)} entries, {len(disagree)} disagree with the law, "
             f"{r.indeterminate_count} indeterminate: "
             + ("all agree" if r.all_agree else "see the table"),
@@ -450,7 +473,7 @@ def print_summary(result: UpResult, file=sys.stdout) -> None:
         )
         for e in disagree:
             causes = "/".join(c for c in (e.translational_cause, e.rotational_cause) if c)
-            print(
+            _summary_line(
                 f"  stage {e.stage} l={e.harmonic} {e.member}: measured {e.translational} "
                 f"{e.rotational}, predicted {e.predicted_translational} {e.predicted_rotational}"
                 f" ({causes})",
@@ -462,18 +485,18 @@ def print_summary(result: UpResult, file=sys.stdout) -> None:
                 if v.alternative_planets
                 else "none"
             )
-            print(
+            _summary_line(
                 f"  verdict stage {v.stage} {v.direction}: {v.verdict} (score {v.score:.2f}, "
                 f"best other law {alt}, margin {v.margin:+.2f})",
                 file=file,
             )
         if r.verdict:
-            print(f"verdict on the law: {r.verdict}", file=file)
+            _summary_line(f"verdict on the law: {r.verdict}", file=file)
     for line in result.respawns:
-        print(line, file=file)
+        _summary_line(line, file=file)
     if result.bag is not None:
         counts = ", ".join(f"{t} {n}" for t, n in result.recorded.items())
-        print(f"bag: {result.bag} ({counts or 'nothing recorded'})", file=file)
+        _summary_line(f"bag: {result.bag} ({counts or 'nothing recorded'})", file=file)
         for loss in result.lost:
-            print(f"DATA LOST: {loss.describe()}", file=file)
-    print(f"node logs: {result.log_dir}", file=file)
+            _summary_line(f"DATA LOST: {loss.describe()}", file=file)
+    _summary_line(f"node logs: {result.log_dir}", file=file)

@@ -52,3 +52,38 @@ def test_only_the_consumers_still_running_are_waited_for():
     assert not drained(diag, "rig_simulator", BOTH, 20)
     assert drained(diag, "rig_simulator", {RECORDER}, 20)  # the analyser is gone
     assert drained(diag, "rig_simulator", set(), 0)
+
+
+def test_the_end_summary_fits_80_columns():
+    import io
+    from pathlib import Path
+
+    from planetary_rig_msgs.msg import StageVerdict, TuningReport
+
+    from planetary_ros.bag.lost import TopicLoss
+    from planetary_ros.nodes.up import UpResult, print_summary
+
+    result = UpResult(3, Path("/tmp/runs/bench-run"), Path("/tmp/runs/bench-run.logs"))
+    result.diagnostics = {
+        SRC: {"blocks_published": "600", "real_time_factor": "1.000", "model_speed_factor": "5.42"},
+        ANA: {"gaps": "0", "bad_blocks": "0"},
+    }
+    report = TuningReport(all_agree=True, indeterminate_count=5, verdict="confirmed")
+    report.verdicts = [
+        StageVerdict(
+            stage=1, direction="translational", verdict="confirmed", score=0.98,
+            alternative_planets=4, alternative_residue=0, alternative_score=0.57, margin=0.67,
+        )
+    ]  # fmt: skip
+    result.last_report, result.reports = report, 113
+    result.recorded = {t: 600 for t in (topics.SIGNALS.name, topics.ENCODERS.name)} | {
+        f"/rig/spectrum/sun{k}_{d}": 29 for k in (1, 2) for d in ("translational", "rotational")
+    }
+    result.lost = [TopicLoss(topics.SIGNALS.name, 458, [(113, 254)])]
+    out = io.StringIO()
+    print_summary(result, out)
+    lines = out.getvalue().splitlines()
+    assert max(len(x) for x in lines) <= 80, "\n".join(lines)
+    text = out.getvalue()
+    assert "verdict stage 1 translational: confirmed" in text
+    assert "DATA LOST: /rig/signals: 142 of 600 lost in 1 gap (sequence 113-254)" in text
