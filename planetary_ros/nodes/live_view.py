@@ -77,13 +77,21 @@ def sparkline(levels_db: list[float], width: int) -> str:
 
 
 def _excited_level_db(row: Row) -> tuple[str, float] | None:
-    """The direction a row's line is excited in (measured, else predicted) and its level."""
+    """The direction a row's line is excited in and its level: where it is excited against
+    the law (the line the row is about), else where it is measured excited, else where it
+    is predicted so."""
     t, r = row.measured.split()
     pt, pr = row.predicted.split()
-    for excited, amplitude, tag in (
-        (t == "TE" or pt == "TE", row.t_amplitude, "T"),
-        (r == "RE" or pr == "RE", row.r_amplitude, "R"),
-    ):
+    t_err, r_err = row.cause_t == "error", row.cause_r == "error"
+    choices = (
+        (t_err, row.t_amplitude, "T"),
+        (r_err, row.r_amplitude, "R"),
+        (t == "TE", row.t_amplitude, "T"),
+        (r == "RE", row.r_amplitude, "R"),
+        (pt == "TE", row.t_amplitude, "T"),
+        (pr == "RE", row.r_amplitude, "R"),
+    )
+    for excited, amplitude, tag in choices:
         if excited:
             db = 20 * math.log10(amplitude) if amplitude > 0 else math.nan
             return tag, db
@@ -216,18 +224,21 @@ class LiveScreen:
             f"{min(sim, self.window_s):.1f} s of signal so far"
         )
 
-    def verdicts(self) -> Text:
-        """The verdict per stage and direction."""
+    def verdicts(self, width: int = 10_000) -> Text:
+        """The verdict per stage and direction, broken between verdicts (never inside one)
+        to lines of ``width``."""
         if self.last is None or not self.last.verdicts:
             return Text("verdict: -")
-        out = Text("verdict ")
-        out.append(self.last.verdict or "-", VERDICT_STYLE.get(self.last.verdict, "bold"))
-        out.append(":")
+        head = Text("verdict ")
+        head.append(self.last.verdict or "-", VERDICT_STYLE.get(self.last.verdict, "bold"))
+        head.append(":")
+        phrases = [head]
         for v in self.last.verdicts:
-            out.append(f"  {v.stage}{v.direction[0].upper()} ")
-            out.append(v.verdict, VERDICT_STYLE.get(v.verdict, ""))
-            out.append(f" {v.margin:+.2f}")
-        return out
+            phrase = Text(f"{v.stage}{v.direction[0].upper()} ")
+            phrase.append(v.verdict, VERDICT_STYLE.get(v.verdict, ""))
+            phrase.append(f" {v.margin:+.2f}")
+            phrases.append(phrase)
+        return _packed(phrases, width)
 
     # -- layout ------------------------------------------------------------------------
 
@@ -274,8 +285,9 @@ class LiveScreen:
             return Group(*parts)
         if width < MIN_WIDTH:
             note = f"the table needs {MIN_WIDTH} columns (this terminal has {width}): widen it"
-            return Group(*parts, self.verdicts(), Text(note, style="bold yellow", overflow="fold"))
-        verdicts = self.verdicts()
+            verdicts = self.verdicts(width)
+            return Group(*parts, verdicts, Text(note, style="bold yellow", overflow="fold"))
+        verdicts = self.verdicts(width)
         legend = Text(LEGEND if width >= FULL_LEGEND else LEGEND_SHORT, style="dim")
         # What the table leaves: its header takes a line.
         fixed = sum(_lines(console, x, width) for x in (*parts, verdicts, legend)) + 1
@@ -297,6 +309,23 @@ class LiveScreen:
 
     def __rich_console__(self, console: Console, options: ConsoleOptions) -> RenderResult:
         yield self.renderable(console, options.max_width, options.height or console.size.height)
+
+
+def _packed(phrases: list[Text], width: int, sep: str = "  ") -> Text:
+    """``phrases`` joined by ``sep``, a line broken only between two of them, so that none
+    is split across lines (one longer than ``width`` keeps a line of its own)."""
+    out = Text()
+    used = 0
+    for i, phrase in enumerate(phrases):
+        if i and used + len(sep) + len(phrase) > width:
+            out.append("\n")
+            used = 0
+        elif i:
+            out.append(sep)
+            used += len(sep)
+        out.append_text(phrase)
+        used += len(phrase)
+    return out
 
 
 def _num(values: dict[str, str], key: str, fmt: str) -> str:

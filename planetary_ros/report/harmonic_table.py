@@ -39,7 +39,7 @@ LEGEND = (
 )
 #: The legend in two lines of at most 80 columns (the live view's).
 LEGEND_SHORT = (
-    "TE/TS RE/RS: translation/rotation excited/suppressed, ?: cannot tell; SNR: dB over floor\n"
+    "TE/TS RE/RS: T/R excited/suppressed, ?: cannot tell; SNR: dB over the floor\n"
     "cause: tun as the law, err against it (gear errors), mis missing, sup suppressed"
 )
 
@@ -267,7 +267,7 @@ def fit(rows: list[Row], room: int) -> tuple[list[Row], list[Row]]:
 def hidden_note(hidden: list[Row], what: str, width: int) -> str:
     """One line naming the rows left out, as many as fit, and how many more."""
     head = f"+{len(hidden)} rows ({what}) not shown:"
-    names = [f"{r.member} {r.stage}.{r.harmonic}" for r in hidden]
+    names = [f"{r.member} {r.harmonic}f_m{r.stage}" for r in hidden]
     for n in range(len(names), -1, -1):
         more = f", +{len(names) - n} more" if n < len(names) else ""
         line = f"{head} {', '.join(names[:n])}{more}" if n else f"{head} +{len(names)}"
