@@ -136,32 +136,31 @@ node_client() {
     logged node npm ci --prefix "$here/tools/foxglove" --no-audit --no-fund
 }
 
-# The report's test renders it in a real browser (headless Chromium, Debian's chromium
-# package): what a user opens, not a parser's idea of it.
-browser() {
-    if command -v chromium >/dev/null; then
+# A Debian package a test needs, where its command is missing: installed as root with
+# apt-get, else one line naming it. debian_package STEP COMMAND PACKAGE WHAT
+debian_package() {
+    local step=$1 command=$2 package=$3 what=$4
+    if command -v "$command" >/dev/null; then
         return
     fi
     if [[ $(id -u) -eq 0 ]] && command -v apt-get >/dev/null; then
-        echo "planetary_ros setup: installing headless Chromium (Debian's chromium)"
-        logged browser-apt bash -c "apt-get update && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends chromium"
+        echo "planetary_ros setup: installing $what (Debian's $package)"
+        logged "$step-apt" bash -c "apt-get update && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends $package"
     else
-        die "chromium not found; install it (apt-get install chromium)"
+        die "$command not found; install it (apt-get install $package)"
     fi
+}
+
+# The report's test renders it in a real browser (headless Chromium, Debian's chromium
+# package): what a user opens, not a parser's idea of it.
+browser() {
+    debian_package browser chromium chromium "headless Chromium"
 }
 
 # The two-host tests make packet loss and cut links between network namespaces with
 # nftables (this kernel has no netem): Debian's nftables package.
 netfilter() {
-    if command -v nft >/dev/null; then
-        return
-    fi
-    if [[ $(id -u) -eq 0 ]] && command -v apt-get >/dev/null; then
-        echo "planetary_ros setup: installing nftables (Debian's nftables)"
-        logged netfilter-apt bash -c "apt-get update && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends nftables"
-    else
-        die "nft not found; install it (apt-get install nftables)"
-    fi
+    debian_package netfilter nft nftables nftables
 }
 
 cmd=${1:-}; shift || true
