@@ -221,8 +221,12 @@ def history_param(args: argparse.Namespace) -> dict[str, float]:
     Raises:
         InputError: a history out of the node's range.
     """
+    from planetary_ros.nodes.rig_outputs import HISTORY
+
     if args.history is None:
         return {}
-    if not 0 < args.history <= 600:
-        raise InputError.at("--history", args.history, "must be in (0, 600] s")
+    if not HISTORY.above < args.history <= HISTORY.at_most:
+        raise InputError.at(
+            "--history", args.history, f"must be in ({HISTORY.above:g}, {HISTORY.at_most:g}] s"
+        )
     return {"history_s": float(args.history)}

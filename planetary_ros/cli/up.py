@@ -57,6 +57,7 @@ def run(args: argparse.Namespace) -> int:
     # The whole run is checked here, in one line, before any node starts.
     request = request_of(args, _duration(args.duration))
     side, network = graph_side(args)
+    simulator_params = history_param(args)
     bag = new_bag_path(args.record) if args.record else None
     cfg = request.operating_config
     print(
@@ -84,7 +85,7 @@ def run(args: argparse.Namespace) -> int:
         foxglove=foxglove_address(args),
         side=side,
         network=network,
-        simulator_params=history_param(args),
+        simulator_params=simulator_params,
     )
     return report(result, "the rig published (DATA LOST above; the recorder's log says when)")
 
