@@ -14,7 +14,7 @@ so it is tested without a network or a clock.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 from planetary_ros.errors import InputError
 from planetary_ros.nodes.diagnostics import DONE
@@ -137,7 +137,7 @@ class PeerWatch:
     stream_start_ns: str = ""
     restarts: int = 0
     silent_since_s: float | None = None
-    _said: set[str] = field(default_factory=set)
+    _said_waiting: bool = False
 
     def update(
         self,
@@ -165,8 +165,8 @@ class PeerWatch:
                 self.silent_since_s = None
         timeout = self.side.peer_timeout_s
         if not self.present and not present:
-            if self.gone_since_s is None and "wait" not in self._said:
-                self._said.add("wait")
+            if self.gone_since_s is None and not self._said_waiting:
+                self._said_waiting = True
                 lines.append(f"waiting for {self.other} (at most {timeout:g} s)")
             since = self.started_s if self.gone_since_s is None else self.gone_since_s
             if now_s - since > timeout:

@@ -49,9 +49,9 @@ if TYPE_CHECKING:
     from planetary_ros.runs.request import RunRequest
 
 #: The simulator's node: the graph's source unless another is given.
-SIMULATOR = "rig_simulator"
-ANALYSER = "spectrum_analyser"
-RECORDER = "bag_recorder"
+SIMULATOR = ROLES["simulator"]
+ANALYSER = ROLES["analyser"]
+RECORDER = ROLES["recorder"]
 #: Longest wait, once the source is done, for the analyser and the recorder to say (in
 #: their diagnostics) that they took its last block and the recorder every report [s].
 DRAIN_TIMEOUT_S = 10.0

@@ -122,13 +122,6 @@ def cause_patch(mark: str, label: str, **kwargs) -> Patch:
     return p
 
 
-def cause_marker(mark: str, label: str, marker: str = "v") -> Line2D:
-    """A legend handle of a cause colour, as a marker."""
-    h = Line2D([], [], color=MARK_COLOUR[mark], marker=marker, lw=0, label=label)
-    as_cause(h)
-    return h
-
-
 # -- the check ----------------------------------------------------------------------------
 
 

@@ -22,7 +22,7 @@ def test_a_figure_that_keeps_the_rules_has_no_problem():
     fig, ax = _fig()
     (line,) = ax.plot([0.5], [0.5], "v", color=MARK_COLOUR["tuning"])
     vg.as_cause(line)
-    vg.legend(fig, [vg.cause_marker("tuning", "excited, as the law predicts")], top_in=0.1)
+    vg.legend(fig, [vg.cause_patch("tuning", "excited, as the law predicts")], top_in=0.1)
     fig.tight_layout(rect=(0, 0, 1, 0.9))
     assert vg.check(fig) == []
     plt.close(fig)
