@@ -99,6 +99,9 @@ def require_namespaces() -> None:
     if why:
         import pytest  # here: the benchmark uses these hosts without pytest
 
+        # As conftest does for ROS: in CI (.ci/run sets PLANETARY_REQUIRE_ROS) a missing
+        # tool or root is a failure; elsewhere a user without root skips, since network
+        # namespaces cannot be made there at all.
         if os.environ.get("PLANETARY_REQUIRE_ROS") == "1":
             pytest.fail(why)
         pytest.skip(why)
@@ -113,16 +116,15 @@ def two_hosts() -> Iterator[TwoHosts]:
     hosts = TwoHosts(
         f"prA{tag}", f"prB{tag}", f"10.201.{net}.1", f"10.201.{net}.2", f"vA{tag}", f"vB{tag}"
     )
-    dev_b = hosts.dev_b
     try:
         _ip("netns", "add", hosts.a)
         _ip("netns", "add", hosts.b)
-        _ip("link", "add", hosts.dev_a, "type", "veth", "peer", "name", dev_b)
+        _ip("link", "add", hosts.dev_a, "type", "veth", "peer", "name", hosts.dev_b)
         _ip("link", "set", hosts.dev_a, "netns", hosts.a)
-        _ip("link", "set", dev_b, "netns", hosts.b)
+        _ip("link", "set", hosts.dev_b, "netns", hosts.b)
         _ip("-n", hosts.a, "addr", "add", f"{hosts.addr_a}/24", "dev", hosts.dev_a)
-        _ip("-n", hosts.b, "addr", "add", f"{hosts.addr_b}/24", "dev", dev_b)
-        for ns, dev in ((hosts.a, hosts.dev_a), (hosts.b, dev_b)):
+        _ip("-n", hosts.b, "addr", "add", f"{hosts.addr_b}/24", "dev", hosts.dev_b)
+        for ns, dev in ((hosts.a, hosts.dev_a), (hosts.b, hosts.dev_b)):
             _ip("-n", ns, "link", "set", dev, "up")
             _ip("-n", ns, "link", "set", "lo", "up")
         yield hosts
