@@ -17,8 +17,10 @@ still the best one the data allow, and the list says where.
 
 from __future__ import annotations
 
+import copy
 import io
 import itertools
+import math
 
 import matplotlib
 
@@ -56,15 +58,23 @@ def as_cause(*artists: Artist) -> None:
     """Mark artists as cause artists: they may wear a cause colour."""
     for a in artists:
         a.set_gid(_CAUSE_GID)
+        arrow = getattr(a, "arrow_patch", None)  # an annotation's leader
+        if arrow is not None:
+            arrow.set_gid(_CAUSE_GID)
 
 
-def dropped_note(ax: matplotlib.axes.Axes, dropped: int, what: str = "labels") -> Text | None:
-    """Say, in the panel's lower right corner, how many labels did not fit (none: nothing)."""
+def dropped_note(
+    ax: matplotlib.axes.Axes, dropped: int, what: str = "labels", corner: str = "right"
+) -> Text | None:
+    """Say, in the panel's lower ``corner`` ("right" or "left"), how many labels did not
+    fit (none: nothing)."""
     if dropped <= 0:
         return None
+    x, ha = (0.995, "right") if corner == "right" else (0.005, "left")
     return ax.text(
-        0.995, 0.02, f"{dropped} {what} left out: no room", transform=ax.transAxes,
-        ha="right", va="bottom", fontsize=MIN_FONT_PT, color="0.35",
+        x, 0.02, f"{dropped} {what} left out: no room", transform=ax.transAxes,
+        ha=ha, va="bottom", fontsize=MIN_FONT_PT, color="0.35", zorder=6,
+        bbox={"facecolor": "white", "edgecolor": "none", "pad": 0.5},
     )  # fmt: skip
 
 
@@ -78,6 +88,44 @@ def empty(ax: matplotlib.axes.Axes, why: str) -> None:
     )  # fmt: skip
 
 
+def _legend_columns(fig: MplFigure, labels: list[str], fontsize: float) -> int:
+    """How many legend entries a row holds so that the rows fit the figure's width."""
+    renderer = fig.canvas.get_renderer()
+    width = fig.bbox.width * 0.98
+    px_per_pt = fig.dpi / 72.0
+    probe = [fig.text(0, 0, label, fontsize=fontsize) for label in labels]
+    # handle (2 em), its pad (0.8 em) and the spacing to the next column (2 em)
+    widths = [t.get_window_extent(renderer).width + 4.8 * fontsize * px_per_pt for t in probe]
+    for t in probe:
+        t.remove()
+    ncol = len(labels)
+    while ncol > 1:
+        rows = [widths[i : i + ncol] for i in range(0, len(widths), ncol)]
+        cols = [max(r[c] for r in rows if c < len(r)) for c in range(ncol)]
+        if sum(cols) <= width:
+            break
+        ncol -= 1
+    return max(ncol, 1)
+
+
+def legend_rows(width_in: float, handles: list[Artist], fontsize: float = MIN_FONT_PT) -> int:
+    """How many rows :func:`legend` takes for these handles on a figure ``width_in`` wide
+    (laid out on a scratch figure), so a figure can leave the room before its panels are."""
+    if not handles:
+        return 0
+    scratch = plt.figure(figsize=(width_in, 2.0), dpi=100)
+    try:
+        leg = legend(scratch, [copy.copy(h) for h in handles], top_in=0.0, fontsize=fontsize)
+        ncol = leg._ncols
+    finally:
+        plt.close(scratch)
+    return math.ceil(len(handles) / ncol)
+
+
+#: One legend row's height [in] at :data:`MIN_FONT_PT` (the text and the row spacing).
+LEGEND_ROW_IN = 0.2
+
+
 def legend(
     fig: MplFigure,
     handles: list[Artist],
@@ -86,33 +134,132 @@ def legend(
     fontsize: float = MIN_FONT_PT,
 ) -> Legend:
     """The figure's legend as rows under its title, ``top_in`` inches from the top: as many
-    entries a row as fit the figure's width, so none runs off the canvas; a handle marked
-    with :func:`as_cause` stays one in the legend."""
+    entries a row as fit the figure's width, so none runs off the canvas (the rows it takes:
+    :func:`legend_rows`); a handle marked with :func:`as_cause` stays one in the legend."""
+    ncol = _legend_columns(fig, [h.get_label() for h in handles], fontsize)
     renderer = fig.canvas.get_renderer()
-    width = fig.bbox.width * 0.98
-    probe = [fig.text(0, 0, h.get_label(), fontsize=fontsize) for h in handles]
-    widths = [t.get_window_extent(renderer).width + 4.5 * fontsize for t in probe]
-    for t in probe:
-        t.remove()
-    ncol = len(handles)
-    while ncol > 1:
-        rows = [widths[i : i + ncol] for i in range(0, len(widths), ncol)]
-        cols = [max(r[c] for r in rows if c < len(r)) for c in range(ncol)]
-        if sum(cols) <= width:
+    while True:  # the estimate, then as measured: a row narrower until the legend fits
+        leg = fig.legend(
+            handles=handles,
+            loc="upper center",
+            ncol=ncol,
+            fontsize=fontsize,
+            bbox_to_anchor=(0.5, 1 - top_in / fig.get_figheight()),
+            frameon=False,
+            borderaxespad=0.0,
+        )
+        if ncol == 1 or leg.get_window_extent(renderer).width <= fig.bbox.width * 0.98:
             break
+        leg.remove()
         ncol -= 1
-    leg = fig.legend(
-        handles=handles,
-        loc="upper center",
-        ncol=ncol,
-        fontsize=fontsize,
-        bbox_to_anchor=(0.5, 1 - top_in / fig.get_figheight()),
-        frameon=False,
-    )
     for source, drawn in zip(handles, leg.legend_handles, strict=False):
         if source.get_gid() == _CAUSE_GID and drawn is not None:
             as_cause(drawn)
     return leg
+
+
+def wrap(fig: MplFigure, text: str, fontsize: float, width_px: float | None = None) -> str:
+    """``text`` broken at spaces into lines that each fit ``width_px`` (default: 98 % of the
+    figure's width) at ``fontsize``, so a long title wraps rather than runs off."""
+    renderer = fig.canvas.get_renderer()
+    width = fig.bbox.width * 0.98 if width_px is None else width_px
+    probe = fig.text(0, 0, "", fontsize=fontsize)
+
+    def fits(line: str) -> bool:
+        probe.set_text(line)
+        return probe.get_window_extent(renderer).width <= width
+
+    lines: list[str] = []
+    try:
+        for paragraph in text.split("\n"):
+            line = ""
+            for word in paragraph.split(" "):
+                candidate = f"{line} {word}" if line else word
+                if line and not fits(candidate):
+                    lines.append(line)
+                    line = word
+                else:
+                    line = candidate
+            lines.append(line)
+    finally:
+        probe.remove()
+    return "\n".join(lines)
+
+
+def place_apart(wanted: list[float], size: float, lo: float, hi: float) -> list[float | None]:
+    """Positions along one axis for labels ``size`` long that want to be at ``wanted``
+    (display px): none closer to another than ``size``, all within [lo, hi], each as near
+    its wish as the others allow (pushed up from below, then down from the top); where
+    they cannot all fit, every so many is left out (None: say so with :func:`dropped_note`)."""
+    order = sorted(range(len(wanted)), key=lambda k: wanted[k])
+    room = int((hi - lo) // size) if hi > lo else 0
+    if len(order) > room:  # keep an even spread of them
+        keep = {order[round(j * (len(order) - 1) / max(room - 1, 1))] for j in range(room)}
+        order = [i for i in order if i in keep]
+    at = [float(wanted[i]) for i in order]
+    for j in range(len(at)):
+        floor = lo + size / 2 if j == 0 else at[j - 1] + size
+        at[j] = max(at[j], floor)
+    for j in range(len(at) - 1, -1, -1):
+        ceiling = hi - size / 2 if j == len(at) - 1 else at[j + 1] - size
+        at[j] = min(at[j], ceiling)
+    out: list[float | None] = [None] * len(wanted)
+    for i, y in zip(order, at, strict=True):
+        out[i] = y
+    return out
+
+
+class Room:
+    """Texts put where they clear every text put before (and the axes' frame): a label
+    that finds no free place among a few tried around its point is not drawn."""
+
+    #: Offsets tried around the point [pt]: above, below, right, left.
+    OFFSETS = ((0, 6, "center", "bottom"), (0, -6, "center", "top"), (6, 0, "left", "center"),
+               (-6, 0, "right", "center"))  # fmt: skip
+
+    def __init__(self, fig: MplFigure) -> None:
+        self.fig = fig
+        self.boxes: list = []
+
+    def put(self, ax: matplotlib.axes.Axes, x: float, y: float, text: str, **kwargs) -> bool:
+        """Draw ``text`` near (x, y) in data units where it is free; False where not."""
+        renderer = self.fig.canvas.get_renderer()
+        frame = ax.get_window_extent(renderer)
+        for dx, dy, ha, va in self.OFFSETS:
+            t = ax.annotate(
+                text, (x, y), xytext=(dx, dy), textcoords="offset points", ha=ha, va=va,
+                zorder=6, bbox={"facecolor": "white", "edgecolor": "none", "pad": 0.2,
+                                "alpha": 0.8}, **kwargs,
+            )  # fmt: skip
+            t.update_positions(renderer)  # an annotation places its text when drawn
+            b = Text.get_window_extent(t, renderer)
+            inside = b.x0 >= frame.x0 and b.x1 <= frame.x1 and b.y0 >= frame.y0 and b.y1 <= frame.y1
+            if inside and not any(b.overlaps(o) for o in self.boxes):
+                self.boxes.append(b)
+                return True
+            t.remove()
+        return False
+
+    def note(self, ax: matplotlib.axes.Axes, dropped: int, what: str = "labels") -> None:
+        """:func:`dropped_note` in the first corner of ``ax`` free of the texts put."""
+        if dropped <= 0:
+            return
+        renderer = self.fig.canvas.get_renderer()
+        text = f"{dropped} {what} left out: no room"
+        for x, y, ha, va in ((1, 0, "right", "bottom"), (0, 0, "left", "bottom"),
+                             (1, 1, "right", "top"), (0, 1, "left", "top")):  # fmt: skip
+            t = ax.annotate(
+                text, (x, y), xycoords="axes fraction", textcoords="offset points",
+                xytext=(3 - 6 * x, 3 - 6 * y), ha=ha, va=va, fontsize=MIN_FONT_PT, color="0.35",
+                zorder=6, bbox={"facecolor": "white", "edgecolor": "none", "pad": 0.5},
+            )  # fmt: skip
+            t.update_positions(renderer)
+            b = Text.get_window_extent(t, renderer)
+            if not any(b.overlaps(o) for o in self.boxes):
+                self.boxes.append(b)
+                return
+            t.remove()
+        dropped_note(ax, dropped, what)
 
 
 def cause_patch(mark: str, label: str, **kwargs) -> Patch:
@@ -191,7 +338,7 @@ def check(fig: MplFigure) -> list[str]:
         name = repr(t.get_text()[:40])
         if t.get_fontsize() < MIN_FONT_PT - 1e-6:
             problems.append(f"text {name} at {t.get_fontsize():g} pt, under {MIN_FONT_PT:g}")
-        box = t.get_window_extent(renderer)
+        box = Text.get_window_extent(t, renderer)  # an annotation's text, not its leader
         if (
             box.x0 < canvas.x0 - 0.5
             or box.y0 < canvas.y0 - 0.5
