@@ -29,8 +29,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--force", action="store_true", help="let --plots replace an existing file")
 
 
-def _db(x: float | None) -> str:
-    return f"{x:>7.1f}" if x is not None else "      -"
+def _db(x: float | None, floor: bool = False) -> str:
+    """A difference in 7 columns; in brackets where it compares a floor with a floor."""
+    if x is None:
+        return "      -"
+    return f"({x:.1f})".rjust(7) if floor else f"{x:>7.1f}"
 
 
 def run(args: argparse.Namespace) -> int:
@@ -73,14 +76,16 @@ def run(args: argparse.Namespace) -> int:
         print(
             f"{e['stage']:>2} {e['harmonic']:>2} {e['member']:<6} "
             f"{e['a_translational']} {e['a_rotational']} {e['b_translational']} {e['b_rotational']}"
-            f"  {_db(e['translational_db_difference'])} {_db(e['rotational_db_difference'])}  {law}"
+            f"  {_db(e['translational_db_difference'], e['translational_floor_against_floor'])}"
+            f" {_db(e['rotational_db_difference'], e['rotational_floor_against_floor'])}  {law}"
         )
     print(
         textwrap.fill(
             "A, B: measured classes (TE/TS translation, RE/RS rotation excited/suppressed). "
             "dT dB, dR dB: level of B minus A at each run's own line frequency, translation "
-            "and rotation (same channel only); > 0: louder in B. law: whether the two laws "
-            "predict the same.",
+            "and rotation (same channel only); > 0: louder in B; (in brackets): suppressed "
+            "in both runs, a floor against a floor, which says little. law: whether the two "
+            "laws predict the same.",
             100,
         )
     )

@@ -56,6 +56,12 @@ class PairedEntry:
             b.rotational.predicted,
         )
 
+    def floor_against_floor(self, direction: str) -> bool:
+        """The line is suppressed in both runs in ``direction`` ("translational" or
+        "rotational"): its level difference compares one floor with another and says
+        little of the gears (the figure greys it, the table puts it in brackets)."""
+        return all(str(e.judgement(direction).measured).endswith("S") for e in (self.a, self.b))
+
     @property
     def as_predicted(self) -> bool:
         """Both runs agree with their own law (so any difference is the predicted one)."""
@@ -86,6 +92,8 @@ class PairedEntry:
             "rotational_db_difference": _db(br.line.amplitude, ar.line.amplitude)
             if ar.channel == br.channel
             else None,
+            "translational_floor_against_floor": self.floor_against_floor("translational"),
+            "rotational_floor_against_floor": self.floor_against_floor("rotational"),
             "classes_equal": self.classes_equal,
             "predicted_equal": self.predicted_equal,
             "as_predicted": self.as_predicted,
@@ -149,10 +157,14 @@ class Comparison:
 def compare_bags(a: str | Path, b: str | Path, settings: AnalysisSettings = DEFAULT) -> Comparison:
     """Analyse both bags and pair their entries (those present in both)."""
     ra, rb = analyse_bag(a, settings), analyse_bag(b, settings)
-    by_key = {(e.stage, e.harmonic, e.member): e for e in rb.result.entries}
-    pairs = [
+    return Comparison(ra, rb, Path(a), Path(b), pair_entries(ra, rb))
+
+
+def pair_entries(a: BagAnalysis, b: BagAnalysis) -> list[PairedEntry]:
+    """The entries present in both runs, paired by (family, harmonic, member), in A's order."""
+    by_key = {(e.stage, e.harmonic, e.member): e for e in b.result.entries}
+    return [
         PairedEntry(e, by_key[(e.stage, e.harmonic, e.member)])
-        for e in ra.result.entries
+        for e in a.result.entries
         if (e.stage, e.harmonic, e.member) in by_key
     ]
-    return Comparison(ra, rb, Path(a), Path(b), pairs)

@@ -57,3 +57,24 @@ def test_a_bag_against_itself_differs_nowhere_and_the_json_says_so(runs):
         "differences_as_predicted": True,
     }
     assert all(e["translational_db_difference"] == 0 for e in report["entries"])
+
+
+def test_a_floor_against_a_floor_is_marked_in_the_json_and_the_table(runs):
+    """A line suppressed in both runs compares one floor with another: the JSON flags it
+    and the table prints its difference in brackets; a line excited in either run not."""
+    args = ("compare", str(runs[0]), str(runs[1]), "--harmonics", "5")
+    report = json.loads(run_cli(*args, "--json").stdout)
+    text = run_cli(*args).stdout.splitlines()
+    rows = {tuple(line.split()[:3]): line for line in text if line[:2].strip().isdigit()}
+    floors = 0
+    for e in report["entries"]:
+        both = e["a_translational"] == e["b_translational"] == "TS"
+        assert e["translational_floor_against_floor"] is both
+        assert e["rotational_floor_against_floor"] is (
+            e["a_rotational"] == e["b_rotational"] == "RS"
+        )
+        line = rows[(str(e["stage"]), str(e["harmonic"]), e["member"])]
+        dt = f"({e['translational_db_difference']:.1f})"
+        assert (dt in line) is both, line
+        floors += both
+    assert floors >= 4
