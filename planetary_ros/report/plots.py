@@ -51,16 +51,19 @@ from planetary_ros.report.mark_style import (
 )
 from planetary_ros.report.output_files import write_pngs
 from planetary_ros.runs.analyse import BagAnalysis
+from planetary_ros.runs.compare import pair_entries
 from planetary_ros.tuning_class import Direction
 
 DPI = 100
 FIG_WIDTH_IN = 12.0
 PANEL_HEIGHT_IN = 3.3
-LABEL_FONT_PT = 7
+LABEL_FONT_PT = visual_grammar.MIN_FONT_PT
 #: Label rows above a spectrum at most (a label that fits none is left out).
 MAX_LABEL_ROWS = 10
 #: Gap kept between two labels of one row [px].
 LABEL_GAP_PX = 6
+#: Gap kept between a label and the panel's frame [px].
+FRAME_GAP_PX = 3
 #: The two runs' traces in ``compare.png`` (apart from the marks' colours).
 COMPARE_COLOUR = {"A": "#4d4d4d", "B": "#8c564b"}
 
@@ -80,6 +83,10 @@ class Marker:
         pixel: the marker's centre in the PNG's pixels (x right, y down), once drawn.
         anchor: the point (frequency, level) it marks, in the PNG's pixels; the triangle
             sits just above it.
+        span_hz: a translational line suppressed in its channel: both its sidebands, |l f_m -
+            f_c| and l f_m + f_c, which the marker (at l f_m, where the table puts the line)
+            spans with a bar at the stronger one's level; neither stands out, so no one of
+            them is the line.
     """
 
     frequency_hz: float
@@ -94,6 +101,7 @@ class Marker:
     from_table: bool = False
     pixel: tuple[float, float] | None = None
     anchor: tuple[float, float] | None = None
+    span_hz: tuple[float, float] | None = None
 
 
 @dataclass
@@ -139,12 +147,22 @@ class Figure:
 
 def line_name(line: JudgedLine, rotational_hz: float, direction: Direction) -> str:
     """A judged line's name in the paper's terms: ``l f_m`` for rotation, the sideband
-    ``l f_m +/- f_c`` the translation was read at."""
+    ``l f_m +/- f_c`` the translation was read at, and ``l f_m±f_c`` for a translational
+    line suppressed in its channel (both sidebands at the floor: :attr:`Marker.span_hz`)."""
     base = f"{line.harmonic}f_m{line.stage}"
     if direction is Direction.ROTATIONAL or abs(line.frequency_hz - rotational_hz) < 1e-6:
         return base
+    if _both_sidebands(line, direction):
+        return f"{base}±f_c{line.stage}"
     sign = "+" if line.frequency_hz > rotational_hz else "-"
     return f"{base}{sign}f_c{line.stage}"
+
+
+def _both_sidebands(line: JudgedLine, direction: Direction) -> bool:
+    """A translational line measured suppressed: the stronger of its two sidebands is the
+    stronger of two floors, which differs from one accelerometer to the next, so the
+    figure marks the pair, not one of them."""
+    return direction is Direction.TRANSLATIONAL and line.measured.endswith("S")
 
 
 def _judged_markers(spec: MemberSpectrum, analysis: BagAnalysis) -> list[Marker]:
@@ -161,18 +179,24 @@ def _judged_markers(spec: MemberSpectrum, analysis: BagAnalysis) -> list[Marker]
         name = line_name(line, rot_hz[(line.stage, line.harmonic)], spec.direction)
         own = line.channel == spec.channel and math.isfinite(line.amplitude)
         level = line.amplitude if own else _peak_near(f, spec.amplitude, line.frequency_hz)
+        at_hz, span = line.frequency_hz, None
+        if _both_sidebands(line, spec.direction):
+            at_hz = rot_hz[(line.stage, line.harmonic)]
+            f_c = abs(line.frequency_hz - at_hz)
+            span = (abs(at_hz - f_c), at_hz + f_c)
         out.append(
             Marker(
-                line.frequency_hz,
+                at_hz,
                 float(level),
                 name,
-                f"{name} {line.frequency_hz:.0f} Hz",
+                f"{name} {at_hz:.0f} Hz",
                 line.mark,
                 line.stage,
                 line.harmonic,
                 line.measured,
                 line.predicted,
                 own,
+                span_hz=span,
             )
         )
     return out
@@ -326,7 +350,7 @@ def _label_rows(
         w = t.get_window_extent(renderer).width
         t.remove()
         cx = ax.transData.transform((m.frequency_hz, 0))[0]
-        left = min(max(cx - w / 2, x0), x1 - w)
+        left = min(max(cx - w / 2, x0 + FRAME_GAP_PX), x1 - FRAME_GAP_PX - w)
         row = next((r for r, end in enumerate(ends) if end + LABEL_GAP_PX <= left), None)
         if row is None:
             if len(ends) < MAX_LABEL_ROWS:
@@ -369,9 +393,10 @@ def _lay_out(
     if p.xlim[1] <= p.xlim[0]:
         p.xlim = (0.0, float(p.x[-1]) if p.x.size else 1.0)
     ax.set_xlim(*p.xlim)
-    ax.set_title(p.title, fontsize=8, loc="left")
+    width_px = ax.get_window_extent(renderer).width
+    ax.set_title(visual_grammar.wrap(fig, p.title, 8, width_px), fontsize=8, loc="left")
     ax.set_ylabel(f"dB re 1 {p.unit}" if db else p.unit, fontsize=8)
-    ax.tick_params(labelsize=7)
+    ax.tick_params(labelsize=visual_grammar.MIN_FONT_PT)
     ax.grid(alpha=0.25)
     finite = y[np.isfinite(y)]
     low = float(np.percentile(finite, 1)) - 6 if db else 0.0
@@ -407,17 +432,26 @@ def _mark_up(
     to_axes = blended_transform_factory(ax.transData, ax.transAxes)
     above = offset_copy(ax.transData, fig=fig, y=5, units="points")
     for m, row, (left, right) in zip(p.markers, lay.rows, lay.spans, strict=True):
-        colour = UNJUDGED_COLOUR if m.mark == "unjudged" else MARK_COLOUR[m.mark]
-        shape = "x" if m.mark == "unjudged" else "v"
+        judged = m.mark != "unjudged"
+        colour = MARK_COLOUR[m.mark] if judged else UNJUDGED_COLOUR
+        shape = "v" if judged else "x"
         y = _level(m.level, db)
-        ax.plot(
-            [m.frequency_hz], [y], shape, ms=6, color=colour, transform=above, zorder=4, mew=1.5
+        # A white rim keeps a triangle seen where it sits on a trace or another leader.
+        edge = {"mec": "white", "mew": 0.6, "ms": 7} if judged else {"mew": 1.5, "ms": 6}
+        drawn = ax.plot(
+            [m.frequency_hz], [y], shape, color=colour, transform=above, zorder=4, **edge
         )
+        if m.span_hz is not None:  # both sidebands, under the stronger one's level
+            drawn += ax.plot(
+                m.span_hz, [y, y], "|-", color=colour, lw=1.2, ms=5, zorder=4, transform=above
+            )
         m.pixel = _to_png_px(fig, above.transform((m.frequency_hz, y)))
         m.anchor = _to_png_px(fig, ax.transData.transform((m.frequency_hz, y)))
         if row < 0:
+            if judged:
+                visual_grammar.as_cause(*drawn)
             continue
-        y_frac = 1 - (row + 1) * lay.row_px / lay.ax_px
+        y_frac = 1 - ((row + 1) * lay.row_px + FRAME_GAP_PX) / lay.ax_px
         cx = (left + right) / 2
         x_data = ax.transData.inverted().transform((cx, 0))[0]
         # On white: a leader that passes behind another row's label does not cross its text.
@@ -434,7 +468,7 @@ def _mark_up(
             bbox={"facecolor": "white", "edgecolor": "none", "pad": 0.3},
         )
         # A leader from the label down to its marker.
-        ax.annotate(
+        leader = ax.annotate(
             "",
             xy=(m.frequency_hz, y),
             xycoords=above,
@@ -449,10 +483,13 @@ def _mark_up(
                 "shrinkB": 4,
             },
         )
+        if judged:
+            visual_grammar.as_cause(*drawn, text, leader)
         box = text.get_window_extent(renderer)
         x0, y0 = _to_png_px(fig, (box.x0, box.y1))
         x1, y1 = _to_png_px(fig, (box.x1, box.y0))
         p.label_boxes.append((x0, y0, x1, y1))
+    visual_grammar.dropped_note(ax, sum(r < 0 for r in lay.rows))
 
 
 def _draw_spectrum(
@@ -462,29 +499,44 @@ def _draw_spectrum(
     _mark_up(fig, ax, p, db, _lay_out(fig, ax, p, db, colour))
 
 
-def _legend(
-    fig: matplotlib.figure.Figure, panels: list[Panel], traces: dict[str, str] | None = None
-) -> None:
-    marks = {m.mark for p in panels for m in p.markers}
+def _legend_handles(panels: list[Panel], traces: dict[str, str] | None = None) -> list[Line2D]:
+    """The legend of spectra: the traces, the classes their markers wear, the
+    both-sidebands bar and the unjudged cross where drawn."""
+    markers = [m for p in panels for m in p.markers]
+    marks = {m.mark for m in markers}
     traces = traces or {"spectrum": SPECTRUM_COLOUR}
     handles = [Line2D([], [], color=c, lw=1, label=name) for name, c in traces.items()]
-    handles += [
-        Line2D([], [], color=c, marker="v", lw=0, label=label)
-        for mark, c, label in MARK_STYLE
-        if mark in marks
-    ]
-    if "unjudged" in marks:
+    for mark, c, label in MARK_STYLE:
+        if mark in marks:
+            h = Line2D([], [], color=c, marker="v", lw=0, label=label)
+            visual_grammar.as_cause(h)
+            handles.append(h)
+    if any(m.span_hz for m in markers):
         handles.append(
-            Line2D([], [], color=UNJUDGED_COLOUR, marker="x", lw=0, label=UNJUDGED_LABEL)
+            Line2D(
+                [],
+                [],
+                color="0.3",
+                marker="|",
+                lw=1.2,
+                label="l f_m±f_c: suppressed in translation, both sidebands under the bar",
+            )
         )
-    fig.legend(
-        handles=handles,
-        loc="upper center",
-        ncol=len(handles),
-        fontsize=8,
-        bbox_to_anchor=(0.5, 1 - 0.35 / fig.get_figheight()),
-        frameon=False,
-    )
+    if "unjudged" in marks:
+        unknown = any(m.label.startswith("?") for m in markers if m.mark == "unjudged")
+        label = UNJUDGED_LABEL + (" (?: no mesh or shaft order fits)" if unknown else "")
+        handles.append(Line2D([], [], color=UNJUDGED_COLOUR, marker="x", lw=0, label=label))
+    return handles
+
+
+#: The head of a figure of spectra above its legend: the title [in].
+TITLE_IN = 0.35
+
+
+def _head_in(handles: list[Line2D]) -> float:
+    """The room above the first panel: the title, the legend's rows and a gap [in]."""
+    rows = visual_grammar.legend_rows(FIG_WIDTH_IN, handles)
+    return TITLE_IN + rows * visual_grammar.LEGEND_ROW_IN + 0.3
 
 
 def png_bytes(fig: matplotlib.figure.Figure, problems: list[str] | None = None) -> bytes:
@@ -496,20 +548,27 @@ def png_bytes(fig: matplotlib.figure.Figure, problems: list[str] | None = None) 
     return png
 
 
-def _stack(n: int, head_in: float = 0.9) -> tuple[matplotlib.figure.Figure, list[plt.Axes]]:
-    """A figure of ``n`` panels under a head of ``head_in`` inches (title and legend), laid
-    out before anything is drawn, so label rows are measured on the final axes."""
-    height = head_in + PANEL_HEIGHT_IN * n
+def _stack(
+    n: int, head_in: float = 0.9, last_in: float | None = None
+) -> tuple[matplotlib.figure.Figure, list[plt.Axes]]:
+    """A figure of ``n`` panels under a head of ``head_in`` inches (title and legend), the
+    last ``last_in`` high where given, laid out before anything is drawn, so label rows are
+    measured on the final axes."""
+    heights = [PANEL_HEIGHT_IN] * n
+    if last_in is not None:
+        heights[-1] = last_in
+    height = head_in + sum(heights) + 0.5
     fig = plt.figure(figsize=(FIG_WIDTH_IN, height), dpi=DPI)
     top = 1 - head_in / height
-    axes = fig.subplots(n, 1, squeeze=False)[:, 0]
+    axes = fig.subplots(n, 1, squeeze=False, gridspec_kw={"height_ratios": heights})[:, 0]
     fig.subplots_adjust(left=0.07, right=0.985, top=top, bottom=0.5 / height, hspace=0.55)
     return fig, list(axes)
 
 
 def spectra_figure(analysis: BagAnalysis, db: bool = False) -> Figure:
     panels = spectrum_panels(analysis)
-    fig, axes = _stack(len(panels))
+    handles = _legend_handles(panels)
+    fig, axes = _stack(len(panels), _head_in(handles))
     for ax, p in zip(axes, panels, strict=True):
         _draw_spectrum(fig, ax, p, db)
     axes[-1].set_xlabel("frequency [Hz]", fontsize=8)
@@ -519,7 +578,7 @@ def spectra_figure(analysis: BagAnalysis, db: bool = False) -> Figure:
         fontsize=10,
         y=1 - 0.12 / fig.get_figheight(),
     )
-    _legend(fig, panels)
+    visual_grammar.legend(fig, handles, top_in=TITLE_IN)
     size = (round(fig.bbox.width), round(fig.bbox.height))
     problems: list[str] = []
     png = png_bytes(fig, problems)
@@ -538,9 +597,13 @@ def harmonics_figure(analysis: BagAnalysis) -> Figure:
     stages = sorted({e.stage for e in entries})
     head_in = 1.15
     fig, grid = plt.subplots(
-        len(stages), 2, figsize=(FIG_WIDTH_IN, 3.2 * len(stages) + head_in), dpi=DPI,
-        squeeze=False, sharey=True,
-    )  # fmt: skip
+        len(stages),
+        2,
+        figsize=(FIG_WIDTH_IN, 3.2 * len(stages) + head_in),
+        dpi=DPI,
+        squeeze=False,
+        sharey=True,
+    )
     panels: list[Panel] = []
     specs = judged_spectra(analysis)
     threshold = DEFAULT.thresholds.snr_db
@@ -568,8 +631,14 @@ def harmonics_figure(analysis: BagAnalysis) -> Figure:
     top = max([*levels, threshold]) + 8
     for ax, *_ in drawn:
         ax.set_ylim(low, top)  # one scale for every panel, set before the bars are measured
-    fig.subplots_adjust(left=0.06, right=0.99, bottom=0.07, hspace=0.45, wspace=0.06,
-                        top=1 - head_in / fig.get_figheight())  # fmt: skip
+    fig.subplots_adjust(
+        left=0.06,
+        right=0.99,
+        bottom=0.07,
+        hspace=0.45,
+        wspace=0.06,
+        top=1 - head_in / fig.get_figheight(),
+    )
     for ax, series, stage, direction in drawn:
         _bars(fig, ax, series, stage, direction, threshold, panels)
     fig.suptitle(
@@ -584,11 +653,15 @@ def harmonics_figure(analysis: BagAnalysis) -> Figure:
     )
     handles.append(
         Line2D(
-            [], [], color="black", ls="--", lw=0.8,
+            [],
+            [],
+            color="black",
+            ls="--",
+            lw=0.8,
             label=f"SNR {threshold:g} dB: excited needs this and a level within "
             f"{DEFAULT.thresholds.excited_within_db:g} dB of the channel's strongest line",
         )
-    )  # fmt: skip
+    )
     visual_grammar.legend(fig, handles, top_in=0.35)
     size = (round(fig.bbox.width), round(fig.bbox.height))
     problems: list[str] = []
@@ -630,9 +703,13 @@ def _bars(
             )
             visual_grammar.as_cause(bar)
             text = ax.text(
-                xi, max(lv, 0.0) + 1, ln.measured, ha="center", va="bottom",
+                xi,
+                max(lv, 0.0) + 1,
+                ln.measured,
+                ha="center",
+                va="bottom",
                 fontsize=visual_grammar.MIN_FONT_PT,
-            )  # fmt: skip
+            )
             if text.get_window_extent(renderer).width > bar_px + 2:
                 text.remove()
                 dropped += 1
@@ -725,16 +802,37 @@ def figures(analysis: BagAnalysis, db: bool = False) -> list[Figure]:
     return [spectra_figure(analysis, db), harmonics_figure(analysis), time_figure(analysis)]
 
 
+#: B - A per line in compare.png: translation and rotation (apart from the cause colours).
+DIFFERENCE_COLOUR = {"dT dB": "#17becf", "dR dB": "#bcbd22"}
+#: One line's row of the differences panel [in].
+DIFFERENCE_ROW_IN = 0.2
+
+
 def compare_figure(
     a: BagAnalysis, b: BagAnalysis, label_a: str, label_b: str, db: bool = False
 ) -> Figure:
     """Both runs' spectra, each in a panel of its own with its markers, per member and
     direction both judged (paired by member and direction, never by position: a run
-    without encoders has no rotation), and the level differences B - A per harmonic."""
+    without encoders has no rotation), on one scale a pair, and the level differences
+    B - A per line, a floor against a floor greyed and hatched."""
     pa = {(p.member, p.direction, p.channel): p for p in spectrum_panels(a)}
     pb = {(p.member, p.direction, p.channel): p for p in spectrum_panels(b)}
     keys = [k for k in pa if k in pb]
-    fig, axes = _stack(2 * len(keys) + 1, head_in=1.1)
+    diff = _differences(a, b)
+    traces = {f"A: {label_a}": COMPARE_COLOUR["A"], f"B: {label_b}": COMPARE_COLOUR["B"]}
+    handles = _legend_handles([pa[k] for k in keys] + [pb[k] for k in keys], traces)
+    handles += [
+        Patch(color=DIFFERENCE_COLOUR["dT dB"], label="dT dB: translation, B - A"),
+        Patch(color=DIFFERENCE_COLOUR["dR dB"], label="dR dB: rotation, B - A"),
+        Patch(
+            facecolor=visual_grammar.FLOOR_COLOUR,
+            edgecolor="0.55",
+            hatch="////",
+            label="suppressed in both runs: a floor against a floor, says little",
+        ),
+    ]
+    last_in = max(PANEL_HEIGHT_IN, DIFFERENCE_ROW_IN * len(diff) + 0.9)
+    fig, axes = _stack(2 * len(keys) + 1, _head_in(handles), last_in)
     panels = []
     for i, key in enumerate(keys):
         pair = (
@@ -755,70 +853,76 @@ def compare_figure(
             _mark_up(fig, ax, p, db, lay, scale)
             panels.append(p)
         axes[2 * i + 1].sharex(axes[2 * i])
-    diff = _differences(a, b)
-    ax = axes[-1]
-    x = np.arange(len(diff))
-    for k, (name, colour) in enumerate((("dT dB", "#17becf"), ("dR dB", "#bcbd22"))):
-        values = np.array([d[1 + k] if d[1 + k] is not None else np.nan for d in diff])
-        # A line suppressed in both runs compares floor with floor: drawn pale.
-        floor = np.array([d[3 + k] for d in diff])
-        ax.bar(x[~floor] + (k - 0.5) * 0.4, values[~floor], 0.4, color=colour, label=name)
-        ax.bar(
-            x[floor] + (k - 0.5) * 0.4,
-            values[floor],
-            0.4,
-            color=colour,
-            alpha=0.25,
-            label=f"{name}, suppressed in both (floor against floor)",
-        )
-    ax.axhline(0, color="black", lw=0.6)
-    ax.set_xticks(x, [d[0] for d in diff], rotation=90, fontsize=6)
-    ax.set_ylabel("B - A [dB]", fontsize=8)
-    ax.set_title(
-        "level difference per line, B minus A at each run's own line frequency (dT: "
-        "translation, dR: rotation, same channel only); > 0: louder in B",
-        fontsize=8,
-        loc="left",
+    _draw_differences(axes[-1], diff)
+    panels.append(
+        Panel("differences", np.arange(len(diff), dtype=float), np.zeros(len(diff)), "dB")
     )
-    ax.legend(fontsize=7)
-    ax.grid(axis="y", alpha=0.25)
-    panels.append(Panel("differences", x.astype(float), np.zeros(len(diff)), "dB"))
     fig.suptitle(
-        f"compare  A: {label_a}   B: {label_b}", fontsize=10, y=1 - 0.12 / fig.get_figheight()
+        visual_grammar.wrap(fig, f"compare  A: {label_a}   B: {label_b}", 10),
+        fontsize=10,
+        y=1 - 0.12 / fig.get_figheight(),
     )
-    _legend(
-        fig,
-        panels,
-        traces={f"A: {label_a}": COMPARE_COLOUR["A"], f"B: {label_b}": COMPARE_COLOUR["B"]},
-    )
+    visual_grammar.legend(fig, handles, top_in=TITLE_IN)
     size = (round(fig.bbox.width), round(fig.bbox.height))
     problems: list[str] = []
     png = png_bytes(fig, problems)
     return Figure("compare.png", png, panels, size, problems)
 
 
+def _draw_differences(
+    ax: plt.Axes, diff: list[tuple[str, float | None, float | None, bool, bool]]
+) -> None:
+    """B - A per line as horizontal bars, a row per line (its name readable at 8 pt), the
+    floor-against-floor ones greyed and hatched."""
+    font = visual_grammar.MIN_FONT_PT
+    y = np.arange(len(diff))[::-1].astype(float)
+    for k, name in enumerate(("dT dB", "dR dB")):
+        for row, d in zip(y, diff, strict=True):
+            value = d[1 + k]
+            if value is None:
+                continue
+            floor = d[3 + k]
+            ax.barh(
+                row + (0.5 - k) * 0.4,
+                value,
+                0.38,
+                color=visual_grammar.FLOOR_COLOUR if floor else DIFFERENCE_COLOUR[name],
+                edgecolor="0.55" if floor else "none",
+                hatch="////" if floor else None,
+                lw=0.5,
+            )
+    ax.axvline(0, color="black", lw=0.6)
+    ax.set_yticks(y, [d[0] for d in diff], fontsize=font)
+    ax.set_ylim(-0.7, len(diff) - 0.3)
+    ax.tick_params(axis="x", labelsize=font)
+    ax.set_xlabel("B - A [dB]", fontsize=font)
+    ax.set_title(
+        "level difference per line, B minus A at each run's own line frequency (dT: "
+        "translation, dR: rotation, same channel only); > 0: louder in B; grey, hatched: "
+        "suppressed in both runs",
+        fontsize=font,
+        loc="left",
+    )
+    ax.grid(axis="x", alpha=0.25)
+
+
 def _differences(
     a: BagAnalysis, b: BagAnalysis
 ) -> list[tuple[str, float | None, float | None, bool, bool]]:
-    """(``member stage.l``, dT dB, dR dB, T suppressed in both, R suppressed in both) per
-    line both runs judged: B minus A."""
-
-    def db(x: float, y: float) -> float | None:
-        return 20 * math.log10(y / x) if x > 0 and y > 0 else None
-
-    by_key = {(e.stage, e.harmonic, e.member): e for e in b.result.entries}
+    """(``member lf_ms``, dT dB, dR dB, T floor against floor, R floor against floor) per
+    line both runs judged: B minus A (runs.compare, as the table and JSON have them)."""
     out = []
-    for ea in a.result.entries:
-        eb = by_key.get((ea.stage, ea.harmonic, ea.member))
-        if eb is None:
-            continue
-        ta, tb, ra, rb = ea.translational, eb.translational, ea.rotational, eb.rotational
-        dt = db(ta.line.amplitude, tb.line.amplitude)
-        same = ra.channel and ra.channel == rb.channel
-        dr = db(ra.line.amplitude, rb.line.amplitude) if same else None
-        t_floor = str(ta.measured).endswith("S") and str(tb.measured).endswith("S")
-        r_floor = str(ra.measured).endswith("S") and str(rb.measured).endswith("S")
-        out.append((f"{ea.member} {ea.stage}.{ea.harmonic}", dt, dr, t_floor, r_floor))
+    for pair in pair_entries(a, b):
+        d = pair.to_dict()
+        out.append(
+            (
+                f"{d['member']} {d['harmonic']}f_m{d['stage']}",
+                d["translational_db_difference"],
+                d["rotational_db_difference"],
+                d["translational_floor_against_floor"],
+                d["rotational_floor_against_floor"],
+            )
+        )
     return out
 
 

@@ -25,7 +25,7 @@ from planetary_ros.runs.simulate import simulate_to_bag
 from tests.helpers.cli import REPO, run_cli
 
 MEASURED_LIKE = REPO / "bags" / "rig_measured_like"
-LABEL = re.compile(r"^\d+f_m\d([+-]f_c\d)? \d+ Hz$")
+LABEL = re.compile(r"^\d+f_m\d([+±-]f_c\d)? \d+ Hz$")
 
 
 @pytest.fixture(scope="module")
