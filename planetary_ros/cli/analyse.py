@@ -193,6 +193,9 @@ def _write_figures(args: argparse.Namespace, analysis: BagAnalysis) -> None:
 
 #: Bins each window's spectra keep for the waterfall (pooled by their maximum).
 WATERFALL_BINS = 2000
+#: A run through changing speed is read in windows this far apart [s], overlapping: a 2 s
+#: window end to end gives an 8 s run-up 4 speeds, every 0.5 s 13.
+RUN_UP_HOP_S = 0.5
 
 
 def _campbell(args: argparse.Namespace, settings: AnalysisSettings) -> int:
@@ -209,6 +212,7 @@ def _campbell(args: argparse.Namespace, settings: AnalysisSettings) -> int:
         config=args.config,
         keep_spectra=(math.inf, WATERFALL_BINS),
         speed_rpm=args.speed_rpm,
+        hop_s=RUN_UP_HOP_S,
     )
     warn(run_.warnings)
     data = campbell(run_)
@@ -233,8 +237,8 @@ def _campbell(args: argparse.Namespace, settings: AnalysisSettings) -> int:
     )
     for c in resonant:
         print(
-            f"  {c.speed_rpm:7.0f} rpm  {c.line.name:<11} ({c.line.predicted})  meets the "
-            f"{c.mode.frequency_hz:.0f} Hz {c.mode.kind} mode"
+            f"  {c.speed_rpm:7.0f} rpm  {c.line.name:<11} meets the "
+            f"{c.mode.frequency_hz:.0f} Hz {c.mode.kind} mode ({c.why})"
         )
     if not resonant:
         print("  none")

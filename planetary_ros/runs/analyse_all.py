@@ -252,8 +252,11 @@ def analyse_whole_bag(
     config: str | None = None,
     keep_spectra: tuple[float, int] | None = None,
     speed_rpm: float | None = None,
+    hop_s: float | None = None,
 ) -> RunAnalysis:
-    """Analyse back-to-back windows of ``settings.window_s`` over the whole bag.
+    """Analyse windows of ``settings.window_s`` over the whole bag, back to back, or one
+    every ``hop_s`` (overlapping, for a run through changing speed: a line's level is
+    then seen at more speeds than the windows that fit end to end).
     ``keep_spectra`` = (max Hz, bins): keep each window's judged spectra to max Hz, pooled
     to at most that many bins (for a waterfall). ``speed_rpm``, the input speed of data
     without an encoder, is checked and, the whole-run analysis needing the input encoder,
@@ -276,7 +279,7 @@ def analyse_whole_bag(
     analyser = StreamingAnalyser(
         rig.lines,
         rig.law,
-        replace(settings, hop_s=window_s),
+        replace(settings, hop_s=window_s if hop_s is None else hop_s),
         # Only the judged channels are held, not every channel of the DAQ.
         channels=judged_channels(settings.members),
         keep_spectra=keep_spectra is not None,

@@ -16,6 +16,7 @@ ratios), so each is a straight line through the origin of the speed-frequency pl
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 from planetary_ros.dsp.unjudged import NaturalFrequency
@@ -67,6 +68,18 @@ class Crossing:
     frequency_hz: float
     mode: NaturalFrequency
     resonant: bool
+
+    @property
+    def why(self) -> str:
+        """What the law says of this meeting, in words (a planet mode is driven by a
+        harmonic the law suppresses in both directions, so its rotational class alone
+        would read as a contradiction)."""
+        kind = self.mode.type
+        if kind == "planet":
+            return "TS RS: " + ("drives" if self.resonant else "spares") + " the planets' modes"
+        if self.resonant:
+            return f"{self.line.predicted}: excited in this mode's direction"
+        return f"{self.line.predicted or 'not predicted'}: kept from this mode by the tuning"
 
     def to_dict(self) -> dict[str, object]:
         """As ``analyse --campbell --json`` prints it (docs/cli.md)."""
@@ -175,7 +188,20 @@ def campbell(run: RunAnalysis, frequency_limit_hz: float | None = None) -> Campb
             elif pt.endswith("E") and side in sides:
                 excites.add("translational")
             resonant_with[ln] = excites
-    top = frequency_limit_hz or 1.2 * max(ln.hz_per_rpm for ln in lines) * hi
+    # To the band the windows judged in: a harmonic chosen at the run's lowest speed leaves
+    # the band at its highest and is indeterminate there, which says nothing of the gears.
+    judged_top = max(
+        (
+            max(r.frequency_hz, r.translational_frequency_hz)
+            for w in run.records
+            for r in w.lines
+            if not r.translational_cause == r.rotational_cause == "indeterminate"
+        ),
+        default=math.inf,
+    )
+    top = frequency_limit_hz or min(
+        1.2 * max(ln.hz_per_rpm for ln in lines) * hi, 1.05 * judged_top
+    )
     modes = distinct_modes([m for m in natural_frequencies(run.config) if m.frequency_hz <= top])
     crossings = []
     for ln in lines:
