@@ -17,6 +17,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 import pyarrow as pa
+from matplotlib.colors import to_hex, to_rgb
+from matplotlib.transforms import blended_transform_factory
 
 from planetary_ros.dsp.judged_spectra import mark_of
 from planetary_ros.report import visual_grammar
@@ -39,68 +41,101 @@ def _ok(table: pa.Table) -> list[dict]:
     return [r for r in table.to_pylist() if not r["error"] and r["stage"] is not None]
 
 
+def _shade(stage: int, t: float) -> str:
+    """Stage ``stage``'s colour (report.visual_grammar.STAGE_COLOURS) lightened by ``t``."""
+    base = np.array(to_rgb(visual_grammar.STAGE_COLOURS[1 if stage == 1 else 2]))
+    return to_hex(base + (1.0 - base) * t)
+
+
 def levels_figure(table: pa.Table) -> SweepFigure:
     """Per stage and direction, the level of each harmonic the law predicts excited, and of
     each it predicts suppressed that gear errors excited at some point (dotted, its error-
-    excited points ringed), against speed, per design and load (mean over seeds). Colours
-    are the harmonics' (report.visual_grammar.ORDER_COLOURS), line styles the designs' and
-    loads'. ``drawn`` holds each line's (speed, dB) points by (design, load, stage,
-    direction, harmonic)."""
+    excited points ringed), against speed, per design and load (mean over seeds), each line
+    named at its end. Colours are the stage's shades, light to dark by harmonic; line styles
+    the designs' and loads'. A rotational line is in its channel's unit (rad/s^2 from the
+    encoder, N m from a torque sensor): one line per unit, never a level in one joined to a
+    level in the other. ``drawn`` holds each line's (speed, dB) points by (design, load,
+    stage, direction, harmonic, unit)."""
     rows = _ok(table)
     designs = sorted({r["design"] for r in rows})
     stages = sorted({r["stage"] for r in rows})
     loads = sorted({r["load_nm"] for r in rows})
     n = max(len(stages), 1)
     font = visual_grammar.MIN_FONT_PT
-    fig, grid = plt.subplots(n, 2, figsize=(FIG_WIDTH_IN, 3.6 * n + 0.6), dpi=DPI, squeeze=False)
+    height_in = 3.8 * n + 0.7
+    fig, grid = plt.subplots(n, 2, figsize=(FIG_WIDTH_IN, height_in), dpi=DPI, squeeze=False)
+    fig.subplots_adjust(
+        left=0.07,
+        right=0.86,
+        top=1 - 0.7 / height_in,
+        bottom=0.45 / height_in,
+        wspace=0.42,
+        hspace=0.4,
+    )
+    renderer = fig.canvas.get_renderer()
     drawn: dict[tuple, list[tuple[float, float]]] = {}
     styles = ("-", "--", "-.", (0, (5, 1, 1, 1)))
-    colours = visual_grammar.ORDER_COLOURS
     for row_i, stage in enumerate(stages):
         for col, direction in enumerate(("translational", "rotational")):
             ax = grid[row_i, col]
-            for d_i, (design, load) in enumerate((d, w) for d in designs for w in loads):
-                series: dict[int, dict[float, list[float]]] = defaultdict(lambda: defaultdict(list))
-                errors: dict[int, set[float]] = defaultdict(set)
-                predicted: dict[int, bool] = {}
-                for r in rows:
-                    if r["design"] != design or r["stage"] != stage or r["load_nm"] != load:
-                        continue
-                    if direction == "rotational" and r["member"] != "sun1":
-                        continue  # the suns share the input shaft's rotation
-                    excited = r[f"predicted_{direction}"].endswith("E")
-                    if r[f"{direction}_cause"] == "error":
-                        errors[r["harmonic"]].add(r["speed_rpm"])
-                    amp = r[f"{direction}_amplitude"]
-                    if amp and amp > 0:
-                        series[r["harmonic"]][r["speed_rpm"]].append(20 * math.log10(amp))
-                        predicted[r["harmonic"]] = excited
-                for harmonic, by_speed in sorted(series.items()):
-                    if not predicted[harmonic] and not errors[harmonic]:
-                        continue  # suppressed as predicted: the floor, not a line
-                    speeds = sorted(by_speed)
-                    mean = [float(np.mean(by_speed[s])) for s in speeds]
-                    tag = f"{design}" + (f" {load:g} N m" if len(loads) > 1 else "")
-                    colour = colours[(harmonic - 1) % len(colours)]
-                    kind = "" if predicted[harmonic] else " (error-excited)"
-                    ax.plot(
-                        speeds, mean, styles[d_i % len(styles)] if predicted[harmonic] else ":",
-                        marker="o", ms=3, color=colour, label=f"{tag} l={harmonic}{kind}",
-                    )  # fmt: skip
-                    ringed = [
-                        (s, m) for s, m in zip(speeds, mean, strict=True) if s in errors[harmonic]
-                    ]
-                    if ringed:
-                        (ring,) = ax.plot(
-                            *zip(*ringed, strict=True), "o", ms=7, mfc="none",
-                            mec=MARK_COLOUR["error"], mew=1.2,
-                        )  # fmt: skip
-                        visual_grammar.as_cause(ring)
-                    drawn[(design, load, stage, direction, harmonic)] = list(
-                        zip(speeds, mean, strict=True)
+            # (design, load, harmonic, unit) -> speed -> dB per seed
+            series: dict[tuple, dict[float, list[float]]] = defaultdict(lambda: defaultdict(list))
+            errors: dict[int, set[float]] = defaultdict(set)
+            predicted: dict[int, bool] = {}
+            for r in rows:
+                if r["stage"] != stage or (direction == "rotational" and r["member"] != "sun1"):
+                    continue  # the suns share the input shaft's rotation
+                if r[f"{direction}_cause"] == "error":
+                    errors[r["harmonic"]].add(r["speed_rpm"])
+                predicted.setdefault(r["harmonic"], r[f"predicted_{direction}"].endswith("E"))
+                amp = r[f"{direction}_amplitude"]
+                unit = "m/s^2" if direction == "translational" else r.get("rotational_unit")
+                if amp and amp > 0:
+                    key = (r["design"], r["load_nm"], r["harmonic"], unit or "rad/s^2")
+                    series[key][r["speed_rpm"]].append(20 * math.log10(amp))
+            shown = sorted(k for k in series if predicted[k[2]] or errors[k[2]])
+            units = sorted({k[3] for k in shown})
+            harmonics = sorted({k[2] for k in shown})
+            ends = []
+            for design, load, harmonic, unit in shown:
+                by_speed = series[(design, load, harmonic, unit)]
+                speeds = sorted(by_speed)
+                mean = [float(np.mean(by_speed[s])) for s in speeds]
+                t = 0.65 * harmonics.index(harmonic) / max(len(harmonics) - 1, 1)
+                colour = _shade(stage, 0.65 - t)
+                style = styles[(designs.index(design) * len(loads) + loads.index(load)) % 4]
+                ax.plot(
+                    speeds,
+                    mean,
+                    style if predicted[harmonic] else ":",
+                    marker="o",
+                    ms=3,
+                    color=colour,
+                )
+                ringed = [
+                    (s, m) for s, m in zip(speeds, mean, strict=True) if s in errors[harmonic]
+                ]
+                if ringed:
+                    (ring,) = ax.plot(
+                        *zip(*ringed, strict=True),
+                        "o",
+                        ms=7,
+                        mfc="none",
+                        mec=MARK_COLOUR["error"],
+                        mew=1.2,
                     )
-            ax.set_title(f"stage {stage}, {direction}", fontsize=font + 1)
-            if not ax.lines:
+                    visual_grammar.as_cause(ring)
+                drawn[(design, load, stage, direction, harmonic, unit)] = list(
+                    zip(speeds, mean, strict=True)
+                )
+                tag = (f"{design} " if len(designs) > 1 else "") + (
+                    f"{load:g} N m " if len(loads) > 1 else ""
+                )
+                kind = "" if predicted[harmonic] else " error-excited"
+                per_unit = f" [{unit}]" if len(units) > 1 else ""
+                ends.append((mean[-1], f"{tag}l={harmonic}{kind}{per_unit}", colour))
+            ax.set_title(f"stage {stage}, {direction}", fontsize=font + 1, loc="left")
+            if not shown:
                 visual_grammar.empty(
                     ax,
                     f"no harmonic of stage {stage} is predicted excited in {direction[:-2]}ion, "
@@ -108,19 +143,44 @@ def levels_figure(table: pa.Table) -> SweepFigure:
                 )
                 continue
             ax.set_xlabel("input speed [rpm]", fontsize=font)
-            ax.set_ylabel(
-                "dB re 1 " + ("m/s^2" if direction == "translational" else "unit of its channel"),
-                fontsize=font,
-            )
+            unit_text = units[0] if len(units) == 1 else "its channel's unit [at the line's end]"
+            ax.set_ylabel(f"dB re 1 {unit_text}", fontsize=font)
             ax.tick_params(labelsize=font)
             ax.grid(alpha=0.25)
-            ax.legend(fontsize=font, ncol=3, loc="best", framealpha=0.85)
+            ax.margins(x=0.03)
+            fig.canvas.draw()  # the limits as drawn, for the names' places
+            box = ax.get_window_extent(renderer)
+            at = visual_grammar.place_apart(
+                [ax.transData.transform((0, y))[1] for y, _, _ in ends],
+                font * DPI / 72 * 1.3,
+                box.y0,
+                box.y1,
+            )
+            for (_, text, colour), y in zip(ends, at, strict=True):
+                if y is not None:
+                    yd = ax.transData.inverted().transform((0, y))[1]
+                    ax.text(
+                        1.01,
+                        yd,
+                        text,
+                        transform=blended_transform_factory(ax.transAxes, ax.transData),
+                        fontsize=font,
+                        color=colour,
+                        ha="left",
+                        va="center",
+                    )
+            visual_grammar.dropped_note(ax, sum(y is None for y in at))
     fig.suptitle(
-        "sweep: harmonic level against speed per design and load (mean over seeds); ringed: "
-        "excited by gear errors",
+        visual_grammar.wrap(
+            fig,
+            "sweep: harmonic level against speed per design and load (mean over seeds); "
+            "dotted, ringed: excited by gear errors though predicted suppressed"
+            + (f"; line styles: {', '.join(designs)}" if len(designs) > 1 else ""),
+            10,
+        ),
         fontsize=10,
+        y=1 - 0.12 / height_in,
     )
-    fig.tight_layout(rect=(0, 0, 1, 0.96))
     problems: list[str] = []
     png = png_bytes(fig, problems)
     return SweepFigure("levels.png", png, drawn, problems)
@@ -141,9 +201,12 @@ def tuning_map_figure(table: pa.Table) -> SweepFigure:
     font = visual_grammar.MIN_FONT_PT
     head_in = 0.9
     fig, axes = plt.subplots(
-        n, len(MAP_COLUMNS), figsize=(FIG_WIDTH_IN, 2.8 * n + head_in + 0.2), dpi=DPI,
+        n,
+        len(MAP_COLUMNS),
+        figsize=(FIG_WIDTH_IN, 2.8 * n + head_in + 0.2),
+        dpi=DPI,
         squeeze=False,
-    )  # fmt: skip
+    )
     renderer = fig.canvas.get_renderer()
     cells: dict[tuple, str] = {}
     for i, (design, stage) in enumerate(keys):
@@ -190,13 +253,18 @@ def tuning_map_figure(table: pa.Table) -> SweepFigure:
             ax.set_xlabel("input speed [rpm]", fontsize=font)
     handles = [visual_grammar.cause_patch(m, label) for m, _, label in MARK_STYLE]
     fig.suptitle(
-        "sweep: tuning map, the measured class of each harmonic by its cause", fontsize=10,
+        "sweep: tuning map, the measured class of each harmonic by its cause",
+        fontsize=10,
         y=1 - 0.08 / fig.get_figheight(),
-    )  # fmt: skip
+    )
     fig.subplots_adjust(
-        left=0.05, right=0.99, bottom=0.45 / fig.get_figheight(), wspace=0.25, hspace=0.55,
+        left=0.05,
+        right=0.99,
+        bottom=0.45 / fig.get_figheight(),
+        wspace=0.25,
+        hspace=0.55,
         top=1 - head_in / fig.get_figheight(),
-    )  # fmt: skip
+    )
     visual_grammar.legend(fig, handles, top_in=0.3)
     problems: list[str] = []
     png = png_bytes(fig, problems)

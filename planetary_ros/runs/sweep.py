@@ -36,6 +36,7 @@ import pyarrow as pa
 import pyarrow.csv as pacsv
 import pyarrow.parquet as pq
 
+from planetary_ros.dsp.analysis import rotational_unit
 from planetary_ros.gears.config import GearConfig, load_config
 from planetary_ros.gears.profile import constant
 from planetary_ros.runs.errors import RunError
@@ -62,6 +63,8 @@ COLUMNS: tuple[tuple[str, pa.DataType], ...] = (
     ("rotational_cause", pa.string()),
     ("translational_amplitude", pa.float64()),
     ("rotational_amplitude", pa.float64()),
+    ("rotational_channel", pa.string()),
+    ("rotational_unit", pa.string()),
     ("translational_snr_db", pa.float64()),
     ("rotational_snr_db", pa.float64()),
     ("agree", pa.bool_()),
@@ -230,6 +233,9 @@ def _rows(point: SweepPoint, result: Any, contact_losses: int, error: str) -> li
                 "rotational_cause": str(e.rotational.cause or ""),
                 "translational_amplitude": e.translational.line.amplitude,
                 "rotational_amplitude": e.rotational.line.amplitude,
+                # An encoder's rad/s^2 or a torque sensor's N m: levels compare within one.
+                "rotational_channel": e.rotational.channel,
+                "rotational_unit": rotational_unit(e.rotational.channel),
                 "translational_snr_db": e.translational.line.snr_db,
                 "rotational_snr_db": e.rotational.line.snr_db,
                 "agree": e.agree,
@@ -306,6 +312,15 @@ def save_point(out: Path, rows: list[dict], costs: dict[str, float], key: str) -
     _write_atomic(timing, lambda p: p.write_text(json.dumps(costs)))
 
 
+def _read_point(path: Path) -> pa.Table:
+    """A point's rows in the table's schema; a column the file lacks (a point computed
+    before the column was added) is null, so a resumed sweep keeps its points."""
+    t = pq.read_table(path)
+    n = t.num_rows
+    cols = [t[name] if name in t.column_names else pa.nulls(n, typ) for name, typ in COLUMNS]
+    return pa.table(cols, schema=SCHEMA)
+
+
 def combine(out: Path, keys: Iterable[str]) -> pa.Table:
     """The sweep's points as one sorted table, written as sweep.parquet and sweep.csv, and
     their costs as timing.csv."""
@@ -314,7 +329,7 @@ def combine(out: Path, keys: Iterable[str]) -> pa.Table:
         point_path(out, k) if point_path(out, k).exists() else point_path(out, k, True)
         for k in keys
     ]
-    tables = [pq.read_table(p, schema=SCHEMA) for p in paths if p.exists()]
+    tables = [_read_point(p) for p in paths if p.exists()]
     table = pa.concat_tables(tables) if tables else _table([])
     table = table.sort_by([(k, "ascending") for k in SORT_KEYS])
     _write_atomic(out / "sweep.parquet", lambda p: pq.write_table(table, p))
