@@ -24,7 +24,6 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
-from matplotlib.colors import to_hex, to_rgb
 from matplotlib.lines import Line2D
 from matplotlib.transforms import blended_transform_factory
 
@@ -61,12 +60,6 @@ class RunUpFigure:
     problems: list[str] = field(default_factory=list)
     #: The labels drawn (mode groups, order lines, crossings, flags), for the tests.
     labels: list[str] = field(default_factory=list)
-
-
-def _shade(stage: int, t: float) -> str:
-    """Stage ``stage``'s colour lightened toward white by ``t`` in [0, 1)."""
-    base = np.array(to_rgb(visual_grammar.STAGE_COLOURS[1 if stage == 1 else 2]))
-    return to_hex(base + (1.0 - base) * t)
 
 
 def _mode_label(group: list[NaturalFrequency]) -> str:
@@ -176,20 +169,32 @@ def campbell_figure(data: CampbellData) -> RunUpFigure:
         for c in (r.translational_cause, r.rotational_cause)
     }
     handles = [
-        Line2D([], [], color=_shade(1, 0.0), lw=1.3, label="stage 1 l f_m (rotation)"),
         Line2D(
             [],
             [],
-            color=_shade(1, 0.55),
+            color=visual_grammar.stage_shade(1, 0.0),
+            lw=1.3,
+            label="stage 1 l f_m (rotation)",
+        ),
+        Line2D(
+            [],
+            [],
+            color=visual_grammar.stage_shade(1, 0.55),
             lw=0.9,
             ls=(0, (1, 1.5)),
             label="stage 1 l f_m ± f_c (translation)",
         ),
-        Line2D([], [], color=_shade(2, 0.0), lw=1.3, label="stage 2 l f_m (rotation)"),
         Line2D(
             [],
             [],
-            color=_shade(2, 0.55),
+            color=visual_grammar.stage_shade(2, 0.0),
+            lw=1.3,
+            label="stage 2 l f_m (rotation)",
+        ),
+        Line2D(
+            [],
+            [],
+            color=visual_grammar.stage_shade(2, 0.55),
             lw=0.9,
             ls=(0, (1, 1.5)),
             label="stage 2 l f_m ± f_c (translation)",
@@ -262,7 +267,7 @@ def campbell_figure(data: CampbellData) -> RunUpFigure:
             xs,
             ln.hz_per_rpm * xs,
             zorder=2,
-            color=_shade(ln.stage, 0.0 if rot else 0.55),
+            color=visual_grammar.stage_shade(ln.stage, 0.0 if rot else 0.55),
             lw=1.3 if rot else 0.9,
             ls="-" if rot else (0, (1, 1.5)),
         )
@@ -270,7 +275,7 @@ def campbell_figure(data: CampbellData) -> RunUpFigure:
         fig,
         ax,
         [
-            (ln.hz_per_rpm, 0.0, ln.name, _shade(ln.stage, 0.0))
+            (ln.hz_per_rpm, 0.0, ln.name, visual_grammar.stage_shade(ln.stage, 0.0))
             for ln in data.lines
             if ln.sideband == 0
         ],
@@ -425,7 +430,9 @@ def levels_figure(data: CampbellData) -> RunUpFigure:
                 points[f"stage {stage} {direction} l={harmonic}{tag}"] = pts
                 lit = (harmonic, member) in excited
                 t = 0.6 * excited.index((harmonic, member)) / max(len(excited) - 1, 1) if lit else 0
-                colour = _shade(stage, t) if lit else visual_grammar.FLOOR_COLOUR
+                colour = (
+                    visual_grammar.stage_shade(stage, t) if lit else visual_grammar.FLOOR_COLOUR
+                )
                 ax.plot(x, y, lw=1.0 if lit else 0.6, color=colour, zorder=2 if lit else 1)
                 dots = ax.scatter(
                     x,
@@ -587,7 +594,9 @@ def waterfall_figure(data: CampbellData) -> RunUpFigure | None:
         for ln in sorted(shown, key=lambda ln: ln.hz_per_rpm):
             x_top = ln.hz_per_rpm * s[1]
             x, y = (x_top, s[1]) if x_top <= f[-1] else (f[-1], f[-1] / ln.hz_per_rpm)
-            if room.put(ax, x, y, ln.name, fontsize=FONT, color=_shade(ln.stage, 0.0)):
+            if room.put(
+                ax, x, y, ln.name, fontsize=FONT, color=visual_grammar.stage_shade(ln.stage, 0.0)
+            ):
                 labels.append(ln.name)
             else:
                 dropped += 1

@@ -17,7 +17,6 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 import pyarrow as pa
-from matplotlib.colors import to_hex, to_rgb
 from matplotlib.transforms import blended_transform_factory
 
 from planetary_ros.dsp.judged_spectra import mark_of
@@ -39,12 +38,6 @@ class SweepFigure(NamedTuple):
 
 def _ok(table: pa.Table) -> list[dict]:
     return [r for r in table.to_pylist() if not r["error"] and r["stage"] is not None]
-
-
-def _shade(stage: int, t: float) -> str:
-    """Stage ``stage``'s colour (report.visual_grammar.STAGE_COLOURS) lightened by ``t``."""
-    base = np.array(to_rgb(visual_grammar.STAGE_COLOURS[1 if stage == 1 else 2]))
-    return to_hex(base + (1.0 - base) * t)
 
 
 def levels_figure(table: pa.Table) -> SweepFigure:
@@ -102,7 +95,7 @@ def levels_figure(table: pa.Table) -> SweepFigure:
                 speeds = sorted(by_speed)
                 mean = [float(np.mean(by_speed[s])) for s in speeds]
                 t = 0.65 * harmonics.index(harmonic) / max(len(harmonics) - 1, 1)
-                colour = _shade(stage, 0.65 - t)
+                colour = visual_grammar.stage_shade(stage, 0.65 - t)
                 style = styles[(designs.index(design) * len(loads) + loads.index(load)) % 4]
                 ax.plot(
                     speeds,

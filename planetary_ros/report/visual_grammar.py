@@ -36,19 +36,18 @@ from matplotlib.patches import Patch
 from matplotlib.text import Text
 
 from planetary_ros.report.mark_style import MARK_COLOUR
+from planetary_ros.report.palette import (  # noqa: F401  (the grammar's palettes, one import)
+    FLOOR_COLOUR,
+    ORDER_COLOURS,
+    STAGE_COLOURS,
+    TRACE_COLOURS,
+    stage_shade,
+)
 
 #: The smallest text at the saved size [pt].
 MIN_FONT_PT = 8.0
 #: The five cause colours (report.mark_style), which nothing but a cause artist wears.
 CAUSE_COLOURS = frozenset(to_hex(c) for c in MARK_COLOUR.values())
-#: Stage 1 and stage 2 (order lines, level curves, sweep lines): apart from every cause colour.
-STAGE_COLOURS = {1: "#6a3d9a", 2: "#8c564b"}
-#: Orders or harmonics of one stage told apart (light to dark, stage 1's hue then 2's).
-ORDER_COLOURS = ("#cab2d6", "#9e7cc1", "#6a3d9a", "#3f1f66", "#e3c1a8", "#c49373", "#8c564b")
-#: Spectra and time traces, and the two runs of a comparison (A, B).
-TRACE_COLOURS = {"trace": "#9e9e9e", "A": "#4d4d4d", "B": "#b8860b"}
-#: Differences between two floors (nothing measured on either side): greyed.
-FLOOR_COLOUR = "#d9d9d9"
 _CAUSE_GID = "cause"
 #: Overlap tolerated between two texts' boxes [px]: anti-aliasing, not a collision.
 _OVERLAP_PX = 1.0
