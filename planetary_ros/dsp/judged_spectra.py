@@ -30,6 +30,7 @@ from planetary_ros.dsp.analysis import (
     translational_channel,
 )
 from planetary_ros.dsp.causes import Cause
+from planetary_ros.dsp.unjudged import energy_band_hz
 from planetary_ros.tuning_class import Direction
 
 #: The mark classes, in the order messages carry their arrays. "undecided": the line's class
@@ -199,3 +200,24 @@ def member_spectra(
                 )
             )
     return out
+
+
+#: A shown band ends this far past the highest judged line or the 99 % power frequency.
+BAND_MARGIN = 1.05
+#: Share of a signal's power a shown band holds at least.
+POWER_SHARE = 0.99
+
+
+def shown_band_hz(result: WindowResult, specs: list[MemberSpectrum], nyquist_hz: float) -> float:
+    """The band a window's spectra are shown over, in the PNGs and the live spectra alike:
+    past the highest judged line and past where 99 % of each accelerometer's (and a
+    member's own angle's) power lies, to Nyquist at most. The encoder's angular
+    acceleration is left out of the power rule: its quantisation floor rises as f^2 to
+    Nyquist. (At 12.8 kHz the rig's strongest line, 9 f_m1 - f_c1 at 5988 Hz, lies above
+    the analysed band, 0.4 of the rate: a spectrum cut there hides most of the power.)"""
+    top = max((line.frequency_hz for s in specs for line in s.lines), default=0.0)
+    for name, spec in result.spectra.items():
+        if name.endswith("_acc_x") or name.endswith("_theta"):
+            f = spec.frequency_start_hz + spec.frequency_step_hz * np.arange(spec.amplitude.size)
+            top = max(top, energy_band_hz(f[1:], spec.amplitude[1:], POWER_SHARE))
+    return min(BAND_MARGIN * top, nyquist_hz)

@@ -39,7 +39,7 @@ from planetary_rig_msgs.msg import (
 from rclpy.node import Node
 
 from planetary_ros.dsp.analysis import rotational_unit
-from planetary_ros.dsp.judged_spectra import MemberSpectrum, member_spectra
+from planetary_ros.dsp.judged_spectra import MemberSpectrum, member_spectra, shown_band_hz
 from planetary_ros.dsp.settings import DEFAULT, AnalysisSettings
 from planetary_ros.dsp.streaming import StreamingAnalyser, StreamReport
 from planetary_ros.gears.config import load_config
@@ -80,7 +80,8 @@ PARAMETERS = (
     Param(
         "spectrum_max_hz",
         0.0,
-        "band of the published spectra [Hz] (0: the analysed band, 0.4 of the sample rate)",
+        "band of the published spectra [Hz] (0: past the highest judged line and 99 % of each "
+        "accelerometer's power, to Nyquist)",
         0.0,
     ),
     Param(
@@ -300,8 +301,14 @@ class SpectrumAnalyser(Node):
             return
         self._last_spectrum_ns = report.window_end_ns
         members = self.settings.members
-        max_hz = self.spectrum_max_hz or report.result.band_edge_hz
-        for spec in member_spectra(report.result, members, max_hz):
+        result = report.result
+        if self.spectrum_max_hz:
+            specs = member_spectra(result, members, self.spectrum_max_hz)
+        else:  # where the lines and the power are, as analyse's spectra.png shows them
+            nyquist_hz = self._layout[2] / 2 if self._layout else result.band_edge_hz
+            wide = member_spectra(result, members, nyquist_hz)
+            specs = member_spectra(result, members, shown_band_hz(result, wide, nyquist_hz))
+        for spec in specs:
             topic = spectrum_topic(spec.member, spec.direction)
             self._spectra[topic].publish(_spectrum_msg(spec, report.window_end_ns))
 

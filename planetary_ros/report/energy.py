@@ -9,19 +9,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planetary_ros.dsp.judged_spectra import MemberSpectrum, member_spectra
-from planetary_ros.dsp.unjudged import (
-    LINE_HALF_WIDTH_BINS,
-    UnjudgedLine,
-    energy_band_hz,
-    strongest_unjudged,
-)
+from planetary_ros.dsp.judged_spectra import MemberSpectrum, member_spectra, shown_band_hz
+from planetary_ros.dsp.unjudged import LINE_HALF_WIDTH_BINS, UnjudgedLine, strongest_unjudged
 from planetary_ros.runs.analyse import BagAnalysis
 
-#: The plotted band ends this far past the highest judged line or the 99 % power frequency.
-BAND_MARGIN = 1.05
-#: Share of a signal's power the plotted band holds at least.
-POWER_SHARE = 0.99
 #: Unjudged lines shown per channel, and the least share of the channel's power one must
 #: hold; one that fits no order and no mode (a noise floor's tallest bin, most often) more.
 UNJUDGED_COUNT = 3
@@ -52,15 +43,9 @@ def judged_spectra(analysis: BagAnalysis) -> list[MemberSpectrum]:
 
 
 def plotted_band_hz(analysis: BagAnalysis, specs: list[MemberSpectrum]) -> float:
-    """The band the spectra are drawn to: past the highest judged line and past where 99 %
-    of each translational and own-rotation signal's power lies (the encoder's angular
-    acceleration is left out: its quantisation floor rises as f^2 to Nyquist)."""
-    top = max(line.frequency_hz for s in specs for line in s.lines)
-    for name, spec in analysis.result.spectra.items():
-        if name.endswith("_acc_x") or name.endswith("_theta"):
-            f = spec.frequency_start_hz + spec.frequency_step_hz * np.arange(spec.amplitude.size)
-            top = max(top, energy_band_hz(f[1:], spec.amplitude[1:], POWER_SHARE))
-    return min(BAND_MARGIN * top, analysis.sample_rate_hz / 2)
+    """The band the spectra are drawn to (dsp.judged_spectra.shown_band_hz, as the live
+    spectra are published)."""
+    return shown_band_hz(analysis.result, specs, analysis.sample_rate_hz / 2)
 
 
 def worth_naming(u: UnjudgedLine) -> bool:
