@@ -24,18 +24,21 @@ import json
 from dataclasses import dataclass
 from typing import Any
 
-from planetary_ros.dsp.analysis import judged_harmonics
+from planetary_ros.dsp.analysis import SHAFT_OF, judged_harmonics, translational_channel
 from planetary_ros.dsp.settings import AnalysisSettings
 from planetary_ros.gears.config import GearConfig
 from planetary_ros.gears.phasing import predicted
 from planetary_ros.gears.sensors import SensorConfig
 from planetary_ros.msgs.riginfo import rig_description
 from planetary_ros.msgs.topics import DIAGNOSTICS, TUNING_REPORT, spectrum_topic
-from planetary_ros.report.mark_style import MARK_STYLE, SPECTRUM_COLOUR
+from planetary_ros.report.mark_style import MARK_COLOUR, MARK_STYLE, SPECTRUM_COLOUR
+from planetary_ros.report.palette import stage_shade
 from planetary_ros.tuning_class import Direction
 
 #: dB re 1 unit: the units of each direction's spectrum.
 DB_UNIT = {Direction.TRANSLATIONAL: "dB re 1 m/s²", Direction.ROTATIONAL: "dB re 1 rad/s²"}
+#: The error-excited trend points: the cause colour, as on the spectra's caps.
+ERROR_COLOUR = MARK_COLOUR["error"]
 #: A panel's title: Foxglove reads the first key, Lichtblick (the open-source Foxglove
 #: Studio carried on) the second.
 TITLE_KEYS = ("foxglovePanelTitle", "lichtblickPanelTitle")
@@ -98,7 +101,14 @@ def _spectrum_panel(member: str, direction: Direction) -> dict[str, Any]:
     paths += [
         _series(f"{topic}.{mark}_db[:]", label, colour, 4.0) for mark, colour, label in MARK_STYLE
     ]
-    title = f"{member} {direction} spectrum [{DB_UNIT[direction]}] against frequency [Hz]"
+    if direction is Direction.TRANSLATIONAL:
+        what = f"its housing accelerometer {translational_channel(member)}"
+    else:  # members on one shaft show one encoder's spectrum: said, so no one compares them
+        shaft = SHAFT_OF[member]
+        others = [m for m, s in SHAFT_OF.items() if s == shaft and m != member]
+        shared = f", the same spectrum as {' and '.join(others)}'s" if others else ""
+        what = f"the {shaft} encoder{shared}"
+    title = f"{member} {direction} [{DB_UNIT[direction]}] against frequency [Hz]: {what}"
     return _plot(title, paths, f"{topic}.frequencies_hz[:]")
 
 
@@ -112,20 +122,38 @@ def _trend_panel(
         for key, p in predicted(cfg, max(harmonics)).items()
         if key[1] <= harmonics[key[0] - 1]
     }
-    colours = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2")
     paths = []
-    for (stage, harmonic), p in sorted(law.items()):
-        cls = p.translational if direction is Direction.TRANSLATIONAL else p.rotational
-        if not cls.excited:
+    excited = {
+        key: (p.translational if direction is Direction.TRANSLATIONAL else p.rotational).excited
+        for key, p in law.items()
+    }
+    for stage in sorted({s for s, _ in law}):
+        mine = sorted(h for (s, h), e in excited.items() if s == stage and e)
+        for rank, harmonic in enumerate(mine):
+            member = f"sun{stage}"
+            value = (
+                f"{_spectrum_topic(member, direction)}.lines[:]"
+                f"{{stage=={stage}}}{{harmonic=={harmonic}}}.amplitude_db"
+            )
+            # Stage shades, dark to light by harmonic: never a cause colour.
+            colour = stage_shade(stage, 0.6 * rank / max(len(mine) - 1, 1))
+            paths.append(_series(value, f"{member} {harmonic}f_m{stage}", colour, 1.5))
+    # A line the law suppresses shows only while gear errors excite it: its level, in the
+    # error colour, in the windows whose cause is "error" (no point otherwise).
+    for (stage, harmonic), e in sorted(excited.items()):
+        if e:
             continue
         member = f"sun{stage}"
         value = (
             f"{_spectrum_topic(member, direction)}.lines[:]"
-            f"{{stage=={stage}}}{{harmonic=={harmonic}}}.amplitude_db"
+            f'{{stage=={stage}}}{{harmonic=={harmonic}}}{{cause=="error"}}.amplitude_db'
         )
-        label = f"{member} {harmonic}f_m{stage}"
-        paths.append(_series(value, label, colours[len(paths) % len(colours)], 1.5))
-    title = f"Excited harmonics, {direction} [{DB_UNIT[direction]}] against time"
+        series = _series(value, f"{member} {harmonic}f_m{stage} error-excited", ERROR_COLOUR, 3.0)
+        paths.append(series | {"showLine": False})
+    title = (
+        f"Harmonic levels, {direction} [{DB_UNIT[direction]}] against time: the law's excited "
+        "ones, and any it suppresses while gear errors excite it (dots)"
+    )
     return _plot(title, paths)
 
 
@@ -152,13 +180,13 @@ def _split(first: Any, second: Any, direction: str, percent: float) -> dict[str,
     return {"first": first, "second": second, "direction": direction, "splitPercentage": percent}
 
 
-def foxglove_layout(cfg: GearConfig, harmonics: int) -> dict[str, Any]:
+def foxglove_layout(
+    cfg: GearConfig, harmonics: int, sample_rate_hz: float = SensorConfig.sample_rate_hz
+) -> dict[str, Any]:
     """The layout of a live run of ``cfg`` judging harmonics 1..``harmonics`` (0: every
-    one in band at the simulator's default rate, as the analyser judges them)."""
+    one in band at ``sample_rate_hz``, as the analyser judges them)."""
     judged = judged_harmonics(
-        rig_description(cfg).lines,
-        SensorConfig.sample_rate_hz,
-        AnalysisSettings(harmonics=harmonics),
+        rig_description(cfg).lines, sample_rate_hz, AnalysisSettings(harmonics=harmonics)
     )
     panels: dict[str, dict[str, Any]] = {}
     for member in ("sun1", "sun2"):
@@ -176,6 +204,7 @@ def foxglove_layout(cfg: GearConfig, harmonics: int) -> dict[str, Any]:
     }
     panels["StateTransitions!verdicts"] = _verdict_states(len(cfg.stages))
     panels["DiagnosticSummary!rig"] = {
+        **_title("Diagnostics: each node's status (blocks, real-time factor, gaps, drops)"),
         "minLevel": 0,
         "pinnedIds": [],
         "hardwareIdFilter": "",
@@ -226,6 +255,8 @@ def layout_paths(layout: dict[str, Any]) -> LayoutPaths:
     return out
 
 
-def layout_json(cfg: GearConfig, harmonics: int) -> str:
+def layout_json(
+    cfg: GearConfig, harmonics: int, sample_rate_hz: float = SensorConfig.sample_rate_hz
+) -> str:
     """The layout as the file Foxglove imports (Layouts > Import from file)."""
-    return json.dumps(foxglove_layout(cfg, harmonics), indent=2) + "\n"
+    return json.dumps(foxglove_layout(cfg, harmonics, sample_rate_hz), indent=2) + "\n"

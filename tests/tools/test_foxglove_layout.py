@@ -50,8 +50,8 @@ def test_the_layout_is_foxglove_s_layout_format():
     assert sorted(_leaves(layout["layout"])) == sorted(panels)  # every panel placed, once
     for pid, config in panels.items():
         assert pid.split("!")[0] in PANEL_TYPES, pid
-        if not pid.startswith("DiagnosticSummary!"):  # titled for Foxglove and Lichtblick
-            assert config["foxglovePanelTitle"] == config["lichtblickPanelTitle"] != ""
+        # Every panel titled, for Foxglove and Lichtblick.
+        assert config["foxglovePanelTitle"] == config["lichtblickPanelTitle"] != "", pid
         if pid.startswith("Plot!"):
             assert set(config) >= PLOT_KEYS, pid
             assert config["xAxisVal"] in X_AXIS_VALUES
@@ -62,6 +62,20 @@ def test_the_layout_is_foxglove_s_layout_format():
                 assert config["xAxisPath"]["value"].endswith(".frequencies_hz[:]")
     spectra = [p for p in panels if p.startswith("Plot!sun")]
     assert len(spectra) == 4  # both suns, translation and rotation
+    # The suns' rotation is the input shaft's: each panel says it shows the other's spectrum.
+    assert "the same spectrum as sun2's" in panels["Plot!sun1-rotational"]["foxglovePanelTitle"]
+    assert "the same spectrum as sun1's" in panels["Plot!sun2-rotational"]["foxglovePanelTitle"]
+
+
+def test_no_trend_wears_a_cause_colour_but_the_error_points():
+    from planetary_ros.report.visual_grammar import CAUSE_COLOURS
+
+    layout = json.loads(SHIPPED.read_text())
+    for pid in ("Plot!trend-translational", "Plot!trend-rotational"):
+        for series in layout["configById"][pid]["paths"]:
+            error = '{cause=="error"}' in series["value"]
+            assert (series["color"] in CAUSE_COLOURS) is error, series
+            assert series["showLine"] is not error
 
 
 def test_the_trend_follows_the_gear_set_s_law():
@@ -72,8 +86,15 @@ def test_the_trend_follows_the_gear_set_s_law():
         foxglove_layout(load_config(str(REPO / "config/examples/rig_3_5_planets.yaml")), 5)
     ).series
     assert rig["Plot!trend-translational"] != other["Plot!trend-translational"]
-    assert len(rig["Plot!trend-translational"]) == 3  # TE at l = 1, 3, 5 of stage 1
-    assert len(rig["Plot!trend-rotational"]) == 6  # RE at l = 4 of stage 1, every l of stage 2
+
+    def split(paths):
+        error = [p for p in paths if '{cause=="error"}' in p]
+        return len(paths) - len(error), len(error)
+
+    # TE at l = 1, 3, 5 of stage 1; the other 7 of the 10 only where gear errors excite them.
+    assert split(rig["Plot!trend-translational"]) == (3, 7)
+    # RE at l = 4 of stage 1 and every l of stage 2; l = 1, 2, 3, 5 of stage 1 error points.
+    assert split(rig["Plot!trend-rotational"]) == (6, 4)
 
 
 def test_the_checker_catches_a_path_that_reads_nothing_and_one_that_does_not_parse(tmp_path):
@@ -89,14 +110,27 @@ def test_the_checker_catches_a_path_that_reads_nothing_and_one_that_does_not_par
     assert bad["matched"] == 0
 
 
+def _is_error_trend(p: dict) -> bool:
+    return '{cause=="error"}' in p["path"]
+
+
 @pytest.mark.ros
 @pytest.mark.timeout(240)
 def test_every_path_of_the_layout_reads_a_recorded_run(processes, tmp_path):
+    """A clean run: every path reads every message, but the error points, which read none
+    (no line is excited against the law); the spectra reach past the highest judged line."""
     bag = tmp_path / "run"
     up = processes.cli("up", "rig", "--duration", "6", "--record", str(bag))
     assert up.wait(180) == 0, up.stderr.read()
     got = _check(SHIPPED, bag)
     assert not got["errors"], got["errors"]
+    errors = [p for p in got["paths"] if _is_error_trend(p)]
+    assert errors and all(p["matched"] == 0 and p["messages"] >= 3 for p in errors)
+    got["paths"] = [p for p in got["paths"] if not _is_error_trend(p)]
+    x = {p["panel"]: p["max"] for p in got["paths"] if p["role"] == "x"}
+    for t in ("translational", "rotational"):  # 0.4 of 25.6 kHz, at most to Nyquist
+        for sun in ("sun1", "sun2"):
+            assert 10_240.0 <= x[f"Plot!{sun}-{t}"] <= 12_800.0, (sun, t, x)
     expected_kind = {
         "x": ["number"],
         "series": ["number"],
@@ -120,3 +154,41 @@ def test_every_path_of_the_layout_reads_a_recorded_run(processes, tmp_path):
         assert by_path[f"{t.name}.error_db[:]"]["finite"] == 0
     trends = [p for p in got["paths"] if p["panel"].startswith("Plot!trend")]
     assert trends and all(p["finite"] == p["messages"] for p in trends)
+
+
+@pytest.mark.ros
+@pytest.mark.timeout(240)
+def test_the_error_points_show_a_line_gear_errors_excite(processes, tmp_path):
+    """A measured-like run at 12.8 kHz (gear errors), with the layout made for that rate:
+    every path but the error points reads every message; the error points read the lines
+    the law suppresses in the windows where they are excited, and nothing else; the spectra
+    reach the rig's strongest line, 9 f_m1 - f_c1 at 5988 Hz, above the analysed band
+    (5.12 kHz), where they used to stop."""
+    bag, layout = tmp_path / "run", tmp_path / "layout.json"
+    made = run_cli("foxglove-layout", "rig", "--sample-rate", "12800", "--out", str(layout))
+    assert made.returncode == 0, made.stderr
+    up = processes.cli(
+        "up",
+        "rig",
+        "--duration",
+        "6",
+        "--sample-rate",
+        "12800",
+        "--measured-like",
+        "--record",
+        str(bag),
+    )
+    assert up.wait(180) == 0, up.stderr.read()
+    got = _check(layout, bag)
+    assert not got["errors"], got["errors"]
+    for p in got["paths"]:
+        if not _is_error_trend(p):
+            assert p["matched"] == p["messages"] >= 3, p
+    x = {p["panel"]: p["max"] for p in got["paths"] if p["role"] == "x"}
+    for t in ("translational", "rotational"):
+        for sun in ("sun1", "sun2"):
+            assert 6000.0 <= x[f"Plot!{sun}-{t}"] <= 6400.0, (sun, t, x)
+    errors = [p for p in got["paths"] if _is_error_trend(p)]
+    assert sum(p["matched"] for p in errors) > 0, errors
+    for p in errors:
+        assert p["finite"] == p["matched"] and p["kinds"] in ([], ["number"]), p

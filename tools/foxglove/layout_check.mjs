@@ -7,7 +7,8 @@
 //
 // Prints one JSON object: per path its panel, role ("x", "series", "table", "state",
 // "topic"), topic, the messages on that topic, how many gave at least one item, the kinds of
-// items seen (number, string, object, array, ...) and how many items were finite numbers;
+// items seen (number, string, object, array, ...), how many items were finite numbers and the
+// largest of them (`max`);
 // for a Plot against an array (xAxisVal
 // "currentCustom") the messages whose series and x array differ in length; `errors` for
 // paths that do not parse and a bag that does not decode. Exit status 0 when nothing
@@ -43,6 +44,7 @@ async function main() {
       matched: 0,
       kinds: [],
       finite: 0,
+      max: null,
     };
     out.paths.push(entry);
     try {
@@ -78,7 +80,10 @@ async function main() {
       if (items.length) entry.matched += 1;
       for (const v of items) {
         if (!entry.kinds.includes(kind(v))) entry.kinds.push(kind(v));
-        if (Number.isFinite(v)) entry.finite += 1;
+        if (Number.isFinite(v)) {
+          entry.finite += 1;
+          if (entry.max === null || v > entry.max) entry.max = v;
+        }
       }
       if (x && x.topicName === item.topic && evaluate(x, item.message).length !== items.length) {
         entry.length_mismatches += 1;
