@@ -25,13 +25,12 @@ from rich.text import Text
 from planetary_ros.msgs.topics import DIAGNOSTICS, NAMESPACE, TUNING_REPORT
 from planetary_ros.nodes.qos import RELIABLE
 from planetary_ros.report.harmonic_table import (
-    LEGEND,
-    LEGEND_SHORT,
     Row,
     cells,
     columns,
     fit,
     hidden_note,
+    legend_lines,
     r_unit,
 )
 
@@ -288,7 +287,7 @@ class LiveScreen:
             verdicts = self.verdicts(width)
             return Group(*parts, verdicts, Text(note, style="bold yellow", overflow="fold"))
         verdicts = self.verdicts(width)
-        legend = Text(LEGEND if width >= FULL_LEGEND else LEGEND_SHORT, style="dim")
+        legend = Text("\n".join(legend_lines(width, FULL_LEGEND)), style="dim")
         # What the table leaves: its header takes a line.
         fixed = sum(_lines(console, x, width) for x in (*parts, verdicts, legend)) + 1
         rows = self.rows()

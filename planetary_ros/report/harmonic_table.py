@@ -33,7 +33,7 @@ LEGEND = (
     "l: harmonic of the stage's mesh frequency f_m (f: l f_m; translation reads at "
     "l f_m +/- f_c). TE/TS, RE/RS: translation, rotation excited/suppressed; ?: the signals "
     "cannot tell. cause T/R: tun excited as the law predicts, err excited though predicted "
-    "suppressed (gear errors), mis predicted excited but absent, sup suppressed as predicted. "
+    "suppressed (gear errors), mis predicted but absent, sup suppressed as predicted. "
     "T m/s^2, R rad/s^2: peak amplitudes of the translational and rotational lines; SNR: dB "
     "over the local floor after each. ok: measured classes equal the prediction."
 )
@@ -42,6 +42,22 @@ LEGEND_SHORT = (
     "TE/TS RE/RS: T/R excited/suppressed, ?: cannot tell; SNR: dB over the floor\n"
     "cause: tun as the law, err against it (gear errors), mis missing, sup suppressed"
 )
+
+
+def legend_lines(width: int, wide_from: int = 160) -> list[str]:
+    """The legend in lines of at most ``width`` columns, none broken inside a sentence: the
+    short one in two lines under ``wide_from`` columns, the whole one, sentences packed
+    into lines, from there."""
+    if width < wide_from:
+        return LEGEND_SHORT.split("\n")
+    sentences = [x if x.endswith(".") else x + "." for x in LEGEND.split(". ")]
+    lines: list[str] = []
+    for sentence in sentences:
+        if lines and len(lines[-1]) + 1 + len(sentence) <= width:
+            lines[-1] += " " + sentence
+        else:
+            lines.append(sentence)
+    return lines
 
 
 def eng(x: float, width: int = NUMBER_WIDTH) -> str:

@@ -219,11 +219,11 @@ def test_before_the_first_report_the_headline_shows_no_nan():
     assert "nan" not in line and "analyser - ms" in line, line
 
 
-@pytest.mark.parametrize(("width", "height"), [(80, 24), (100, 30)])
+@pytest.mark.parametrize(("width", "height"), [(80, 24), (100, 30), (160, 40)])
 def test_no_phrase_of_the_view_is_broken_across_lines(width, height):
     """The verdicts break between verdicts, the legend between its lines, a hidden row is
     named as its line (``sun1 2f_m1``), and nothing reads ``nan``."""
-    from planetary_ros.report.harmonic_table import LEGEND_SHORT
+    from planetary_ros.report.harmonic_table import legend_lines
 
     screen, _ = _screen("rig_measured_like")
     lines = _render(screen, width, height)
@@ -232,10 +232,12 @@ def test_no_phrase_of_the_view_is_broken_across_lines(width, height):
     for v in screen.last.verdicts:
         phrase = f"{v.stage}{v.direction[0].upper()} {v.verdict} {v.margin:+.2f}"
         assert any(phrase in line for line in lines), (phrase, text)
-    for legend_line in LEGEND_SHORT.split("\n"):
+    for legend_line in legend_lines(width):  # whole sentences, the long legend from 160
         assert legend_line in lines, (legend_line, text)
-    hidden = next(line for line in lines if "not shown:" in line)
-    assert re.search(r"not shown: sun\d \d+f_m\d", hidden), hidden
+    hidden = [line for line in lines if "not shown:" in line]
+    assert hidden or height >= 40, text  # 30 rows do not fit 24 or 30 lines
+    for line in hidden:
+        assert re.search(r"not shown: sun\d \d+f_m\d", line), line
     # The row whose rotation is excited against the law trends its rotation.
     row = next(line for line in lines if line.startswith(" 1 1  666.3 sun1"))
     assert "tun/err" in row and " R " in row, row
