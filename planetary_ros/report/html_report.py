@@ -144,8 +144,13 @@ the predicted classes; of the classes, {causes["error"]} error-excited, {causes[
 missing, {r.indeterminate} indeterminate.</p>
 <h2>Verdict per stage and direction</h2>
 <p class="legend">Score: how well the stage's measured levels separate as the law says (rank
-separation of its predicted-excited over its predicted-suppressed lines; 1 perfect, 0.5 no
-evidence), against the best law k = mod(l r, N) with other classes in that direction.</p>
+separation of its predicted-excited over its predicted-suppressed lines, both directions
+together; 1 perfect, 0.5 no evidence). Direction score: the same over this row's direction
+alone, the one the verdict weighs (for a law that calls every line of the direction
+excited, the share of its lines detected). Best alternative: the rival law k = mod(l r, N)
+the verdict answers to (N planets, residue r; N=1, r=0: gear errors alone) and its score;
+margin: of the pairs of lines that tell the law from that rival, the balance that bear out
+the law (+1 all, -1 none).</p>
 <table><tr><th>stage</th><th>direction</th><th>verdict</th><th>score</th>
 <th>direction score</th><th>best alternative</th><th>margin</th></tr>
 {_verdict_rows(analysis)}

@@ -258,6 +258,9 @@ def test_plot_files_and_the_report_are_written_and_not_blank(run, tmp_path):
         assert img[..., :3].std() > 0.05  # not a blank canvas
     html = (tmp_path / "report.html").read_text()
     assert html.count("data:image/png;base64,") == 3  # self-contained
+    # Every column of the verdict table is explained under it.
+    for column in ("Score:", "Direction score:", "Best alternative:", "margin:"):
+        assert column in html, column
     # Every harmonic in band, 15 and 16 a family: 62 rows, every one as the law says.
     assert html.count("<tr class='ok'>") == 62
     assert "Verdict on the law: <b>confirmed</b>" in html
