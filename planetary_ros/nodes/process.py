@@ -21,6 +21,7 @@ from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
 from planetary_ros.errors import EXIT_USAGE, InputError
+from planetary_ros.nodes import EARLY_SIGNALS
 from planetary_ros.process_setup import keep_window_arrays_in_heap
 
 #: How long a stopping node still serves callbacks that are already queued [s].
@@ -60,6 +61,8 @@ def run_node(
     stop = Stop()
     signal.signal(signal.SIGINT, stop)
     signal.signal(signal.SIGTERM, stop)
+    if EARLY_SIGNALS:  # stopped while it was starting: nothing to close
+        return 0
     context = rclpy.Context()
     try:
         rclpy.init(

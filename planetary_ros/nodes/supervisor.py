@@ -27,6 +27,8 @@ from typing import Any
 
 import yaml
 
+from planetary_ros.nodes import NODE_PROCESS_ENV
+
 _PR_SET_PDEATHSIG = 1
 
 
@@ -110,7 +112,7 @@ class Graph:
                 spec.command(),
                 stdout=out,
                 stderr=subprocess.STDOUT,
-                env=dict(os.environ if self.env is None else self.env),
+                env=dict(os.environ if self.env is None else self.env) | {NODE_PROCESS_ENV: "1"},
                 preexec_fn=_die_with_parent,
             )
         child = Child(spec, proc, log)

@@ -5,6 +5,7 @@ parameters. Every process a test starts is stopped by PID in a finally."""
 import os
 import signal
 import subprocess
+import sys
 import time
 
 import numpy as np
@@ -406,3 +407,25 @@ def test_the_analyser_counts_bad_blocks_and_keeps_analysing(tmp_path, processes)
     assert int(diag["bad_blocks"]) >= 4  # bytes, channels changed, rate changed, unit, rate
     assert reports and all(r.all_agree for r in reports)
     assert ana.returncode == 0
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_a_node_stopped_while_it_imports_exits_cleanly(tmp_path, sig):
+    """A stop that reaches a node process during its imports (the supervisor stopping a
+    graph whose other node failed at once) is a clean stop, exit 0, with nothing made: not
+    a death by the signal (-2), which the run would count as a failure. The signal is sent
+    between the package's import and the node's own, as the supervisor's would land."""
+    out = tmp_path / "bag"
+    code = (
+        "import os, signal, sys\n"
+        "import planetary_ros.nodes\n"
+        f"os.kill(os.getpid(), {int(sig)})\n"
+        "from planetary_ros.nodes.bag_recorder import main\n"
+        f"sys.exit(main(['bag_recorder', '--ros-args', '-p', 'out:={out}']))\n"
+    )
+    env = dict(os.environ, PLANETARY_ROS_NODE="1")
+    done = subprocess.run(
+        [sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=60
+    )
+    assert done.returncode == 0, done.stderr
+    assert not out.exists()
