@@ -16,6 +16,13 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from planetary_ros.dsp.causes import Cause, cause_of, count, depths_db
+from planetary_ros.dsp.channels import (
+    SHAFT_OF,
+    TORQUE_OF,
+    rotational_quantity,
+    rotational_unit,
+    translational_channel,
+)
 from planetary_ros.dsp.classify import (
     LineLevel,
     LineState,
@@ -50,32 +57,8 @@ __all__ = [
 #: Smallest level worth calling vibration, per quantity (used only when a channel shows no
 #: detected line at all).
 SIGNIFICANCE = {"acceleration": 1e-4, "angular_acceleration": 1e-2, "torque": 1e-3}
-#: Units of the judged quantities' amplitudes.
-UNIT = {"acceleration": "m/s^2", "angular_acceleration": "rad/s^2", "torque": "N m"}
 #: Resolution of a clean numerical channel (a real sensor's floor is far above).
 RESOLUTION = {"acceleration": 1e-9, "torque": 1e-9}
-#: Which encoder carries each central member's rotation.
-SHAFT_OF = {"sun1": "input", "sun2": "input"}
-#: The torque sensor on each encoder's shaft: a second reading of the shaft's torsional
-#: vibration (the shaft's dynamic torque at a mesh line is its twist times its stiffness),
-#: whose floor does not rise with frequency as the encoder's quantisation floor does.
-TORQUE_OF = {"input": "input_torque"}
-
-
-def translational_channel(member: str) -> str:
-    """The housing accelerometer a member's translation is read from (fixed-frame x)."""
-    return f"{member}_acc_x"
-
-
-def _rotational_quantity(rotational_channel: str) -> str:
-    """What a rotational channel measures: torque from a torque sensor, else angular
-    acceleration (an encoder's torsion, differentiated twice)."""
-    return "torque" if rotational_channel in TORQUE_OF.values() else "angular_acceleration"
-
-
-def rotational_unit(rotational_channel: str) -> str:
-    """The unit of a rotational line's amplitude."""
-    return UNIT[_rotational_quantity(rotational_channel)]
 
 
 def judged_channels(members: tuple[str, ...]) -> tuple[str, ...]:
@@ -567,7 +550,7 @@ def analyse_window(
 
 
 def _significance(rotational_channel: str) -> float:
-    return SIGNIFICANCE[_rotational_quantity(rotational_channel)]
+    return SIGNIFICANCE[rotational_quantity(rotational_channel)]
 
 
 def _split_torque(

@@ -30,7 +30,7 @@ from planetary_ros.dsp.analysis import (
     translational_channel,
 )
 from planetary_ros.dsp.causes import Cause
-from planetary_ros.dsp.unjudged import energy_band_hz
+from planetary_ros.dsp.spectrum import energy_band_hz
 from planetary_ros.tuning_class import Direction
 
 #: The mark classes, in the order messages carry their arrays. "undecided": the line's class

@@ -157,3 +157,11 @@ def zoom_spectrum(
     zoom = signal.ZoomFFT(x.size, [lo, hi], m=points, fs=sample_rate_hz, endpoint=False)
     spec = zoom((x - x.mean()) * w)
     return AmplitudeSpectrum(lo, (hi - lo) / points, 2.0 * np.abs(spec) / w.sum(), window, 1)
+
+
+def energy_band_hz(frequency_hz: np.ndarray, amplitude: np.ndarray, share: float = 0.99) -> float:
+    """The frequency below which ``share`` of the spectrum's power lies [Hz]."""
+    power = np.cumsum(np.asarray(amplitude, dtype=np.float64) ** 2)
+    if power[-1] <= 0:
+        return float(frequency_hz[-1])
+    return float(frequency_hz[min(np.searchsorted(power, share * power[-1]), power.size - 1)])

@@ -76,14 +76,6 @@ class UnjudgedLine:
         return ", ".join(parts)
 
 
-def energy_band_hz(frequency_hz: np.ndarray, amplitude: np.ndarray, share: float = 0.99) -> float:
-    """The frequency below which ``share`` of the spectrum's power lies [Hz]."""
-    power = np.cumsum(np.asarray(amplitude, dtype=np.float64) ** 2)
-    if power[-1] <= 0:
-        return float(frequency_hz[-1])
-    return float(frequency_hz[min(np.searchsorted(power, share * power[-1]), power.size - 1)])
-
-
 def order_name(frequency_hz: float, lines: RigLines, tolerance_hz: float) -> str:
     """The mesh order l f_m +/- k f_c nearest ``frequency_hz`` within ``tolerance_hz`` (the
     simpler one of two as near), else a low shaft order n f_in, "" where none is."""

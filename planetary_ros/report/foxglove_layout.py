@@ -24,7 +24,8 @@ import json
 from dataclasses import dataclass
 from typing import Any
 
-from planetary_ros.dsp.analysis import SHAFT_OF, judged_harmonics, translational_channel
+from planetary_ros.dsp.analysis import judged_harmonics
+from planetary_ros.dsp.channels import SHAFT_OF, translational_channel
 from planetary_ros.dsp.settings import AnalysisSettings
 from planetary_ros.gears.config import GearConfig
 from planetary_ros.gears.phasing import predicted

@@ -13,9 +13,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from planetary_ros.dsp.analysis import Entry, rotational_unit
+from planetary_ros.dsp.channels import rotational_unit
+
+if TYPE_CHECKING:  # the live view prints this table without the analysis' imports
+    from planetary_ros.dsp.analysis import Entry
 
 #: Cause codes in the table (the words stay in JSON and messages).
 CAUSE_CODE = {
