@@ -36,17 +36,38 @@ SUBNET_TRANSPORT = "udp-mtu"
 MTU_DATAGRAM_BYTES = 1400
 #: ROS 2's largest domain id (the UDP ports of a higher one overflow on Linux).
 MAX_DOMAIN = 232
-#: The XML profile ``udp-mtu`` writes beside the run's logs.
-PROFILE_FILE = "fastdds_udp_mtu.xml"
+#: The Fast DDS XML profile every run writes beside its logs.
+PROFILE_FILE = "fastdds_profile.xml"
+#: A participant's announcements of itself as it starts: this many, this far apart [s]
+#: (Fast DDS's default: 5 at 0.1 s, then one every 3 s). A node's participant started
+#: before another's is found by it at its next announcement: with the default the
+#: simulator's gate waited 0-1.6 s for the analyser's subscription (bench/startup.py).
+INITIAL_ANNOUNCEMENTS = (40, 0.1)
 
 _HOST = re.compile(r"^[A-Za-z0-9]([A-Za-z0-9.-]{0,251}[A-Za-z0-9])?$")
 
 _BUILTIN = {"default": "DEFAULT", "udp": "UDPv4", "large_data": "LARGE_DATA"}
 
 _PROFILE = """<?xml version="1.0" encoding="UTF-8" ?>
-<!-- planetary_ros: DDS datagrams that fit the link's MTU (docs/network.md). -->
+<!-- planetary_ros: fast discovery at start-up{mtu_note} (docs/network.md). -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
-  <profiles>
+  <profiles>{descriptors}
+    <participant profile_name="planetary_ros" is_default_profile="true">
+      <rtps>
+        <builtin>
+          <discovery_config>
+            <initialAnnouncements>
+              <count>{count}</count>
+              <period><sec>0</sec><nanosec>{period_ns}</nanosec></period>
+            </initialAnnouncements>
+          </discovery_config>
+        </builtin>{transports}
+      </rtps>
+    </participant>
+  </profiles>
+</dds>
+"""
+_MTU_DESCRIPTORS = """
     <transport_descriptors>
       <transport_descriptor>
         <transport_id>udp_mtu</transport_id>
@@ -55,18 +76,12 @@ _PROFILE = """<?xml version="1.0" encoding="UTF-8" ?>
         <sendBufferSize>{buffer}</sendBufferSize>
         <receiveBufferSize>{buffer}</receiveBufferSize>
       </transport_descriptor>
-    </transport_descriptors>
-    <participant profile_name="planetary_udp_mtu" is_default_profile="true">
-      <rtps>
+    </transport_descriptors>"""
+_MTU_TRANSPORTS = """
         <userTransports>
           <transport_id>udp_mtu</transport_id>
         </userTransports>
-        <useBuiltinTransports>false</useBuiltinTransports>
-      </rtps>
-    </participant>
-  </profiles>
-</dds>
-"""
+        <useBuiltinTransports>false</useBuiltinTransports>"""
 #: Socket buffers of ``udp-mtu`` [bytes]: a second of a 26-channel stream at 25.6 kHz.
 SOCKET_BUFFER_BYTES = 4 * 1024 * 1024
 
@@ -112,9 +127,10 @@ class Network:
         return "default" if self.range == "localhost" else SUBNET_TRANSPORT
 
     def environment(self, base: Mapping[str, str], profile_dir: Path) -> dict[str, str]:
-        """``base`` (the caller's environment) with this network's ROS variables; a
-        ``udp-mtu`` profile is written into ``profile_dir``. Every variable this module
-        owns is set or removed, so an inherited one does not slip through."""
+        """``base`` (the caller's environment) with this network's ROS variables and a Fast
+        DDS profile written into ``profile_dir`` (fast announcements at start-up, and
+        ``udp-mtu``'s transport). Every variable this module owns is set or removed, so an
+        inherited one does not slip through."""
         env = dict(base)
         env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = self.range.upper()
         if self.peers:
@@ -126,12 +142,25 @@ class Network:
         env.pop("FASTDDS_BUILTIN_TRANSPORTS", None)
         env.pop("FASTRTPS_DEFAULT_PROFILES_FILE", None)
         transport = self.chosen_transport
-        if transport == "udp-mtu":
-            profile_dir.mkdir(parents=True, exist_ok=True)
-            path = profile_dir / PROFILE_FILE
-            path.write_text(_PROFILE.format(size=MTU_DATAGRAM_BYTES, buffer=SOCKET_BUFFER_BYTES))
-            env["FASTRTPS_DEFAULT_PROFILES_FILE"] = str(path.resolve())
-        elif transport != "default":
+        mtu = transport == "udp-mtu"
+        count, period_s = INITIAL_ANNOUNCEMENTS
+        profile_dir.mkdir(parents=True, exist_ok=True)
+        path = profile_dir / PROFILE_FILE
+        path.write_text(
+            _PROFILE.format(
+                mtu_note=", datagrams that fit the link's MTU" if mtu else "",
+                descriptors=_MTU_DESCRIPTORS.format(
+                    size=MTU_DATAGRAM_BYTES, buffer=SOCKET_BUFFER_BYTES
+                )
+                if mtu
+                else "",
+                count=count,
+                period_ns=round(period_s * 1e9),
+                transports=_MTU_TRANSPORTS if mtu else "",
+            )
+        )
+        env["FASTRTPS_DEFAULT_PROFILES_FILE"] = str(path.resolve())
+        if transport not in ("default", "udp-mtu"):
             env["FASTDDS_BUILTIN_TRANSPORTS"] = _BUILTIN[transport]
         return env
 

@@ -5,8 +5,9 @@ import xml.etree.ElementTree as ET
 import pytest
 
 from planetary_ros.errors import InputError
-from planetary_ros.nodes.network import MTU_DATAGRAM_BYTES, Network
+from planetary_ros.nodes.network import INITIAL_ANNOUNCEMENTS, MTU_DATAGRAM_BYTES, Network
 
+NS = {"d": "http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles"}
 INHERITED = {
     "PATH": "/bin",
     "ROS_DOMAIN_ID": "7",
@@ -15,12 +16,27 @@ INHERITED = {
 }
 
 
+def _announcements(env) -> tuple[int, float]:
+    """The participant's initial announcements in the profile Fast DDS reads."""
+    root = ET.parse(env["FASTRTPS_DEFAULT_PROFILES_FILE"]).getroot()
+    part = root.find(".//d:participant", NS)
+    assert part.get("is_default_profile") == "true"
+    ann = part.find(".//d:discovery_config/d:initialAnnouncements", NS)
+    period = ann.find("d:period", NS)
+    seconds = int(period.find("d:sec", NS).text) + int(period.find("d:nanosec", NS).text) / 1e9
+    return int(ann.find("d:count", NS).text), seconds
+
+
 def test_localhost_is_the_default_and_drops_inherited_network_settings(tmp_path):
     env = Network().environment(INHERITED, tmp_path)
     assert env["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "LOCALHOST"
     assert env["ROS_DOMAIN_ID"] == "7" and env["PATH"] == "/bin"
     assert "ROS_STATIC_PEERS" not in env and "FASTDDS_BUILTIN_TRANSPORTS" not in env
     assert Network().describe(env) == "localhost, domain 7, transport default"
+    # Fast announcements as a participant starts, Fast DDS's own transports.
+    assert _announcements(env) == INITIAL_ANNOUNCEMENTS == (40, 0.1)
+    root = ET.parse(env["FASTRTPS_DEFAULT_PROFILES_FILE"]).getroot()
+    assert root.find(".//d:userTransports", NS) is None
 
 
 def test_a_subnet_with_peers_gets_datagrams_under_the_mtu(tmp_path):
@@ -32,13 +48,12 @@ def test_a_subnet_with_peers_gets_datagrams_under_the_mtu(tmp_path):
     assert "FASTDDS_BUILTIN_TRANSPORTS" not in env
     # The profile Fast DDS reads: one UDPv4 transport, no builtin ones, datagrams < MTU.
     root = ET.parse(env["FASTRTPS_DEFAULT_PROFILES_FILE"]).getroot()
-    ns = {"d": "http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles"}
-    desc = root.find(".//d:transport_descriptor", ns)
-    assert desc.find("d:type", ns).text == "UDPv4"
-    assert int(desc.find("d:maxMessageSize", ns).text) == MTU_DATAGRAM_BYTES < 1500 - 28
-    part = root.find(".//d:participant", ns)
-    assert part.get("is_default_profile") == "true"
-    assert part.find(".//d:useBuiltinTransports", ns).text == "false"
+    desc = root.find(".//d:transport_descriptor", NS)
+    assert desc.find("d:type", NS).text == "UDPv4"
+    assert int(desc.find("d:maxMessageSize", NS).text) == MTU_DATAGRAM_BYTES < 1500 - 28
+    part = root.find(".//d:participant", NS)
+    assert part.find(".//d:useBuiltinTransports", NS).text == "false"
+    assert _announcements(env) == INITIAL_ANNOUNCEMENTS
     assert net.describe(env) == (
         "subnet, domain 42, transport udp-mtu, peers 10.201.0.2, rig-pc.lab"
     )
@@ -48,7 +63,9 @@ def test_a_subnet_with_peers_gets_datagrams_under_the_mtu(tmp_path):
 def test_a_builtin_transport_is_named_to_fast_dds(tmp_path, transport, builtin):
     env = Network("subnet", transport=transport).environment({}, tmp_path)
     assert env["FASTDDS_BUILTIN_TRANSPORTS"] == builtin
-    assert "FASTRTPS_DEFAULT_PROFILES_FILE" not in env
+    assert _announcements(env) == INITIAL_ANNOUNCEMENTS  # the profile names no transport
+    root = ET.parse(env["FASTRTPS_DEFAULT_PROFILES_FILE"]).getroot()
+    assert root.find(".//d:userTransports", NS) is None
 
 
 @pytest.mark.parametrize(
