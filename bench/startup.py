@@ -18,6 +18,7 @@ rclpy's init with a first publisher matched to a subscriber over DDS on localhos
 
     .venv/bin/python bench/startup.py            # STARTUP_RUNS=3 for fewer
     .venv/bin/python bench/startup.py --breakdown-only
+    .venv/bin/python bench/startup.py --runs-only
 
 The last line is a JSON object.
 """
@@ -153,6 +154,9 @@ def main() -> int:
                 f"{key:24s} median {statistics.median(values):6.2f} s  "
                 f"({min(values):.2f}-{max(values):.2f})"
             )
+    if "--runs-only" in sys.argv[1:]:
+        print(json.dumps(result))
+        return 0
     parts = {}
     for name, code in PIECES.items():
         values = [piece(name, code) for _ in range(RUNS)]
