@@ -8,9 +8,12 @@ does not go; the fixture stops whatever is left, newest first.
 
 from __future__ import annotations
 
+import os
+import shutil
 import signal
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -20,6 +23,17 @@ from tests.helpers.cli import REPO
 class Processes:
     def __init__(self) -> None:
         self.procs: list[subprocess.Popen] = []
+        self._dds: Path | None = None
+
+    def _node_env(self) -> dict[str, str]:
+        """The environment ``up`` gives its nodes (nodes.network: localhost, and the Fast DDS
+        profile of fast announcements, without which a node started before another may
+        find it seconds late and miss a stream's first blocks)."""
+        from planetary_ros.nodes.network import Network
+
+        if self._dds is None:
+            self._dds = Path(tempfile.mkdtemp(prefix="planetary-test-dds-"))
+        return Network().environment(dict(os.environ), self._dds)
 
     def start(self, *args: str, **kwargs) -> subprocess.Popen:
         """``python ARGS`` in the repository, output piped unless told otherwise."""
@@ -38,7 +52,7 @@ class Processes:
             args += ["-p", p]
         out = log.open("wb") if log else subprocess.DEVNULL
         try:
-            return self.start(*args, stdout=out, stderr=subprocess.STDOUT)
+            return self.start(*args, stdout=out, stderr=subprocess.STDOUT, env=self._node_env())
         finally:
             if log:
                 out.close()  # the child holds its own descriptor
@@ -70,6 +84,9 @@ class Processes:
     def stop_all(self) -> None:
         for proc in reversed(self.procs):
             self.stop(proc)
+        if self._dds is not None:
+            shutil.rmtree(self._dds, ignore_errors=True)
+            self._dds = None
 
 
 def wait_for_subscribers(topic: str, count: int, timeout_s: float = 60.0) -> bool:
