@@ -87,9 +87,6 @@ class UpResult:
     respawns: list[str] = field(default_factory=list)
     #: The node that streamed the signals.
     source: str = "rig_simulator"
-    #: The consumers here held the source's last block and report when the run ended: they
-    #: are stopped together, none has anything left to wait for.
-    drained: bool = False
 
 
 def _interrupt(signum: int, frame: object) -> None:
@@ -324,7 +321,6 @@ def _drain(
     while time.monotonic() < end:
         running = {n for n, c in graph.children.items() if c.proc.poll() is None}
         if drained(view.diag, result.source, running - set(pending), view.reports):
-            result.drained = True
             return
         executor.spin_once(timeout_sec=0.1)
 
@@ -414,10 +410,7 @@ def _stop(graph: Graph, previous: dict, result: UpResult, pending: dict[str, flo
     # A second Ctrl-C must not cut the stop short (the recorder is closing its bag).
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     try:
-        if result.drained:  # all is recorded: the stops (and the bag's close) overlap
-            graph.stop()
-        else:  # sources first, the recorder last, so it records what the others send
-            graph.stop_all()
+        graph.stop_all()
     finally:
         signal.signal(signal.SIGINT, signal.default_int_handler)
         for sig, handler in previous.items():
