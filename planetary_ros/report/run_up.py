@@ -169,36 +169,26 @@ def campbell_figure(data: CampbellData) -> RunUpFigure:
         for c in (r.translational_cause, r.rotational_cause)
     }
     handles = [
-        Line2D(
-            [],
-            [],
-            color=visual_grammar.stage_shade(1, 0.0),
-            lw=1.3,
-            label="stage 1 l f_m (rotation)",
-        ),
-        Line2D(
-            [],
-            [],
-            color=visual_grammar.stage_shade(1, 0.55),
-            lw=0.9,
-            ls=(0, (1, 1.5)),
-            label="stage 1 l f_m ± f_c (translation)",
-        ),
-        Line2D(
-            [],
-            [],
-            color=visual_grammar.stage_shade(2, 0.0),
-            lw=1.3,
-            label="stage 2 l f_m (rotation)",
-        ),
-        Line2D(
-            [],
-            [],
-            color=visual_grammar.stage_shade(2, 0.55),
-            lw=0.9,
-            ls=(0, (1, 1.5)),
-            label="stage 2 l f_m ± f_c (translation)",
-        ),
+        h
+        for stage in (1, 2)
+        for h in (
+            Line2D(
+                [],
+                [],
+                color=visual_grammar.stage_shade(stage, 0.0),
+                lw=1.3,
+                label=f"stage {stage} l f_m (rotation)",
+            ),
+            Line2D(
+                [],
+                [],
+                color=visual_grammar.stage_shade(stage, 0.55),
+                lw=0.9,
+                ls=(0, (1, 1.5)),
+                label=f"stage {stage} l f_m ± f_c (translation)",
+            ),
+        )
+    ] + [
         Line2D(
             [],
             [],
@@ -410,7 +400,6 @@ def levels_figure(data: CampbellData) -> RunUpFigure:
         wspace=0.3,
         hspace=0.45,
     )
-    renderer = fig.canvas.get_renderer()
     points: dict[str, list[tuple[float, float, str]]] = {}
     labels: list[str] = []
     for row, stage in enumerate(stages):
@@ -458,28 +447,8 @@ def levels_figure(data: CampbellData) -> RunUpFigure:
                 visual_grammar.empty(ax, f"no stage {stage} line judged in {direction}")
                 continue
             ax.margins(x=0.02)
-            fig.canvas.draw()  # the axes' limits as drawn, for the labels' places
-            box = ax.get_window_extent(renderer)
-            label_px = FONT * DPI / 72 * 1.3
-            want = [ax.transData.transform((0, y))[1] for y, _, _ in ends]
-            at = visual_grammar.place_apart(want, label_px, box.y0, box.y1)
-            dropped = 0
-            for (_, text, colour), y in zip(ends, at, strict=True):
-                if y is None:
-                    dropped += 1
-                    continue
-                yd = ax.transData.inverted().transform((0, y))[1]
-                ax.text(
-                    1.01,
-                    yd,
-                    text,
-                    transform=blended_transform_factory(ax.transAxes, ax.transData),
-                    fontsize=FONT,
-                    color=colour,
-                    ha="left",
-                    va="center",
-                )
-                labels.append(text)
+            names, dropped = visual_grammar.end_labels(ax, ends, FONT)
+            labels += names
             drawn_lines = {(h, stage) for h, _ in excited}
             crossing = [
                 c
@@ -499,9 +468,14 @@ def levels_figure(data: CampbellData) -> RunUpFigure:
                     if h == c.line.harmonic and (h, _) in excited
                 ]
                 ax.scatter(
-                    [c.speed_rpm] * len(at_db), at_db, s=40, facecolors="none",
-                    edgecolors="black", lw=0.9, zorder=4,
-                )  # fmt: skip
+                    [c.speed_rpm] * len(at_db),
+                    at_db,
+                    s=40,
+                    facecolors="none",
+                    edgecolors="black",
+                    lw=0.9,
+                    zorder=4,
+                )
                 text = f"{c.line.name} × {c.mode.frequency_hz:.0f} Hz"
                 if taken.put(ax, c.speed_rpm, max(at_db), text, fontsize=FONT, color="0.15"):
                     labels.append(text)

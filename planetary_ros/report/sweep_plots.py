@@ -17,7 +17,6 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 import pyarrow as pa
-from matplotlib.transforms import blended_transform_factory
 
 from planetary_ros.dsp.judged_spectra import mark_of
 from planetary_ros.report import visual_grammar
@@ -65,7 +64,6 @@ def levels_figure(table: pa.Table) -> SweepFigure:
         wspace=0.42,
         hspace=0.4,
     )
-    renderer = fig.canvas.get_renderer()
     drawn: dict[tuple, list[tuple[float, float]]] = {}
     styles = ("-", "--", "-.", (0, (5, 1, 1, 1)))
     for row_i, stage in enumerate(stages):
@@ -141,28 +139,8 @@ def levels_figure(table: pa.Table) -> SweepFigure:
             ax.tick_params(labelsize=font)
             ax.grid(alpha=0.25)
             ax.margins(x=0.03)
-            fig.canvas.draw()  # the limits as drawn, for the names' places
-            box = ax.get_window_extent(renderer)
-            at = visual_grammar.place_apart(
-                [ax.transData.transform((0, y))[1] for y, _, _ in ends],
-                font * DPI / 72 * 1.3,
-                box.y0,
-                box.y1,
-            )
-            for (_, text, colour), y in zip(ends, at, strict=True):
-                if y is not None:
-                    yd = ax.transData.inverted().transform((0, y))[1]
-                    ax.text(
-                        1.01,
-                        yd,
-                        text,
-                        transform=blended_transform_factory(ax.transAxes, ax.transData),
-                        fontsize=font,
-                        color=colour,
-                        ha="left",
-                        va="center",
-                    )
-            visual_grammar.dropped_note(ax, sum(y is None for y in at))
+            _, dropped = visual_grammar.end_labels(ax, ends, font)
+            visual_grammar.dropped_note(ax, dropped)
     fig.suptitle(
         visual_grammar.wrap(
             fig,
@@ -200,7 +178,6 @@ def tuning_map_figure(table: pa.Table) -> SweepFigure:
         dpi=DPI,
         squeeze=False,
     )
-    renderer = fig.canvas.get_renderer()
     cells: dict[tuple, str] = {}
     for i, (design, stage) in enumerate(keys):
         for col, (direction, member) in enumerate(MAP_COLUMNS):
@@ -234,6 +211,7 @@ def tuning_map_figure(table: pa.Table) -> SweepFigure:
             ax.set_ylim(-0.5, len(harmonics) - 0.5)
             ax.set_yticks(range(len(harmonics)), [f"l={h}" for h in harmonics], fontsize=font)
             # Speed labels level, every k-th one where all would not fit side by side.
+            renderer = fig.canvas.get_renderer()
             probe = ax.text(0, 0, f"{max(speeds):g}", fontsize=font)
             label_px = probe.get_window_extent(renderer).width + 6
             probe.remove()

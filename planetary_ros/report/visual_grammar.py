@@ -23,6 +23,7 @@ import itertools
 import math
 
 import matplotlib
+import matplotlib.transforms
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
@@ -71,10 +72,17 @@ def dropped_note(
         return None
     x, ha = (0.995, "right") if corner == "right" else (0.005, "left")
     return ax.text(
-        x, 0.02, f"{dropped} {what} left out: no room", transform=ax.transAxes,
-        ha=ha, va="bottom", fontsize=MIN_FONT_PT, color="0.35", zorder=6,
+        x,
+        0.02,
+        f"{dropped} {what} left out: no room",
+        transform=ax.transAxes,
+        ha=ha,
+        va="bottom",
+        fontsize=MIN_FONT_PT,
+        color="0.35",
+        zorder=6,
         bbox={"facecolor": "white", "edgecolor": "none", "pad": 0.5},
-    )  # fmt: skip
+    )
 
 
 def empty(ax: matplotlib.axes.Axes, why: str) -> None:
@@ -82,9 +90,16 @@ def empty(ax: matplotlib.axes.Axes, why: str) -> None:
     ax.set_xticks([])
     ax.set_yticks([])
     ax.text(
-        0.5, 0.5, why, transform=ax.transAxes, ha="center", va="center",
-        fontsize=MIN_FONT_PT + 1, color="0.35", wrap=True,
-    )  # fmt: skip
+        0.5,
+        0.5,
+        why,
+        transform=ax.transAxes,
+        ha="center",
+        va="center",
+        fontsize=MIN_FONT_PT + 1,
+        color="0.35",
+        wrap=True,
+    )
 
 
 def _legend_columns(fig: MplFigure, labels: list[str], fontsize: float) -> int:
@@ -213,8 +228,12 @@ class Room:
     that finds no free place among a few tried around its point is not drawn."""
 
     #: Offsets tried around the point [pt]: above, below, right, left.
-    OFFSETS = ((0, 6, "center", "bottom"), (0, -6, "center", "top"), (6, 0, "left", "center"),
-               (-6, 0, "right", "center"))  # fmt: skip
+    OFFSETS = (
+        (0, 6, "center", "bottom"),
+        (0, -6, "center", "top"),
+        (6, 0, "left", "center"),
+        (-6, 0, "right", "center"),
+    )
 
     def __init__(self, fig: MplFigure) -> None:
         self.fig = fig
@@ -226,10 +245,16 @@ class Room:
         frame = ax.get_window_extent(renderer)
         for dx, dy, ha, va in self.OFFSETS:
             t = ax.annotate(
-                text, (x, y), xytext=(dx, dy), textcoords="offset points", ha=ha, va=va,
-                zorder=6, bbox={"facecolor": "white", "edgecolor": "none", "pad": 0.2,
-                                "alpha": 0.8}, **kwargs,
-            )  # fmt: skip
+                text,
+                (x, y),
+                xytext=(dx, dy),
+                textcoords="offset points",
+                ha=ha,
+                va=va,
+                zorder=6,
+                bbox={"facecolor": "white", "edgecolor": "none", "pad": 0.2, "alpha": 0.8},
+                **kwargs,
+            )
             t.update_positions(renderer)  # an annotation places its text when drawn
             b = Text.get_window_extent(t, renderer)
             inside = b.x0 >= frame.x0 and b.x1 <= frame.x1 and b.y0 >= frame.y0 and b.y1 <= frame.y1
@@ -245,13 +270,25 @@ class Room:
             return
         renderer = self.fig.canvas.get_renderer()
         text = f"{dropped} {what} left out: no room"
-        for x, y, ha, va in ((1, 0, "right", "bottom"), (0, 0, "left", "bottom"),
-                             (1, 1, "right", "top"), (0, 1, "left", "top")):  # fmt: skip
+        for x, y, ha, va in (
+            (1, 0, "right", "bottom"),
+            (0, 0, "left", "bottom"),
+            (1, 1, "right", "top"),
+            (0, 1, "left", "top"),
+        ):
             t = ax.annotate(
-                text, (x, y), xycoords="axes fraction", textcoords="offset points",
-                xytext=(3 - 6 * x, 3 - 6 * y), ha=ha, va=va, fontsize=MIN_FONT_PT, color="0.35",
-                zorder=6, bbox={"facecolor": "white", "edgecolor": "none", "pad": 0.5},
-            )  # fmt: skip
+                text,
+                (x, y),
+                xycoords="axes fraction",
+                textcoords="offset points",
+                xytext=(3 - 6 * x, 3 - 6 * y),
+                ha=ha,
+                va=va,
+                fontsize=MIN_FONT_PT,
+                color="0.35",
+                zorder=6,
+                bbox={"facecolor": "white", "edgecolor": "none", "pad": 0.5},
+            )
             t.update_positions(renderer)
             b = Text.get_window_extent(t, renderer)
             if not any(b.overlaps(o) for o in self.boxes):
@@ -259,6 +296,39 @@ class Room:
                 return
             t.remove()
         dropped_note(ax, dropped, what)
+
+
+def end_labels(
+    ax: matplotlib.axes.Axes, ends: list[tuple[float, str, str]], fontsize: float = MIN_FONT_PT
+) -> tuple[list[str], int]:
+    """Name lines in the right margin of ``ax`` at their last value: ``ends`` are (y in data
+    units, text, colour); the names spread apart (:func:`place_apart`), those without room
+    left out. Returns the names drawn and how many were left out."""
+    ax.autoscale_view()  # the limits the data set, for the names' places
+    box = ax.get_window_extent(ax.figure.canvas.get_renderer())
+    at = place_apart(
+        [ax.transData.transform((0, y))[1] for y, _, _ in ends],
+        fontsize * ax.figure.dpi / 72 * 1.3,
+        box.y0,
+        box.y1,
+    )
+    margin = matplotlib.transforms.blended_transform_factory(ax.transAxes, ax.transData)
+    drawn = []
+    for (_, text, colour), y in zip(ends, at, strict=True):
+        if y is not None:
+            yd = ax.transData.inverted().transform((0, y))[1]
+            ax.text(
+                1.01,
+                yd,
+                text,
+                transform=margin,
+                fontsize=fontsize,
+                color=colour,
+                ha="left",
+                va="center",
+            )
+            drawn.append(text)
+    return drawn, sum(y is None for y in at)
 
 
 def cause_patch(mark: str, label: str, **kwargs) -> Patch:
