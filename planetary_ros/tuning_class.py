@@ -53,12 +53,13 @@ class TuningClass(StrEnum):
     @property
     def determinate(self) -> bool:
         """Excited or suppressed (a measurement that could tell)."""
-        return not self.value.endswith("?")
+        # The member is its string: str's method, not the enum's slower ``value``.
+        return not str.endswith(self, "?")
 
     @property
     def excited(self) -> bool:
         """TE or RE."""
-        return self.value.endswith("E")
+        return str.endswith(self, "E")
 
 
 _CLASS_OF = {

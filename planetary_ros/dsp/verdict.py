@@ -280,6 +280,15 @@ class _Channel:
     levels: tuple[tuple[float, float], ...]
     above: np.ndarray
 
+    @functools.cached_property
+    def known(self) -> np.ndarray:
+        """Per pair (flattened), rows: 'above' where the order is known, 'below' where it
+        is known, and known (a tie, 0.5, tells neither): what a head-to-head counts, so
+        that one matrix product per channel counts it (the entries are 0 or 1, their
+        sums exact)."""
+        known = (self.above != 0.5).ravel()
+        return np.stack([self.above.ravel() * known, (1.0 - self.above.ravel()) * known, known])
+
 
 @dataclass(frozen=True)
 class StageEvidence:
@@ -300,9 +309,8 @@ class StageEvidence:
             return None
         total = pairs = 0.0
         for ch in chans:
-            flags = np.array([excited[i] for i in ch.line_index] + [True])
-            sup = np.array([not excited[i] for i in ch.line_index] + [True])
-            block = ch.above[np.ix_(flags, sup)]
+            rows, cols = _score_cells(ch.line_index, excited)
+            block = ch.above[rows, cols]
             total += block.sum() - 0.5  # the anchor against itself is not a pair
             pairs += block.size - 1
         return total / pairs if pairs else None
@@ -313,9 +321,8 @@ class StageEvidence:
         where it calls every line of each channel alike)."""
         total = pairs = 0.0
         for ch in self.channels.get(direction, ()):
-            flags = np.array([excited[i] for i in ch.line_index])
-            n = flags.size
-            block = ch.above[:n, :n][np.ix_(flags, ~flags)]
+            rows, cols = _separation_cells(ch.line_index, excited)
+            block = ch.above[rows, cols]
             total += block.sum()
             pairs += block.size
         return total / pairs if pairs else math.nan
@@ -339,22 +346,11 @@ class StageEvidence:
         favour = np.zeros(2)
         count = np.zeros(2)
         for ch in self.channels.get(direction, ()):
-            n = len(ch.line_index) + 1
-            mine = np.array([law[i] for i in ch.line_index] + [True])
-            theirs = np.array([rival[i] for i in ch.line_index] + [True])
-            pairs_l = np.outer(mine, np.append(~mine[:-1], True))
-            pairs_r = np.outer(theirs, np.append(~theirs[:-1], True))
-            pairs_l[n - 1, n - 1] = pairs_r[n - 1, n - 1] = False
-            only_l, only_r = pairs_l & ~pairs_r, pairs_r & ~pairs_l
-            anchor = np.zeros((n, n), dtype=bool)
-            anchor[n - 1, :] = anchor[:, n - 1] = True
-            # A tie (0.5: levels too close, or both under the detection limit) tells
-            # neither: only the pairs whose order is known are counted.
-            known = ch.above != 0.5
-            for k, kind in enumerate((~anchor, anchor)):
-                mine_k, theirs_k = only_l & kind & known, only_r & kind & known
-                favour[k] += ch.above[mine_k].sum() + (1.0 - ch.above[theirs_k]).sum()
-                count[k] += mine_k.sum() + theirs_k.sum()
+            # Rows: law-only pairs (line-line, line-anchor), rival-only pairs (the same);
+            # columns: above, below, known (:attr:`_Channel.known`).
+            sums = _telling_pairs(ch.line_index, law, rival) @ ch.known.T
+            favour += sums[:2, 0] + sums[2:, 1]
+            count += sums[:2, 2] + sums[2:, 2]
         kinds = count > 0
         if not kinds.any():
             return 0.0
@@ -375,6 +371,61 @@ class StageEvidence:
             tuple(_excited(predictions[h], d, side) for h, side in self.lines[d])
             for d in _DIRECTIONS
         )
+
+
+# The index sets below depend only on which lines a channel read and on the patterns
+# weighed, which recur every window of a stream (the same lines, the same laws): cached,
+# each window pays only for its own levels. Read-only by their callers.
+
+
+@functools.lru_cache(maxsize=4096)
+def _score_cells(
+    line_index: tuple[int, ...], excited: tuple[bool, ...]
+) -> tuple[np.ndarray, np.ndarray]:
+    """Rows (excited lines and the anchor) and columns (the rest and the anchor) of a
+    channel's ``above`` matrix that :meth:`StageEvidence.direction_score` sums."""
+    flags = np.array([excited[i] for i in line_index] + [True])
+    sup = np.array([not excited[i] for i in line_index] + [True])
+    return _frozen(np.ix_(flags, sup))
+
+
+@functools.lru_cache(maxsize=4096)
+def _separation_cells(
+    line_index: tuple[int, ...], excited: tuple[bool, ...]
+) -> tuple[np.ndarray, np.ndarray]:
+    """Rows (excited lines) and columns (the rest) of a channel's ``above`` matrix, without
+    the anchor (:meth:`StageEvidence.line_separation`)."""
+    flags = np.array([excited[i] for i in line_index], dtype=bool)
+    return _frozen(np.ix_(flags, ~flags))
+
+
+@functools.lru_cache(maxsize=4096)
+def _telling_pairs(
+    line_index: tuple[int, ...], law: tuple[bool, ...], rival: tuple[bool, ...]
+) -> np.ndarray:
+    """The pairs of a channel's ``above`` matrix that tell ``law`` from ``rival``
+    (:meth:`StageEvidence.head_to_head`), flattened, as rows of 0 and 1: those only the
+    law orders, line against line and line against the anchor, then those only the rival
+    orders, the same two kinds."""
+    n = len(line_index) + 1
+    mine = np.array([law[i] for i in line_index] + [True])
+    theirs = np.array([rival[i] for i in line_index] + [True])
+    pairs_l = np.outer(mine, np.append(~mine[:-1], True))
+    pairs_r = np.outer(theirs, np.append(~theirs[:-1], True))
+    pairs_l[n - 1, n - 1] = pairs_r[n - 1, n - 1] = False
+    only_l, only_r = pairs_l & ~pairs_r, pairs_r & ~pairs_l
+    anchor = np.zeros((n, n), dtype=bool)
+    anchor[n - 1, :] = anchor[:, n - 1] = True
+    kinds = [only_l & ~anchor, only_l & anchor, only_r & ~anchor, only_r & anchor]
+    rows = np.stack([k.ravel() for k in kinds]).astype(np.float64)
+    rows.flags.writeable = False
+    return rows
+
+
+def _frozen(arrays: tuple[np.ndarray, ...]) -> tuple[np.ndarray, np.ndarray]:
+    for a in arrays:
+        a.flags.writeable = False
+    return arrays  # type: ignore[return-value]
 
 
 def _excited(p: Prediction, direction: Direction, side: int) -> bool:
@@ -460,27 +511,41 @@ def _law_of(n: int, r: int, top: int) -> dict[int, Prediction]:
 
 
 def _grouped(
-    ev: StageEvidence, laws: list[tuple[tuple[int, int], dict[int, Prediction]]]
+    ev: StageEvidence, names: list[tuple[int, int]]
 ) -> list[tuple[Pattern, tuple[tuple[int, int], ...]]]:
-    """The distinct patterns of ``laws`` over the evidence's lines, each with its names."""
+    """The distinct patterns of the laws ``names`` ((N', r)) over the evidence's lines,
+    each with its names."""
+    top = max(ev.harmonics)
+    lines = tuple(ev.lines[d] for d in _DIRECTIONS)
     out: dict[Pattern, list[tuple[int, int]]] = {}
-    for name, law in laws:
-        out.setdefault(ev.pattern(law), []).append(name)
+    for name in names:
+        out.setdefault(_law_pattern(lines, *name, top), []).append(name)
     return [(pat, tuple(names)) for pat, names in out.items()]
 
 
-def _blind_laws(top: int, max_planets: int) -> tuple[tuple[tuple[int, int], dict], ...]:
-    return tuple(((n, r), _law_of(n, r, top)) for n in range(2, max_planets + 1) for r in range(n))
+@functools.lru_cache(maxsize=4096)
+def _law_pattern(
+    lines: tuple[tuple[LineKey, ...], ...], planets: int, residue: int, top: int
+) -> Pattern:
+    """:meth:`StageEvidence.pattern` of the law (``planets``, ``residue``) over ``lines``
+    (per direction). Cached: a stream's windows weigh the same laws over the same lines."""
+    law = _law_of(planets, residue, top)
+    return tuple(  # type: ignore[return-value]
+        tuple(_excited(law[h], d, side) for h, side in keys)
+        for d, keys in zip(_DIRECTIONS, lines, strict=True)
+    )
 
 
-def _scored(
-    ev: StageEvidence, laws: list[tuple[tuple[int, int], dict[int, Prediction]]]
-) -> list[Candidate]:
+def _blind_laws(max_planets: int) -> list[tuple[int, int]]:
+    return [(n, r) for n in range(2, max_planets + 1) for r in range(n)]
+
+
+def _scored(ev: StageEvidence, names: list[tuple[int, int]]) -> list[Candidate]:
     out = []
-    for pat, names in _grouped(ev, laws):
+    for pat, same in _grouped(ev, names):
         score, per = ev.score(pat)
         if score == score:
-            out.append(Candidate(*names[0], score, per, names[1:], pat))
+            out.append(Candidate(*same[0], score, per, same[1:], pat))
     out.sort(key=lambda c: (-c.score, c.planets, c.residue))
     return out
 
@@ -488,26 +553,21 @@ def _scored(
 def candidates(ev: StageEvidence, max_planets: int) -> dict[Pattern, tuple[tuple[int, int], ...]]:
     """Every distinct pattern over the evidence's lines of every (N', r), N' = 2..
     ``max_planets``, with the (N', r) that give it, smallest first."""
-    return dict(_grouped(ev, list(_blind_laws(max(ev.harmonics), max_planets))))
+    return dict(_grouped(ev, _blind_laws(max_planets)))
 
 
 def ranked(ev: StageEvidence, max_planets: int) -> list[Candidate]:
     """The blind search: every distinct (N', r) of N' = 2..``max_planets``, best stage score
     first (``identify``)."""
-    return _scored(ev, list(_blind_laws(max(ev.harmonics), max_planets)))
+    return _scored(ev, _blind_laws(max_planets))
 
 
 def rivals(ev: StageEvidence, planets: int, max_planets: int) -> list[Candidate]:
     """The rivals of a law of ``planets`` planets, best first: every residue of that planet
     count and errors alone; every (N', r) of the blind search where ``planets`` is 0."""
-    top = max(ev.harmonics)
-    laws = (
-        [((planets, r), _law_of(planets, r, top)) for r in range(planets)]
-        if planets
-        else list(_blind_laws(top, max_planets))
-    )
+    names = [(planets, r) for r in range(planets)] if planets else _blind_laws(max_planets)
     # Errors alone is the law of one planet: k = 0 for every l, every line excited.
-    return _scored(ev, [*laws, (ERRORS_ALONE, _law_of(*ERRORS_ALONE, top))])
+    return _scored(ev, [*names, ERRORS_ALONE])
 
 
 def deciding_lines(
