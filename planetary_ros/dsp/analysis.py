@@ -149,7 +149,16 @@ class Judgement:
         for every line of the channel: :func:`compare`); ``sidebands``: the side(s) the law
         puts a translational excitation on (:func:`planetary_ros.dsp.causes.cause_of`)."""
         cause = cause_of(self.measured, predicted, sidebands, self.sideband_db)
-        return replace(self, predicted=predicted, cause=cause, depth_db=None)
+        return self._with(predicted, cause, None)
+
+    def _with(
+        self, predicted: TuningClass | None, cause: Cause | None, depth_db: float | None
+    ) -> Judgement:
+        # The constructor, not dataclasses.replace: a window compares a hundred of these,
+        # and replace costs several times as much.
+        return Judgement(
+            self.measured, self.channel, self.line, predicted, cause, depth_db, self.sidebands
+        )
 
     @property
     def agrees(self) -> bool:
@@ -752,14 +761,16 @@ def compare(
     depth = dict(zip(lines, depths_db(list(lines.values())), strict=True))
 
     def with_depth(d: Direction, j: Judgement, e: Entry) -> Judgement:
-        return replace(j, depth_db=depth[d, j.channel, e.stage, e.harmonic])
+        return j._with(j.predicted, j.cause, depth[d, j.channel, e.stage, e.harmonic])
 
     entries = [
-        replace(
-            e,
-            translational=with_depth(Direction.TRANSLATIONAL, t, e),
-            rotational=with_depth(Direction.ROTATIONAL, r, e),
-            agree=agree,
+        Entry(
+            e.stage,
+            e.harmonic,
+            e.member,
+            with_depth(Direction.TRANSLATIONAL, t, e),
+            with_depth(Direction.ROTATIONAL, r, e),
+            agree,
         )
         for e, t, r, agree in held
     ]
