@@ -67,25 +67,42 @@ def _block_for(n: int) -> int:
     return min(divisors, key=lambda b: abs(b - 256)) if divisors else 256
 
 
+@functools.lru_cache(maxsize=16)
+def _dtft_phasors(w_bytes: bytes, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+    """:func:`_dtft`'s cos and sin tables for the frequencies ``w_bytes`` (float64
+    rad/sample) over ``n`` samples: the basis (2 m, block) within a block and the turn
+    (m, rows) of each block's start, and the block. Cached: they are most of a fit's
+    transcendental functions, and a stream asks for the same lines over the same length
+    every window (an order-tracked window's lines are fixed orders)."""
+    w = np.frombuffer(w_bytes, dtype=np.float64)
+    block = _block_for(n)
+    rows = n // block
+    phase = np.outer(w, np.arange(block))
+    basis = np.concatenate([np.cos(phase), np.sin(phase)])  # (2 m, block)
+    turn = w[:, None] * (block * np.arange(rows))[None, :]
+    oc, os_ = np.cos(turn), np.sin(turn)  # exp(-i w block a) = oc - i os_
+    for a in (basis, oc, os_):
+        a.flags.writeable = False
+    return basis, oc, os_, block
+
+
 def _dtft(x: np.ndarray, w: np.ndarray) -> np.ndarray:
     """sum_k x_k exp(-i w k) at each w for each row of ``x`` (C, n), shape (m, C).
 
     With k = block a + b, exp(-i w k) = exp(-i w block a) exp(-i w b): one real matrix
     product of the cos and sin of w b with the signal cut into rows of ``block`` samples
     (all channels at once), then a short sum over a with exp(-i w block a), so only
-    m (n / block + block) exponentials are evaluated. Real arithmetic throughout: a
-    complex product would first copy the signal to complex."""
+    m (n / block + block) exponentials are evaluated (:func:`_dtft_phasors`, once per set
+    of frequencies). Real arithmetic throughout: a complex product would first copy the
+    signal to complex."""
     c, n = x.shape
-    block = _block_for(n)
+    w = np.ascontiguousarray(w, dtype=np.float64)
+    basis, oc, os_, block = _dtft_phasors(w.tobytes(), n)
     m = w.size
     rows = n // block
     main = rows * block
-    phase = np.outer(w, np.arange(block))
-    basis = np.concatenate([np.cos(phase), np.sin(phase)])  # (2 m, block)
     inner = (basis @ x[:, :main].reshape(c * rows, block).T).reshape(2 * m, c, rows)
     cos_part, sin_part = inner[:m], inner[m:]
-    turn = w[:, None] * (block * np.arange(rows))[None, :]
-    oc, os_ = np.cos(turn), np.sin(turn)  # exp(-i w block a) = oc - i os_
     # (cos_part - i sin_part)(oc - i os_), summed over a.
     real = np.einsum("mca,ma->mc", cos_part, oc) - np.einsum("mca,ma->mc", sin_part, os_)
     imag = -np.einsum("mca,ma->mc", cos_part, os_) - np.einsum("mca,ma->mc", sin_part, oc)
