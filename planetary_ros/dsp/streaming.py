@@ -11,6 +11,7 @@ restarts once a full window has arrived after it; so does a change of channels o
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Iterable
 from dataclasses import dataclass, field
@@ -241,7 +242,7 @@ class StreamingAnalyser:
         self.settings = settings
         # The channels every window reads (the torque sensors only where a stream has them).
         self._needed = tuple(translational_channel(m) for m in settings.members)
-        self._verdict_settings = VerdictSettings.from_thresholds(settings.thresholds)
+        self.judge = WindowJudge(rig, predicted, settings, keep_spectra)
         self.gaps = 0
         self.bad_blocks = 0
         self._reset_signals()
@@ -279,7 +280,21 @@ class StreamingAnalyser:
         names: list[str],
         data: np.ndarray,
     ) -> list[StreamReport]:
-        """Feed one signal block (channels x samples); returns the reports it completed.
+        """Feed one signal block (channels x samples); returns the reports it completed
+        (:meth:`feed_signals`, each window judged here).
+        """
+        return self._judged(self.feed_signals(sequence, stamp_ns, sample_rate_hz, names, data))
+
+    def feed_signals(
+        self,
+        sequence: int,
+        stamp_ns: int,
+        sample_rate_hz: float,
+        names: list[str],
+        data: np.ndarray,
+    ) -> list[WindowJob]:
+        """Feed one signal block (channels x samples); returns the windows it completed, to
+        be judged by :attr:`judge` (here or on another process).
 
         Raises:
             SignalError: a rate that is not finite and positive, or too low for a window and
@@ -297,7 +312,10 @@ class StreamingAnalyser:
             rows = [i for i, name in enumerate(names) if name in self.channels]
             names = [names[i] for i in rows]
             data = data[rows]
-        data = np.asarray(data, dtype=np.float64)
+        # float32 (a DAQ's, a bag's) is held as it came; anything else as float64.
+        data = np.asarray(data)
+        if data.dtype != np.float32:
+            data = data.astype(np.float64, copy=False)
         if not (math.isfinite(sample_rate_hz) and sample_rate_hz > 0):
             raise SignalError.at(
                 f"signal block {sequence}: sample rate [Hz]", sample_rate_hz, "must be > 0"
@@ -324,11 +342,14 @@ class StreamingAnalyser:
             self._fs = sample_rate_hz
             self._n_window = round(self.window_s * sample_rate_hz)
             self._n_hop = round(self.hop_s * sample_rate_hz)
-            self._buffer = np.zeros((len(names), self._n_window))
+            self._buffer = np.zeros((len(names), self._n_window), dtype=data.dtype)
             self._head = 0  # ring position of the oldest sample
             self._start_ns = stamp_ns
         self._last_seq = sequence
-        reports: list[StreamReport] = []
+        assert self._buffer is not None
+        if data.dtype != self._buffer.dtype and data.dtype == np.float64:
+            self._buffer = self._buffer.astype(np.float64)  # never narrow what comes
+        jobs: list[WindowJob] = []
         n = data.shape[1]
         done = 0
         while done < n:
@@ -351,8 +372,8 @@ class StreamingAnalyser:
                 if len(self._pending) > MAX_PENDING:  # encoders stopped: drop the oldest
                     self._pending.pop(0)
                     self.dropped_windows += 1
-                reports += self._try_pending()
-        return reports
+                jobs += self._ready()
+        return jobs
 
     def _push(self, chunk: np.ndarray) -> None:
         """Append samples to the ring buffer (the oldest are overwritten): no shifting of a
@@ -381,6 +402,19 @@ class StreamingAnalyser:
         window_end_ticks: int,
         shafts: Iterable[ShaftEdges],
     ) -> list[StreamReport]:
+        """Feed one encoder block (:meth:`feed_encoders`); returns the reports it completed,
+        each window judged here."""
+        return self._judged(
+            self.feed_encoders(counter_clock_hz, counter_epoch_ns, window_end_ticks, shafts)
+        )
+
+    def feed_encoders(
+        self,
+        counter_clock_hz: float,
+        counter_epoch_ns: int,
+        window_end_ticks: int,
+        shafts: Iterable[ShaftEdges],
+    ) -> list[WindowJob]:
         """Feed one encoder block, covering counter ticks up to ``window_end_ticks``
         (exclusive). Edges that do not continue the held ones (a lost block, another
         counter, a replay) start the shaft's buffer anew.
@@ -405,7 +439,7 @@ class StreamingAnalyser:
             )
             self.encoder_restarts += int(restarted and had)
             self._edges[edges.shaft].trim_before(self._oldest_needed_ns() - _NS // 2)
-        return self._try_pending()
+        return self._ready()
 
     def _oldest_needed_ns(self) -> int:
         """Start of the oldest window still to be analysed (pending or the next one)."""
@@ -422,8 +456,9 @@ class StreamingAnalyser:
 
     # -- analysis -----------------------------------------------------------------------
 
-    def _try_pending(self) -> list[StreamReport]:
-        reports = []
+    def _ready(self) -> list[WindowJob]:
+        """The pending windows the encoders now cover, oldest first, as jobs."""
+        jobs = []
         while (
             self._pending
             and (self._edges or not self.encoders)
@@ -432,35 +467,95 @@ class StreamingAnalyser:
                 for b in self._edges.values()
             )
         ):
-            window = self._pending.pop(0)
+            jobs.append(self._job(self._pending.pop(0)))
+        return jobs
+
+    def _judged(self, jobs: list[WindowJob]) -> list[StreamReport]:
+        reports = []
+        for job in jobs:
             try:
-                reports.append(self._analyse(window))
+                reports.append(self.judge(job))
             except WindowError as exc:  # a window the analysis cannot judge: count, go on
                 self.failed_windows += 1
                 self.last_error = str(exc)
         return reports
 
-    def _analyse(self, window: PendingWindow) -> StreamReport:
+    def _job(self, window: PendingWindow) -> WindowJob:
         start_ns, end_ns, fs = window.start_ns, window.end_ns, window.sample_rate_hz
-        signals = {n: window.data[i] for i, n in enumerate(window.names)}
         encoders = {
             shaft: window_edges(buf, start_ns, end_ns, fs) for shaft, buf in self._edges.items()
         }
         start_s = None
         if "input" in self._edges:  # order-track against the input encoder
             start_s = (start_ns - self._edges["input"].epoch_ns) / _NS
+        return WindowJob(
+            start_ns, end_ns, window.data, tuple(window.names), fs, encoders, start_s, self.gaps
+        )
+
+
+@dataclass(frozen=True)
+class WindowJob:
+    """One finished window and everything its judgement needs besides the rig: what
+    :class:`WindowJudge` reads, picklable, so that a window of a whole bag can be judged on
+    another process while the bag is read on.
+
+    Attributes:
+        start_ns, end_ns: the window's span [start, end) of the signals.
+        data: the held channels' samples (channels x samples, as they came: float32 from
+            a bag), ``names`` their channels.
+        encoders: each shaft's edges latched in the window.
+        signal_start_s: the first sample in the input encoder's counter time base (None:
+            no encoder, the window is read at the rig's nominal speed).
+        gaps: sequence gaps seen in the stream up to this window.
+    """
+
+    start_ns: int
+    end_ns: int
+    data: np.ndarray
+    names: tuple[str, ...]
+    sample_rate_hz: float
+    encoders: dict[str, Encoder]
+    signal_start_s: float | None
+    gaps: int
+
+
+@dataclass(frozen=True)
+class WindowJudge:
+    """The judgement of one window (:func:`planetary_ros.dsp.analysis.analyse_window`,
+    compared with the law where one is given): the same function whether the stream's
+    own process or a worker calls it, so a window's report does not depend on where it was
+    made."""
+
+    rig: RigLines
+    predicted: PredictedLaw | None
+    settings: AnalysisSettings
+    keep_spectra: bool
+
+    @functools.cached_property
+    def _verdict_settings(self) -> VerdictSettings:
+        return VerdictSettings.from_thresholds(self.settings.thresholds)
+
+    def __call__(self, job: WindowJob) -> StreamReport:
+        """The window's report.
+
+        Raises:
+            WindowError: a window the analysis cannot judge.
+        """
+        # Samples are widened here, not when buffered: a window held or sent is half the
+        # size, and float32 to float64 is exact.
+        signals = {n: job.data[i].astype(np.float64) for i, n in enumerate(job.names)}
         result = analyse_window(
             signals,
-            fs,
-            encoders,
+            job.sample_rate_hz,
+            job.encoders,
             self.rig,
             self.settings,
-            signal_start_s=start_s,
+            signal_start_s=job.signal_start_s,
             keep_spectra=self.keep_spectra,
         )
         if self.predicted is not None:
             result = compare(result, self.predicted, self._verdict_settings)
-        return StreamReport(start_ns, end_ns, result, self.gaps)
+        return StreamReport(job.start_ns, job.end_ns, result, job.gaps)
 
 
 def last_sample_ns(end_ns: int, sample_rate_hz: float) -> int:
