@@ -12,9 +12,16 @@ import textwrap
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from planetary_ros.cli.common import add_harmonics_argument, add_window_argument, finite_float, warn
+from planetary_ros.cli.common import (
+    add_harmonics_argument,
+    add_window_argument,
+    finite_float,
+    json_with_rows,
+    warn,
+)
 from planetary_ros.dsp.causes import count
 from planetary_ros.dsp.settings import AnalysisSettings
+from planetary_ros.errors import InputError
 
 if TYPE_CHECKING:
     from planetary_ros.dsp.analysis import WindowResult
@@ -30,6 +37,7 @@ OPTIONS = {
     "plots": "--plots",
     "report": "--report",
     "campbell": "--campbell",
+    "workers": "--workers",
 }
 
 
@@ -57,10 +65,26 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--config", help="gear set, where the bag has no rig info (or to override)")
     p.add_argument(
+        "--workers",
+        type=int,
+        help="processes judging the windows of --all and --campbell (default: one per core; "
+        "the result is the same for any number)",
+    )
+    p.add_argument(
         "--speed-rpm",
         type=finite_float,
         help="input speed of data without an input encoder [rpm] (default: the config's)",
     )
+
+
+def _workers(args: argparse.Namespace) -> int:
+    from planetary_ros.runs.window_pool import available_cores
+
+    if args.workers is None:
+        return available_cores()
+    if not 1 <= args.workers <= 256:
+        raise InputError.at("--workers", args.workers, "must be in 1..256")
+    return args.workers
 
 
 def run(args: argparse.Namespace) -> int:
@@ -213,17 +237,15 @@ def _campbell(args: argparse.Namespace, settings: AnalysisSettings) -> int:
         keep_spectra=(math.inf, WATERFALL_BINS),
         speed_rpm=args.speed_rpm,
         hop_s=RUN_UP_HOP_S,
+        workers=_workers(args),
     )
     warn(run_.warnings)
     data = campbell(run_)
     for path in write_run_up(run_up_figures(data), args.campbell, args.force):
         print(f"plot: {path}", file=sys.stderr)
     if args.json:
-        print(
-            json.dumps(
-                {**run_.to_json(), "crossings": [c.to_dict() for c in data.crossings]}, indent=2
-            )
-        )
+        crossings = [c.to_dict() for c in data.crossings]
+        print(json_with_rows({**run_.to_json(), "crossings": crossings}, "per_window"))
         return 0
     lo, hi = data.speed_range_rpm
     print(
@@ -248,10 +270,12 @@ def _campbell(args: argparse.Namespace, settings: AnalysisSettings) -> int:
 def _whole_run(args: argparse.Namespace, settings: AnalysisSettings) -> int:
     from planetary_ros.runs.analyse_all import analyse_whole_bag
 
-    run_ = analyse_whole_bag(args.bag, settings, config=args.config, speed_rpm=args.speed_rpm)
+    run_ = analyse_whole_bag(
+        args.bag, settings, config=args.config, speed_rpm=args.speed_rpm, workers=_workers(args)
+    )
     warn(run_.warnings)
     if args.json:
-        print(json.dumps(run_.to_json(), indent=2))
+        print(json_with_rows(run_.to_json(), "per_window"))
         return 0
     print(
         f"{run_.config_name}: {run_.windows} windows of {run_.window_s:g} s, "

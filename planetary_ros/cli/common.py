@@ -230,3 +230,18 @@ def history_param(args: argparse.Namespace) -> dict[str, float]:
             "--history", args.history, f"must be in ({HISTORY.above:g}, {HISTORY.at_most:g}] s"
         )
     return {"history_s": float(args.history)}
+
+
+def json_with_rows(data: dict[str, Any], rows: str) -> str:
+    """``data`` as indented JSON, but each item of the list ``data[rows]`` on one line of
+    its own: a whole run's per-window records are most of its JSON, and indenting them
+    goes through json's pure-Python encoder (five times slower than its compact C one; a
+    10-minute run's records took 1.5 s). The same value as ``json.dumps(data, indent=2)``
+    for any reader."""
+    import json
+
+    items = data[rows]
+    mark = f"\x00{rows}\x00"  # a string no record holds
+    head = json.dumps({**data, rows: mark}, indent=2)
+    body = ",\n".join("    " + json.dumps(item) for item in items)
+    return head.replace(json.dumps(mark), f"[\n{body}\n  ]" if items else "[]", 1)

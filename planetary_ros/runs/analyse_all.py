@@ -18,8 +18,10 @@ waterfall.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections import Counter
+from collections.abc import Iterator
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -30,11 +32,12 @@ from planetary_ros.bag.errors import BagError
 from planetary_ros.bag.reader import BagReader
 from planetary_ros.dsp.analysis import RigLines, judged_channels
 from planetary_ros.dsp.settings import DEFAULT, AnalysisSettings
-from planetary_ros.dsp.streaming import StreamingAnalyser, StreamReport
+from planetary_ros.dsp.streaming import StreamingAnalyser, StreamReport, WindowJob
 from planetary_ros.gears.config import GearConfig
 from planetary_ros.msgs.blocks import ENCODER_BLOCK, SIGNAL_BLOCK, EncoderBlockData, SignalBlockData
 from planetary_ros.runs.analyse import check_window, speed_ignored
 from planetary_ros.runs.bag_rig import bag_rig, topics_by_type
+from planetary_ros.runs.window_pool import WindowPool
 from planetary_ros.tuning_class import TuningClass
 
 
@@ -125,7 +128,33 @@ class WindowRecord:
         }
 
 
-def _record(report: StreamReport, origin_ns: int, keep: tuple[float, int] | None) -> WindowRecord:
+@dataclass(frozen=True)
+class _Window:
+    """What is kept of a window's report: the report without its spectra, and the spectra
+    pooled for the waterfall (made where the window was judged: a worker sends back kB,
+    not the full spectra)."""
+
+    report: StreamReport
+    spectra: dict[str, tuple[float, float, np.ndarray]]
+
+
+def _kept(keep: tuple[float, int] | None, report: StreamReport) -> _Window:
+    spectra = {}
+    if keep is not None:
+        max_hz, bins = keep
+        for name, spec in report.result.spectra.items():
+            spectra[name] = _pooled(
+                spec.frequency_start_hz,
+                spec.frequency_step_hz,
+                np.asarray(spec.amplitude),
+                max_hz,
+                bins,
+            )
+    return _Window(replace(report, result=replace(report.result, spectra={})), spectra)
+
+
+def _record(window: _Window, origin_ns: int) -> WindowRecord:
+    report = window.report
     r = report.result
     lines = tuple(
         LineRecord(
@@ -146,17 +175,6 @@ def _record(report: StreamReport, origin_ns: int, keep: tuple[float, int] | None
         )
         for e in r.entries
     )
-    spectra = {}
-    if keep is not None:
-        max_hz, bins = keep
-        for name, spec in r.spectra.items():
-            spectra[name] = _pooled(
-                spec.frequency_start_hz,
-                spec.frequency_step_hz,
-                np.asarray(spec.amplitude),
-                max_hz,
-                bins,
-            )
     return WindowRecord(
         (report.window_start_ns - origin_ns) / 1e9,
         (report.window_end_ns - origin_ns) / 1e9,
@@ -164,7 +182,7 @@ def _record(report: StreamReport, origin_ns: int, keep: tuple[float, int] | None
         r.all_agree,
         str(r.verdict or ""),
         lines,
-        spectra,
+        window.spectra,
     )
 
 
@@ -224,11 +242,12 @@ class RunAnalysis:
             "per_window": [w.to_dict() for w in self.records],
         }
 
-    def add(self, report: StreamReport) -> None:
+    def add(self, window: _Window) -> None:
         """Count one window's classes, and keep its record."""
+        report = window.report
         if self._origin_ns is None:
             self._origin_ns = report.window_start_ns
-        self.records.append(_record(report, self._origin_ns, self.keep_spectra))
+        self.records.append(_record(window, self._origin_ns))
         self.windows += 1
         self.windows_all_agree += report.result.all_agree
         for entry in report.result.entries:
@@ -253,6 +272,7 @@ def analyse_whole_bag(
     keep_spectra: tuple[float, int] | None = None,
     speed_rpm: float | None = None,
     hop_s: float | None = None,
+    workers: int = 1,
 ) -> RunAnalysis:
     """Analyse windows of ``settings.window_s`` over the whole bag, back to back, or one
     every ``hop_s`` (overlapping, for a run through changing speed: a line's level is
@@ -261,6 +281,8 @@ def analyse_whole_bag(
     to at most that many bins (for a waterfall). ``speed_rpm``, the input speed of data
     without an encoder, is checked and, the whole-run analysis needing the input encoder,
     warned of as ignored, as :func:`planetary_ros.runs.analyse.analyse_bag` does.
+    ``workers`` > 1 judges the windows on that many processes while this one reads the bag
+    (:mod:`planetary_ros.runs.window_pool`): the result is the same for any number.
 
     Raises:
         BagError: no signal and encoder blocks, or no rig description.
@@ -287,25 +309,34 @@ def analyse_whole_bag(
     run = RunAnalysis(
         rig.config_name, window_s, lines=rig.lines, config=rig.config, keep_spectra=keep_spectra
     )
-    # File order: the analyser needs each topic's own order only.
-    for raw in reader.messages([signals, encoders], log_time_order=False):
-        if raw.topic == signals:
-            b = SignalBlockData.from_cdr(raw.data)
-            reports = analyser.add_signals(
-                b.sequence, b.stamp_ns, b.sample_rate_hz, b.channel_names, b.data
-            )
-        else:
-            e = EncoderBlockData.from_cdr(raw.data)
-            reports = analyser.add_encoders(
-                e.counter_clock_hz, e.counter_epoch_ns, e.window_end_ticks, e.shafts
-            )
-        for report in reports:
-            run.add(report)
+
+    def windows() -> Iterator[list[WindowJob]]:
+        # File order: the analyser needs each topic's own order only.
+        for raw in reader.messages([signals, encoders], log_time_order=False):
+            if raw.topic == signals:
+                b = SignalBlockData.from_cdr(raw.data)
+                yield analyser.feed_signals(
+                    b.sequence, b.stamp_ns, b.sample_rate_hz, b.channel_names, b.data
+                )
+            else:
+                e = EncoderBlockData.from_cdr(raw.data)
+                yield analyser.feed_encoders(
+                    e.counter_clock_hz, e.counter_epoch_ns, e.window_end_ticks, e.shafts
+                )
+
+    finish = functools.partial(_kept, keep_spectra)
+    failed = 0
+    with WindowPool(analyser.judge, finish, workers) as pool:
+        for judged in pool.judged(windows()):
+            if judged.value is None:
+                failed += 1
+            else:
+                run.add(judged.value)
     run.warnings = list(reader.warnings)  # after reading: a corrupt chunk is found then
     if speed_rpm is not None:
         run.warnings.append(speed_ignored(speed_rpm))
     run.gaps = analyser.gaps
-    run.failed_windows = analyser.failed_windows
-    if analyser.failed_windows:
-        run.warnings.append(f"{analyser.failed_windows} window(s) could not be judged")
+    run.failed_windows = failed
+    if failed:
+        run.warnings.append(f"{failed} window(s) could not be judged")
     return run

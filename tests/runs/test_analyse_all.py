@@ -1,6 +1,9 @@
 """analyse --all: every window of a run, read as it goes."""
 
 import io
+import json
+import subprocess
+import sys
 
 from mcap.data_stream import ReadDataStream
 from mcap.reader import make_reader
@@ -67,3 +70,38 @@ def test_analyse_all_counts_the_blocks_a_corrupt_chunk_took(tmp_path):
     assert (intact.gaps, intact.windows) == (0, _whole_windows(every, intact.window_s))
     assert run.gaps == len(lost)
     assert run.windows == _whole_windows(kept, run.window_s) < intact.windows
+
+
+def _analyse_all(bag, *options: str) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "planetary_ros", "analyse", str(bag), "--all", "--json", *options],
+        capture_output=True,
+        timeout=300,
+        check=False,
+    )
+
+
+def test_analyse_all_json_is_the_same_byte_for_byte_on_any_number_of_workers(tmp_path):
+    """The windows of a whole run are judged on worker processes while the bag is read; the
+    JSON does not depend on how many: one worker (in the reading process) and two or three
+    (forked) print the same bytes, on a bag of many chunks with a corrupt one in the middle
+    (a gap, and windows on both sides of it)."""
+    bag = tmp_path / "run"
+    simulate_to_bag(RunRequest(load_config("rig"), duration_s=8.0), bag)
+    mcap = next(bag.glob("*.mcap"))
+    chunks = make_reader(io.BytesIO(mcap.read_bytes())).get_summary().chunk_indexes
+    corrupt_middle_chunk(mcap)
+    one = _analyse_all(bag, "--workers", "1")
+    assert one.returncode == 0, one.stderr
+    report = json.loads(one.stdout)
+    assert len(chunks) > 4 and report["gaps"] > 0 and report["windows"] >= 2, report
+    for workers in ("2", "3"):
+        many = _analyse_all(bag, "--workers", workers)
+        assert many.returncode == 0, many.stderr
+        assert many.stdout == one.stdout, f"--workers {workers} printed other JSON"
+
+
+def test_analyse_all_refuses_a_worker_count_of_zero(tmp_path):
+    out = _analyse_all(tmp_path / "no-bag", "--workers", "0")
+    lines = out.stderr.decode().strip().splitlines()
+    assert out.returncode == 2 and len(lines) == 1 and "--workers" in lines[0], lines

@@ -1,0 +1,124 @@
+"""Windows of a whole bag judged on worker processes, their results handed back in order.
+
+A whole-run analysis has two halves that can run side by side: reading the bag (chunk
+decompression on a reader thread, CDR decoding and the streaming analyser's buffers in the
+calling process) and judging each window (the tone fit, spectra, floors and decisions: most
+of the cost, and much of it Python that holds the GIL, so threads would not share it out).
+The windows are independent: each is judged from its own samples and edges by the same
+:class:`planetary_ros.dsp.streaming.WindowJudge`, so a window's outcome does not depend on
+which process made it, and results are taken back in the order the windows were read. The
+output is then the same, byte for byte, for any number of workers.
+
+Workers are forked before the bag's reader thread starts (a fork copies only the forking
+thread; none is running yet), so they start with the modules already imported instead of
+importing them again (a second or more per worker). Memory stays bounded: at most
+``2 x workers`` windows are in flight.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+from collections import deque
+from collections.abc import Callable, Iterable, Iterator
+from concurrent.futures import Future, ProcessPoolExecutor
+from dataclasses import dataclass
+from typing import Generic, TypeVar
+
+from planetary_ros.dsp.errors import WindowError
+from planetary_ros.dsp.streaming import StreamReport, WindowJob, WindowJudge
+
+T = TypeVar("T")
+
+
+def available_cores() -> int:
+    """The cores this process may run on (its affinity, not the machine's count)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not Linux
+        return os.cpu_count() or 1
+
+
+@dataclass(frozen=True)
+class Judged(Generic[T]):
+    """One window's outcome: ``value`` (what the caller's ``finish`` made of its report)
+    or, for a window the analysis could not judge, ``error``."""
+
+    value: T | None
+    error: str = ""
+
+
+# The worker's judge and finish, set once per worker by the pool's initializer.
+_worker: tuple[WindowJudge, Callable[[StreamReport], object]] | None = None
+
+
+def _set_worker(judge: WindowJudge, finish: Callable[[StreamReport], object]) -> None:
+    global _worker
+    _worker = (judge, finish)
+
+
+def _judge_one(job: WindowJob) -> Judged[object]:
+    assert _worker is not None
+    judge, finish = _worker
+    return _outcome(judge, finish, job)
+
+
+def _outcome(judge: WindowJudge, finish: Callable[[StreamReport], T], job: WindowJob) -> Judged[T]:
+    try:
+        return Judged(finish(judge(job)))
+    except WindowError as exc:  # the message travels; the exception need not pickle
+        return Judged(None, str(exc))
+
+
+def _ready() -> bool:
+    return True
+
+
+class WindowPool(Generic[T]):
+    """Judge windows here (one worker) or on ``workers`` forked processes.
+
+    ``finish`` turns a window's report into what is kept of it (run in the worker, so a
+    report's bulk, its spectra, need not travel back). Make the pool before anything
+    starts a thread, and use it as a context manager.
+    """
+
+    def __init__(
+        self, judge: WindowJudge, finish: Callable[[StreamReport], T], workers: int = 1
+    ) -> None:
+        self.judge = judge
+        self.finish = finish
+        self.workers = max(1, workers)
+        self._pool: ProcessPoolExecutor | None = None
+        if self.workers > 1:
+            fork = multiprocessing.get_context("fork")
+            self._pool = ProcessPoolExecutor(
+                self.workers, mp_context=fork, initializer=_set_worker, initargs=(judge, finish)
+            )
+            # With fork every worker is started at the first submission: now, before the
+            # caller's reader thread exists.
+            self._pool.submit(_ready).result()
+
+    def __enter__(self) -> WindowPool[T]:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self._pool is not None:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+
+    def judged(self, jobs: Iterable[list[WindowJob]]) -> Iterator[Judged[T]]:
+        """Every window of ``jobs`` (lists of windows as the streaming analyser hands them
+        out, read lazily), judged, in order."""
+        if self._pool is None:
+            for batch in jobs:
+                for job in batch:
+                    yield _outcome(self.judge, self.finish, job)
+            return
+        in_flight: deque[Future[Judged[T]]] = deque()
+        limit = 2 * self.workers
+        for batch in jobs:
+            for job in batch:
+                in_flight.append(self._pool.submit(_judge_one, job))  # type: ignore[arg-type]
+            while len(in_flight) >= limit:
+                yield in_flight.popleft().result()
+        while in_flight:
+            yield in_flight.popleft().result()
