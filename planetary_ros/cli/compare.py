@@ -38,10 +38,10 @@ def _db(x: float | None, floor: bool = False) -> str:
 
 def run(args: argparse.Namespace) -> int:
     from planetary_ros.runs.compare import compare_bags
+    from planetary_ros.runs.window_pool import available_cores
 
-    cmp = compare_bags(
-        args.a, args.b, AnalysisSettings(window_s=args.window, harmonics=args.harmonics)
-    )
+    settings = AnalysisSettings(window_s=args.window, harmonics=args.harmonics)
+    cmp = compare_bags(args.a, args.b, settings, workers=min(2, available_cores()))
     warn([f"{side}: {w}" for side, r in (("A", cmp.a), ("B", cmp.b)) for w in r.warnings])
     out = cmp.to_json()
     if args.plots:

@@ -12,6 +12,8 @@ translational and rotational excitation).
 from __future__ import annotations
 
 import math
+import multiprocessing
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -154,9 +156,20 @@ class Comparison:
         }
 
 
-def compare_bags(a: str | Path, b: str | Path, settings: AnalysisSettings = DEFAULT) -> Comparison:
-    """Analyse both bags and pair their entries (those present in both)."""
-    ra, rb = analyse_bag(a, settings), analyse_bag(b, settings)
+def compare_bags(
+    a: str | Path, b: str | Path, settings: AnalysisSettings = DEFAULT, workers: int = 1
+) -> Comparison:
+    """Analyse both bags and pair their entries (those present in both). With ``workers``
+    > 1, B is analysed on a forked process while this one analyses A (the same function
+    on each: the same result as one after the other, in half the time on two cores)."""
+    if workers > 1:
+        # Forked before either bag's reader thread starts (a fork copies only this thread).
+        with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("fork")) as pool:
+            later = pool.submit(analyse_bag, b, settings)
+            ra = analyse_bag(a, settings)
+            rb = later.result()
+    else:
+        ra, rb = analyse_bag(a, settings), analyse_bag(b, settings)
     return Comparison(ra, rb, Path(a), Path(b), pair_entries(ra, rb))
 
 

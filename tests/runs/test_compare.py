@@ -78,3 +78,12 @@ def test_a_floor_against_a_floor_is_marked_in_the_json_and_the_table(runs):
         assert (dt in line) is both, line
         floors += both
     assert floors >= 4
+
+
+def test_the_two_bags_read_side_by_side_compare_as_one_after_the_other(runs):
+    """With two workers bag B is analysed on a forked process while A is read here: the
+    comparison is the same, to the last digit of its JSON."""
+    settings = AnalysisSettings(harmonics=5)
+    one = compare_bags(*runs, settings, workers=1).to_json()
+    two = compare_bags(*runs, settings, workers=2).to_json()
+    assert json.dumps(two) == json.dumps(one)
