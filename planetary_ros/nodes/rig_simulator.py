@@ -20,8 +20,6 @@ from __future__ import annotations
 
 import dataclasses
 import time
-from pathlib import Path
-from typing import Any
 
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
@@ -29,9 +27,6 @@ from planetary_rig_msgs.msg import EncoderBlock, RigInfo, SignalBlock
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
-from planetary_ros.errors import InputError, named_as
-from planetary_ros.gears.config import load_config
-from planetary_ros.gears.profile import load_profile
 from planetary_ros.gears.sensors import MAX_SAMPLE_RATE_HZ
 from planetary_ros.msgs.definitions import installed
 from planetary_ros.msgs.qos import BLOCK_S, HISTORY_S, block_stream
@@ -43,6 +38,7 @@ from planetary_ros.nodes.gate import GATE, gate_of, stop_when_acked
 from planetary_ros.nodes.parameters import Param, declare
 from planetary_ros.nodes.process import Stop, run_node
 from planetary_ros.nodes.qos import LATCHED, RELIABLE, to_rclpy
+from planetary_ros.nodes.simulator_request import request_of
 from planetary_ros.runs.request import MAX_DURATION_S, RunRequest
 
 NAME = "rig_simulator"
@@ -110,57 +106,6 @@ PARAMETERS = (
         at_most=600.0,
     ),
 )
-
-
-#: The run request's fields that are parameters of the same name and value: all but the
-#: config and the profile, which the node reads from their files. A field's error names its
-#: parameter.
-_REQUEST_PARAMETERS = tuple(
-    f.name for f in dataclasses.fields(RunRequest) if f.name not in ("config", "profile")
-)
-_AS_PARAMETERS = {f.name: f"parameter {f.name}" for f in dataclasses.fields(RunRequest)}
-
-
-def request_of(p: dict[str, Any]) -> RunRequest:
-    """The run request of the node's parameters (the inverse of :func:`simulator_parameters`).
-
-    Raises:
-        InputError: the config, the profile or the run they make, naming the parameter.
-    """
-    with named_as(_AS_PARAMETERS):
-        cfg = load_config(p["config"])
-        profile = load_profile(p["profile"], cfg) if p["profile"] else None
-        fields = {f: p[f] for f in _REQUEST_PARAMETERS}
-        return RunRequest(cfg, profile=profile, **fields | {"duration_s": p["duration_s"] or None})
-
-
-def simulator_parameters(request: RunRequest) -> dict[str, Any]:
-    """The node's parameters that run ``request`` (``up`` hands a request on with them).
-
-    Raises:
-        InputError: a config or a profile made in code, which the node cannot be handed (it
-            reads files; a relative path is made absolute, so the node need not share the
-            caller's working directory).
-    """
-    config = Path(request.config.source)
-    if not config.is_file():
-        raise InputError.at(
-            "config", request.config.name, "made in code: the node reads it from a file"
-        )
-    profile = ""
-    if request.profile is not None:
-        if request.profile.path is None:
-            raise InputError.at(
-                "profile", request.profile.name, "made in code: the node reads it from a file"
-            )
-        profile = str(Path(request.profile.path).resolve())
-    fields = {f: getattr(request, f) for f in _REQUEST_PARAMETERS}
-    return fields | {
-        "config": str(config.resolve()),
-        "profile": profile,
-        "duration_s": float(request.duration_s or 0.0),
-        "sample_rate_hz": float(request.sample_rate_hz),
-    }
 
 
 class RigSimulator(Node):

@@ -41,8 +41,8 @@ from planetary_ros.nodes.bag_recorder import STATUS as RECORDER_STATUS
 from planetary_ros.nodes.gate import WAIT_LIMIT_S
 from planetary_ros.nodes.live_view import ANALYSER_STATUS, LiveView
 from planetary_ros.nodes.network import Network
-from planetary_ros.nodes.rig_simulator import simulator_parameters
 from planetary_ros.nodes.side import ROLES, PeerWatch, Side
+from planetary_ros.nodes.simulator_request import simulator_parameters
 from planetary_ros.nodes.supervisor import Graph, NodeSpec
 
 if TYPE_CHECKING:
