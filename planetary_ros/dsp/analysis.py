@@ -32,6 +32,7 @@ from planetary_ros.dsp.classify import (
 )
 from planetary_ros.dsp.errors import SignalError
 from planetary_ros.dsp.harmonics import tone_amplitudes
+from planetary_ros.dsp.lines import RigLines, StageLines, judged_harmonics
 from planetary_ros.dsp.order_tracking import angle_grid, resample
 from planetary_ros.dsp.settings import DEFAULT, MEMBERS, AnalysisSettings
 from planetary_ros.dsp.spectrum import AmplitudeSpectrum, amplitude_spectrum
@@ -66,22 +67,6 @@ def judged_channels(members: tuple[str, ...]) -> tuple[str, ...]:
     torque sensors on their shafts (the encoders come as edges, not samples)."""
     torques = [TORQUE_OF[s] for s in dict.fromkeys(SHAFT_OF[m] for m in members) if s in TORQUE_OF]
     return tuple(translational_channel(m) for m in members) + tuple(torques)
-
-
-@dataclass(frozen=True)
-class StageLines:
-    """A stage's nominal mesh and carrier frequencies [Hz]."""
-
-    mesh_hz: float
-    carrier_hz: float
-
-
-@dataclass(frozen=True)
-class RigLines:
-    """What the analyser needs of the rig: nominal line frequencies and input speed."""
-
-    stages: tuple[StageLines, ...]
-    input_hz: float
 
 
 @dataclass(frozen=True)
@@ -305,22 +290,6 @@ class _Family:
     stage: int
     harmonic: int
     lines: StageLines
-
-
-def judged_harmonics(
-    rig: RigLines, sample_rate_hz: float, settings: AnalysisSettings = DEFAULT
-) -> tuple[int, ...]:
-    """How many harmonics of each stage's mesh frequency are judged: every l whose highest
-    line, l f_m + f_c at the rig's nominal speed, lies under the band's edge
-    (``settings.band_fraction`` of the sample rate), at most ``settings.harmonics`` where
-    that caps them, and at least the first (a window whose speed puts a line above the edge
-    reads it as indeterminate: :func:`_judge`)."""
-    edge_hz = settings.band_fraction * sample_rate_hz
-    out = []
-    for st in rig.stages:
-        n = max(1, int((edge_hz - abs(st.carrier_hz)) // st.mesh_hz))
-        out.append(min(n, settings.harmonics) if settings.harmonics else n)
-    return tuple(out)
 
 
 def _families(rig: RigLines, harmonics: tuple[int, ...]) -> list[_Family]:

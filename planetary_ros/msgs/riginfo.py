@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from planetary_ros.dsp.analysis import RigLines, StageLines, judged_harmonics
+from planetary_ros.dsp.lines import RigLines, StageLines, judged_harmonics
 from planetary_ros.dsp.settings import DEFAULT
 from planetary_ros.errors import InputError
 from planetary_ros.gears.config import GearConfig, from_dict
@@ -61,7 +61,7 @@ def rig_info_message(
 ) -> Any:
     """The RigInfo message (a rosbags object) of ``cfg`` at its operating point, its law
     over harmonics 1..``harmonics``; 0: every harmonic the analyser judges at
-    ``sample_rate_hz`` (:func:`planetary_ros.dsp.analysis.judged_harmonics`), or
+    ``sample_rate_hz`` (:func:`planetary_ros.dsp.lines.judged_harmonics`), or
     :data:`LAW_HARMONICS` without a rate."""
     types = installed().typestore(RIG_INFO_TYPE).types
     kin = kinematics(cfg)
