@@ -119,15 +119,6 @@ class RigSimulator(Node):
         rate, block_s = request.sample_rate_hz, p["block_duration_s"]
         self.real_time, self.publish_clock = p["real_time"], p["publish_clock"]
         self.duration_s = request.duration_s or 0.0
-        self.sim = request.simulator()
-        cfg = self.sim.cfg  # at the profile's first operating point
-        # The rig's DAQ channels (accelerometers, torques), and the model's own motions
-        # unless switched off.
-        self._rows = [
-            i
-            for i, c in enumerate(self.sim.channels)
-            if p["reference_channels"] or c.quantity in ("acceleration", "torque")
-        ]
         self.block_samples = max(1, round(block_s * rate))
         self.block_s = self.block_samples / rate
         self.total = round(self.duration_s / self.block_s) if self.duration_s > 0 else None
@@ -144,6 +135,18 @@ class RigSimulator(Node):
         self._clock_pub = (
             self.create_publisher(Clock, CLOCK.name, RELIABLE) if self.publish_clock else None
         )
+        # The model after the publishers: its build (numba's compiled integrator loaded from
+        # the cache, about a second) overlaps the discovery of their subscribers, which
+        # runs on DDS's own threads.
+        self.sim = request.simulator()
+        cfg = self.sim.cfg  # at the profile's first operating point
+        # The rig's DAQ channels (accelerometers, torques), and the model's own motions
+        # unless switched off.
+        self._rows = [
+            i
+            for i, c in enumerate(self.sim.channels)
+            if p["reference_channels"] or c.quantity in ("acceleration", "torque")
+        ]
         store = installed().typestore(RIG_INFO_TYPE)
         info = rig_info_message(cfg, time.time_ns(), request.harmonics, request.sample_rate_hz)
         self._info.publish(bytes(store.serialize_cdr(info, RIG_INFO_TYPE)))
@@ -178,7 +181,10 @@ class RigSimulator(Node):
                 return
             self._begin_stream()
         if self._finished_at is not None:
-            stop_when_acked([self._signals, self._encoders], self.stop)
+            # The diagnostics too: their last message says the stream is done, and a
+            # consumer on another host that lost it over a lossy link takes the source's
+            # exit for a source gone (and waits for it, then fails).
+            stop_when_acked([self._signals, self._encoders, self._diag], self.stop)
             return
         elapsed = time.monotonic() - self._start
         due = int(elapsed / self.block_s) if self.real_time else self.published + 1
