@@ -38,7 +38,7 @@ from planetary_rig_msgs.msg import (
 )
 from rclpy.node import Node
 
-from planetary_ros.dsp.analysis import rotational_unit
+from planetary_ros.dsp.analysis import judged_channels, rotational_unit
 from planetary_ros.dsp.judged_spectra import MemberSpectrum, member_spectra, shown_band_hz
 from planetary_ros.dsp.settings import DEFAULT, AnalysisSettings
 from planetary_ros.dsp.streaming import StreamingAnalyser, StreamReport
@@ -181,7 +181,15 @@ class SpectrumAnalyser(Node):
     def _start(self, rig: RigDescription, source: str) -> None:
         self.config_name = rig.config_name
         self.analyser = StreamingAnalyser(
-            rig.lines, rig.law, self.settings, keep_spectra=True, encoders=self.encoders
+            rig.lines,
+            rig.law,
+            self.settings,
+            # Only the judged channels are buffered and handed to each window (4 of the
+            # 26 channels at the stress rate: a window of all of them was 21 MB, copied
+            # every hop).
+            channels=judged_channels(self.settings.members),
+            keep_spectra=True,
+            encoders=self.encoders,
         )
         self.get_logger().info(f"analysing {rig.config_name!r} (gear set from the {source})")
         # Blocks that came before the rig info (DDS does not order topics, and the
