@@ -5,13 +5,13 @@ torques) at 25.6 kHz and both encoders, written once to build/bench/bag10min (ab
 minute and a half to make; reused after). The analysis: ``planetary-rig analyse BAG --all
 --json --workers N`` in a process of its own (back-to-back 2 s windows, order-tracked, the
 bag read message by message through the streaming analyser, the windows judged on N
-worker processes), timed from outside with its CPU time and the peak resident memory of
-its largest process, for N = 1 and 2 in turn (BAG_BENCH_REPEAT rounds, default 1), and
-the two JSON outputs compared byte for byte.
+worker processes beside the reader, 0: by the reader), timed from outside with its CPU
+time and the peak resident memory of its largest process, for N = 0, 1 and 2 in turn
+(BAG_BENCH_REPEAT rounds, default 1), and the JSON outputs compared byte for byte.
 
     .venv/bin/python bench/bag_analysis.py        # BAG_BENCH_S=120 for a shorter bag
 
-The last line is a JSON object with, per worker count, "wall_s" (target at most 3 with
+The last line is a JSON object with, per worker count, "wall_s" (the aim: at most 3 with
 both cores), "cpu_s" and "peak_rss_mb_so_far", and "same_json".
 """
 
@@ -57,20 +57,20 @@ def main() -> None:
         print(f"made {bag} in {time.perf_counter() - t:.0f} s", file=sys.stderr)
     size_mb = sum(p.stat().st_size for p in bag.iterdir()) / 1e6
     rounds = int(os.environ.get("BAG_BENCH_REPEAT", "1"))
-    runs: dict[int, list[tuple[float, float, float]]] = {1: [], 2: []}
+    runs: dict[int, list[tuple[float, float, float]]] = {0: [], 1: [], 2: []}
     outputs: dict[int, str] = {}
     for _ in range(rounds):
         for workers in runs:  # interleaved: this machine's speed wanders
             wall, cpu, peak, outputs[workers] = _analyse(bag, workers)
             runs[workers].append((wall, cpu, peak))
-    report = json.loads(outputs[1])
+    report = json.loads(outputs[0])
     result: dict[str, object] = {
         "bag_s": seconds,
         "bag_mb": round(size_mb, 1),
         "channels": len(DAQ),
         "windows": report["windows"],
         "windows_all_agree": report["windows_all_agree"],
-        "same_json": outputs[1] == outputs[2],
+        "same_json": outputs[0] == outputs[1] == outputs[2],
     }
     for workers, got in runs.items():
         walls = sorted(g[0] for g in got)
@@ -82,7 +82,7 @@ def main() -> None:
         }
         median = walls[len(walls) // 2]
         print(
-            f"{seconds:g} s bag ({size_mb:.0f} MB), {workers} worker(s): {median:.2f} s "
+            f"{seconds:g} s bag ({size_mb:.0f} MB), --workers {workers}: {median:.2f} s "
             f"({walls[0]:.2f}-{walls[-1]:.2f}), {report['windows']} windows"
         )
     print(json.dumps(result))

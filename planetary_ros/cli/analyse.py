@@ -67,8 +67,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--workers",
         type=int,
-        help="processes judging the windows of --all and --campbell (default: one per core; "
-        "the result is the same for any number)",
+        help="processes judging the windows of --all and --campbell beside the one reading "
+        "the bag (0: the reader judges them; default: one per core beyond two, the "
+        "reader's); the result is the same for any number",
     )
     p.add_argument(
         "--speed-rpm",
@@ -78,12 +79,12 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def _workers(args: argparse.Namespace) -> int:
-    from planetary_ros.runs.window_pool import available_cores
+    from planetary_ros.runs.window_pool import default_workers
 
     if args.workers is None:
-        return available_cores()
-    if not 1 <= args.workers <= 256:
-        raise InputError.at("--workers", args.workers, "must be in 1..256")
+        return default_workers()
+    if not 0 <= args.workers <= 256:
+        raise InputError.at("--workers", args.workers, "must be in 0..256")
     return args.workers
 
 

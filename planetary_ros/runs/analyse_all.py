@@ -272,7 +272,7 @@ def analyse_whole_bag(
     keep_spectra: tuple[float, int] | None = None,
     speed_rpm: float | None = None,
     hop_s: float | None = None,
-    workers: int = 1,
+    workers: int = 0,
 ) -> RunAnalysis:
     """Analyse windows of ``settings.window_s`` over the whole bag, back to back, or one
     every ``hop_s`` (overlapping, for a run through changing speed: a line's level is
@@ -281,7 +281,7 @@ def analyse_whole_bag(
     to at most that many bins (for a waterfall). ``speed_rpm``, the input speed of data
     without an encoder, is checked and, the whole-run analysis needing the input encoder,
     warned of as ignored, as :func:`planetary_ros.runs.analyse.analyse_bag` does.
-    ``workers`` > 1 judges the windows on that many processes while this one reads the bag
+    ``workers`` > 0 judges the windows on that many processes while this one reads the bag
     (:mod:`planetary_ros.runs.window_pool`): the result is the same for any number.
 
     Raises:

@@ -9,6 +9,12 @@ The windows are independent: each is judged from its own samples and edges by th
 which process made it, and results are taken back in the order the windows were read. The
 output is then the same, byte for byte, for any number of workers.
 
+The reading keeps two threads busy (the decompression on its own, the decoding and
+windowing on the main one), so workers pay only on the cores beyond two: on this
+project's 2-core machine one or two workers beside the reader took as long as none, and
+more CPU (the windows shipped to them, the reader starved; docs/performance.md), so the
+default leaves the reader two cores (:func:`default_workers`).
+
 Workers are forked before the bag's reader thread starts (a fork copies only the forking
 thread; none is running yet), so they start with the modules already imported instead of
 importing them again (a second or more per worker). Memory stays bounded: at most
@@ -37,6 +43,12 @@ def available_cores() -> int:
         return len(os.sched_getaffinity(0))
     except AttributeError:  # not Linux
         return os.cpu_count() or 1
+
+
+def default_workers() -> int:
+    """Worker processes for a whole-bag analysis: every core but the reader's two (none on
+    two cores or fewer: the reading process then judges the windows itself)."""
+    return max(0, available_cores() - 2)
 
 
 @dataclass(frozen=True)
@@ -75,7 +87,7 @@ def _ready() -> bool:
 
 
 class WindowPool(Generic[T]):
-    """Judge windows here (one worker) or on ``workers`` forked processes.
+    """Judge windows here (``workers`` 0) or on ``workers`` forked processes.
 
     ``finish`` turns a window's report into what is kept of it (run in the worker, so a
     report's bulk, its spectra, need not travel back). Make the pool before anything
@@ -83,13 +95,13 @@ class WindowPool(Generic[T]):
     """
 
     def __init__(
-        self, judge: WindowJudge, finish: Callable[[StreamReport], T], workers: int = 1
+        self, judge: WindowJudge, finish: Callable[[StreamReport], T], workers: int = 0
     ) -> None:
         self.judge = judge
         self.finish = finish
-        self.workers = max(1, workers)
+        self.workers = max(0, workers)
         self._pool: ProcessPoolExecutor | None = None
-        if self.workers > 1:
+        if self.workers > 0:
             fork = multiprocessing.get_context("fork")
             self._pool = ProcessPoolExecutor(
                 self.workers, mp_context=fork, initializer=_set_worker, initargs=(judge, finish)

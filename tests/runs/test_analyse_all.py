@@ -83,7 +83,7 @@ def _analyse_all(bag, *options: str) -> subprocess.CompletedProcess:
 
 def test_analyse_all_json_is_the_same_byte_for_byte_on_any_number_of_workers(tmp_path):
     """The windows of a whole run are judged on worker processes while the bag is read; the
-    JSON does not depend on how many: one worker (in the reading process) and two or three
+    JSON does not depend on how many: none (the reading process judges them), one, and two
     (forked) print the same bytes, on a bag of many chunks with a corrupt one in the middle
     (a gap, and windows on both sides of it)."""
     bag = tmp_path / "run"
@@ -91,17 +91,17 @@ def test_analyse_all_json_is_the_same_byte_for_byte_on_any_number_of_workers(tmp
     mcap = next(bag.glob("*.mcap"))
     chunks = make_reader(io.BytesIO(mcap.read_bytes())).get_summary().chunk_indexes
     corrupt_middle_chunk(mcap)
-    one = _analyse_all(bag, "--workers", "1")
+    one = _analyse_all(bag, "--workers", "0")
     assert one.returncode == 0, one.stderr
     report = json.loads(one.stdout)
     assert len(chunks) > 4 and report["gaps"] > 0 and report["windows"] >= 2, report
-    for workers in ("2", "3"):
+    for workers in ("1", "2"):
         many = _analyse_all(bag, "--workers", workers)
         assert many.returncode == 0, many.stderr
         assert many.stdout == one.stdout, f"--workers {workers} printed other JSON"
 
 
-def test_analyse_all_refuses_a_worker_count_of_zero(tmp_path):
-    out = _analyse_all(tmp_path / "no-bag", "--workers", "0")
+def test_analyse_all_refuses_a_negative_worker_count(tmp_path):
+    out = _analyse_all(tmp_path / "no-bag", "--workers", "-1")
     lines = out.stderr.decode().strip().splitlines()
     assert out.returncode == 2 and len(lines) == 1 and "--workers" in lines[0], lines
