@@ -15,7 +15,8 @@ valgrind's callgrind counts the instructions run inside that C function only
     .venv/bin/python bench/instructions.py              # this tree's code
     .venv/bin/python bench/instructions.py --code DIR   # another checkout's (before/after)
 
-Needs valgrind. The last line is a JSON object with "instructions_per_window".
+Needs valgrind (skipped, saying so, without it). The last line is a JSON object with
+"instructions_per_window".
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ import functools
 import json
 import os
 import re
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -120,6 +122,9 @@ def main() -> None:
         _inner(args[1])
         return
     code = Path(args[args.index("--code") + 1]).resolve() if "--code" in args else REPO
+    if shutil.which("valgrind") is None:
+        print("instructions.py: valgrind is not installed (apt install valgrind): skipped")
+        return
     bag = _bag()
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "callgrind.out"
