@@ -4,6 +4,8 @@ gear set it was recorded on (its rig info, its config record, or a config the us
 
 from __future__ import annotations
 
+import contextlib
+
 from planetary_ros.bag.errors import BagError
 from planetary_ros.bag.reader import BagReader
 from planetary_ros.dsp.settings import DEFAULT
@@ -40,7 +42,10 @@ def bag_rig(
     if config is not None:
         cfg = load_config(config)
         return rig_description(cfg, harmonics)
-    info = next(iter(reader.messages(by_type.get(RIG_INFO.msgtype, [])[:1])), None)
+    # Closed at once, not when collected: its reader thread is then gone before a whole-bag
+    # analysis forks its workers (runs/window_pool.py).
+    with contextlib.closing(reader.messages(by_type.get(RIG_INFO.msgtype, [])[:1])) as first:
+        info = next(first, None)
     if info is not None:  # (a rig info topic whose message sits in a corrupt chunk: none)
         return rig_from_info(reader.decode(info))
     if reader.config is not None:
