@@ -399,7 +399,9 @@ def _separation_cells(
     return _frozen(np.ix_(flags, ~flags))
 
 
-@functools.lru_cache(maxsize=4096)
+# Each entry is 4 n^2 floats (35 kB for the 33 lines of a stage at 25.6 kHz): a stream
+# needs a few dozen, a run through changing speed more, so a few hundred are kept.
+@functools.lru_cache(maxsize=512)
 def _telling_pairs(
     line_index: tuple[int, ...], law: tuple[bool, ...], rival: tuple[bool, ...]
 ) -> np.ndarray:
