@@ -21,6 +21,7 @@ from typing import Any
 from planetary_ros.dsp.analysis import Entry
 from planetary_ros.dsp.settings import DEFAULT, AnalysisSettings
 from planetary_ros.runs.analyse import BagAnalysis, analyse_bag
+from planetary_ros.runs.window_pool import ignore_interrupts
 
 
 def _db(b: float, a: float) -> float | None:
@@ -164,7 +165,8 @@ def compare_bags(
     on each: the same result as one after the other, in half the time on two cores)."""
     if workers > 1:
         # Forked before either bag's reader thread starts (a fork copies only this thread).
-        with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("fork")) as pool:
+        fork = multiprocessing.get_context("fork")
+        with ProcessPoolExecutor(1, mp_context=fork, initializer=ignore_interrupts) as pool:
             later = pool.submit(analyse_bag, b, settings)
             ra = analyse_bag(a, settings)
             rb = later.result()

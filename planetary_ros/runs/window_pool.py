@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import signal
 from collections import deque
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import Future, ProcessPoolExecutor
@@ -64,8 +65,16 @@ class Judged(Generic[T]):
 _worker: tuple[WindowJudge, Callable[[StreamReport], object]] | None = None
 
 
+def ignore_interrupts() -> None:
+    """A forked worker's first act: leave Ctrl-C to the process that forked it, which shuts
+    the pool down (each worker ends after its current window) instead of every worker
+    printing its own KeyboardInterrupt."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 def _set_worker(judge: WindowJudge, finish: Callable[[StreamReport], object]) -> None:
     global _worker
+    ignore_interrupts()
     _worker = (judge, finish)
 
 
