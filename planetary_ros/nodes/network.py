@@ -43,27 +43,15 @@ PROFILE_FILE = "fastdds_profile.xml"
 #: before another's is found by it at its next announcement: with the default the
 #: simulator's gate waited 0-1.6 s for the analyser's subscription (bench/startup.py).
 INITIAL_ANNOUNCEMENTS = (40, 0.1)
-#: How often a reliable writer with messages not yet acknowledged asks its readers for
-#: their acknowledgement [s] (Fast DDS's default: 3 s). A reader acknowledges, and asks
-#: for what it lost, only when asked: with the default a source's last diagnostics (the
-#: stream is done) took 2.5-3 s to be acknowledged, and a lost one was sent again only
-#: that late, after the source had gone.
-HEARTBEAT_PERIOD_S = 0.1
 
 _HOST = re.compile(r"^[A-Za-z0-9]([A-Za-z0-9.-]{0,251}[A-Za-z0-9])?$")
 
 _BUILTIN = {"default": "DEFAULT", "udp": "UDPv4", "large_data": "LARGE_DATA"}
 
 _PROFILE = """<?xml version="1.0" encoding="UTF-8" ?>
-<!-- planetary_ros: fast discovery at start-up, prompt acknowledgements{mtu_note}
-     (docs/network.md). -->
+<!-- planetary_ros: fast discovery at start-up{mtu_note} (docs/network.md). -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>{descriptors}
-    <data_writer profile_name="planetary_ros_writer" is_default_profile="true">
-      <times>
-        <heartbeatPeriod><sec>0</sec><nanosec>{heartbeat_ns}</nanosec></heartbeatPeriod>
-      </times>
-    </data_writer>
     <participant profile_name="planetary_ros" is_default_profile="true">
       <rtps>
         <builtin>
@@ -140,10 +128,9 @@ class Network:
 
     def environment(self, base: Mapping[str, str], profile_dir: Path) -> dict[str, str]:
         """``base`` (the caller's environment) with this network's ROS variables and a Fast
-        DDS profile written into ``profile_dir`` (fast announcements at start-up, a reliable
-        writer's heartbeat every :data:`HEARTBEAT_PERIOD_S`, and ``udp-mtu``'s transport).
-        Every variable this module owns is set or removed, so an inherited one does not
-        slip through."""
+        DDS profile written into ``profile_dir`` (fast announcements at start-up, and
+        ``udp-mtu``'s transport). Every variable this module owns is set or removed, so an
+        inherited one does not slip through."""
         env = dict(base)
         env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = self.range.upper()
         if self.peers:
@@ -169,7 +156,6 @@ class Network:
                 else "",
                 count=count,
                 period_ns=round(period_s * 1e9),
-                heartbeat_ns=round(HEARTBEAT_PERIOD_S * 1e9),
                 transports=_MTU_TRANSPORTS if mtu else "",
             )
         )

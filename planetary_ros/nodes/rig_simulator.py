@@ -181,11 +181,7 @@ class RigSimulator(Node):
                 return
             self._begin_stream()
         if self._finished_at is not None:
-            # The diagnostics too: their last message says the stream is done, and a
-            # consumer on another host that lost it over a lossy link took the source's
-            # exit for a source gone (and waited for it, then failed). Prompt with the
-            # run's heartbeat (nodes/network.py).
-            stop_when_acked([self._signals, self._encoders, self._diag], self.stop)
+            stop_when_acked([self._signals, self._encoders], self.stop)
             return
         elapsed = time.monotonic() - self._start
         due = int(elapsed / self.block_s) if self.real_time else self.published + 1

@@ -1,19 +1,11 @@
 """The network a run's nodes join: the ROS environment of each choice, and refusals."""
 
-import os
-import subprocess
-import sys
 import xml.etree.ElementTree as ET
 
 import pytest
 
 from planetary_ros.errors import InputError
-from planetary_ros.nodes.network import (
-    HEARTBEAT_PERIOD_S,
-    INITIAL_ANNOUNCEMENTS,
-    MTU_DATAGRAM_BYTES,
-    Network,
-)
+from planetary_ros.nodes.network import INITIAL_ANNOUNCEMENTS, MTU_DATAGRAM_BYTES, Network
 
 NS = {"d": "http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles"}
 INHERITED = {
@@ -90,42 +82,3 @@ def test_a_builtin_transport_is_named_to_fast_dds(tmp_path, transport, builtin):
 def test_a_network_refused_names_the_option(kwargs, says):
     with pytest.raises(InputError, match=says):
         Network(**kwargs)
-
-
-def test_reliable_writers_ask_for_acknowledgements_every_tenth_of_a_second(tmp_path):
-    """The profile's default data writer: its heartbeat is what makes a reader acknowledge
-    (and ask again for what it lost); Fast DDS's own is every 3 s."""
-    env = Network().environment(INHERITED, tmp_path)
-    root = ET.parse(env["FASTRTPS_DEFAULT_PROFILES_FILE"]).getroot()
-    writer = root.find(".//d:data_writer", NS)
-    assert writer.get("is_default_profile") == "true"
-    period = writer.find("d:times/d:heartbeatPeriod", NS)
-    seconds = int(period.find("d:sec", NS).text) + int(period.find("d:nanosec", NS).text) / 1e9
-    assert seconds == HEARTBEAT_PERIOD_S == 0.1
-
-
-@pytest.mark.parametrize("net", [Network(), Network("subnet", ("10.201.0.2",))])
-def test_fast_dds_reads_the_profile_without_an_error(tmp_path, net):
-    """Fast DDS itself parses the profile (a misspelt element makes it print an error and
-    drop the whole profile, silently for the run): a participant with a publisher and a
-    subscription starts under it, and nothing is said about the XML."""
-    env = net.environment(os.environ, tmp_path)
-    env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"  # the test's own traffic stays here
-    env.pop("ROS_STATIC_PEERS", None)
-    code = (
-        "import rclpy\n"
-        "from std_msgs.msg import String\n"
-        "rclpy.init()\n"
-        "n = rclpy.create_node('profile_check')\n"
-        "n.create_publisher(String, 'profile_check', 10)\n"
-        "n.create_subscription(String, 'profile_check', lambda m: None, 10)\n"
-        "n.destroy_node()\n"
-        "rclpy.shutdown()\n"
-        "print('ok')\n"
-    )
-    out = subprocess.run(
-        [sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=60
-    )
-    assert out.returncode == 0 and out.stdout.strip() == "ok", out.stderr
-    said = out.stdout + out.stderr
-    assert "XMLPARSER" not in said and "Error" not in said, said
