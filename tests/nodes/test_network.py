@@ -1,5 +1,8 @@
 """The network a run's nodes join: the ROS environment of each choice, and refusals."""
 
+import os
+import subprocess
+import sys
 import xml.etree.ElementTree as ET
 
 import pytest
@@ -82,3 +85,30 @@ def test_a_builtin_transport_is_named_to_fast_dds(tmp_path, transport, builtin):
 def test_a_network_refused_names_the_option(kwargs, says):
     with pytest.raises(InputError, match=says):
         Network(**kwargs)
+
+
+@pytest.mark.parametrize("net", [Network(), Network("subnet", ("10.201.0.2",))])
+def test_fast_dds_reads_the_profile_without_an_error(tmp_path, net):
+    """Fast DDS itself parses the profile (a misspelt element makes it print an error and
+    drop the whole profile, silently for the run): a participant with a publisher and a
+    subscription starts under it, and nothing is said about the XML."""
+    env = net.environment(os.environ, tmp_path)
+    env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"  # the test's own traffic stays here
+    env.pop("ROS_STATIC_PEERS", None)
+    code = (
+        "import rclpy\n"
+        "from std_msgs.msg import String\n"
+        "rclpy.init()\n"
+        "n = rclpy.create_node('profile_check')\n"
+        "n.create_publisher(String, 'profile_check', 10)\n"
+        "n.create_subscription(String, 'profile_check', lambda m: None, 10)\n"
+        "n.destroy_node()\n"
+        "rclpy.shutdown()\n"
+        "print('ok')\n"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=60
+    )
+    assert out.returncode == 0 and out.stdout.strip() == "ok", out.stderr
+    said = out.stdout + out.stderr
+    assert "XMLPARSER" not in said and "Error" not in said, said
