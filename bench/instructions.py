@@ -31,19 +31,11 @@ import sys
 import tempfile
 from pathlib import Path
 
+from bag_analysis import DAQ  # bench/, beside this script: the same 8 DAQ channels
+
 WINDOWS = 5
 SECONDS = 2 * (WINDOWS + 1)  # the warm-up window and the counted ones
 REPO = Path(__file__).resolve().parents[1]
-DAQ = [
-    "sun1_acc_x",
-    "sun1_acc_y",
-    "sun2_acc_x",
-    "sun2_acc_y",
-    "carrier2_acc_x",
-    "carrier2_acc_y",
-    "input_torque",
-    "output_torque",
-]
 
 
 def _bag() -> Path:
