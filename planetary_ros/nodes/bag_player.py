@@ -27,7 +27,7 @@ from planetary_ros.nodes.errors import ParameterError
 from planetary_ros.nodes.gate import SubscriberGate, stop_when_acked
 from planetary_ros.nodes.graph_types import message_class
 from planetary_ros.nodes.parameters import Param, declare
-from planetary_ros.nodes.process import Stop, run_node
+from planetary_ros.nodes.process import Stop, exit_process, run_node
 from planetary_ros.nodes.qos import RELIABLE, to_rclpy
 
 NAME = "bag_player"
@@ -159,4 +159,4 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    raise SystemExit(main())
+    exit_process(main())

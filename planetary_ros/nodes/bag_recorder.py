@@ -52,7 +52,7 @@ from planetary_ros.nodes.graph_types import (
     subscription_profile,
 )
 from planetary_ros.nodes.parameters import Param, declare
-from planetary_ros.nodes.process import Stop, run_node
+from planetary_ros.nodes.process import Stop, exit_process, run_node
 from planetary_ros.nodes.qos import RELIABLE, to_rclpy
 
 NAME = "bag_recorder"
@@ -309,4 +309,4 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    raise SystemExit(main())
+    exit_process(main())

@@ -9,14 +9,17 @@ supervisor (:mod:`planetary_ros.nodes.supervisor`) both end up here.
 
 from __future__ import annotations
 
+import logging
+import os
 import signal
 import sys
 import time
 from collections.abc import Callable
-from typing import Any
+from typing import Any, NoReturn
 
 import rclpy
-from rclpy.executors import SingleThreadedExecutor
+from rclpy.context import Context
+from rclpy.executors import ShutdownException, SingleThreadedExecutor, TimeoutException
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
@@ -24,8 +27,11 @@ from planetary_ros.errors import EXIT_USAGE, InputError
 from planetary_ros.nodes import EARLY_SIGNALS
 from planetary_ros.process_setup import keep_window_arrays_in_heap
 
-#: How long a stopping node still serves callbacks that are already queued [s].
+#: Longest a stopping node still serves what DDS delivered before the stop [s].
 DRAIN_S = 0.3
+#: A stopping node stops serving once nothing has been ready for this long [s]: on
+#: localhost a message sent before the stop is there within a millisecond or two.
+QUIET_S = 0.05
 
 
 class Stop:
@@ -85,10 +91,7 @@ def run_node(
         try:
             while not stop.requested and context.ok():
                 executor.spin_once(timeout_sec=0.05)
-            # Take what DDS still holds (the last reports for a recorder), briefly.
-            drain_until = time.monotonic() + DRAIN_S
-            while context.ok() and time.monotonic() < drain_until:
-                executor.spin_once(timeout_sec=0.01)
+            _drain(executor, node, context)
         except InputError as exc:
             print(f"{name}: error: {exc}", file=sys.stderr, flush=True)
             return EXIT_USAGE
@@ -101,3 +104,35 @@ def run_node(
             node.destroy_node()
         rclpy.try_shutdown(context=context)
     return stop.exit_code
+
+
+def _drain(executor: SingleThreadedExecutor, node: Node, context: Context) -> None:
+    """Serve what DDS still holds for a stopping node (the last reports for a recorder)
+    until nothing has been ready for ``QUIET_S``, at most ``DRAIN_S``. Its timers are
+    cancelled first: a stopping node makes nothing new, and the simulator's 5 ms tick
+    would never let it go quiet."""
+    for timer in node.timers:
+        timer.cancel()
+    end = time.monotonic() + DRAIN_S
+    while context.ok() and time.monotonic() < end:
+        try:
+            handler, _, _ = executor.wait_for_ready_callbacks(timeout_sec=QUIET_S)
+        except (ShutdownException, TimeoutException):
+            return
+        handler()
+        handler.result()  # raises what the callback raised (an InputError: status 2)
+
+
+def exit_process(code: int) -> NoReturn:
+    """End a node's process (``python -m``, as the supervisor starts it) with ``code``,
+    once :func:`run_node` has returned, without the interpreter's teardown.
+
+    By then the node is destroyed (with it the DDS participant, which tells its peers it
+    left), rclpy is shut down (its log flushed) and ``finish`` has closed the node's files
+    (the recorder's bag). What the teardown would still do is free numba's, LLVM's and
+    scipy's modules one by one: 0.3 s of every node's stop on this machine, while the
+    supervisor waits on it."""
+    logging.shutdown()
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)

@@ -36,7 +36,7 @@ from planetary_ros.msgs.topics import CLOCK, DIAGNOSTICS, ENCODERS, RIG_INFO, SI
 from planetary_ros.nodes.diagnostics import DONE, OK, WARN, publish_status
 from planetary_ros.nodes.gate import GATE, gate_of, stop_when_acked
 from planetary_ros.nodes.parameters import Param, declare
-from planetary_ros.nodes.process import Stop, run_node
+from planetary_ros.nodes.process import Stop, exit_process, run_node
 from planetary_ros.nodes.qos import LATCHED, RELIABLE, to_rclpy
 from planetary_ros.nodes.simulator_request import request_of
 from planetary_ros.runs.request import MAX_DURATION_S, RunRequest
@@ -307,4 +307,4 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    raise SystemExit(main())
+    exit_process(main())

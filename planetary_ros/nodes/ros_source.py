@@ -30,7 +30,7 @@ from planetary_ros.gears.config import load_config
 from planetary_ros.nodes.diagnostics import DONE, OK, WARN, publish_status
 from planetary_ros.nodes.graph_types import message_class, subscription_profile
 from planetary_ros.nodes.parameters import Param, declare
-from planetary_ros.nodes.process import Stop, run_node
+from planetary_ros.nodes.process import Stop, exit_process, run_node
 from planetary_ros.nodes.rig_outputs import CONFIG, HISTORY, STREAM, RigOutputs
 from planetary_ros.runs.import_map import load_map
 from planetary_ros.runs.topic_stream import TopicStream, check_fields, stream_rate
@@ -299,4 +299,4 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    raise SystemExit(main())
+    exit_process(main())

@@ -62,7 +62,7 @@ from planetary_ros.msgs.topics import (
 from planetary_ros.nodes.diagnostics import OK, WARN, publish_status
 from planetary_ros.nodes.errors import ParameterError
 from planetary_ros.nodes.parameters import Param, declare
-from planetary_ros.nodes.process import Stop, run_node
+from planetary_ros.nodes.process import Stop, exit_process, run_node
 from planetary_ros.nodes.qos import LATCHED, RECORDER, RELIABLE
 from planetary_ros.tuning_class import Direction
 
@@ -452,4 +452,4 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    raise SystemExit(main())
+    exit_process(main())

@@ -1,0 +1,57 @@
+"""How a node stops: it serves what DDS already delivered until its inputs are quiet (not a
+fixed wait) and makes nothing new. No timing is asserted."""
+
+import time
+
+import pytest
+
+
+@pytest.fixture
+def two_nodes():
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    nodes = [rclpy.create_node(n, context=context) for n in ("stop_pub", "stop_sub")]
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(nodes[1])
+    try:
+        yield context, executor, *nodes
+    finally:
+        executor.shutdown()
+        for node in nodes:
+            node.destroy_node()
+        rclpy.try_shutdown(context=context)
+
+
+def _until(executor, done, limit_s: float = 30.0) -> None:
+    end = time.monotonic() + limit_s
+    while not done() and time.monotonic() < end:
+        executor.spin_once(timeout_sec=0.05)
+
+
+@pytest.mark.ros
+def test_a_stopping_node_takes_what_was_delivered_and_starts_nothing_new(two_nodes):
+    from rclpy.qos import QoSProfile
+    from std_msgs.msg import Int32
+
+    from planetary_ros.nodes.process import _drain
+
+    context, executor, pub_node, sub_node = two_nodes
+    got: list[int] = []
+    ticks: list[int] = []
+    qos = QoSProfile(depth=100)  # reliable, every message kept
+    pub = pub_node.create_publisher(Int32, "stop_test", qos)
+    sub_node.create_subscription(Int32, "stop_test", lambda m: got.append(m.data), qos)
+    timer = sub_node.create_timer(0.01, lambda: ticks.append(1))
+    _until(executor, lambda: pub.get_subscription_count() > 0)
+    for i in range(20):
+        pub.publish(Int32(data=i))
+    pub.wait_for_all_acked()  # all 20 are in the subscriber's queue, none taken yet
+    _drain(executor, sub_node, context)
+    assert got == list(range(20))
+    assert timer.is_canceled()
+    before = len(ticks)
+    _drain(executor, sub_node, context)  # nothing queued: it returns on the quiet
+    assert len(ticks) == before
