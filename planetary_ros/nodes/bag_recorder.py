@@ -42,7 +42,7 @@ from planetary_ros.gears.config import load_config
 from planetary_ros.msgs import qos as msgqos
 from planetary_ros.msgs.blocks import SEQUENCED, header_sequence
 from planetary_ros.msgs.topics import DIAGNOSTICS, ENCODERS, RECORDED, RIG_INFO, SIGNALS
-from planetary_ros.nodes.diagnostics import ERROR, OK, publish_status
+from planetary_ros.nodes.diagnostics import ERROR, OK, QuietStatus, publish_status
 from planetary_ros.nodes.errors import ParameterError
 from planetary_ros.nodes.graph_types import (
     READER_DEPTH,
@@ -124,6 +124,7 @@ class BagRecorder(Node):
         self._published: set[str] = set()  # numbered topics seen with a publisher
         self.create_subscription(DiagnosticArray, DIAGNOSTICS.name, self._on_diag, RELIABLE)
         self.create_timer(1.0, self._diagnose)
+        self._quiet = QuietStatus(self, self._diagnose)
         self.create_timer(1.0, self._check_tail)
         for topic, (msgtype, profile) in KNOWN.items():
             if topic in self.wanted:
@@ -225,6 +226,8 @@ class BagRecorder(Node):
         if not self._store(lambda: self.bag.write(topic, raw, time.time_ns())):
             return
         self.received[topic] += 1
+        if topic != DIAGNOSTICS.name:  # every node's status, once a second: not the stream
+            self._quiet.heard()
         now = time.monotonic()
         quiet = now - self._heard.get(topic, now)
         self._heard[topic] = now

@@ -59,7 +59,7 @@ from planetary_ros.msgs.topics import (
     TUNING_REPORT,
     spectrum_topic,
 )
-from planetary_ros.nodes.diagnostics import OK, WARN, publish_status
+from planetary_ros.nodes.diagnostics import OK, WARN, QuietStatus, publish_status
 from planetary_ros.nodes.errors import ParameterError
 from planetary_ros.nodes.parameters import Param, declare
 from planetary_ros.nodes.process import Stop, exit_process, run_node
@@ -177,6 +177,7 @@ class SpectrumAnalyser(Node):
         if p["name_check"]:
             self.create_subscription(Time, STARTED, self._check_name, LATCHED)
         self.create_timer(1.0, self._diagnose)
+        self._quiet = QuietStatus(self, self._diagnose)
 
     def _start(self, rig: RigDescription, source: str) -> None:
         self.config_name = rig.config_name
@@ -221,6 +222,7 @@ class SpectrumAnalyser(Node):
         self.get_logger().warning(f"skipped: {why}", throttle_duration_sec=5.0)
 
     def _on_signals(self, raw: bytes) -> None:
+        self._quiet.heard()
         try:
             block = SignalBlockData.from_cdr(raw)
         except Exception as exc:  # rosbags raises its own SerdeError on short buffers
@@ -265,6 +267,7 @@ class SpectrumAnalyser(Node):
         self._publish(reports, time.perf_counter() - t)
 
     def _on_encoders(self, raw: bytes) -> None:
+        self._quiet.heard()
         if self.analyser is None:
             self._hold(self._on_encoders, raw)
             return

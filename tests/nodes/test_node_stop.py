@@ -1,5 +1,6 @@
 """How a node stops: it serves what DDS already delivered until its inputs are quiet (not a
-fixed wait) and makes nothing new. No timing is asserted."""
+fixed wait) and makes nothing new; and a consumer's state is reported as soon as its stream
+goes silent. No timing is asserted."""
 
 import time
 
@@ -55,3 +56,23 @@ def test_a_stopping_node_takes_what_was_delivered_and_starts_nothing_new(two_nod
     before = len(ticks)
     _drain(executor, sub_node, context)  # nothing queued: it returns on the quiet
     assert len(ticks) == before
+
+
+@pytest.mark.ros
+def test_a_consumer_reports_once_when_its_stream_goes_silent(two_nodes):
+    from planetary_ros.nodes.diagnostics import QuietStatus
+
+    _, executor, _, node = two_nodes
+    published: list[int] = []
+    quiet = QuietStatus(node, lambda: published.append(1), after_s=0.05)
+    executor.spin_once(timeout_sec=0.2)
+    assert published == []  # no stream yet: nothing to report
+    quiet.heard()
+    _until(executor, lambda: published)
+    assert published == [1]
+    for _ in range(10):  # silent on: not again
+        executor.spin_once(timeout_sec=0.02)
+    assert published == [1]
+    quiet.heard()  # the stream came back and went silent again
+    _until(executor, lambda: len(published) == 2)
+    assert published == [1, 1]
