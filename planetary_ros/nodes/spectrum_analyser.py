@@ -152,6 +152,8 @@ class SpectrumAnalyser(Node):
         self._last_seq: int | None = None
         #: The newest signal block's sequence number, analysed or skipped (-1: none yet).
         self.seen_sequence = -1
+        #: The newest encoder block's sequence number taken (-1: none yet).
+        self.seen_encoder_sequence = -1
         self.bad_blocks = 0
         self.waiting_blocks = 0
         self.reports = 0
@@ -276,6 +278,7 @@ class SpectrumAnalyser(Node):
         except Exception as exc:
             self._bad(f"malformed encoder block: {exc}")
             return
+        self.seen_encoder_sequence = block.sequence
         t = time.perf_counter()
         try:
             reports = self.analyser.add_encoders(
@@ -356,6 +359,9 @@ class SpectrumAnalyser(Node):
             message = self.last_error or (a.last_error if a else "")
         values = {k: str(v) for k, v in counters.items()}
         values["last_sequence"] = str(self.seen_sequence)
+        # A window can wait on its encoder block, which may come after the signals' block:
+        # ``up`` stops the graph only once both are in (nodes/up.py, drained).
+        values["last_encoder_sequence"] = str(self.seen_encoder_sequence)
         values["report_latency_ms"] = f"{self.last_latency_ms:.1f}"
         values["analysis_ms"] = f"{self.last_analysis_ms:.1f}"
         values["analysis_s"] = f"{self.busy_s:.2f}"

@@ -263,13 +263,19 @@ def drained(
     diag: dict[str, dict[str, str]], source: str, running: set[str], view_reports: int
 ) -> bool:
     """Whether the consumers in ``running`` have taken the source's last block (the
-    ``last_sequence`` of its diagnostics), and the recorder and the view every report the
-    analyser says it sent: then the graph can stop with nothing in flight."""
+    ``last_sequence`` of its diagnostics: signals and, where it sends them, encoders), and
+    the recorder and the view every report the analyser says it sent: then the graph can
+    stop with nothing in flight."""
     last = _count(diag.get(f"{NAMESPACE}/{source}", {}), "last_sequence")
     ana = diag.get(ANALYSER_STATUS, {})
     reports = max(0, _count(ana, "reports"))
-    if ANALYSER in running and (_count(ana, "last_sequence") < last or view_reports < reports):
-        return False
+    if ANALYSER in running:
+        if _count(ana, "last_sequence") < last or view_reports < reports:
+            return False
+        # The last window may be completed by the last encoder block, after the signals'.
+        encoders = _count(ana, "last_encoder_sequence")
+        if 0 <= encoders < last:
+            return False
     if RECORDER in running:
         rec = diag.get(RECORDER_STATUS, {})
         if _count(rec, f"last {SIGNALS.name}") < last:

@@ -35,6 +35,21 @@ def test_a_consumer_behind_holds_the_stop():
     assert not drained({SRC: {"last_sequence": "59"}}, src, BOTH, 0)
 
 
+def test_the_analyser_holds_the_stop_until_it_has_the_last_encoder_block():
+    # The last window is completed by the last encoder block, which may come after the
+    # signals' last: its report is not yet counted, and a recorder stopped now misses it.
+    diag = _diag(59, 20, 59, 20)
+    diag[ANA]["last_encoder_sequence"] = "58"
+    assert not drained(diag, "rig_simulator", BOTH, 20)
+    diag[ANA] |= {"last_encoder_sequence": "59", "reports": "21"}
+    assert not drained(diag, "rig_simulator", BOTH, 21)  # the recorder has 20 of 21
+    diag[REC][f"received {topics.TUNING_REPORT.name}"] = "21"
+    assert drained(diag, "rig_simulator", BOTH, 21)
+    # A source without encoders: none is waited for.
+    diag[ANA]["last_encoder_sequence"] = "-1"
+    assert drained(diag, "rig_simulator", BOTH, 21)
+
+
 def test_the_recorder_holds_the_stop_until_every_numbered_topic_has_the_last_block():
     diag = _diag(59, 20, 59, 20)
     rec = diag[REC]
