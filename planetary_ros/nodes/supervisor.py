@@ -157,10 +157,12 @@ class Graph:
                 with contextlib.suppress(subprocess.TimeoutExpired):
                     p.wait(max(0.0, deadline - time.monotonic()))
 
-    def stop_all(self) -> None:
+    def stop_all(self, drained: bool = False) -> None:
         """Stop every child: the sources first (simulator, a rig's source, player), then the
-        analyser, the
-        recorder last, so it records what the others still send."""
+        analyser, the recorder last, so it records what the others still send. ``drained``:
+        the consumers hold everything sent (the caller saw it in their diagnostics), so
+        nothing is left to record and they stop together, each process's stop beside the
+        others'."""
         order = {
             "rig_simulator": 0,
             "ros_source": 0,
@@ -169,10 +171,13 @@ class Graph:
             "spectrum_analyser": 1,
             "bag_recorder": 2,
         }
-        for rank in sorted(set(order.values()) | {3}):
-            names = [n for n in self.children if order.get(n, 3) == rank]
-            if names:
-                self.stop(names)
+
+        def rank(name: str) -> int:
+            r = order.get(name, 3)
+            return min(r, 1) if drained else r
+
+        for r in sorted({rank(n) for n in self.children}):
+            self.stop([n for n in self.children if rank(n) == r])
 
     @staticmethod
     def describe_exit(code: int | None) -> str:

@@ -87,6 +87,8 @@ class UpResult:
     respawns: list[str] = field(default_factory=list)
     #: The node that streamed the signals.
     source: str = "rig_simulator"
+    #: Whether the consumers here said they held everything the source sent (:func:`drained`).
+    drained: bool = False
 
 
 def _interrupt(signum: int, frame: object) -> None:
@@ -327,6 +329,7 @@ def _drain(
     while time.monotonic() < end:
         running = {n for n, c in graph.children.items() if c.proc.poll() is None}
         if drained(view.diag, result.source, running - set(pending), view.reports):
+            result.drained = True
             return
         executor.spin_once(timeout_sec=0.1)
 
@@ -416,7 +419,7 @@ def _stop(graph: Graph, previous: dict, result: UpResult, pending: dict[str, flo
     # A second Ctrl-C must not cut the stop short (the recorder is closing its bag).
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     try:
-        graph.stop_all()
+        graph.stop_all(drained=result.drained)
     finally:
         signal.signal(signal.SIGINT, signal.default_int_handler)
         for sig, handler in previous.items():

@@ -63,6 +63,11 @@ def test_up_records_every_block_and_reports_that_agree_with_the_law(live_run):
         )
     _, reports = _reports(bag)
     assert len(reports) >= 30  # (10 s - 2 s window) / 0.25 s hop
+    # Stopped once the consumers said they held everything: every report the view got is
+    # in the bag, and the recorder's last log line came through its process's exit.
+    assert result.drained
+    assert len(reports) == result.reports
+    assert "closed " in (bag.parent / f"{bag.name}.logs" / "bag_recorder.log").read_text()
     for r in reports:
         # Every harmonic in band (15 and 16 a family at 25.6 kHz), both suns; none excited
         # against the law (a weak high harmonic may read as missing), no verdict against it.

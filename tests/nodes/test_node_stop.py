@@ -1,10 +1,38 @@
-"""How a node stops: it serves what DDS already delivered until its inputs are quiet (not a
-fixed wait) and makes nothing new; and a consumer's state is reported as soon as its stream
-goes silent. No timing is asserted."""
+"""How the graph stops once a run is done: the consumers together once they hold everything,
+each node serving what DDS already delivered until its inputs are quiet (not a fixed wait),
+and a consumer's state reported as soon as its stream goes silent. No timing is asserted."""
 
 import time
 
 import pytest
+
+from planetary_ros.nodes.supervisor import Graph
+
+ORDERED = ["rig_simulator", "spectrum_analyser", "bag_recorder", "foxglove_bridge"]
+
+
+def _stop_calls(tmp_path, drained: bool) -> list[list[str]]:
+    graph = Graph(tmp_path)
+    graph.children = dict.fromkeys(ORDERED)  # stop_all only needs the names
+    calls: list[list[str]] = []
+    graph.stop = lambda names: calls.append(list(names))
+    graph.stop_all(drained=drained)
+    return calls
+
+
+def test_the_recorder_stops_last_unless_the_consumers_hold_everything(tmp_path):
+    # Ctrl-C mid-run: the recorder records what the analyser still sends as it stops.
+    assert _stop_calls(tmp_path, drained=False) == [
+        ["rig_simulator"],
+        ["spectrum_analyser"],
+        ["bag_recorder"],
+        ["foxglove_bridge"],
+    ]
+    # Drained: nothing is in flight, so every consumer stops at once, after the source.
+    assert _stop_calls(tmp_path, drained=True) == [
+        ["rig_simulator"],
+        ["spectrum_analyser", "bag_recorder", "foxglove_bridge"],
+    ]
 
 
 @pytest.fixture
