@@ -154,7 +154,8 @@ class RigSimulator(Node):
         self.late = 0
         self.compute_s = 0.0
         self.lag_s = 0.0
-        self._begin_stream()
+        # Held by the gate, the stream starts (and says so) when the gate opens.
+        self._begin_stream(announce=not self._gate.waiting)
         self._finished_at: float | None = None
         self._behind_since: float | None = None
         self._next_block = None
@@ -167,13 +168,16 @@ class RigSimulator(Node):
             + (f", {self.duration_s:g} s" if self.total else "")
         )
 
-    def _begin_stream(self) -> None:
+    def _begin_stream(self, announce: bool = True) -> None:
         """The stream's clock starts now: sample 0 is stamped with this wall time (0 in
-        sim time), so a report's latency is its publish time minus its window's end."""
+        sim time), so a report's latency is its publish time minus its window's end.
+        ``announce``: log "stream started" (what a reader of the log, and the tests, wait
+        for)."""
         self._start = time.monotonic()
         if not self.publish_clock:
             self.t0_ns = time.time_ns()
-        self.get_logger().info("stream started")
+        if announce:
+            self.get_logger().info("stream started")
 
     def _tick(self) -> None:
         if self._gate.waiting:

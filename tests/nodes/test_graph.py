@@ -68,6 +68,9 @@ def test_up_records_every_block_and_reports_that_agree_with_the_law(live_run):
     assert result.drained
     assert len(reports) == result.reports
     assert "closed " in (bag.parent / f"{bag.name}.logs" / "bag_recorder.log").read_text()
+    # The simulator's stream started once, when its audience had matched (not also before).
+    sim_log = (bag.parent / f"{bag.name}.logs" / "rig_simulator.log").read_text()
+    assert sim_log.count("stream started") == 1, sim_log
     for r in reports:
         # Every harmonic in band (15 and 16 a family at 25.6 kHz), both suns; none excited
         # against the law (a weak high harmonic may read as missing), no verdict against it.
