@@ -11,15 +11,17 @@ every channel (26: the reference channels on). Each node is its own process, as
 
 Figures: ``lost_blocks`` (sequence numbers missing from the recorded bag), the report
 latency (a report's arrival here minus its window's end, both wall clock: the simulator
-stamps sample 0 with the wall time it streams it), and CPU per node (from /proc, per PID):
-seconds in all, start-up included, and percent of one core while streaming (from the
-first report on). The last line is a JSON object.
+stamps sample 0 with the wall time it streams it), the analyser's own time per report
+(``analysis_ms_p50``: the median of its diagnostics' ``analysis_ms``), and CPU per node
+(from /proc, per PID): seconds in all, start-up included, and percent of one core while
+streaming (from the first report on). The last line is a JSON object.
 """
 
 from __future__ import annotations
 
 import json
 import os
+import shutil
 import sys
 import tempfile
 import time
@@ -40,16 +42,23 @@ from rclpy.signals import SignalHandlerOptions
 
 from planetary_ros.bag import BagReader
 from planetary_ros.gears.sensors import SensorConfig
-from planetary_ros.msgs.topics import SIGNALS, TUNING_REPORT
+from planetary_ros.msgs.topics import DIAGNOSTICS, SIGNALS, TUNING_REPORT
 from planetary_ros.nodes.qos import RELIABLE
 from planetary_ros.nodes.supervisor import Graph, NodeSpec
 
 
 def main() -> None:
+    tmp = Path(tempfile.mkdtemp(prefix="pipeline-"))
+    try:
+        run(tmp / "bag")
+    finally:
+        shutil.rmtree(tmp)  # a stress run's bag is 200 MB
+
+
+def run(out: Path) -> None:
     stress = "--stress" in sys.argv
     seconds = float(os.environ.get("PIPE_BENCH_S", "60"))
     rate = 51200.0 if stress else SensorConfig.sample_rate_hz
-    out = Path(tempfile.mkdtemp(prefix="pipeline-")) / "bag"
     context = rclpy.Context()
     rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
     node = rclpy.create_node("pipeline_bench", context=context)
@@ -92,6 +101,16 @@ def main() -> None:
     channels = len(first.channel_names)
     blocks = round(seconds * rate / first.samples_per_channel)
     lat = np.array(latencies)
+    # The analyser's own time per report (its diagnostics' analysis_ms, in the bag): the
+    # work in a report's latency, the rest being the wait for a core and the transport.
+    work = [
+        float(kv.value)
+        for m in reader.messages([DIAGNOSTICS.name])
+        for st in reader.decode(m).status
+        if st.name.endswith("spectrum_analyser")
+        for kv in st.values
+        if kv.key == "analysis_ms" and kv.value != "nan"
+    ]
     result = {
         "setting": "stress" if stress else "default",
         "sample_rate_hz": rate,
@@ -103,6 +122,7 @@ def main() -> None:
         "reports": int(lat.size),
         "report_latency_p50_ms": round(float(np.percentile(lat, 50)), 1) if lat.size else None,
         "report_latency_p95_ms": round(float(np.percentile(lat, 95)), 1) if lat.size else None,
+        "analysis_ms_p50": round(float(np.median(work)), 1) if work else None,
         "cpu_s": {k: round(v, 2) for k, v in cpu.items()},
         "cpu_percent_streaming": steady_pct,
         "bag_mb": round(sum(p.stat().st_size for p in out.iterdir()) / 1e6, 1),

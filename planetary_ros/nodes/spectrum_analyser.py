@@ -17,6 +17,7 @@ Parameters: :data:`PARAMETERS` (``ros2 param describe`` shows each; docs/interfa
 
 from __future__ import annotations
 
+import array
 import dataclasses
 import math
 import time
@@ -436,6 +437,13 @@ def report_message(report: StreamReport, config_name: str) -> TuningReport:
     return msg
 
 
+def _floats(values: np.ndarray) -> array.array:
+    """A float32[] field's value: rosidl's setter copies an ``array.array`` whole, where it
+    turns a numpy array into one element by element (4.8 ms for a 25 000-bin field here:
+    150 ms for the eight fields of the four judged spectra at the stress rate)."""
+    return array.array("f", np.ascontiguousarray(values, dtype=np.float32).tobytes())
+
+
 def _spectrum_msg(spec: MemberSpectrum, stamp_ns: int) -> Spectrum:
     msg = Spectrum()
     msg.header.stamp.sec, msg.header.stamp.nanosec = _time(stamp_ns)
@@ -445,12 +453,12 @@ def _spectrum_msg(spec: MemberSpectrum, stamp_ns: int) -> Spectrum:
     msg.speed_rpm = 60.0 * spec.speed_hz
     msg.frequency_start_hz = spec.frequency_start_hz
     msg.frequency_step_hz = spec.frequency_step_hz
-    # numpy arrays go into the float32[] fields as they are (no per-element conversion).
-    msg.amplitudes = spec.amplitude
-    msg.frequencies_hz = spec.frequency_hz.astype(np.float32)
-    msg.amplitudes_db = db = spec.amplitude_db
+    db = spec.amplitude_db
+    msg.amplitudes = _floats(spec.amplitude)
+    msg.frequencies_hz = _floats(spec.frequency_hz)
+    msg.amplitudes_db = _floats(db)
     for name, marks in spec.marks_db(db).items():
-        setattr(msg, f"{name}_db", marks)
+        setattr(msg, f"{name}_db", _floats(marks))
     # JudgedLine has SpectrumLine's fields, named alike (docs/interfaces.md).
     msg.lines = [SpectrumLine(**dataclasses.asdict(ln)) for ln in spec.lines]
     return msg
