@@ -1,15 +1,20 @@
 """Benchmark: the tuning analyser, offline and per streaming hop.
 
 Signals: 60 s of the simulated rig (8 accelerometer channels: 2 seats x x/y for sun 1,
-sun 2 and the output carrier, plus both torques: the 8 of the rig's DAQ) at 25.6 kHz,
-and the input encoder. Offline: 2 s windows back to back over the 60 s, every channel's
-harmonic lines judged (tone fit, spectrum, floors, decisions) plus the encoder torsion.
-Streaming: one hop's update (one window analysed) with the same 8 channels. One core,
-one BLAS thread, and the allocator kept from page-faulting every window's arrays, as the
-analyser node and the CLI run (planetary_ros/process_setup.py).
+sun 2 and the output carrier, plus both torques: the 8 of the rig's DAQ) at 25.6 kHz
+(``BENCH_RATE_HZ``), and the input encoder. Offline: 2 s windows back to back over the
+60 s, every channel's harmonic lines judged (tone fit, spectrum, floors, decisions) plus
+the encoder torsion. Streaming: one hop's update (one window analysed) with the same 8
+channels. One core, one BLAS thread, and the allocator kept from page-faulting every
+window's arrays, as the analyser node and the CLI run (planetary_ros/process_setup.py).
 
     .venv/bin/python bench/analyser.py                 # every harmonic in band (default)
     BENCH_HARMONICS=5 .venv/bin/python bench/analyser.py   # harmonics 1..5
+    BENCH_RATE_HZ=51200 .venv/bin/python bench/analyser.py # the live stress rate
+
+At 51.2 kHz a window holds twice the samples and every harmonic under 0.4 of the rate
+twice the lines: its hop latency is what the live analyser needs per report there, on a
+core of its own, before any wait for the core.
 
 The last line is a JSON object with "offline_speedup" (signal s per wall s, the median of
 five passes over the 60 s, best and worst beside it) and "hop_latency_ms" (the median of
@@ -41,6 +46,7 @@ from planetary_ros.dsp.analysis import (
 from planetary_ros.dsp.classify import Thresholds
 from planetary_ros.dsp.settings import DEFAULT, AnalysisSettings
 from planetary_ros.gears.config import load_config
+from planetary_ros.gears.sensors import SensorConfig
 from planetary_ros.gears.simulator import Simulator
 from planetary_ros.process_setup import keep_window_arrays_in_heap
 
@@ -51,8 +57,9 @@ PASSES = 5
 
 def main() -> None:
     keep_window_arrays_in_heap()  # as the analyser node and the CLI run it
-    sim = Simulator(load_config("rig"))
-    blocks = [sim.next_block(2560) for _ in range(SECONDS * 10)]
+    rate_hz = float(os.environ.get("BENCH_RATE_HZ", SensorConfig.sample_rate_hz))
+    sim = Simulator(load_config("rig"), SensorConfig(sample_rate_hz=rate_hz))
+    blocks = [sim.next_block(round(rate_hz / 10)) for _ in range(SECONDS * 10)]
     data = np.concatenate([b.data for b in blocks], axis=1)
     names = [c.name for c in sim.channels]
     channels = [n for n in names if n.endswith(("_acc_x", "_acc_y"))] + [
@@ -116,6 +123,7 @@ def main() -> None:
         one_window(w)
         hop.append(time.perf_counter() - t)
     result = {
+        "sample_rate_hz": fs,
         "signal_s": SECONDS,
         "channels": len(channels),
         "window_s": WINDOW_S,
