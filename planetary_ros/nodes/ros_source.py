@@ -95,6 +95,9 @@ class RosSource(Node):
         self._done = False
         self._reported: dict[str, int] = {}
         self._heard: dict[int, float] = {}
+        #: Since when some topic has delivered without a pause of every topic (None: all
+        #: are silent now): a topic's silence counts as a stall from then on only.
+        self._delivering_since: float | None = None
         self._stalled_logged: set[int] = set()
         self._rebase_logged = False
         self.create_timer(0.01, self._tick)
@@ -209,9 +212,14 @@ class RosSource(Node):
                     f"no message within {self.topic_wait_s:g} s while the others deliver",
                 )
         if not self._heard or now - max(self._heard.values()) > STALL_S:
+            self._delivering_since = None
             return  # all silent: the rig paused, nothing to give up
+        if self._delivering_since is None:
+            self._delivering_since = now
         for i in range(len(self.map.topics)):
-            heard = self._heard.get(i, self._start or now)
+            # Silent while the others deliver: not through a pause of them all (a stalled
+            # link or driver), after which one topic may come back a moment before another.
+            heard = max(self._heard.get(i, self._start or now), self._delivering_since)
             if now - heard > STALL_S and i not in self._stalled_logged:
                 self._stalled_logged.add(i)
                 self.get_logger().warning(

@@ -88,8 +88,10 @@ def main() -> None:
             msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(stamp, 1_000_000_000)
             msg.linear_acceleration.x = float(imu[j])
             imu_pub.publish(msg)
+    # Long enough for a reliable repair after a stall of the transport (a repair waits for
+    # the writer's next heartbeat, every 3 s): the tail is then delivered, not dropped.
     for pub in (block_pub, imu_pub):
-        pub.wait_for_all_acked(Duration(seconds=10))
+        pub.wait_for_all_acked(Duration(seconds=60))
     node.destroy_node()
     rclpy.shutdown()
 
