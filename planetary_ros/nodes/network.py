@@ -14,7 +14,9 @@ sent again whole. ``udp-mtu`` sends datagrams that fit the link's MTU (an XML pr
 Fast DDS, one UDPv4 transport with ``maxMessageSize`` below the MTU), so a lost packet costs
 one fragment. ``default`` is Fast DDS's own (UDPv4 and shared memory), ``udp`` UDPv4 alone
 (no shared memory), ``large_data`` Fast DDS's ``LARGE_DATA`` builtin transports (data over
-TCP). The figures behind ``subnet``'s default are in docs/network.md.
+TCP). The figures behind ``subnet``'s default are in docs/network.md. On ``subnet`` every
+writer also sends its heartbeat every 0.1 s, not 3 s: a sample lost on the link is repaired
+that much sooner (:data:`HEARTBEAT_S`).
 """
 
 from __future__ import annotations
@@ -43,13 +45,19 @@ PROFILE_FILE = "fastdds_profile.xml"
 #: before another's is found by it at its next announcement: with the default the
 #: simulator's gate waited 0-1.6 s for the analyser's subscription (bench/startup.py).
 INITIAL_ANNOUNCEMENTS = (40, 0.1)
+#: How often a writer on ``subnet`` asks its readers what they miss [s] (Fast DDS's default:
+#: 3 s). A sample lost on the link is sent again only after the next heartbeat, and a
+#: reliable reader holds every later sample of that writer until it has it: at 3 s, a
+#: source's last status, lost at 25 % loss, was still not repaired when the source ended
+#: (having waited 5 s for it) in 3 of 12 runs; at 0.1 s in none of 12 runs (docs/network.md).
+HEARTBEAT_S = 0.1
 
 _HOST = re.compile(r"^[A-Za-z0-9]([A-Za-z0-9.-]{0,251}[A-Za-z0-9])?$")
 
 _BUILTIN = {"default": "DEFAULT", "udp": "UDPv4", "large_data": "LARGE_DATA"}
 
 _PROFILE = """<?xml version="1.0" encoding="UTF-8" ?>
-<!-- planetary_ros: fast discovery at start-up{mtu_note} (docs/network.md). -->
+<!-- planetary_ros: fast discovery at start-up{mtu_note}{repair_note} (docs/network.md). -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>{descriptors}
     <participant profile_name="planetary_ros" is_default_profile="true">
@@ -63,7 +71,7 @@ _PROFILE = """<?xml version="1.0" encoding="UTF-8" ?>
           </discovery_config>
         </builtin>{transports}
       </rtps>
-    </participant>
+    </participant>{writer}
   </profiles>
 </dds>
 """
@@ -77,6 +85,12 @@ _MTU_DESCRIPTORS = """
         <receiveBufferSize>{buffer}</receiveBufferSize>
       </transport_descriptor>
     </transport_descriptors>"""
+_WRITER = """
+    <data_writer profile_name="planetary_ros_writer" is_default_profile="true">
+      <times>
+        <heartbeatPeriod><sec>0</sec><nanosec>{period_ns}</nanosec></heartbeatPeriod>
+      </times>
+    </data_writer>"""
 _MTU_TRANSPORTS = """
         <userTransports>
           <transport_id>udp_mtu</transport_id>
@@ -143,12 +157,14 @@ class Network:
         env.pop("FASTRTPS_DEFAULT_PROFILES_FILE", None)
         transport = self.chosen_transport
         mtu = transport == "udp-mtu"
+        subnet = self.range == "subnet"
         count, period_s = INITIAL_ANNOUNCEMENTS
         profile_dir.mkdir(parents=True, exist_ok=True)
         path = profile_dir / PROFILE_FILE
         path.write_text(
             _PROFILE.format(
                 mtu_note=", datagrams that fit the link's MTU" if mtu else "",
+                repair_note=", fast repair of lost samples" if subnet else "",
                 descriptors=_MTU_DESCRIPTORS.format(
                     size=MTU_DATAGRAM_BYTES, buffer=SOCKET_BUFFER_BYTES
                 )
@@ -157,6 +173,7 @@ class Network:
                 count=count,
                 period_ns=round(period_s * 1e9),
                 transports=_MTU_TRANSPORTS if mtu else "",
+                writer=_WRITER.format(period_ns=round(HEARTBEAT_S * 1e9)) if subnet else "",
             )
         )
         env["FASTRTPS_DEFAULT_PROFILES_FILE"] = str(path.resolve())

@@ -8,7 +8,12 @@ import xml.etree.ElementTree as ET
 import pytest
 
 from planetary_ros.errors import InputError
-from planetary_ros.nodes.network import INITIAL_ANNOUNCEMENTS, MTU_DATAGRAM_BYTES, Network
+from planetary_ros.nodes.network import (
+    HEARTBEAT_S,
+    INITIAL_ANNOUNCEMENTS,
+    MTU_DATAGRAM_BYTES,
+    Network,
+)
 
 NS = {"d": "http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles"}
 INHERITED = {
@@ -30,6 +35,17 @@ def _announcements(env) -> tuple[int, float]:
     return int(ann.find("d:count", NS).text), seconds
 
 
+def _heartbeat_s(env) -> float | None:
+    """The default writer's heartbeat period in the profile (None: Fast DDS's own)."""
+    root = ET.parse(env["FASTRTPS_DEFAULT_PROFILES_FILE"]).getroot()
+    writer = root.find(".//d:data_writer", NS)
+    if writer is None:
+        return None
+    assert writer.get("is_default_profile") == "true"
+    period = writer.find("d:times/d:heartbeatPeriod", NS)
+    return int(period.find("d:sec", NS).text) + int(period.find("d:nanosec", NS).text) / 1e9
+
+
 def test_localhost_is_the_default_and_drops_inherited_network_settings(tmp_path):
     env = Network().environment(INHERITED, tmp_path)
     assert env["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "LOCALHOST"
@@ -40,6 +56,7 @@ def test_localhost_is_the_default_and_drops_inherited_network_settings(tmp_path)
     assert _announcements(env) == INITIAL_ANNOUNCEMENTS == (40, 0.1)
     root = ET.parse(env["FASTRTPS_DEFAULT_PROFILES_FILE"]).getroot()
     assert root.find(".//d:userTransports", NS) is None
+    assert _heartbeat_s(env) is None  # one host keeps Fast DDS's own repair timing
 
 
 def test_a_subnet_with_peers_gets_datagrams_under_the_mtu(tmp_path):
@@ -57,6 +74,8 @@ def test_a_subnet_with_peers_gets_datagrams_under_the_mtu(tmp_path):
     part = root.find(".//d:participant", NS)
     assert part.find(".//d:useBuiltinTransports", NS).text == "false"
     assert _announcements(env) == INITIAL_ANNOUNCEMENTS
+    # A sample lost on the link is asked for again within a tenth of a second, not 3 s.
+    assert _heartbeat_s(env) == HEARTBEAT_S == 0.1
     assert net.describe(env) == (
         "subnet, domain 42, transport udp-mtu, peers 10.201.0.2, rig-pc.lab"
     )
