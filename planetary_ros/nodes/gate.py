@@ -5,7 +5,9 @@ only once they have acknowledged the last messages.
 
 from __future__ import annotations
 
+import os
 import time
+from collections.abc import Mapping
 
 from rclpy.duration import Duration
 from rclpy.node import Node
@@ -86,10 +88,31 @@ class SubscriberGate:
         return True
 
 
-def stop_when_acked(publishers: list, stop: Stop) -> None:
+def readers_may_be_remote(env: Mapping[str, str] | None = None) -> bool:
+    """Whether this process's readers may be on another host, by ``env`` (this process's
+    environment if None): discovery beyond localhost (``ROS_AUTOMATIC_DISCOVERY_RANGE``
+    other than ``LOCALHOST`` or ``OFF``; unset is ROS 2's default, the subnet) or static
+    peers."""
+    env = os.environ if env is None else env
+    reach = env.get("ROS_AUTOMATIC_DISCOVERY_RANGE", "").strip().upper()
+    return reach not in ("LOCALHOST", "OFF") or bool(env.get("ROS_STATIC_PEERS", "").strip())
+
+
+def stop_when_acked(publishers: list, stop: Stop, status: object | None = None) -> None:
     """Stop once every subscriber has acknowledged the last messages (reliable QoS), or
-    after ``ACK_TIMEOUT_S``: a fixed linger loses them on a loaded machine."""
-    for pub in publishers:
+    after ``ACK_TIMEOUT_S`` each: a fixed linger loses them on a loaded machine.
+
+    ``status``: the source's ``/diagnostics`` publisher, whose last status says the
+    stream is whole. A consumer on another host stops on that status (it cannot see the
+    source's process end), and over a lossy link its repair may come after the last
+    block's, so it is waited for too where the readers may be remote. Not on localhost,
+    where nothing is lost and the supervisor sees the process end: its acknowledgement
+    waits for Fast DDS's heartbeat (3 s by default), and a run's end would wait 1.5 s
+    longer for it (docs/performance.md)."""
+    waited = list(publishers)
+    if status is not None and readers_may_be_remote():
+        waited.append(status)
+    for pub in waited:
         pub.wait_for_all_acked(Duration(seconds=ACK_TIMEOUT_S))
     stop()
 

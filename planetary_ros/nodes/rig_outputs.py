@@ -94,5 +94,6 @@ class RigOutputs:
         return self.duration_s > 0 and (b.sequence + 1) * self.block_s >= self.duration_s - 1e-9
 
     def stop_when_acked(self, stop: Stop) -> None:
-        """Stop once the audience has acknowledged every block sent."""
-        stop_when_acked([p for p in (self.signals, self.encoders) if p], stop)
+        """Stop once the audience has acknowledged every block sent and, where it may be
+        on another host, the status saying the stream is whole (what it stops on)."""
+        stop_when_acked([p for p in (self.signals, self.encoders) if p], stop, status=self.diag)

@@ -185,7 +185,7 @@ class RigSimulator(Node):
                 return
             self._begin_stream()
         if self._finished_at is not None:
-            stop_when_acked([self._signals, self._encoders], self.stop)
+            stop_when_acked([self._signals, self._encoders], self.stop, status=self._diag)
             return
         elapsed = time.monotonic() - self._start
         due = int(elapsed / self.block_s) if self.real_time else self.published + 1

@@ -35,12 +35,13 @@ class Processes:
             self._dds = Path(tempfile.mkdtemp(prefix="planetary-test-dds-"))
         return Network().environment(dict(os.environ), self._dds)
 
-    def start(self, *args: str, **kwargs) -> subprocess.Popen:
-        """``python ARGS`` in the repository, output piped unless told otherwise."""
+    def start(self, *args: str, prefix: list[str] | None = None, **kwargs) -> subprocess.Popen:
+        """``python ARGS`` in the repository, output piped unless told otherwise; ``prefix``:
+        a command it runs under (``ip netns exec HOST``: another host of the test's)."""
         kwargs.setdefault("stdout", subprocess.PIPE)
         kwargs.setdefault("stderr", subprocess.PIPE)
         kwargs.setdefault("text", True)
-        proc = subprocess.Popen([sys.executable, *args], cwd=REPO, **kwargs)
+        proc = subprocess.Popen([*(prefix or []), sys.executable, *args], cwd=REPO, **kwargs)
         self.procs.append(proc)
         return proc
 
@@ -58,17 +59,9 @@ class Processes:
                 out.close()  # the child holds its own descriptor
 
     def cli(self, *args: str, prefix: list[str] | None = None, **kwargs) -> subprocess.Popen:
-        """``planetary-rig ARGS`` as a child (``python -m planetary_ros``); ``prefix``: a
-        command it runs under (``ip netns exec HOST``: another host of the test's)."""
-        if prefix:
-            kwargs.setdefault("stdout", subprocess.PIPE)
-            kwargs.setdefault("stderr", subprocess.PIPE)
-            kwargs.setdefault("text", True)
-            cmd = [*prefix, sys.executable, "-m", "planetary_ros", *args]
-            proc = subprocess.Popen(cmd, cwd=REPO, **kwargs)
-            self.procs.append(proc)
-            return proc
-        return self.start("-m", "planetary_ros", *args, **kwargs)
+        """``planetary-rig ARGS`` as a child (``python -m planetary_ros``), under ``prefix``
+        as :meth:`start`."""
+        return self.start("-m", "planetary_ros", *args, prefix=prefix, **kwargs)
 
     @staticmethod
     def stop(proc: subprocess.Popen, timeout_s: float = 10.0) -> None:

@@ -104,3 +104,53 @@ def test_a_consumer_reports_once_when_its_stream_goes_silent(two_nodes):
     quiet.heard()  # the stream came back and went silent again
     _until(executor, lambda: len(published) == 2)
     assert published == [1, 1]
+
+
+class _Publisher:
+    def __init__(self, waited: list[str], name: str) -> None:
+        self.waited, self.name = waited, name
+
+    def wait_for_all_acked(self, timeout) -> bool:
+        self.waited.append(self.name)
+        return True
+
+
+@pytest.mark.parametrize(
+    "net, status_waited",
+    [
+        ({"range": "localhost"}, False),
+        ({"range": "subnet"}, True),
+        ({"range": "subnet", "peers": ("10.0.0.2",)}, True),
+    ],
+)
+def test_a_source_waits_for_its_last_status_only_where_readers_may_be_remote(
+    tmp_path, monkeypatch, net, status_waited
+):
+    # The environment a run's nodes get from its network decides it, as it does in a node.
+    from planetary_ros.nodes import gate
+    from planetary_ros.nodes.network import Network
+
+    env = Network(**net).environment({}, tmp_path)
+    for key in ("ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_STATIC_PEERS"):
+        if key in env:
+            monkeypatch.setenv(key, env[key])
+        else:
+            monkeypatch.delenv(key, raising=False)
+    waited: list[str] = []
+    stopped: list[bool] = []
+    gate.stop_when_acked(
+        [_Publisher(waited, "signals"), _Publisher(waited, "encoders")],
+        lambda: stopped.append(True),
+        status=_Publisher(waited, "diagnostics"),
+    )
+    assert waited == ["signals", "encoders"] + (["diagnostics"] if status_waited else [])
+    assert stopped == [True]
+    # What a user's own environment says, outside a run's: unset is ROS 2's subnet.
+    assert gate.readers_may_be_remote({}) is True
+    assert gate.readers_may_be_remote({"ROS_AUTOMATIC_DISCOVERY_RANGE": "OFF"}) is False
+    assert (
+        gate.readers_may_be_remote(
+            {"ROS_AUTOMATIC_DISCOVERY_RANGE": "OFF", "ROS_STATIC_PEERS": "rig-pc"}
+        )
+        is True
+    )

@@ -233,3 +233,39 @@ def test_the_rig_side_started_again_is_followed_and_said(processes, tmp_path):
     assert BLOCKS < held < 2 * BLOCKS, held
     loss = next(x for x in reader.losses if x.topic == topics.SIGNALS.name)
     assert loss.restarts == 1 and not loss.gaps, loss.describe()
+
+
+def test_the_sources_last_status_crosses_a_lossy_link(processes, tmp_path):
+    """The status saying the stream is whole is what the consumers' host stops on: lost on
+    the way, that host waits for a source that has gone (exit 3 after the peer timeout).
+    At a quarter of the packets lost, the source must still get it across before it ends
+    (three short runs: a source that did not wait for it failed about two runs in five)."""
+    from planetary_ros.nodes.network import Network
+
+    domain = os.environ["ROS_DOMAIN_ID"]
+    with two_hosts() as hosts:
+        hosts.loss(25)
+        env = Network("subnet", (hosts.addr_a,), int(domain)).environment(
+            dict(os.environ), tmp_path / "dds"
+        )
+        for run in range(3):
+            room = processes.start(
+                "-m", "tests.helpers.source_status", "60",
+                prefix=hosts.prefix("b"), env=env, stderr=subprocess.STDOUT,
+            )  # fmt: skip
+            # Fast DDS may say something first (its output shares the pipe).
+            for _ in range(50):
+                line = room.stdout.readline()
+                if line.strip() == "ready" or not line:
+                    break
+            assert line.strip() == "ready", line
+            rig = processes.cli(
+                "up", "rig", "--nodes", "simulator", "--duration", "4", "--wait-for",
+                "analyser", "--network", "subnet", "--domain", domain, "--peer", hosts.addr_b,
+                prefix=hosts.prefix("a"), stderr=subprocess.STDOUT,
+            )  # fmt: skip
+            rig_out, _ = rig.communicate(timeout=120)
+            room_out, _ = room.communicate(timeout=90)
+            assert rig.returncode == 0, rig_out
+            assert room.returncode == 0, f"run {run + 1}: {room_out}"
+            assert "blocks_published 80 done true" in room_out, room_out
