@@ -26,7 +26,7 @@ from planetary_ros.gears.config import load_config
 from planetary_ros.nodes.diagnostics import DONE, ERROR, OK, WARN, publish_status
 from planetary_ros.nodes.parameters import Param, declare
 from planetary_ros.nodes.process import Stop, run_node
-from planetary_ros.nodes.rig_outputs import CONFIG, HISTORY, STREAM, RigOutputs
+from planetary_ros.nodes.rig_outputs import CONFIG, HISTORY, STREAM, Absence, Away, RigOutputs
 from planetary_ros.runs.daq_device import DaqDevice
 from planetary_ros.runs.device_stream import DeviceStream
 from planetary_ros.runs.import_map import load_map
@@ -87,7 +87,7 @@ class OpendaqSource(Node):
         )  # fmt: skip
         self._start: float | None = None
         self._done = False
-        self._lost_since: float | None = None  # when the device went away
+        self._away = Absence(self.reconnect_wait_s)  # the device's, once connected
         self._gaps_logged = 0
         self._checked = 0.0  # when the connection's state was last asked
         self.create_timer(READ_S, self._tick)
@@ -133,19 +133,16 @@ class OpendaqSource(Node):
 
     def _watch_connection(self) -> None:
         """Log the device's going and coming back; end the run if it stays away."""
-        now = time.monotonic()
-        up = self.device.connected
-        if not up and self._lost_since is None:
-            self._lost_since = now
+        change, away_s = self._away.update(time.monotonic(), self.device.connected)
+        if change is Away.GONE:
             self.get_logger().warning(
                 f"{self.device.connection}: disconnected after {self._data_s():.3f} s of data; "
                 f"waiting up to {self.reconnect_wait_s:g} s for it to come back"
             )
-        elif up and self._lost_since is not None:
+        elif change is Away.BACK:
             self.get_logger().info(
-                f"{self.device.connection}: connected again after {now - self._lost_since:.1f} s"
+                f"{self.device.connection}: connected again after {away_s:.1f} s"
             )
-            self._lost_since = None
             changed = self.device.clock_changed()
             if changed:  # its samples would be placed on the old clock
                 self.get_logger().error(
@@ -154,13 +151,9 @@ class OpendaqSource(Node):
                 )
                 self.stop.exit_code = EXIT_DEVICE_GONE
                 self._finish()
-        elif (
-            not up
-            and self._lost_since is not None
-            and (now - self._lost_since > self.reconnect_wait_s)
-        ):
+        elif change is Away.GIVEN_UP:
             self.get_logger().error(
-                f"{self.device.connection}: gone for {now - self._lost_since:.0f} s: the run "
+                f"{self.device.connection}: gone for {away_s:.0f} s: the run "
                 f"ends after {self._data_s():.3f} s of data"
             )
             self.stop.exit_code = EXIT_DEVICE_GONE
@@ -180,7 +173,7 @@ class OpendaqSource(Node):
         gaps = self.stream.losses.gaps_ns
         origin = self.stream.origin_ns or 0
         # The last range may still grow while the device is away: logged once closed.
-        closed = len(gaps) if final or self._lost_since is None else len(gaps) - 1
+        closed = len(gaps) if final or self._away.since_s is None else len(gaps) - 1
         for a, b in gaps[self._gaps_logged : closed]:
             self.get_logger().warning(
                 f"{self.device.connection}: {round((b - a) / _NS * self.rate_hz) + 1} samples "
@@ -223,7 +216,7 @@ class OpendaqSource(Node):
             "late": str(losses.late),
             "duplicate": str(losses.duplicate),
         }
-        away = self._lost_since is not None
+        away = self._away.since_s is not None
         publish_status(
             self,
             self.out.diag,

@@ -2,11 +2,14 @@
 rig's ROS drivers, a DAQ device): the parameters every such source takes, and its outputs
 in its namespace: ``signals``, ``encoders`` where the map names a tacho (its pulses as the
 shaft's edges: :class:`planetary_ros.runs.tacho_blocks.TachoEdges`), ``rig_info`` (latched,
-from the config) and ``/diagnostics``, held until the source's own subscribers matched."""
+from the config) and ``/diagnostics``, held until the source's own subscribers matched;
+and when such a source gives up what it reads from once it has gone (:class:`Absence`)."""
 
 from __future__ import annotations
 
+import enum
 import time
+from dataclasses import dataclass
 
 from diagnostic_msgs.msg import DiagnosticArray
 from planetary_rig_msgs.msg import EncoderBlock, RigInfo, SignalBlock
@@ -97,3 +100,41 @@ class RigOutputs:
         """Stop once the audience has acknowledged every block sent and, where it may be
         on another host, the status saying the stream is whole (what it stops on)."""
         stop_when_acked([p for p in (self.signals, self.encoders) if p], stop, status=self.diag)
+
+
+class Away(enum.Enum):
+    """What changed in what a source reads from (:meth:`Absence.update`)."""
+
+    NOTHING = enum.auto()
+    GONE = enum.auto()  #: it has just gone
+    BACK = enum.auto()  #: it is back
+    GIVEN_UP = enum.auto()  #: gone longer than the source waits: the run ends short
+
+
+@dataclass
+class Absence:
+    """How long what a real rig's source reads from (a DAQ device, the drivers' topics) has
+    been away, and when the source gives it up: after ``wait_s``, once. The time is given,
+    so it is tested without a clock; each source says the changes in its own words."""
+
+    wait_s: float
+    since_s: float | None = None
+    given_up: bool = False
+
+    def update(self, now_s: float, there: bool) -> tuple[Away, float]:
+        """What changed, and how long it has been (or was) away [s]."""
+        if self.given_up:
+            return Away.NOTHING, 0.0
+        if there:
+            if self.since_s is None:
+                return Away.NOTHING, 0.0
+            away_s, self.since_s = now_s - self.since_s, None
+            return Away.BACK, away_s
+        if self.since_s is None:
+            self.since_s = now_s
+            return Away.GONE, 0.0
+        away_s = now_s - self.since_s
+        if away_s > self.wait_s:
+            self.given_up = True
+            return Away.GIVEN_UP, away_s
+        return Away.NOTHING, away_s
