@@ -15,7 +15,8 @@ its time range.
 
 Parameters: :data:`PARAMETERS`. The source holds its subscriptions until its own
 subscribers (the analyser, the recorder) have matched, so they see its first block; it
-stops after ``duration_s`` of data.
+stops after ``duration_s`` of data, or with status 3 once no mapped topic has had a
+publisher for ``topic_wait_s`` (the rig's drivers gone: what they sent is handed on).
 """
 
 from __future__ import annotations
@@ -27,11 +28,11 @@ from rclpy.node import Node
 
 from planetary_ros.errors import InputError
 from planetary_ros.gears.config import load_config
-from planetary_ros.nodes.diagnostics import DONE, OK, WARN, publish_status
+from planetary_ros.nodes.diagnostics import DONE, ERROR, OK, WARN, publish_status
 from planetary_ros.nodes.graph_types import message_class, subscription_profile
 from planetary_ros.nodes.parameters import Param, declare
 from planetary_ros.nodes.process import Stop, exit_process, run_node
-from planetary_ros.nodes.rig_outputs import CONFIG, HISTORY, STREAM, RigOutputs
+from planetary_ros.nodes.rig_outputs import CONFIG, HISTORY, STREAM, Absence, Away, RigOutputs
 from planetary_ros.runs.import_map import load_map
 from planetary_ros.runs.topic_stream import TopicStream, check_fields, stream_rate
 
@@ -48,6 +49,11 @@ STALL_S = 2.0
 RELEASE_S = 0.25
 #: Messages taken from one topic's queue a tick (10 ms).
 BATCH = 5_000
+#: How often the mapped topics' publishers are counted [s].
+CHECK_S = 0.1
+#: The run's status when the rig's drivers left the graph and did not come back (as an
+#: openDAQ device that stays away: the data they sent is whole, the run is short).
+EXIT_DRIVERS_GONE = 3
 
 
 def _unused(msg: object) -> None:
@@ -58,7 +64,13 @@ PARAMETERS = (
     CONFIG,
     Param("map", "", "the import map whose topics section names the rig's topics"),
     *STREAM,
-    Param("topic_wait_s", 20.0, "longest wait for every mapped topic's publisher [s]", 0.0),
+    Param(
+        "topic_wait_s",
+        20.0,
+        "longest wait for every mapped topic's publisher, and for the drivers to come back "
+        "once all have left [s]",
+        0.0,
+    ),
     HISTORY,
 )
 
@@ -100,6 +112,9 @@ class RosSource(Node):
         self._delivering_since: float | None = None
         self._stalled_logged: set[int] = set()
         self._rebase_logged = False
+        #: The drivers' absence (no mapped topic with a publisher), last counted when.
+        self._drivers = Absence(self.topic_wait_s)
+        self._checked = 0.0
         self.create_timer(0.01, self._tick)
         self.create_timer(1.0, self._diagnose)
         self.get_logger().info(
@@ -116,6 +131,9 @@ class RosSource(Node):
         if self._subs:
             self._drain()
             self._check_stalls()
+            if not self._done and time.monotonic() - self._checked > CHECK_S:
+                self._checked = time.monotonic()
+                self._watch_publishers()
             return
         if not self.out.gate.ready():
             return
@@ -231,6 +249,36 @@ class RosSource(Node):
             elif now - heard <= STALL_S:
                 self._stalled_logged.discard(i)
 
+    def _watch_publishers(self) -> None:
+        """Log the rig's drivers leaving the graph (no mapped topic has a publisher) and
+        coming back; end the run if they stay away ``topic_wait_s``, handing on what they
+        sent, rather than wait without end for data that will not come (a driver stopped
+        short of ``duration_s``, a bag played to its end). Topics whose publishers are there
+        but silent are a paused rig: waited for. Drivers that have just left are not gone
+        while what they sent is still being taken (their last messages are acknowledged
+        once queued here, not once taken: a per-sample topic's queue may hold seconds)."""
+        now = time.monotonic()
+        recent = bool(self._heard) and now - max(self._heard.values()) <= STALL_S
+        there = recent or any(self.count_publishers(t.topic) > 0 for t in self.map.topics)
+        change, away_s = self._drivers.update(now, there)
+        if change is Away.GONE:
+            self.get_logger().warning(
+                f"no publisher of the map's topics after {self._data_s():.3f} s of data: "
+                f"waiting up to {self.topic_wait_s:g} s for the rig's drivers to come back"
+            )
+        elif change is Away.BACK:
+            self.get_logger().info(f"the map's topics have publishers again after {away_s:.1f} s")
+        elif change is Away.GIVEN_UP:
+            self.stop.exit_code = EXIT_DRIVERS_GONE
+            self._finish()
+            self.get_logger().error(
+                f"no publisher of the map's topics for more than {self.topic_wait_s:g} s: the "
+                f"run ends after {self._data_s():.3f} s of data"
+            )
+
+    def _data_s(self) -> float:
+        return self.out.published * self.out.block_s
+
     def _publish(self, blocks: list) -> None:
         for b in blocks:
             if self._done:
@@ -265,7 +313,7 @@ class RosSource(Node):
         return (t_ns - (self.stream.origin_ns or 0)) / _NS
 
     def _diagnose(self) -> None:
-        data_s = self.out.published * self.out.block_s
+        data_s = self._data_s()
         wall = time.monotonic() - self._start if self._start else 0.0
         lost = sum(x.lost_samples for x in self.stream.losses)
         values = {
@@ -283,16 +331,24 @@ class RosSource(Node):
             values[f"{loss.topic} late"] = str(loss.late)
             values[f"{loss.topic} duplicate"] = str(loss.duplicate)
             values[f"{loss.topic} out_of_order"] = str(loss.out_of_order)
+        # Away while the run goes on; a run ended by its duration says its losses.
+        away = self._drivers.given_up or (self._drivers.since_s is not None and not self._done)
+        if not self._subs:
+            message = "waiting for the rig's topics"
+        elif self._drivers.given_up:
+            message = "the rig's drivers left the graph: the run ended short"
+        elif away:
+            message = "the rig's drivers left the graph: waiting for them"
+        elif lost:
+            message = "; ".join(x.describe() for x in self.stream.losses)
+        else:
+            message = "streaming"
         publish_status(
             self,
             self.out.diag,
-            level=WARN if lost else OK,
+            level=ERROR if away else WARN if lost else OK,
             name=self.get_fully_qualified_name(),
-            message="waiting for the rig's topics"
-            if not self._subs
-            else "; ".join(x.describe() for x in self.stream.losses)
-            if lost
-            else "streaming",
+            message=message,
             hardware_id=self.cfg.name,
             values=values,
         )

@@ -1,8 +1,8 @@
 """`monitor --source ros`: a real rig's drivers (another process, publishing a simulated
 run's channels as Float32MultiArray blocks with a once-a-revolution tacho made from its
 input encoder, and one channel as sensor_msgs/Imu per sample) analysed live, order-tracked
-by the tacho, as `analyse` reads the original run with its encoder; and a message the
-driver never sent counted and named."""
+by the tacho, as `analyse` reads the original run with its encoder; a message the driver
+never sent counted and named; and drivers that leave before the run's duration end it."""
 
 import math
 import re
@@ -198,6 +198,16 @@ def _foreign_bag(orig, path) -> dict:
     }
 
 
+def _played_into_monitor(processes, lab, map_path, out, duration_s: float):
+    """``monitor --source ros`` recording to ``out`` for ``duration_s``, and the foreign
+    bag ``lab`` played into it once it subscribes (the monitor, the player)."""
+    monitor = processes.cli(
+        "monitor", "rig", "--source", "ros", "--map", str(map_path), "--record", str(out),
+        "--duration", f"{duration_s:g}",
+    )  # fmt: skip
+    return monitor, processes.cli("play", str(lab), "--wait-for-subscribers", "1")
+
+
 def test_a_foreign_bag_played_into_monitor_reads_as_import_then_analyse(
     processes, rig_run, tmp_path
 ):
@@ -211,11 +221,7 @@ def test_a_foreign_bag_played_into_monitor_reads_as_import_then_analyse(
     offline = analyse_bag(imported).result
     # Live: the bag played (its topics with their recorded types) into monitor.
     out = tmp_path / "live"
-    monitor = processes.cli(
-        "monitor", "rig", "--source", "ros", "--map", str(map_path), "--record", str(out),
-        "--duration", "2.9",
-    )  # fmt: skip
-    player = processes.cli("play", str(lab), "--wait-for-subscribers", "1")
+    monitor, player = _played_into_monitor(processes, lab, map_path, out, duration_s=2.9)
     _, stderr = monitor.communicate(timeout=240)
     processes.stop(player)
     assert monitor.returncode == 0, stderr
@@ -237,3 +243,35 @@ def test_a_foreign_bag_played_into_monitor_reads_as_import_then_analyse(
             db = 20 * math.log10(e.translational_amplitude / o.translational.line.amplitude)
             assert abs(db) <= 0.1, (e.stage, e.harmonic, e.member, db)
     assert plain >= 5
+
+
+def test_drivers_that_leave_before_the_duration_end_the_run_short(processes, rig_run, tmp_path):
+    """A bag of 3 s played into a monitor asked for 10 s: once the player has gone, the
+    source waits its ``topic_wait_s`` (20 s) for the drivers to come back, then hands on
+    what it holds and ends the run, status 3, the bag closed with every block they sent,
+    rather than waiting for ever."""
+    orig, _ = rig_run
+    lab = tmp_path / "lab_bag"
+    map_path = tmp_path / "lab.yaml"
+    map_path.write_text(yaml.safe_dump(_foreign_bag(orig, lab)))
+    out = tmp_path / "live"
+    monitor, player = _played_into_monitor(processes, lab, map_path, out, duration_s=10.0)
+    player.communicate(timeout=120)
+    stdout, stderr = monitor.communicate(timeout=240)
+    source = (tmp_path / "live.logs" / "ros_source.log").read_text()
+    assert monitor.returncode == 3, (stdout, stderr, source)
+    assert re.search(
+        r"no publisher of the map's topics after \d+\.\d{3} s of data: waiting up to 20 s", source
+    ), source
+    ended = re.search(
+        r"no publisher of the map's topics for more than 20 s: the run ends after ([\d.]+) s",
+        source,
+    )
+    assert ended is not None, source
+    reader = BagReader(out)
+    blocks = reader.topics[topics.SIGNALS.name].message_count
+    # Every block of the 3 s played (the last one partial, handed on at the end).
+    assert blocks * 0.1 == pytest.approx(float(ended[1]))
+    assert 29 <= blocks <= 30, blocks
+    assert not [x for x in reader.losses if x.lost], [x.describe() for x in reader.losses]
+    assert list(reader.messages([topics.TUNING_REPORT.name]))
