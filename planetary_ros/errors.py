@@ -1,4 +1,4 @@
-"""The project's user-facing error type and its message format.
+"""The project's user-facing error types and the message format of bad input.
 
 An ``InputError`` is a problem with what the user gave (a file, a key, a value), not a bug:
 the CLI and the nodes print its message as one line and exit with status 2, without a
@@ -9,7 +9,9 @@ can say where in its own words: a library names the field it was given
 (``sample_rate_hz``), and the CLI reports the option the user typed (``--sample-rate``,
 :meth:`InputError.renamed`), a node its parameter. Each package derives its own error class
 from this one (``ModelError``, ``SignalError``, ``MessageError``, ``BagError``, ``RunError``,
-``ReportError``, ``ParameterError``).
+``ReportError``, ``ParameterError``). An :class:`AbortedError` is a command that could not
+finish for a reason outside its input (a worker process killed under it): one line too,
+with exit status 1.
 """
 
 from __future__ import annotations
@@ -20,6 +22,9 @@ from pathlib import PurePath
 
 #: The exit status of bad input, for the CLI and the nodes alike.
 EXIT_USAGE = 2
+#: The exit status of a command that could not finish for a reason outside its input (a
+#: worker process killed under it).
+EXIT_FAILED = 1
 #: The value of an error about something missing (:meth:`InputError.of`).
 _MISSING = object()
 
@@ -74,6 +79,12 @@ class InputError(ValueError):
         err = type(self)._of_parts(where, self.value, self.why)
         err.__cause__ = self.__cause__
         return err
+
+
+class AbortedError(RuntimeError):
+    """A command that could not finish for a reason outside its input (a worker process
+    killed, by the kernel's out-of-memory killer or by hand): said in one line, what to do
+    about it included, with exit status 1, not a traceback."""
 
 
 @contextmanager

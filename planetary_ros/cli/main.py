@@ -1,5 +1,6 @@
 """``planetary-rig``: the parser of every command, and the one place that turns bad input
-into one line and exit status 2 (no traceback), Ctrl-C into 130 and a closed pipe into 0.
+into one line and exit status 2 (no traceback), a command aborted under it (a worker killed)
+into one line and 1, Ctrl-C into 130 and a closed pipe into 0.
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ from planetary_ros.cli import (
     up,
 )
 from planetary_ros.cli.common import CliParser
-from planetary_ros.errors import EXIT_USAGE, InputError, named_as
+from planetary_ros.errors import EXIT_FAILED, EXIT_USAGE, AbortedError, InputError, named_as
 from planetary_ros.process_setup import keep_window_arrays_in_heap, one_blas_thread
 
 #: The commands, in the order help lists them.
@@ -85,6 +86,9 @@ def main(argv: list[str] | None = None) -> int:
     except InputError as exc:
         print(f"planetary-rig: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
+    except AbortedError as exc:
+        print(f"planetary-rig: error: {exc}", file=sys.stderr)
+        return EXIT_FAILED
     except KeyboardInterrupt:
         print("planetary-rig: interrupted", file=sys.stderr)
         return 130

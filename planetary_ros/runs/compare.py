@@ -13,7 +13,9 @@ from __future__ import annotations
 
 import math
 import multiprocessing
+import os
 from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -21,7 +23,7 @@ from typing import Any
 from planetary_ros.dsp.analysis import Entry
 from planetary_ros.dsp.settings import DEFAULT, AnalysisSettings
 from planetary_ros.runs.analyse import BagAnalysis, analyse_bag
-from planetary_ros.runs.window_pool import ignore_interrupts
+from planetary_ros.runs.window_pool import start_worker, worker_lost
 
 
 def _db(b: float, a: float) -> float | None:
@@ -166,10 +168,15 @@ def compare_bags(
     if workers > 1:
         # Forked before either bag's reader thread starts (a fork copies only this thread).
         fork = multiprocessing.get_context("fork")
-        with ProcessPoolExecutor(1, mp_context=fork, initializer=ignore_interrupts) as pool:
+        with ProcessPoolExecutor(
+            1, mp_context=fork, initializer=start_worker, initargs=(os.getpid(),)
+        ) as pool:
             later = pool.submit(analyse_bag, b, settings)
             ra = analyse_bag(a, settings)
-            rb = later.result()
+            try:
+                rb = later.result()
+            except BrokenProcessPool as exc:
+                raise worker_lost(f"analysing {str(b)!r}", "run again") from exc
     else:
         ra, rb = analyse_bag(a, settings), analyse_bag(b, settings)
     return Comparison(ra, rb, Path(a), Path(b), pair_entries(ra, rb))

@@ -18,22 +18,27 @@ default leaves the reader two cores (:func:`default_workers`).
 Workers are forked before the bag's reader thread starts (a fork copies only the forking
 thread; none is running yet), so they start with the modules already imported instead of
 importing them again (a second or more per worker). Memory stays bounded: at most
-``2 x workers`` windows are in flight.
+``2 x workers`` windows are in flight. Workers end with the process that forked them, even
+when it is killed; a worker killed under the pool ends the analysis with one line
+(:func:`worker_lost`), not a traceback.
 """
 
 from __future__ import annotations
 
+import ctypes
 import multiprocessing
 import os
 import signal
 from collections import deque
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import Future, ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from typing import Generic, TypeVar
 
 from planetary_ros.dsp.errors import WindowError
 from planetary_ros.dsp.streaming import StreamReport, WindowJob, WindowJudge
+from planetary_ros.errors import AbortedError
 
 T = TypeVar("T")
 
@@ -65,16 +70,42 @@ class Judged(Generic[T]):
 _worker: tuple[WindowJudge, Callable[[StreamReport], object]] | None = None
 
 
-def ignore_interrupts() -> None:
-    """A forked worker's first act: leave Ctrl-C to the process that forked it, which shuts
-    the pool down (each worker ends after its current window) instead of every worker
-    printing its own KeyboardInterrupt."""
+#: prctl's option that has the kernel signal the calling process when its parent ends.
+_PR_SET_PDEATHSIG = 1
+
+
+def start_worker(parent_pid: int) -> None:
+    """A forked worker's first acts: leave Ctrl-C to the process that forked it
+    (``parent_pid``), which shuts the pool down (each worker ends after its current window)
+    instead of every worker printing its own KeyboardInterrupt; and end with that process
+    even when it is killed: SIGKILL runs no clean-up, and a worker would wait on its queue
+    for good. (The kernel's signal follows the thread that forked, the main thread here.)"""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        refused = ctypes.CDLL(None).prctl(_PR_SET_PDEATHSIG, signal.SIGKILL) != 0
+    except (OSError, AttributeError):  # not Linux: no such call
+        return
+    if refused:
+        return
+    if os.getppid() != parent_pid:  # gone before the call: no signal will come
+        os._exit(1)
 
 
-def _set_worker(judge: WindowJudge, finish: Callable[[StreamReport], object]) -> None:
+def worker_lost(doing: str, instead: str) -> AbortedError:
+    """The error for a worker process that died ``doing`` its work: the pool cannot say
+    which or why (the kernel's log says whether the out-of-memory killer took it), so the
+    line says what to do ``instead``."""
+    return AbortedError(
+        f"a worker process {doing} ended abruptly (killed: by hand, or by the kernel when "
+        f"memory ran out): {instead}"
+    )
+
+
+def _set_worker(
+    parent_pid: int, judge: WindowJudge, finish: Callable[[StreamReport], object]
+) -> None:
     global _worker
-    ignore_interrupts()
+    start_worker(parent_pid)
     _worker = (judge, finish)
 
 
@@ -113,11 +144,17 @@ class WindowPool(Generic[T]):
         if self.workers > 0:
             fork = multiprocessing.get_context("fork")
             self._pool = ProcessPoolExecutor(
-                self.workers, mp_context=fork, initializer=_set_worker, initargs=(judge, finish)
+                self.workers,
+                mp_context=fork,
+                initializer=_set_worker,
+                initargs=(os.getpid(), judge, finish),
             )
             # With fork every worker is started at the first submission: now, before the
             # caller's reader thread exists.
-            self._pool.submit(_ready).result()
+            try:
+                self._pool.submit(_ready).result()
+            except BrokenProcessPool as exc:
+                raise worker_lost("starting", "run again, or with --workers 0") from exc
 
     def __enter__(self) -> WindowPool[T]:
         return self
@@ -136,10 +173,15 @@ class WindowPool(Generic[T]):
             return
         in_flight: deque[Future[Judged[T]]] = deque()
         limit = 2 * self.workers
-        for batch in jobs:
-            for job in batch:
-                in_flight.append(self._pool.submit(_judge_one, job))  # type: ignore[arg-type]
-            while len(in_flight) >= limit:
+        try:
+            for batch in jobs:
+                for job in batch:
+                    in_flight.append(self._pool.submit(_judge_one, job))  # type: ignore[arg-type]
+                while len(in_flight) >= limit:
+                    yield in_flight.popleft().result()
+            while in_flight:
                 yield in_flight.popleft().result()
-        while in_flight:
-            yield in_flight.popleft().result()
+        except BrokenProcessPool as exc:
+            raise worker_lost(
+                "judging the windows", "run again, or with --workers 0 to judge them here"
+            ) from exc

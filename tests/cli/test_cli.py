@@ -197,3 +197,34 @@ def test_version_and_a_run_too_short_for_the_window_are_said(tmp_path):
     out = run_cli("analyse", str(short))  # 1.5 s against the default 2 s window
     assert out.returncode == 2 and "a shorter window fits (at least 1 s)" in out.stderr
     assert run_cli("analyse", str(short), "--window", "1.2").returncode == 0
+
+
+def test_a_worker_killed_under_a_command_is_one_line_and_exit_1(tmp_path, monkeypatch, capsys):
+    """``analyse --all --workers 1`` whose worker dies (the kernel's out-of-memory killer,
+    made here by the worker killing itself): one line saying what to do, status 1."""
+    import importlib
+    import os
+    import signal
+
+    from planetary_ros.gears.config import load_config
+    from planetary_ros.runs import window_pool
+    from planetary_ros.runs.request import RunRequest
+    from planetary_ros.runs.simulate import simulate_to_bag
+
+    bag = tmp_path / "run"
+    simulate_to_bag(RunRequest(load_config("rig"), duration_s=4.0), bag)
+    # The forked worker inherits the patch; this process judges nothing itself. The
+    # command's process settings (BLAS threads in the environment, malloc's) are its own,
+    # not this test session's.
+    monkeypatch.setattr(window_pool, "_outcome", lambda *a: os.kill(os.getpid(), signal.SIGKILL))
+    entry = importlib.import_module("planetary_ros.cli.main")  # the module, not its main
+    monkeypatch.setattr(entry, "one_blas_thread", lambda: None)
+    monkeypatch.setattr(entry, "keep_window_arrays_in_heap", lambda: None)
+    code = entry.main(["analyse", str(bag), "--all", "--workers", "1"])
+    err = capsys.readouterr().err
+    assert code == 1, err
+    assert err.splitlines() == [
+        "planetary-rig: error: a worker process judging the windows ended abruptly (killed: "
+        "by hand, or by the kernel when memory ran out): run again, or with --workers 0 to "
+        "judge them here"
+    ]
