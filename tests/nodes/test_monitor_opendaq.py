@@ -24,7 +24,6 @@ from planetary_ros.msgs import topics
 from planetary_ros.msgs.blocks import SignalBlockData
 from tests.helpers.run_signals import read_run
 
-pytest.importorskip("opendaq")
 pytestmark = [pytest.mark.ros, pytest.mark.timeout(300)]
 
 #: The reference device samples on a 1 us tick: 25600 Hz set is 39 ticks a sample.

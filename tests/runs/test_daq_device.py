@@ -12,8 +12,6 @@ from planetary_ros.runs.daq_device import DaqDevice
 from planetary_ros.runs.errors import RunError
 from planetary_ros.runs.import_map import ChannelMap
 
-pytest.importorskip("opendaq")
-
 ACC = ChannelMap("RefCh0", "sun1_acc_x", "m/s^2", "acceleration", 2.0)
 
 
