@@ -5,13 +5,12 @@ only once they have acknowledged the last messages.
 
 from __future__ import annotations
 
-import os
 import time
-from collections.abc import Mapping
 
 from rclpy.duration import Duration
 from rclpy.node import Node
 
+from planetary_ros.nodes.network import readers_may_be_remote
 from planetary_ros.nodes.parameters import Param
 from planetary_ros.nodes.process import Stop
 
@@ -86,16 +85,6 @@ class SubscriberGate:
             )
         self.count, self.nodes = 0, ()
         return True
-
-
-def readers_may_be_remote(env: Mapping[str, str] | None = None) -> bool:
-    """Whether this process's readers may be on another host, by ``env`` (this process's
-    environment if None): discovery beyond localhost (``ROS_AUTOMATIC_DISCOVERY_RANGE``
-    other than ``LOCALHOST`` or ``OFF``; unset is ROS 2's default, the subnet) or static
-    peers."""
-    env = os.environ if env is None else env
-    reach = env.get("ROS_AUTOMATIC_DISCOVERY_RANGE", "").strip().upper()
-    return reach not in ("LOCALHOST", "OFF") or bool(env.get("ROS_STATIC_PEERS", "").strip())
 
 
 def stop_when_acked(publishers: list, stop: Stop, status: object | None = None) -> None:

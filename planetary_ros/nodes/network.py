@@ -22,6 +22,7 @@ that much sooner (:data:`HEARTBEAT_S`).
 from __future__ import annotations
 
 import ipaddress
+import os
 import re
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -195,3 +196,13 @@ def _is_host(text: str) -> bool:
         return True
     except ValueError:
         return bool(_HOST.match(text)) and not text.replace(".", "").isdigit()
+
+
+def readers_may_be_remote(env: Mapping[str, str] | None = None) -> bool:
+    """Whether a process's readers may be on another host, by ``env`` (this process's
+    environment if None), as a run's :meth:`Network.environment` or the user's own sets
+    it: discovery beyond localhost (``ROS_AUTOMATIC_DISCOVERY_RANGE`` other than
+    ``LOCALHOST`` or ``OFF``; unset is ROS 2's default, the subnet) or static peers."""
+    env = os.environ if env is None else env
+    reach = env.get("ROS_AUTOMATIC_DISCOVERY_RANGE", "").strip().upper()
+    return reach not in ("LOCALHOST", "OFF") or bool(env.get("ROS_STATIC_PEERS", "").strip())

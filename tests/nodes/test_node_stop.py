@@ -128,7 +128,7 @@ def test_a_source_waits_for_its_last_status_only_where_readers_may_be_remote(
 ):
     # The environment a run's nodes get from its network decides it, as it does in a node.
     from planetary_ros.nodes import gate
-    from planetary_ros.nodes.network import Network
+    from planetary_ros.nodes.network import Network, readers_may_be_remote
 
     env = Network(**net).environment({}, tmp_path)
     for key in ("ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_STATIC_PEERS"):
@@ -146,10 +146,10 @@ def test_a_source_waits_for_its_last_status_only_where_readers_may_be_remote(
     assert waited == ["signals", "encoders"] + (["diagnostics"] if status_waited else [])
     assert stopped == [True]
     # What a user's own environment says, outside a run's: unset is ROS 2's subnet.
-    assert gate.readers_may_be_remote({}) is True
-    assert gate.readers_may_be_remote({"ROS_AUTOMATIC_DISCOVERY_RANGE": "OFF"}) is False
+    assert readers_may_be_remote({}) is True
+    assert readers_may_be_remote({"ROS_AUTOMATIC_DISCOVERY_RANGE": "OFF"}) is False
     assert (
-        gate.readers_may_be_remote(
+        readers_may_be_remote(
             {"ROS_AUTOMATIC_DISCOVERY_RANGE": "OFF", "ROS_STATIC_PEERS": "rig-pc"}
         )
         is True
