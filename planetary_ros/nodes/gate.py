@@ -96,8 +96,8 @@ def stop_when_acked(publishers: list, stop: Stop, status: object | None = None) 
     source's process end), and over a lossy link its repair may come after the last
     block's, so it is waited for too where the readers may be remote. Not on localhost,
     where nothing is lost and the supervisor sees the process end: its acknowledgement
-    waits for Fast DDS's heartbeat (3 s by default), and a run's end would wait 1.5 s
-    longer for it (docs/performance.md)."""
+    waits for Fast DDS's heartbeat (3 s by default), and every run's end would wait for
+    it (docs/performance.md)."""
     waited = list(publishers)
     if status is not None and readers_may_be_remote():
         waited.append(status)

@@ -48,9 +48,9 @@ PROFILE_FILE = "fastdds_profile.xml"
 INITIAL_ANNOUNCEMENTS = (40, 0.1)
 #: How often a writer on ``subnet`` asks its readers what they miss [s] (Fast DDS's default:
 #: 3 s). A sample lost on the link is sent again only after the next heartbeat, and a
-#: reliable reader holds every later sample of that writer until it has it: at 3 s, a
-#: source's last status, lost at 25 % loss, was still not repaired when the source ended
-#: (having waited 5 s for it) in 3 of 12 runs; at 0.1 s in none of 12 runs (docs/network.md).
+#: reliable reader holds every later sample of that writer until it has it: at 3 s a
+#: source's last status, lost on a lossy link, could still be unrepaired when the source
+#: ended (docs/network.md has the figures).
 HEARTBEAT_S = 0.1
 
 _HOST = re.compile(r"^[A-Za-z0-9]([A-Za-z0-9.-]{0,251}[A-Za-z0-9])?$")

@@ -130,8 +130,8 @@ def exit_process(code: int) -> NoReturn:
     By then the node is destroyed (with it the DDS participant, which tells its peers it
     left), rclpy is shut down (its log flushed) and ``finish`` has closed the node's files
     (the recorder's bag). What the teardown would still do is free numba's, LLVM's and
-    scipy's modules one by one: 0.3 s of every node's stop on this machine, while the
-    supervisor waits on it."""
+    scipy's modules one by one, while the supervisor waits on it (docs/performance.md,
+    "Shut-down")."""
     logging.shutdown()
     sys.stdout.flush()
     sys.stderr.flush()

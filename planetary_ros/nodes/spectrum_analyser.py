@@ -439,8 +439,8 @@ def report_message(report: StreamReport, config_name: str) -> TuningReport:
 
 def _floats(values: np.ndarray) -> array.array:
     """A float32[] field's value: rosidl's setter copies an ``array.array`` whole, where it
-    turns a numpy array into one element by element (4.8 ms for a 25 000-bin field here:
-    150 ms for the eight fields of the four judged spectra at the stress rate)."""
+    turns a numpy array into one element by element, about half the analyser's time at
+    the stress rate (docs/performance.md, "Live")."""
     return array.array("f", np.ascontiguousarray(values, dtype=np.float32).tobytes())
 
 
