@@ -112,10 +112,10 @@ class RosSource(Node):
         self._delivering_since: float | None = None
         self._stalled_logged: set[int] = set()
         self._rebase_logged = False
-        #: The drivers' absence (no mapped topic with a publisher), last counted when.
+        #: The drivers' absence (no mapped topic with a publisher).
         self._drivers = Absence(self.topic_wait_s)
-        self._checked = 0.0
         self.create_timer(0.01, self._tick)
+        self.create_timer(CHECK_S, self._watch_publishers)
         self.create_timer(1.0, self._diagnose)
         self.get_logger().info(
             f"{self.cfg.name}: {len(self.map.topics)} topic(s) of {self.map.path}, "
@@ -131,9 +131,6 @@ class RosSource(Node):
         if self._subs:
             self._drain()
             self._check_stalls()
-            if not self._done and time.monotonic() - self._checked > CHECK_S:
-                self._checked = time.monotonic()
-                self._watch_publishers()
             return
         if not self.out.gate.ready():
             return
@@ -256,7 +253,10 @@ class RosSource(Node):
         short of ``duration_s``, a bag played to its end). Topics whose publishers are there
         but silent are a paused rig: waited for. Drivers that have just left are not gone
         while what they sent is still being taken (their last messages are acknowledged
-        once queued here, not once taken: a per-sample topic's queue may hold seconds)."""
+        once queued here, not once taken: a per-sample topic's queue may hold seconds).
+        Counted from the subscriptions on, until the run is done."""
+        if not self._subs or self._done:
+            return
         now = time.monotonic()
         recent = bool(self._heard) and now - max(self._heard.values()) <= STALL_S
         there = recent or any(self.count_publishers(t.topic) > 0 for t in self.map.topics)

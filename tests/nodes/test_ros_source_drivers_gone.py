@@ -16,6 +16,8 @@ def _node(publishers: dict[str, int], log: list[str]) -> SimpleNamespace:
     finished: list[bool] = []
     node = SimpleNamespace(
         _drivers=Absence(20.0),
+        _subs=[object()],  # subscribed: the drivers are watched
+        _done=False,
         _heard={},
         topic_wait_s=20.0,
         map=SimpleNamespace(topics=[SimpleNamespace(topic=t) for t in publishers]),
