@@ -12,9 +12,6 @@ translational and rotational excitation).
 from __future__ import annotations
 
 import math
-import multiprocessing
-import os
-from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -23,7 +20,7 @@ from typing import Any
 from planetary_ros.dsp.analysis import Entry
 from planetary_ros.dsp.settings import DEFAULT, AnalysisSettings
 from planetary_ros.runs.analyse import BagAnalysis, analyse_bag
-from planetary_ros.runs.window_pool import start_worker, worker_lost
+from planetary_ros.runs.window_pool import forked_pool, worker_lost
 
 
 def _db(b: float, a: float) -> float | None:
@@ -167,10 +164,7 @@ def compare_bags(
     on each: the same result as one after the other, in half the time on two cores)."""
     if workers > 1:
         # Forked before either bag's reader thread starts (a fork copies only this thread).
-        fork = multiprocessing.get_context("fork")
-        with ProcessPoolExecutor(
-            1, mp_context=fork, initializer=start_worker, initargs=(os.getpid(),)
-        ) as pool:
+        with forked_pool(1) as pool:
             later = pool.submit(analyse_bag, b, settings)
             ra = analyse_bag(a, settings)
             try:

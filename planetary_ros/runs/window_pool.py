@@ -74,7 +74,22 @@ _worker: tuple[WindowJudge, Callable[[StreamReport], object]] | None = None
 _PR_SET_PDEATHSIG = 1
 
 
-def start_worker(parent_pid: int) -> None:
+def forked_pool(
+    workers: int, setup: Callable[..., None] | None = None, *args: object
+) -> ProcessPoolExecutor:
+    """A pool of ``workers`` processes forked from this one, each of which first runs
+    :func:`_start_worker`, then ``setup(*args)``. Fork before any reader thread starts: a
+    fork copies only the forking thread, and the workers start with the modules already
+    imported instead of importing them again."""
+    return ProcessPoolExecutor(
+        workers,
+        mp_context=multiprocessing.get_context("fork"),
+        initializer=_start_worker,
+        initargs=(os.getpid(), setup, args),
+    )
+
+
+def _start_worker(parent_pid: int, setup: Callable[..., None] | None, args: tuple) -> None:
     """A forked worker's first acts: leave Ctrl-C to the process that forked it
     (``parent_pid``), which shuts the pool down (each worker ends after its current window)
     instead of every worker printing its own KeyboardInterrupt; and end with that process
@@ -82,13 +97,13 @@ def start_worker(parent_pid: int) -> None:
     for good. (The kernel's signal follows the thread that forked, the main thread here.)"""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     try:
-        refused = ctypes.CDLL(None).prctl(_PR_SET_PDEATHSIG, signal.SIGKILL) != 0
+        watched = ctypes.CDLL(None).prctl(_PR_SET_PDEATHSIG, signal.SIGKILL) == 0
     except (OSError, AttributeError):  # not Linux: no such call
-        return
-    if refused:
-        return
-    if os.getppid() != parent_pid:  # gone before the call: no signal will come
+        watched = False
+    if watched and os.getppid() != parent_pid:  # gone before the call: no signal will come
         os._exit(1)
+    if setup is not None:
+        setup(*args)
 
 
 def worker_lost(doing: str, instead: str) -> AbortedError:
@@ -101,11 +116,8 @@ def worker_lost(doing: str, instead: str) -> AbortedError:
     )
 
 
-def _set_worker(
-    parent_pid: int, judge: WindowJudge, finish: Callable[[StreamReport], object]
-) -> None:
+def _set_worker(judge: WindowJudge, finish: Callable[[StreamReport], object]) -> None:
     global _worker
-    start_worker(parent_pid)
     _worker = (judge, finish)
 
 
@@ -142,13 +154,7 @@ class WindowPool(Generic[T]):
         self.workers = max(0, workers)
         self._pool: ProcessPoolExecutor | None = None
         if self.workers > 0:
-            fork = multiprocessing.get_context("fork")
-            self._pool = ProcessPoolExecutor(
-                self.workers,
-                mp_context=fork,
-                initializer=_set_worker,
-                initargs=(os.getpid(), judge, finish),
-            )
+            self._pool = forked_pool(self.workers, _set_worker, judge, finish)
             # With fork every worker is started at the first submission: now, before the
             # caller's reader thread exists.
             try:
