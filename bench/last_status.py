@@ -33,6 +33,7 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))  # the test helper that makes the two hosts
 
 from planetary_ros.nodes.network import Network
+from tests.helpers.source_status import rig_side, wait_ready
 from tests.helpers.two_hosts import two_hosts
 
 
@@ -61,15 +62,10 @@ def main() -> None:
                 text=True,
             )  # fmt: skip
             try:
-                for _ in range(50):  # Fast DDS may say something first
-                    line = room.stdout.readline()
-                    if line.strip() == "ready" or not line:
-                        break
+                wait_ready(room)
                 rig = subprocess.run(
-                    [*hosts.prefix("a"), sys.executable, "-m", "planetary_ros", "up", "rig",
-                     "--nodes", "simulator", "--duration", f"{args.seconds:g}", "--wait-for",
-                     "analyser", "--network", "subnet", "--domain", domain, "--peer",
-                     hosts.addr_b],
+                    [*hosts.prefix("a"), sys.executable, "-m", "planetary_ros",
+                     *rig_side(args.seconds, domain, hosts.addr_b)],
                     cwd=code, env=rig_env, capture_output=True, text=True, timeout=120,
                 )  # fmt: skip
                 room.communicate(timeout=args.wait + 60)

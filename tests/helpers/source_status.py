@@ -12,6 +12,7 @@ status says its stream is whole (``done``), and prints that status's block count
 
 from __future__ import annotations
 
+import subprocess
 import sys
 import time
 
@@ -26,6 +27,27 @@ from planetary_ros.nodes.qos import RELIABLE
 
 #: The node name the source's side waits for (``--wait-for analyser``).
 STAND_IN = "spectrum_analyser"
+
+
+def rig_side(seconds: float, domain: str, peer: str) -> list[str]:
+    """``planetary-rig`` arguments of the rig's side the stand-in serves: the simulator
+    alone for ``seconds``, held until the analyser (the stand-in) subscribes, on
+    ``subnet`` in ``domain`` with the stand-in's host as its ``peer``."""
+    return [
+        "up", "rig", "--nodes", "simulator", "--duration", f"{seconds:g}", "--wait-for",
+        "analyser", "--network", "subnet", "--domain", domain, "--peer", peer,
+    ]  # fmt: skip
+
+
+def wait_ready(stand_in: subprocess.Popen) -> str:
+    """Read the stand-in's output up to its ``ready`` (Fast DDS may say something first,
+    on the same pipe); the last line read."""
+    line = ""
+    for _ in range(50):
+        line = stand_in.stdout.readline()
+        if line.strip() == "ready" or not line:
+            break
+    return line
 
 
 def main(timeout_s: float) -> int:

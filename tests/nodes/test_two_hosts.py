@@ -241,6 +241,7 @@ def test_the_sources_last_status_crosses_a_lossy_link(processes, tmp_path):
     At a quarter of the packets lost, the source must still get it across before it ends
     (three short runs: a source that did not wait for it failed about two runs in five)."""
     from planetary_ros.nodes.network import Network
+    from tests.helpers.source_status import rig_side, wait_ready
 
     domain = os.environ["ROS_DOMAIN_ID"]
     with two_hosts() as hosts:
@@ -253,15 +254,10 @@ def test_the_sources_last_status_crosses_a_lossy_link(processes, tmp_path):
                 "-m", "tests.helpers.source_status", "60",
                 prefix=hosts.prefix("b"), env=env, stderr=subprocess.STDOUT,
             )  # fmt: skip
-            # Fast DDS may say something first (its output shares the pipe).
-            for _ in range(50):
-                line = room.stdout.readline()
-                if line.strip() == "ready" or not line:
-                    break
+            line = wait_ready(room)
             assert line.strip() == "ready", line
             rig = processes.cli(
-                "up", "rig", "--nodes", "simulator", "--duration", "4", "--wait-for",
-                "analyser", "--network", "subnet", "--domain", domain, "--peer", hosts.addr_b,
+                *rig_side(4.0, domain, hosts.addr_b),
                 prefix=hosts.prefix("a"), stderr=subprocess.STDOUT,
             )  # fmt: skip
             rig_out, _ = rig.communicate(timeout=120)
